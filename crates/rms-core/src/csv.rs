@@ -1,0 +1,51 @@
+//! The telemetry as CSV, the format of `rmsim run` and of the UI's export.
+//!
+//! The first columns are fixed:
+//! `t,theta,x,y,theta_dot,x_dot,y_dot,theta_ref,x_ref,y_ref,ql1,ql2,ql3,qld1,qld2,qld3,qmdn1,qmdn2,qmdn3,tau1,tau2,tau3`
+//! (`*_ref`: the commanded pose of the integrated desired trajectory; `qmdn`: motor rates
+//! divided by N; `tau`: applied motor torques). More columns follow. Numbers are written
+//! in the shortest form that reads back to the same bits.
+
+use crate::sim::Telemetry;
+use std::fmt::Write;
+
+/// The header line (without newline).
+pub const HEADER: &str = "t,theta,x,y,theta_dot,x_dot,y_dot,theta_ref,x_ref,y_ref,\
+ql1,ql2,ql3,qld1,qld2,qld3,qmdn1,qmdn2,qmdn3,tau1,tau2,tau3,\
+theta_dot_ref,x_dot_ref,y_dot_ref,qm1,qm2,qm3,qmd1,qmd2,qmd3,tau_demand1,tau_demand2,tau_demand3,\
+delta1,delta2,delta3,torque_sat1,torque_sat2,torque_sat3,cartesian_scale,joint_scale,singularity,near_singular,energy";
+
+/// One row (without newline) for a telemetry sample, in the order of [`HEADER`].
+pub fn row(s: &Telemetry) -> String {
+    let mut out = String::with_capacity(512);
+    let mut put = |v: f64| {
+        if !out.is_empty() {
+            out.push(',');
+        }
+        let _ = write!(out, "{v}");
+    };
+    put(s.t);
+    for group in [
+        &s.pose,
+        &s.pose_rate,
+        &s.pose_ref,
+        &s.ql,
+        &s.qld,
+        &s.qmd_over_n,
+        &s.tau,
+        &s.pose_rate_ref,
+        &s.qm,
+        &s.qmd,
+        &s.tau_demand,
+        &s.gear_deflection,
+    ] {
+        group.iter().for_each(|v| put(*v));
+    }
+    s.torque_saturated.iter().for_each(|b| put(f64::from(u8::from(*b))));
+    put(s.cartesian_scale);
+    put(s.joint_scale);
+    put(s.singularity);
+    put(f64::from(u8::from(s.near_singular)));
+    put(s.energy);
+    out
+}

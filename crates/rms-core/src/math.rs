@@ -1,0 +1,42 @@
+//! Elementary functions with the same bits on every target.
+//!
+//! The platform `sin`, `cos` and `exp` may differ in the last bit between the native C
+//! library and WebAssembly. The core uses the pure-Rust `libm` everywhere, so that a run
+//! gives the same bits natively and in the browser.
+
+/// Sine of an angle in radians, bit-identical on every target.
+#[inline]
+pub fn sin(x: f64) -> f64 {
+    libm::sin(x)
+}
+
+/// Cosine of an angle in radians, bit-identical on every target.
+#[inline]
+pub fn cos(x: f64) -> f64 {
+    libm::cos(x)
+}
+
+/// Natural exponential, bit-identical on every target.
+#[inline]
+pub fn exp(x: f64) -> f64 {
+    libm::exp(x)
+}
+
+/// Sign with `sgn(0) = 0`, as the report's `sgn` (a friction or spring torque at exactly
+/// zero velocity or deflection is zero).
+#[inline]
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// `x` clamped to `[-limit, limit]`; `limit` must be non-negative.
+#[inline]
+pub fn sat(x: f64, limit: f64) -> f64 {
+    x.clamp(-limit, limit)
+}

@@ -1,0 +1,506 @@
+//! The parameter set: Tables 1–5 of the report, and the numerical choices of this model.
+//!
+//! Every value is data. [`Params::default`] holds the report's values; a JSON file may give
+//! any subset of fields (the rest keep their defaults) and is validated on load by
+//! [`Params::from_json`], whose errors name the field and the allowed range.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Link geometry and mass properties (Table 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ArmParams {
+    /// Link lengths `l_i` in m (default `[7.315289, 7.315289, 1.828822]`).
+    pub lengths: [f64; 3],
+    /// Link masses `m_i` in kg (default `[175.1825, 175.1825, 43.79562]`).
+    pub masses: [f64; 3],
+    /// Link inertias `I_i` about the centre of mass in kg m² (default `[781.2183, 781.2183, 12.2065]`,
+    /// which is `m_i l_i² / 12`).
+    pub inertias: [f64; 3],
+    /// Distance of each link's centre of mass from its inboard joint, as a fraction of the
+    /// link length (default `0.5`: `l_ci = l_i / 2`).
+    pub com_fraction: f64,
+}
+
+impl Default for ArmParams {
+    fn default() -> Self {
+        Self {
+            lengths: [7.315289, 7.315289, 1.828822],
+            masses: [175.1825, 175.1825, 43.79562],
+            inertias: [781.2183, 781.2183, 12.2065],
+            com_fraction: 0.5,
+        }
+    }
+}
+
+/// The baseline payload (Table 2), a homogeneous cylinder held at its centre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PayloadParams {
+    /// Payload mass `m_pl` in kg (default `20875.9124`).
+    pub mass: f64,
+    /// Payload inertia `I_pl` about its centre in kg m² (default `351046.558`).
+    pub inertia: f64,
+    /// Cylinder length in m (default `13.71617`); used for drawing only.
+    pub length: f64,
+    /// Cylinder diameter `l_pl` in m (default `4.267252`). The payload's centre lies on the
+    /// axis of link 3 at `l_cpl = l_3 + l_pl / 2` from joint 3.
+    pub diameter: f64,
+}
+
+impl Default for PayloadParams {
+    fn default() -> Self {
+        Self { mass: 20875.9124, inertia: 351046.558, length: 13.71617, diameter: 4.267252 }
+    }
+}
+
+/// The joint servo (Table 3); the three joints are identical.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ServoParams {
+    /// Motor (gearbox input) inertia `J_m` in kg m² (default `3.6755e-4`).
+    pub jm: f64,
+    /// Motor constant over resistance `K_T/R_L` in N m/V (default `0.081345`).
+    pub kt_over_rl: f64,
+    /// Back EMF constant `K_B` in V s/rad (default `0.235`).
+    pub kb: f64,
+    /// Motor friction `T_mf` in N m (default `0.02819957`).
+    pub t_mf: f64,
+    /// Added brake friction `T_BR` in N m when the brake is on (default `0.4430586`).
+    pub t_br: f64,
+    /// Forward-drive torque limit `T_F` in N m (default `0.9057755`).
+    pub t_f: f64,
+    /// Backdrive torque limit `T_B` in N m (default `0.5139642`).
+    pub t_b: f64,
+    /// Motor speed in rad/s above which, moving in the direction of the torque, the
+    /// forward-drive limit applies (default `0.17580`).
+    pub torque_mode_speed: f64,
+    /// Motor drive amplifier gain `K_A` in V/V (default `1.92`).
+    pub ka: f64,
+    /// Motor drive amplifier output limit `L_A` in V (default `20`).
+    pub l_a: f64,
+    /// Output (link-side) friction `T_of` in N m (default `54.9485`).
+    pub t_of: f64,
+    /// Gear ratio `N` (default `1841.95`).
+    pub n: f64,
+    /// Gearbox stiffness beyond the backlash `K_G` in N m/rad, motor side (default `0.47153`).
+    pub k_g: f64,
+    /// Backlash angle `Δ` in rad, motor side (default `1.6872`).
+    pub backlash: f64,
+    /// Spring torque at the backlash angle `T_Δ` in N m (default `0.23`).
+    pub t_delta: f64,
+    /// Forward-drive gear efficiency `η_F` (default `0.78`).
+    pub eta_f: f64,
+    /// Backdrive gear efficiency `η_B` (default `0.845`).
+    pub eta_b: f64,
+    /// D/A gain `K_DA` in V/count (default `0.1615`).
+    pub k_da: f64,
+    /// D/A input limit `L_D` in counts (default `63`).
+    pub l_d: f64,
+    /// Digital tachometer gain `K_D` in counts/(rad/s) (default `11.378`).
+    pub k_d: f64,
+}
+
+impl Default for ServoParams {
+    fn default() -> Self {
+        Self {
+            jm: 3.6755e-4,
+            kt_over_rl: 0.081345,
+            kb: 0.235,
+            t_mf: 0.02819957,
+            t_br: 0.4430586,
+            t_f: 0.9057755,
+            t_b: 0.5139642,
+            torque_mode_speed: 0.17580,
+            ka: 1.92,
+            l_a: 20.0,
+            t_of: 54.9485,
+            n: 1841.95,
+            k_g: 0.47153,
+            backlash: 1.6872,
+            t_delta: 0.23,
+            eta_f: 0.78,
+            eta_b: 0.845,
+            k_da: 0.1615,
+            l_d: 63.0,
+            k_d: 11.378,
+        }
+    }
+}
+
+/// Friction shape (19) and the stick logic (Figs. 6–7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FrictionParams {
+    /// Breakaway (stiction) level over the sliding level, `T_B0 / T_C` (default `1`: the
+    /// report gives no separate stiction level).
+    pub stiction_ratio: f64,
+    /// Transition rate `ν` of (19) in rad/s (default `0.01`); it matters only when
+    /// `stiction_ratio ≠ 1`.
+    pub nu_motor: f64,
+    /// Transition rate `ν` of the link friction in rad/s (default `1e-5`).
+    pub nu_link: f64,
+    /// Velocity band `ε` in rad/s under which a motor that can be held is stuck (default `1e-4`).
+    pub motor_band: f64,
+    /// Velocity band `ε` in rad/s under which a link that can be held is stuck (default `1e-7`).
+    pub link_band: f64,
+}
+
+impl Default for FrictionParams {
+    fn default() -> Self {
+        Self { stiction_ratio: 1.0, nu_motor: 0.01, nu_link: 1e-5, motor_band: 1e-4, link_band: 1e-7 }
+    }
+}
+
+/// The existing RMS controller (Table 5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RmsParams {
+    /// Integral trim limit `L_T` in V (default `1.5`).
+    pub l_t: f64,
+    /// Integral trim gain `K_tr` in 1/s (default `0.05`).
+    pub k_tr: f64,
+    /// PD controller filter time constant `τ_f` in s (default `0.1`).
+    pub tau_f: f64,
+    /// Analog tachometer processing gain `K_I` in V/(rad/s) (default `0.12`).
+    pub k_i: f64,
+    /// Analog tachometer first-stage time constant `τ_1` in s (default `0.1`).
+    pub tau_1: f64,
+    /// Analog tachometer second-stage time constant `τ_2` in s (default `0.1`).
+    pub tau_2: f64,
+    /// Analog tachometer processing output limit `L_I` in V (default `13`).
+    pub l_i: f64,
+    /// Command shaping slope `K_1` in counts/(rad/s) (default `11.378`, Table 5).
+    pub k1: f64,
+    /// Command shaping offset `K_2` in counts (default `6.757`, Table 5).
+    pub k2: f64,
+    /// Command shaping breakpoint `L` in rad/s of motor speed (default `8.86`, Table 5).
+    pub l_shape: f64,
+}
+
+impl Default for RmsParams {
+    fn default() -> Self {
+        Self {
+            l_t: 1.5,
+            k_tr: 0.05,
+            tau_f: 0.1,
+            k_i: 0.12,
+            tau_1: 0.1,
+            tau_2: 0.1,
+            l_i: 13.0,
+            k1: 11.378,
+            k2: 6.757,
+            l_shape: 8.86,
+        }
+    }
+}
+
+/// One column of Table 4.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RateLimitSet {
+    /// `ẋ_max` in m/s.
+    pub x_dot: f64,
+    /// `ẏ_max` in m/s.
+    pub y_dot: f64,
+    /// `V_max`, the translational speed limit, in m/s.
+    pub v: f64,
+    /// `θ̇_max`, the end-effector rotation rate limit, in rad/s.
+    pub theta_dot: f64,
+    /// `θ̇ℓ_max`, the joint rate limit, in rad/s.
+    pub joint: f64,
+}
+
+/// Rate limits (Table 4); the limits in force follow the payload.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RateLimits {
+    /// Unloaded arm (default `0.36576, 0.36576, 0.36576 m/s, 0.04, 0.04 rad/s`).
+    pub unloaded: RateLimitSet,
+    /// Arm with the baseline payload (default `0.03048, 0.03048, 0.03048 m/s, 0.003, 0.003 rad/s`).
+    pub loaded: RateLimitSet,
+}
+
+impl Default for RateLimits {
+    fn default() -> Self {
+        Self {
+            unloaded: RateLimitSet { x_dot: 0.36576, y_dot: 0.36576, v: 0.36576, theta_dot: 0.04, joint: 0.04 },
+            loaded: RateLimitSet { x_dot: 0.03048, y_dot: 0.03048, v: 0.03048, theta_dot: 0.003, joint: 0.003 },
+        }
+    }
+}
+
+/// The band-pass tachometer filter `H2 = k b(s)/a(s)` of section 4.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BandPassParams {
+    /// High-frequency gain `k` (default `1e6`, the report's "10E5" as printed).
+    pub gain: f64,
+    /// Roots of the monic numerator `b(s)` in 1/s, negative (default `[-0.5, -70, -125]`).
+    pub zeros: [f64; 3],
+    /// Roots of the monic denominator `a(s)` in 1/s, negative (default `[-50, -100, -200, -300]`).
+    pub poles: [f64; 4],
+}
+
+impl Default for BandPassParams {
+    fn default() -> Self {
+        Self { gain: 1e6, zeros: [-0.5, -70.0, -125.0], poles: [-50.0, -100.0, -200.0, -300.0] }
+    }
+}
+
+/// Modified-controller model choices that the report leaves open.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModifiedParams {
+    /// Velocity band in rad/s of the link friction compensation `T_ℓ` (default `1e-4`):
+    /// `T_of · sat(θ̇ℓ / band, 1)`.
+    pub link_comp_band: f64,
+    /// Velocity band in rad/s of the motor friction compensation `T_m` (default `0.1`).
+    pub motor_comp_band: f64,
+}
+
+impl Default for ModifiedParams {
+    fn default() -> Self {
+        Self { link_comp_band: 1e-4, motor_comp_band: 0.1 }
+    }
+}
+
+/// Timing and the numerical choices of the integrator and guards.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NumericsParams {
+    /// Controller sample period in s (default `0.00875`, the RMS digital loop).
+    pub sample_period: f64,
+    /// Plant sub-steps (classical Runge–Kutta) per controller sample (default `4`).
+    pub substeps: u32,
+    /// `|sin θ2|` under which the resolved-rate inverse is damped (default `0.01`);
+    /// `det J = l1 l2 sin θ2`.
+    pub singularity_threshold: f64,
+    /// Largest damping of the damped least-squares inverse, dimensionless (default `0.05`).
+    pub singularity_damping: f64,
+    /// A motor rate beyond this many rad/s stops the run as runaway (default `5000`).
+    pub max_motor_rate: f64,
+    /// A link rate beyond this many rad/s stops the run as runaway (default `5`).
+    pub max_link_rate: f64,
+    /// A gear deflection beyond this many rad stops the run as runaway (default `1e4`).
+    pub max_gear_deflection: f64,
+}
+
+impl Default for NumericsParams {
+    fn default() -> Self {
+        Self {
+            sample_period: 0.00875,
+            substeps: 4,
+            singularity_threshold: 0.01,
+            singularity_damping: 0.05,
+            max_motor_rate: 5000.0,
+            max_link_rate: 5.0,
+            max_gear_deflection: 1e4,
+        }
+    }
+}
+
+/// The whole parameter set. Fixed during a run; controller choices that a user changes at
+/// any time live in [`crate::ControlSettings`] instead.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Links (Table 1).
+    pub arm: ArmParams,
+    /// Baseline payload (Table 2).
+    pub payload: PayloadParams,
+    /// Joint servo (Table 3).
+    pub servo: ServoParams,
+    /// Friction shape and stick logic.
+    pub friction: FrictionParams,
+    /// Existing RMS controller (Table 5).
+    pub rms: RmsParams,
+    /// Rate limits (Table 4).
+    pub rate_limits: RateLimits,
+    /// Band-pass filter `H2`.
+    pub band_pass: BandPassParams,
+    /// Modified-controller choices.
+    pub modified: ModifiedParams,
+    /// Timing and numerics.
+    pub numerics: NumericsParams,
+}
+
+/// A parameter that is out of range, or a file that is not a parameter set.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamError {
+    /// The text is not valid JSON for a parameter set (unknown field, wrong type, …).
+    Parse(String),
+    /// A field's value is outside its allowed range.
+    OutOfRange {
+        /// Dotted path of the field, e.g. `servo.n` or `arm.lengths[2]`.
+        field: String,
+        /// The rejected value.
+        value: f64,
+        /// The allowed range, in words, e.g. `> 0` or `in (0, 1]`.
+        allowed: &'static str,
+    },
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamError::Parse(msg) => write!(f, "invalid parameter file: {msg}"),
+            ParamError::OutOfRange { field, value, allowed } => {
+                write!(f, "parameter `{field}` = {value} is out of range: must be {allowed}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// Collects range checks; the first failure is the error.
+struct Checker {
+    error: Option<ParamError>,
+}
+
+impl Checker {
+    fn check(&mut self, field: impl FnOnce() -> String, value: f64, ok: bool, allowed: &'static str) {
+        if self.error.is_none() && !(value.is_finite() && ok) {
+            self.error = Some(ParamError::OutOfRange { field: field(), value, allowed });
+        }
+    }
+    fn positive(&mut self, field: &str, value: f64) {
+        self.check(|| field.to_string(), value, value > 0.0, "finite and > 0");
+    }
+    fn non_negative(&mut self, field: &str, value: f64) {
+        self.check(|| field.to_string(), value, value >= 0.0, "finite and >= 0");
+    }
+    fn unit_interval(&mut self, field: &str, value: f64) {
+        self.check(|| field.to_string(), value, value > 0.0 && value <= 1.0, "in (0, 1]");
+    }
+    fn positive_each(&mut self, field: &str, values: &[f64]) {
+        for (i, v) in values.iter().enumerate() {
+            self.check(|| format!("{field}[{i}]"), *v, *v > 0.0, "finite and > 0");
+        }
+    }
+    fn non_negative_each(&mut self, field: &str, values: &[f64]) {
+        for (i, v) in values.iter().enumerate() {
+            self.check(|| format!("{field}[{i}]"), *v, *v >= 0.0, "finite and >= 0");
+        }
+    }
+    fn negative_each(&mut self, field: &str, values: &[f64]) {
+        for (i, v) in values.iter().enumerate() {
+            self.check(|| format!("{field}[{i}]"), *v, *v < 0.0, "finite and < 0");
+        }
+    }
+}
+
+impl RateLimitSet {
+    fn validate(&self, c: &mut Checker, prefix: &str) {
+        c.positive(&format!("{prefix}.x_dot"), self.x_dot);
+        c.positive(&format!("{prefix}.y_dot"), self.y_dot);
+        c.positive(&format!("{prefix}.v"), self.v);
+        c.positive(&format!("{prefix}.theta_dot"), self.theta_dot);
+        c.positive(&format!("{prefix}.joint"), self.joint);
+    }
+}
+
+impl Params {
+    /// Parses a JSON parameter set (missing fields keep the report's values) and validates it.
+    pub fn from_json(text: &str) -> Result<Self, ParamError> {
+        let params: Params = serde_json::from_str(text).map_err(|e| ParamError::Parse(e.to_string()))?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Checks every field against its allowed range; the error names the first bad field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let mut c = Checker { error: None };
+        let a = &self.arm;
+        c.positive_each("arm.lengths", &a.lengths);
+        c.positive_each("arm.masses", &a.masses);
+        c.non_negative_each("arm.inertias", &a.inertias);
+        c.check(|| "arm.com_fraction".into(), a.com_fraction, (0.0..=1.0).contains(&a.com_fraction), "in [0, 1]");
+        let p = &self.payload;
+        c.non_negative("payload.mass", p.mass);
+        c.non_negative("payload.inertia", p.inertia);
+        c.non_negative("payload.length", p.length);
+        c.non_negative("payload.diameter", p.diameter);
+        let s = &self.servo;
+        c.positive("servo.jm", s.jm);
+        c.positive("servo.kt_over_rl", s.kt_over_rl);
+        c.non_negative("servo.kb", s.kb);
+        c.non_negative("servo.t_mf", s.t_mf);
+        c.non_negative("servo.t_br", s.t_br);
+        c.positive("servo.t_f", s.t_f);
+        c.positive("servo.t_b", s.t_b);
+        c.non_negative("servo.torque_mode_speed", s.torque_mode_speed);
+        c.positive("servo.ka", s.ka);
+        c.positive("servo.l_a", s.l_a);
+        c.non_negative("servo.t_of", s.t_of);
+        c.check(|| "servo.n".into(), s.n, s.n >= 1.0, "finite and >= 1");
+        c.positive("servo.k_g", s.k_g);
+        c.positive("servo.backlash", s.backlash);
+        c.positive("servo.t_delta", s.t_delta);
+        c.unit_interval("servo.eta_f", s.eta_f);
+        c.unit_interval("servo.eta_b", s.eta_b);
+        c.positive("servo.k_da", s.k_da);
+        c.positive("servo.l_d", s.l_d);
+        c.positive("servo.k_d", s.k_d);
+        let f = &self.friction;
+        c.check(|| "friction.stiction_ratio".into(), f.stiction_ratio, f.stiction_ratio >= 1.0, "finite and >= 1");
+        c.positive("friction.nu_motor", f.nu_motor);
+        c.positive("friction.nu_link", f.nu_link);
+        c.positive("friction.motor_band", f.motor_band);
+        c.positive("friction.link_band", f.link_band);
+        let r = &self.rms;
+        c.positive("rms.l_t", r.l_t);
+        c.non_negative("rms.k_tr", r.k_tr);
+        c.positive("rms.tau_f", r.tau_f);
+        c.non_negative("rms.k_i", r.k_i);
+        c.positive("rms.tau_1", r.tau_1);
+        c.positive("rms.tau_2", r.tau_2);
+        c.positive("rms.l_i", r.l_i);
+        c.positive("rms.k1", r.k1);
+        c.non_negative("rms.k2", r.k2);
+        c.positive("rms.l_shape", r.l_shape);
+        self.rate_limits.unloaded.validate(&mut c, "rate_limits.unloaded");
+        self.rate_limits.loaded.validate(&mut c, "rate_limits.loaded");
+        let b = &self.band_pass;
+        c.non_negative("band_pass.gain", b.gain);
+        c.negative_each("band_pass.zeros", &b.zeros);
+        c.negative_each("band_pass.poles", &b.poles);
+        let m = &self.modified;
+        c.positive("modified.link_comp_band", m.link_comp_band);
+        c.positive("modified.motor_comp_band", m.motor_comp_band);
+        let n = &self.numerics;
+        c.check(
+            || "numerics.sample_period".into(),
+            n.sample_period,
+            n.sample_period > 0.0 && n.sample_period <= 0.1,
+            "in (0, 0.1] s",
+        );
+        c.check(
+            || "numerics.substeps".into(),
+            f64::from(n.substeps),
+            (1..=1024).contains(&n.substeps),
+            "an integer in [1, 1024]",
+        );
+        c.check(
+            || "numerics.singularity_threshold".into(),
+            n.singularity_threshold,
+            n.singularity_threshold > 0.0 && n.singularity_threshold < 1.0,
+            "in (0, 1)",
+        );
+        c.positive("numerics.singularity_damping", n.singularity_damping);
+        c.positive("numerics.max_motor_rate", n.max_motor_rate);
+        c.positive("numerics.max_link_rate", n.max_link_rate);
+        c.positive("numerics.max_gear_deflection", n.max_gear_deflection);
+        match c.error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// The rate limits in force for the payload state.
+    pub fn rate_limits_for(&self, payload: bool) -> RateLimitSet {
+        if payload { self.rate_limits.loaded } else { self.rate_limits.unloaded }
+    }
+}

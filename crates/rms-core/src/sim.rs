@@ -1,0 +1,574 @@
+//! The simulation: where the command path, the digital controller and the plant meet.
+//!
+//! One controller sample (8.75 ms by default):
+//! 1. events due now are applied (operator commands, settings);
+//! 2. command path: (operator target, t) => shaped rates => rate limits and resolved rate
+//!    at `θℓ,des` => `θ̇ℓ,des`, and `θ̈ℓ,des` as the derivative of that chain with the
+//!    target held (zero for a held step, the slope on a ramp);
+//! 3. controller: (sensors, desired, loop state) => held voltage;
+//! 4. plant: sub-stepped integration over the sample with the voltage held;
+//! 5. `θℓ,des += T θ̇ℓ,des`; the state is checked for non-finite or runaway values.
+
+use crate::command::{CommandShaper, OperatorCommand};
+use crate::controller::{self, ControlOutput, ControlSettings, Desired, LoopState, Sensors};
+use crate::dynamics::ArmInertia;
+use crate::filters::TachFilter;
+use crate::kinematics::forward;
+use crate::params::{ParamError, Params};
+use crate::plant::{PlantContext, PlantState, ServoOutputs};
+use crate::rate_limit::{ResolvedRate, resolve};
+use crate::scenario::Scenario;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Something that happens to a run at a given time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Action {
+    /// The operator moves the hand controller.
+    Operator {
+        /// The new hand-controller command.
+        command: OperatorCommand,
+    },
+    /// The controller or plant settings change.
+    Settings {
+        /// The new settings.
+        settings: ControlSettings,
+    },
+}
+
+/// An action at a time: it takes effect at the first controller sample at or after `at`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Event {
+    /// Time in s.
+    pub at: f64,
+    /// What happens.
+    pub action: Action,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StopReason {
+    /// Simulated time in s at which the bad value was found.
+    pub t: f64,
+    /// The quantity, e.g. `motor rate of joint 2`.
+    pub quantity: String,
+    /// Its value (may be NaN or infinite).
+    pub value: f64,
+    /// The bound it passed, if it was a runaway rather than a non-finite value.
+    pub limit: Option<f64>,
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.limit {
+            Some(limit) => write!(
+                f,
+                "simulation stopped at t = {:.4} s: {} = {:.6e} is beyond the runaway limit {:e}",
+                self.t, self.quantity, self.value, limit
+            ),
+            None => write!(f, "simulation stopped at t = {:.4} s: {} is not finite ({})", self.t, self.quantity, self.value),
+        }
+    }
+}
+
+impl std::error::Error for StopReason {}
+
+/// Errors creating or driving a simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimError {
+    /// A bad parameter set.
+    Params(ParamError),
+    /// A bad scenario, command or setting.
+    Input(String),
+    /// The run has stopped.
+    Stopped(StopReason),
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Params(e) => e.fmt(f),
+            SimError::Input(e) => f.write_str(e),
+            SimError::Stopped(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Params(e)
+    }
+}
+
+impl From<StopReason> for SimError {
+    fn from(e: StopReason) -> Self {
+        SimError::Stopped(e)
+    }
+}
+
+/// Everything that evolves: serializable, so that a run saved at time t and restored
+/// continues with the same bits as an uninterrupted run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimState {
+    /// Index of the next controller sample; the simulated time is `sample · T`.
+    pub sample: u64,
+    /// The plant's continuous state.
+    pub plant: PlantState,
+    /// The joint loop's sampled state.
+    pub loop_state: LoopState,
+    /// The integrated desired link angles `θℓ,des` in rad.
+    pub q_des: Vector3<f64>,
+    /// The settings in force.
+    pub settings: ControlSettings,
+    /// The hand-controller profile state.
+    pub shaper: CommandShaper,
+    /// Events not yet applied, in time order.
+    pub pending: Vec<Event>,
+    /// Set once the run has stopped.
+    pub stopped: Option<StopReason>,
+}
+
+/// A saved run: parameters and state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// The parameter set.
+    pub params: Params,
+    /// The state.
+    pub state: SimState,
+}
+
+/// One telemetry sample, taken at a controller sample: the state at `t` and the control
+/// computed at `t` (held until the next sample).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Telemetry {
+    /// Simulated time in s.
+    pub t: f64,
+    /// End-effector pose `[θ, x, y]` (rad, m, m).
+    pub pose: [f64; 3],
+    /// End-effector rates `[θ̇, ẋ, ẏ]` (rad/s, m/s, m/s), `J(θℓ) θ̇ℓ`.
+    pub pose_rate: [f64; 3],
+    /// Commanded pose, the pose of the integrated desired trajectory `θℓ,des`.
+    pub pose_ref: [f64; 3],
+    /// Commanded end-effector rates after the rate limits, `J(θℓ,des) θ̇ℓ,des`.
+    pub pose_rate_ref: [f64; 3],
+    /// Link angles `θℓ` in rad.
+    pub ql: [f64; 3],
+    /// Link rates `θ̇ℓ` in rad/s.
+    pub qld: [f64; 3],
+    /// Desired link angles `θℓ,des` in rad.
+    pub ql_des: [f64; 3],
+    /// Desired link rates `θ̇ℓ,des` in rad/s.
+    pub qld_des: [f64; 3],
+    /// Motor angles `θm` in rad.
+    pub qm: [f64; 3],
+    /// Motor rates `θ̇m` in rad/s.
+    pub qmd: [f64; 3],
+    /// Motor rates divided by the gear ratio, `θ̇m / N` in rad/s (compare with `θ̇ℓ`).
+    pub qmd_over_n: [f64; 3],
+    /// Desired motor angles `θm,des` in rad.
+    pub qm_des: [f64; 3],
+    /// Motor torque applied (after the torque limit) in N m.
+    pub tau: [f64; 3],
+    /// Motor torque demanded (before the torque limit) in N m.
+    pub tau_demand: [f64; 3],
+    /// Torque limit in force in N m (infinite when the limit is off).
+    pub tau_limit: [f64; 3],
+    /// Gear deflections `δ = θm − N θℓ` in rad (the backlash band is `±Δ`).
+    pub gear_deflection: [f64; 3],
+    /// Spring torque `τ_G` in N m, motor side.
+    pub tau_gear: [f64; 3],
+    /// Held digital voltage per joint (amplifier-output volts).
+    pub u_digital: [f64; 3],
+    /// Torque at its limit, per joint.
+    pub torque_saturated: [bool; 3],
+    /// Amplifier output at `±L_A`, per joint (Full model).
+    pub amplifier_saturated: [bool; 3],
+    /// Tachometer stage limiter at `±L_I`, per joint (Full model).
+    pub tach_limited: [bool; 3],
+    /// RMS integral trim at `±L_T K_A`, per joint (Full model).
+    pub trim_limited: [bool; 3],
+    /// Digital output at the D/A limit, per joint (Full model).
+    pub da_limited: [bool; 3],
+    /// Motor at rest (held by stiction), per joint.
+    pub motor_stuck: [bool; 3],
+    /// Link at rest (held by stiction), per joint.
+    pub link_stuck: [bool; 3],
+    /// Cartesian rate scale factor `r ≥ 1`.
+    pub cartesian_scale: f64,
+    /// Joint rate scale factor `s ≥ 1`.
+    pub joint_scale: f64,
+    /// Singularity measure `|sin θ2|` at `θℓ,des`.
+    pub singularity: f64,
+    /// The resolved-rate inverse was damped (near singular Jacobian).
+    pub near_singular: bool,
+    /// Total mechanical energy (links, motors, springs) in J.
+    pub energy: f64,
+}
+
+/// Quantities derived from parameters and settings, rebuilt whenever those change.
+#[derive(Debug, Clone)]
+struct Derived {
+    inertia: ArmInertia,
+    filter: TachFilter,
+}
+
+impl Derived {
+    fn new(params: &Params, settings: &ControlSettings) -> Self {
+        Self {
+            inertia: ArmInertia::new(params, settings.payload),
+            filter: TachFilter::new(settings.filter, &params.rms, &params.band_pass),
+        }
+    }
+}
+
+/// A running simulation of the arm.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    params: Params,
+    state: SimState,
+    derived: Derived,
+    latest: Telemetry,
+    log: Vec<Event>,
+}
+
+/// Relative slack when comparing an event time to a sample time, in samples.
+const EVENT_SLACK: f64 = 1e-6;
+
+impl Simulation {
+    /// A simulation of `scenario` with `params`, at rest at the scenario's initial angles.
+    pub fn new(params: Params, scenario: &Scenario) -> Result<Self, SimError> {
+        params.validate()?;
+        scenario.validate().map_err(SimError::Input)?;
+        let settings = scenario.settings();
+        let ql = Vector3::from(scenario.initial_angles);
+        let plant = PlantState::at_rest(ql, Vector3::from(scenario.initial_gear_deflection), params.servo.n);
+        let mut pending: Vec<Event> = scenario
+            .operator_commands()
+            .into_iter()
+            .map(|(at, command)| Event { at, action: Action::Operator { command } })
+            .collect();
+        pending.sort_by(|a, b| a.at.total_cmp(&b.at));
+        let state = SimState {
+            sample: 0,
+            loop_state: LoopState::at_rest(plant.qm),
+            plant,
+            q_des: ql,
+            settings,
+            shaper: CommandShaper::default(),
+            pending,
+            stopped: None,
+        };
+        Self::from_parts(params, state)
+    }
+
+    /// Restores a saved run.
+    pub fn from_snapshot(snapshot: Snapshot) -> Result<Self, SimError> {
+        snapshot.params.validate()?;
+        snapshot.state.settings.validate().map_err(SimError::Input)?;
+        if !snapshot.state.plant.is_finite() {
+            return Err(SimError::Input("snapshot plant state is not finite".into()));
+        }
+        Self::from_parts(snapshot.params, snapshot.state)
+    }
+
+    fn from_parts(params: Params, state: SimState) -> Result<Self, SimError> {
+        let derived = Derived::new(&params, &state.settings);
+        let mut sim = Self { params, state, derived, latest: Telemetry::default(), log: Vec::new() };
+        sim.latest = sim.preview();
+        Ok(sim)
+    }
+
+    /// Saves the run; [`Simulation::from_snapshot`] continues it with the same bits.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot { params: self.params.clone(), state: self.state.clone() }
+    }
+
+    /// The parameter set.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The state.
+    pub fn state(&self) -> &SimState {
+        &self.state
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &ControlSettings {
+        &self.state.settings
+    }
+
+    /// Simulated time in s.
+    pub fn time(&self) -> f64 {
+        self.time_of(self.state.sample)
+    }
+
+    fn time_of(&self, sample: u64) -> f64 {
+        sample as f64 * self.params.numerics.sample_period
+    }
+
+    /// Why the run stopped, if it has.
+    pub fn stopped(&self) -> Option<&StopReason> {
+        self.state.stopped.as_ref()
+    }
+
+    /// The latest telemetry sample: the last one stepped, or before any step the state now.
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.latest
+    }
+
+    /// The events applied so far, with the time they took effect: with the initial
+    /// snapshot, a replay of the run.
+    pub fn applied_events(&self) -> &[Event] {
+        &self.log
+    }
+
+    /// Schedules an event; it takes effect at the first sample at or after its time (at the
+    /// next sample if that time has passed). Bad commands or settings are rejected.
+    pub fn schedule(&mut self, event: Event) -> Result<(), SimError> {
+        if !event.at.is_finite() {
+            return Err(SimError::Input(format!("event time {} is not finite", event.at)));
+        }
+        match &event.action {
+            Action::Operator { command } => command.validate(),
+            Action::Settings { settings } => settings.validate(),
+        }
+        .map_err(SimError::Input)?;
+        let at = event.at.max(self.time());
+        let pos = self.state.pending.partition_point(|e| e.at <= at);
+        self.state.pending.insert(pos, Event { at, ..event });
+        Ok(())
+    }
+
+    /// Sets the hand-controller command from the next sample on.
+    pub fn set_operator_command(&mut self, command: OperatorCommand) -> Result<(), SimError> {
+        self.schedule(Event { at: self.time(), action: Action::Operator { command } })
+    }
+
+    /// Changes the settings from the next sample on.
+    pub fn set_settings(&mut self, settings: ControlSettings) -> Result<(), SimError> {
+        self.schedule(Event { at: self.time(), action: Action::Settings { settings } })
+    }
+
+    fn apply(&mut self, action: &Action, t: f64) {
+        match action {
+            Action::Operator { command } => self.state.shaper.set(*command, t),
+            Action::Settings { settings } => {
+                let old = self.state.settings;
+                self.state.settings = *settings;
+                if old.filter != settings.filter {
+                    // The filter states mean different things per filter: restart the new
+                    // filter in steady state at the present motor rates.
+                    let filter = TachFilter::new(settings.filter, &self.params.rms, &self.params.band_pass);
+                    for j in 0..3 {
+                        self.state.plant.filter[j] = filter.steady_state(self.state.plant.qmd[j]);
+                    }
+                }
+                if old.controller != settings.controller {
+                    self.state.loop_state = LoopState::at_rest(self.state.plant.qm);
+                    self.state.loop_state.trim = self.state.plant.qm - self.state.q_des * self.params.servo.n;
+                }
+                self.derived = Derived::new(&self.params, &self.state.settings);
+            }
+        }
+    }
+
+    fn apply_due_events(&mut self) {
+        let t = self.time();
+        let slack = EVENT_SLACK * self.params.numerics.sample_period;
+        let due = self.state.pending.partition_point(|e| e.at <= t + slack);
+        if due == 0 {
+            return;
+        }
+        let events: Vec<Event> = self.state.pending.drain(..due).collect();
+        for e in events {
+            self.apply(&e.action, t);
+            self.log.push(Event { at: t, ..e });
+        }
+    }
+
+    /// The command path at time `t` from desired angles `q_des`.
+    fn resolved(&self, t: f64, q_des: &Vector3<f64>) -> ResolvedRate {
+        let limits = self.params.rate_limits_for(self.state.settings.payload);
+        let rates = Vector3::from(self.state.shaper.rates(t));
+        resolve(self.state.shaper.command.mode, &rates, q_des, &self.params.arm.lengths, &limits, &self.params.numerics)
+    }
+
+    /// The desired trajectory at the current sample, and the resolved rate.
+    fn desired(&self) -> (Desired, ResolvedRate) {
+        let t = self.time();
+        let period = self.params.numerics.sample_period;
+        let now = self.resolved(t, &self.state.q_des);
+        let q_next = self.state.q_des + now.joint_rates * period;
+        let next = self.resolved(t + period, &q_next);
+        let desired =
+            Desired { q: self.state.q_des, qd: now.joint_rates, qdd: (next.joint_rates - now.joint_rates) / period };
+        (desired, now)
+    }
+
+    fn sensors(&self) -> Sensors {
+        let p = &self.state.plant;
+        Sensors { ql: p.ql, qld: p.qld, qm: p.qm, qmd: p.qmd }
+    }
+
+    fn context(&self, u_digital: Vector3<f64>) -> PlantContext<'_> {
+        PlantContext {
+            params: &self.params,
+            settings: &self.state.settings,
+            inertia: &self.derived.inertia,
+            filter: &self.derived.filter,
+            u_digital,
+        }
+    }
+
+    /// Telemetry of the present state without stepping (for a run not yet stepped).
+    fn preview(&self) -> Telemetry {
+        let (desired, resolved) = self.desired();
+        let mut loop_state = self.state.loop_state;
+        let out = controller::sample(
+            &self.params,
+            &self.state.settings,
+            &self.derived.inertia,
+            &self.sensors(),
+            &desired,
+            &mut loop_state,
+        );
+        let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
+        self.telemetry_of(&desired, &resolved, &out, &servo)
+    }
+
+    /// Advances one controller sample; returns the telemetry of the sample.
+    pub fn step_sample(&mut self) -> Result<&Telemetry, StopReason> {
+        if let Some(reason) = &self.state.stopped {
+            return Err(reason.clone());
+        }
+        self.apply_due_events();
+        let (desired, resolved) = self.desired();
+        let sensors = self.sensors();
+        let out = controller::sample(
+            &self.params,
+            &self.state.settings,
+            &self.derived.inertia,
+            &sensors,
+            &desired,
+            &mut self.state.loop_state,
+        );
+        let n = self.params.numerics.substeps;
+        let h = self.params.numerics.sample_period / f64::from(n);
+        let mut plant = self.state.plant;
+        let ctx = self.context(out.u_digital);
+        let servo = ctx.rk4_step(&mut plant, h);
+        for _ in 1..n {
+            ctx.rk4_step(&mut plant, h);
+        }
+        self.latest = self.telemetry_of(&desired, &resolved, &out, &servo);
+        self.state.plant = plant;
+        self.state.q_des += resolved.joint_rates * self.params.numerics.sample_period;
+        self.state.sample += 1;
+        if let Some(reason) = self.check() {
+            self.state.stopped = Some(reason.clone());
+            return Err(reason);
+        }
+        Ok(&self.latest)
+    }
+
+    /// Steps whole samples for `duration` seconds (rounded to the nearest sample), calling
+    /// `each` with every sample's telemetry.
+    pub fn run_for(&mut self, duration: f64, mut each: impl FnMut(&Telemetry)) -> Result<(), StopReason> {
+        let samples = (duration / self.params.numerics.sample_period).round().max(0.0) as u64;
+        for _ in 0..samples {
+            each(self.step_sample()?);
+        }
+        Ok(())
+    }
+
+    /// Steps until the simulated time reaches `t_end` (s), calling `each` per sample.
+    pub fn run_until(&mut self, t_end: f64, mut each: impl FnMut(&Telemetry)) -> Result<(), StopReason> {
+        let last = (t_end / self.params.numerics.sample_period + EVENT_SLACK).floor().max(0.0) as u64;
+        while self.state.sample <= last {
+            each(self.step_sample()?);
+        }
+        Ok(())
+    }
+
+    /// A non-finite or runaway value in the state, if any.
+    fn check(&self) -> Option<StopReason> {
+        let t = self.time();
+        let p = &self.state.plant;
+        let nm = &self.params.numerics;
+        let delta = p.gear_deflection(self.params.servo.n);
+        let groups: [(&str, &Vector3<f64>, Option<f64>); 5] = [
+            ("link angle", &p.ql, None),
+            ("link rate", &p.qld, Some(nm.max_link_rate)),
+            ("motor angle", &p.qm, None),
+            ("motor rate", &p.qmd, Some(nm.max_motor_rate)),
+            ("gear deflection", &delta, Some(nm.max_gear_deflection)),
+        ];
+        for (name, values, limit) in groups {
+            for j in 0..3 {
+                let v = values[j];
+                let bad = !v.is_finite() || limit.is_some_and(|l| v.abs() > l);
+                if bad {
+                    let limit = if v.is_finite() { limit } else { None };
+                    return Some(StopReason { t, quantity: format!("{name} of joint {}", j + 1), value: v, limit });
+                }
+            }
+        }
+        if !p.is_finite() {
+            return Some(StopReason { t, quantity: "tachometer filter state".into(), value: f64::NAN, limit: None });
+        }
+        None
+    }
+
+    fn telemetry_of(
+        &self,
+        desired: &Desired,
+        resolved: &ResolvedRate,
+        out: &ControlOutput,
+        servo: &ServoOutputs,
+    ) -> Telemetry {
+        let p = &self.state.plant;
+        let l = &self.params.arm.lengths;
+        let n = self.params.servo.n;
+        let jac = crate::kinematics::jacobian(&p.ql, l);
+        let arr = |v: Vector3<f64>| [v[0], v[1], v[2]];
+        Telemetry {
+            t: self.time(),
+            pose: arr(forward(&p.ql, l)),
+            pose_rate: arr(jac * p.qld),
+            pose_ref: arr(forward(&desired.q, l)),
+            pose_rate_ref: arr(resolved.cartesian_rates),
+            ql: arr(p.ql),
+            qld: arr(p.qld),
+            ql_des: arr(desired.q),
+            qld_des: arr(desired.qd),
+            qm: arr(p.qm),
+            qmd: arr(p.qmd),
+            qmd_over_n: arr(p.qmd / n),
+            qm_des: arr(out.qm_des),
+            tau: arr(servo.tau),
+            tau_demand: arr(servo.tau_demand),
+            tau_limit: arr(servo.tau_limit),
+            gear_deflection: arr(p.gear_deflection(n)),
+            tau_gear: arr(servo.tau_gear),
+            u_digital: arr(out.u_digital),
+            torque_saturated: servo.torque_saturated,
+            amplifier_saturated: servo.amplifier_saturated,
+            tach_limited: servo.tach_limited,
+            trim_limited: out.trim_limited,
+            da_limited: out.da_limited,
+            motor_stuck: std::array::from_fn(|j| p.qmd[j] == 0.0),
+            link_stuck: std::array::from_fn(|j| p.qld[j] == 0.0),
+            cartesian_scale: resolved.cartesian_scale,
+            joint_scale: resolved.joint_scale,
+            singularity: resolved.singularity,
+            near_singular: resolved.near_singular,
+            energy: self.context(out.u_digital).mechanical_energy(p),
+        }
+    }
+}

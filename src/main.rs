@@ -1,0 +1,186 @@
+//! `rmsim`: the command-line driver of the simulator core.
+//!
+//! - `rmsim run SCENARIO.json --csv OUT.csv` writes one row per controller sample;
+//! - `rmsim compare SCENARIO…` prints the report's section-5 measures of each run;
+//! - `rmsim bench` prints steps per second and the multiple of real time.
+
+use clap::{Parser, Subcommand};
+use rms_core::{csv, Fidelity, Measures, Params, Scenario, Simulation, Telemetry, measure};
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "rmsim", version, about = "Flexible-joint Shuttle RMS arm simulator (NASA-CR-188176)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario and write its telemetry as CSV, one row per 8.75 ms sample.
+    Run {
+        /// Scenario file (JSON), e.g. assets/scenarios/fig13.json.
+        scenario: PathBuf,
+        /// Output CSV file.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Parameter file (JSON); missing fields keep the report's values.
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
+    /// Print the report's section-5 measures for each scenario.
+    Compare {
+        /// Scenario files (JSON).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Parameter file (JSON).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Measure simulation speed on the 40 s loaded θ̇ step (Fig. 11), Simplified and Full.
+    Bench {
+        /// Repetitions per model (the best is reported).
+        #[arg(long, default_value_t = 5)]
+        repeat: u32,
+    },
+}
+
+fn read(path: &Path) -> Result<String, String> {
+    fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+fn load_params(path: Option<&Path>) -> Result<Params, String> {
+    match path {
+        None => Ok(Params::default()),
+        Some(p) => Params::from_json(&read(p)?).map_err(|e| format!("{}: {e}", p.display())),
+    }
+}
+
+fn load_scenario(path: &Path) -> Result<Scenario, String> {
+    Scenario::from_json(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Runs a scenario to its end, collecting every sample.
+pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, String> {
+    let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
+    let mut samples = Vec::with_capacity((scenario.duration / 0.00875) as usize + 2);
+    sim.run_until(scenario.duration, |s| samples.push(*s)).map_err(|e| e.to_string())?;
+    Ok(samples)
+}
+
+fn run(scenario: &Path, out: &Path, params: Option<&Path>) -> Result<(), String> {
+    let params = load_params(params)?;
+    let scenario = load_scenario(scenario)?;
+    let mut sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
+    let file = fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut w = BufWriter::new(file);
+    let io = |e: std::io::Error| format!("cannot write {}: {e}", out.display());
+    writeln!(w, "{}", csv::HEADER).map_err(io)?;
+    let mut result = Ok(());
+    let stopped = sim.run_until(scenario.duration, |s| {
+        if result.is_ok() {
+            result = writeln!(w, "{}", csv::row(s)).map_err(io);
+        }
+    });
+    result?;
+    w.flush().map_err(io)?;
+    stopped.map_err(|e| e.to_string())
+}
+
+fn print_table(all: &[Measures]) {
+    println!(
+        "{:<6} {:<5} {:>11} {:>11} {:>9} {:>8} {:>11} {:>11} {:>10} {:>10} {:>7}",
+        "run", "axis", "peak_unc", "final_unc", "overshoot", "settle_s", "rate_err", "pos_err", "peak_tau", "peak_dem", "sat_s"
+    );
+    for m in all {
+        let final_unc = m.uncommanded.iter().map(|d| d.last).fold(0.0, f64::max);
+        let settle = m.settling_time.map_or("-".to_string(), |t| format!("{t:.2}"));
+        println!(
+            "{:<6} {:<5} {:>11.4e} {:>11.4e} {:>8.1}% {:>8} {:>11.3e} {:>11.3e} {:>10.4} {:>10.4} {:>7.2}",
+            m.name,
+            m.axis.label(),
+            m.peak_uncommanded,
+            final_unc,
+            100.0 * m.overshoot,
+            settle,
+            m.final_rate_error,
+            m.final_position_error,
+            m.peak_torque,
+            m.peak_torque_demand,
+            m.time_at_torque_limit
+        );
+        for d in &m.uncommanded {
+            println!(
+                "         {:<7} peak {:>11.4e}  final {:>11.4e}  peak rate {:>11.4e}",
+                d.coordinate, d.peak, d.last, d.peak_rate
+            );
+        }
+    }
+}
+
+fn compare(scenarios: &[PathBuf], params: Option<&Path>, json: bool) -> Result<(), String> {
+    let params = load_params(params)?;
+    let mut all = Vec::new();
+    for path in scenarios {
+        let scenario = load_scenario(path)?;
+        let samples = simulate(params.clone(), &scenario).map_err(|e| format!("{}: {e}", path.display()))?;
+        all.push(measure(&scenario, &samples));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&all).map_err(|e| e.to_string())?);
+    } else {
+        print_table(&all);
+    }
+    Ok(())
+}
+
+fn bench(repeat: u32) -> Result<(), String> {
+    let scenario = Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?;
+    println!("40 s loaded θ̇ step (fig11), one core, best of {repeat}:");
+    for fidelity in [Fidelity::Simplified, Fidelity::Full] {
+        let mut sc = scenario.clone();
+        sc.fidelity = fidelity;
+        let mut best = f64::INFINITY;
+        let mut samples = 0u64;
+        for _ in 0..repeat.max(1) {
+            let mut sim = Simulation::new(Params::default(), &sc).map_err(|e| e.to_string())?;
+            let start = Instant::now();
+            sim.run_until(sc.duration, |_| {}).map_err(|e| e.to_string())?;
+            best = best.min(start.elapsed().as_secs_f64());
+            samples = sim.state().sample;
+        }
+        let substeps = u64::from(Params::default().numerics.substeps);
+        println!(
+            "  {:<10} {:>9.0} samples/s {:>10.0} plant steps/s {:>8.0}× real time ({:.2} ms)",
+            format!("{fidelity:?}"),
+            samples as f64 / best,
+            (samples * substeps) as f64 / best,
+            sc.duration / best,
+            best * 1e3
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Run { scenario, csv, params } => run(scenario, csv, params.as_deref()),
+        Command::Compare { scenarios, params, json } => compare(scenarios, params.as_deref(), *json),
+        Command::Bench { repeat } => bench(*repeat),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rmsim: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
