@@ -178,6 +178,7 @@ impl<'a> PlantContext<'a> {
     /// Advances `x` by one classical Runge–Kutta step of `h` seconds, then applies the stick
     /// logic. Returns the servo outputs at the start of the step.
     pub fn rk4_step(&self, x: &mut PlantState, h: f64) -> ServoOutputs {
+        self.stick_before_step(x, h);
         let (k1, out) = self.derivative(x);
         let (k2, _) = self.derivative(&x.add_scaled(&k1, 0.5 * h));
         let (k3, _) = self.derivative(&x.add_scaled(&k2, 0.5 * h));
@@ -192,6 +193,59 @@ impl<'a> PlantContext<'a> {
         self.stick(&before, &mut next);
         *x = next;
         out
+    }
+
+    /// Before a sub-step: a body that friction would stop within the step, and that can be
+    /// held at rest, is stopped now. Without this a Runge–Kutta stage would see the rate
+    /// cross zero, flip the friction and chatter instead of sticking (Fig. 7's band `ε`,
+    /// sized to the rate friction removes in one sub-step).
+    fn stick_before_step(&self, x: &mut PlantState, h: f64) {
+        let p = self.params;
+        let motor_friction = self.motor_friction();
+        let mut scratch = ServoOutputs::default();
+        for j in 0..3 {
+            let v = x.qmd[j];
+            if v != 0.0 {
+                let (drive, _) = self.servo(x, j, 0.0, &mut scratch);
+                let margin = motor_friction.breakaway - drive.abs();
+                if margin >= 0.0 && v.abs() <= (h * margin / p.servo.jm).max(p.friction.motor_band) {
+                    x.qmd[j] = 0.0;
+                }
+            }
+        }
+        if x.qld.iter().all(|v| *v == 0.0) {
+            return;
+        }
+        let friction = self.link_friction();
+        let m = self.inertia.mass_matrix(&x.ql);
+        let candidates: Vec<usize> = (0..3)
+            .filter(|&j| {
+                let v = x.qld[j];
+                v != 0.0 && v.abs() <= (h * friction.breakaway / m[(j, j)]).max(p.friction.link_band)
+            })
+            .collect();
+        self.hold_links(x, &candidates);
+    }
+
+    /// Sets the rates of the candidate links to zero where the links can be held there.
+    fn hold_links(&self, x: &mut PlantState, candidates: &[usize]) {
+        if candidates.is_empty() {
+            return;
+        }
+        let p = self.params;
+        let mut trial = x.qld;
+        for &j in candidates {
+            trial[j] = 0.0;
+        }
+        let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &trial);
+        let tau_gear = Vector3::from_fn(|j, _| spring_torque(gear_deflection(x.qm[j], x.ql[j], p.servo.n), &p.servo));
+        let drive = tau_gear * p.servo.n - h;
+        let (_, held) = link_accelerations(&m, &drive, &trial, &self.link_friction());
+        for &j in candidates {
+            if held[j] {
+                x.qld[j] = 0.0;
+            }
+        }
     }
 
     /// The stick logic after a sub-step: rates that crossed zero or sit inside the band are
@@ -215,22 +269,7 @@ impl<'a> PlantContext<'a> {
                 v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < p.friction.link_band)
             })
             .collect();
-        if candidates.is_empty() {
-            return;
-        }
-        let mut trial = x.qld;
-        for &j in &candidates {
-            trial[j] = 0.0;
-        }
-        let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &trial);
-        let tau_gear = Vector3::from_fn(|j, _| spring_torque(gear_deflection(x.qm[j], x.ql[j], p.servo.n), &p.servo));
-        let drive = tau_gear * p.servo.n - h;
-        let (_, held) = link_accelerations(&m, &drive, &trial, &self.link_friction());
-        for &j in &candidates {
-            if held[j] {
-                x.qld[j] = 0.0;
-            }
-        }
+        self.hold_links(x, &candidates);
     }
 
     /// Total mechanical energy in J: link and motor kinetic energy plus spring energy.

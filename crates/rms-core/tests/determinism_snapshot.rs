@@ -1,0 +1,74 @@
+//! Determinism: the same input gives the same bits; a run saved at t, restored and
+//! continued ends with the same bits as an uninterrupted run.
+
+mod common;
+use common::scenario;
+use rms_core::{Params, Simulation, Snapshot, Telemetry};
+
+fn run_to_end(mut sim: Simulation, t_end: f64) -> (Vec<Telemetry>, Simulation) {
+    let mut out = Vec::new();
+    sim.run_until(t_end, |s| out.push(*s)).unwrap();
+    (out, sim)
+}
+
+#[test]
+fn same_input_same_bits() {
+    for name in ["fig14", "fig23", "fig31"] {
+        let sc = scenario(name);
+        let (a, sa) = run_to_end(Simulation::new(Params::default(), &sc).unwrap(), sc.duration);
+        let (b, sb) = run_to_end(Simulation::new(Params::default(), &sc).unwrap(), sc.duration);
+        assert_eq!(a, b, "{name}: telemetry differs");
+        assert_eq!(sa.state(), sb.state(), "{name}: final state differs");
+    }
+}
+
+#[test]
+fn saved_and_restored_run_continues_bit_for_bit() {
+    let sc = scenario("fig14");
+    let (_, uninterrupted) = run_to_end(Simulation::new(Params::default(), &sc).unwrap(), sc.duration);
+
+    let mut first = Simulation::new(Params::default(), &sc).unwrap();
+    first.run_until(12.3, |_| {}).unwrap();
+    // Through JSON text, as a saved file would be.
+    let text = serde_json::to_string(&first.snapshot()).unwrap();
+    drop(first);
+    let snapshot: Snapshot = serde_json::from_str(&text).unwrap();
+    let restored = Simulation::from_snapshot(snapshot).unwrap();
+    let (_, resumed) = run_to_end(restored, sc.duration);
+    assert_eq!(resumed.state(), uninterrupted.state());
+    assert_eq!(resumed.telemetry(), uninterrupted.telemetry());
+}
+
+#[test]
+fn replaying_the_applied_events_reproduces_the_run() {
+    use rms_core::{CommandMode, OperatorCommand, Profile};
+    let mut sc = scenario("fig13");
+    sc.command.level = 0.0;
+    let mut live = Simulation::new(Params::default(), &sc).unwrap();
+    let start = live.snapshot();
+    // An operator flying by hand: a few deflections and a gain change mid-run.
+    for (i, rates) in [[0.002, 0.0, 0.0], [0.0, 0.01, -0.005], [0.0, 0.0, 0.0]].iter().enumerate() {
+        live.set_operator_command(OperatorCommand {
+            mode: CommandMode::Cartesian,
+            rates: *rates,
+            profile: if i == 1 { Profile::Ramp { time: 2.0 } } else { Profile::Step },
+        })
+        .unwrap();
+        live.run_for(3.0 + i as f64, |_| {}).unwrap();
+        if i == 0 {
+            let mut s = *live.settings();
+            s.gains = rms_core::GainSet::Gain1.gains();
+            live.set_settings(s).unwrap();
+        }
+    }
+    // The log holds every event applied, the scenario's own included.
+    let mut start = start;
+    start.state.pending.clear();
+    let mut replay = Simulation::from_snapshot(start).unwrap();
+    for e in live.applied_events() {
+        replay.schedule(*e).unwrap();
+    }
+    replay.run_until(live.time() - 0.5 * Params::default().numerics.sample_period, |_| {}).unwrap();
+    assert_eq!(replay.state().plant, live.state().plant);
+    assert_eq!(replay.telemetry(), live.telemetry());
+}

@@ -1,0 +1,96 @@
+//! The rate limiting algorithm of section 2.2.2: Cartesian and joint limits, the same path
+//! at a lower rate, and limits that follow the payload.
+
+mod common;
+use common::{CONFIG_53, scenario};
+use approx::assert_relative_eq;
+use nalgebra::Vector3;
+use rms_core::kinematics::jacobian;
+use rms_core::rate_limit::{cartesian_scale, resolve};
+use rms_core::{CommandMode, ControlSettings, OperatorCommand, Params, Profile, Simulation};
+
+fn setup() -> (Params, Vector3<f64>, [f64; 3]) {
+    let p = Params::default();
+    let l = p.arm.lengths;
+    (p, Vector3::from(CONFIG_53), l)
+}
+
+#[test]
+fn cartesian_limits_scale_the_whole_command() {
+    let (p, q, l) = setup();
+    // Joint limits out of the way, to see the Cartesian step alone.
+    let lim = rms_core::params::RateLimitSet { joint: 10.0, ..p.rate_limits.unloaded };
+    // ẋ at twice its limit, and a small θ̇: r = 2, both scaled, direction kept.
+    let v = Vector3::new(0.001, 2.0 * lim.x_dot, 0.0);
+    let r = resolve(CommandMode::Cartesian, &v, &q, &l, &lim, &p.numerics);
+    assert_relative_eq!(r.cartesian_scale, 2.0, max_relative = 1e-12);
+    assert_relative_eq!(r.joint_scale, 1.0);
+    assert_relative_eq!(r.cartesian_rates, v / 2.0, epsilon = 1e-12);
+    // With Table 4's joint limit the joint step scales further, along the same path.
+    let lim = p.rate_limits.unloaded;
+    let r = resolve(CommandMode::Cartesian, &v, &q, &l, &lim, &p.numerics);
+    assert!(r.joint_scale > 1.0);
+    assert_relative_eq!(r.cartesian_rates, v / (2.0 * r.joint_scale), epsilon = 1e-12);
+}
+
+#[test]
+fn translational_speed_limit_applies_to_the_resultant() {
+    let p = Params::default();
+    let lim = p.rate_limits.unloaded;
+    // Each component below its own limit, the resultant 1.2 V_max above it.
+    let c = 1.2 * lim.v / 2f64.sqrt();
+    assert!(c < lim.x_dot);
+    assert_relative_eq!(cartesian_scale(&Vector3::new(0.0, c, c), &lim), 1.2, max_relative = 1e-12);
+    assert_relative_eq!(cartesian_scale(&Vector3::new(3.0 * lim.theta_dot, 0.0, 0.0), &lim), 3.0);
+    assert_eq!(cartesian_scale(&Vector3::new(0.5 * lim.theta_dot, 0.0, 0.0), &lim), 1.0);
+}
+
+#[test]
+fn joint_limit_scales_the_resolved_rates() {
+    let (p, q, l) = setup();
+    let lim = p.rate_limits.loaded;
+    // The loaded θ̇ step of the report: within θ̇max but the joint rates exceed θ̇ℓmax.
+    let v = Vector3::new(lim.theta_dot, 0.0, 0.0);
+    let r = resolve(CommandMode::Cartesian, &v, &q, &l, &lim, &p.numerics);
+    assert_eq!(r.cartesian_scale, 1.0);
+    assert!(r.joint_scale > 1.0, "the report: 'the actual commanded rate is slower'");
+    let fastest = r.joint_rates.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+    assert_relative_eq!(fastest, lim.joint, max_relative = 1e-12);
+    // Same path: the Cartesian rates stay parallel to the command.
+    assert_relative_eq!(r.cartesian_rates, v / r.joint_scale, epsilon = 1e-12);
+}
+
+#[test]
+fn joint_commands_are_limited_through_their_cartesian_image() {
+    let (p, q, l) = setup();
+    let lim = p.rate_limits.loaded;
+    let cmd = Vector3::new(0.0, 0.0, 0.01);
+    let r = resolve(CommandMode::Joint, &cmd, &q, &l, &lim, &p.numerics);
+    let v = jacobian(&q, &l) * cmd;
+    let expected_r = cartesian_scale(&v, &lim);
+    assert_relative_eq!(r.cartesian_scale, expected_r, max_relative = 1e-12);
+    let s = (cmd[2] / expected_r / lim.joint).max(1.0);
+    assert_relative_eq!(r.joint_rates, cmd / expected_r / s, epsilon = 1e-15);
+}
+
+#[test]
+fn limits_follow_the_payload() {
+    let mut sc = scenario("fig32");
+    sc.command.hold = None;
+    let mut sim = Simulation::new(Params::default(), &sc).unwrap();
+    sim.run_for(1.0, |_| {}).unwrap();
+    let unloaded = sim.telemetry().pose_rate_ref[1];
+    let limits = Params::default().rate_limits;
+    // Unloaded, the joint limit binds before ẋmax does at (53).
+    assert!(unloaded <= limits.unloaded.x_dot && unloaded > 2.0 * limits.loaded.x_dot, "{unloaded}");
+    let settings = ControlSettings { payload: true, ..*sim.settings() };
+    sim.set_settings(settings).unwrap();
+    sim.run_for(0.1, |_| {}).unwrap();
+    let loaded = sim.telemetry().pose_rate_ref[1];
+    assert!(loaded <= limits.loaded.x_dot * (1.0 + 1e-9), "{loaded}");
+    assert!(loaded < unloaded / 2.0);
+    sim.set_operator_command(OperatorCommand { mode: CommandMode::Cartesian, rates: [0.0; 3], profile: Profile::Step })
+        .unwrap();
+    sim.run_for(0.1, |_| {}).unwrap();
+    assert_eq!(sim.telemetry().pose_rate_ref, [0.0; 3]);
+}
