@@ -5,7 +5,7 @@
 //! - `rmsim bench` prints steps per second and the multiple of real time.
 
 use clap::{Parser, Subcommand};
-use rms_core::{csv, Fidelity, Measures, Params, Scenario, Simulation, Telemetry, measure};
+use rms_core::{Fidelity, Measures, Params, Scenario, Simulation, Telemetry, csv, measure};
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -97,7 +97,17 @@ fn run(scenario: &Path, out: &Path, params: Option<&Path>) -> Result<(), String>
 fn print_table(all: &[Measures]) {
     println!(
         "{:<6} {:<5} {:>11} {:>11} {:>9} {:>8} {:>11} {:>11} {:>10} {:>10} {:>7}",
-        "run", "axis", "peak_unc", "final_unc", "overshoot", "settle_s", "rate_err", "pos_err", "peak_tau", "peak_dem", "sat_s"
+        "run",
+        "axis",
+        "peak_unc",
+        "final_unc",
+        "overshoot",
+        "settle_s",
+        "rate_err",
+        "pos_err",
+        "peak_tau",
+        "peak_dem",
+        "sat_s"
     );
     for m in all {
         let final_unc = m.uncommanded.iter().map(|d| d.last).fold(0.0, f64::max);
@@ -141,9 +151,19 @@ fn compare(scenarios: &[PathBuf], params: Option<&Path>, json: bool) -> Result<(
     Ok(())
 }
 
+/// Link angles of every sample of `scenario` run with `substeps` plant steps per sample.
+fn link_angles(scenario: &Scenario, substeps: u32) -> Result<Vec<[f64; 3]>, String> {
+    let mut params = Params::default();
+    params.numerics.substeps = substeps;
+    Ok(simulate(params, scenario)?.iter().map(|s| s.ql).collect())
+}
+
 fn bench(repeat: u32) -> Result<(), String> {
     let scenario = Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?;
-    println!("40 s loaded θ̇ step (fig11), one core, best of {repeat}:");
+    let substeps = Params::default().numerics.substeps;
+    println!(
+        "40 s loaded θ̇ step (fig11, RMS controller), one core, best of {repeat}, {substeps} sub-steps per 8.75 ms:"
+    );
     for fidelity in [Fidelity::Simplified, Fidelity::Full] {
         let mut sc = scenario.clone();
         sc.fidelity = fidelity;
@@ -156,14 +176,23 @@ fn bench(repeat: u32) -> Result<(), String> {
             best = best.min(start.elapsed().as_secs_f64());
             samples = sim.state().sample;
         }
-        let substeps = u64::from(Params::default().numerics.substeps);
+        // Accuracy: the same run with an 8× finer plant step.
+        let coarse = link_angles(&sc, substeps)?;
+        let fine = link_angles(&sc, 8 * substeps)?;
+        let error = coarse
+            .iter()
+            .zip(&fine)
+            .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+            .fold(0.0, f64::max);
         println!(
-            "  {:<10} {:>9.0} samples/s {:>10.0} plant steps/s {:>8.0}× real time ({:.2} ms)",
+            "  {:<10} {:>9.0} samples/s {:>10.0} plant steps/s {:>7.0}× real time ({:.2} ms); \
+             link angles within {:.1e} rad of the 8× finer step",
             format!("{fidelity:?}"),
             samples as f64 / best,
-            (samples * substeps) as f64 / best,
+            (samples * u64::from(substeps)) as f64 / best,
             sc.duration / best,
-            best * 1e3
+            best * 1e3,
+            error
         );
     }
     Ok(())

@@ -88,7 +88,9 @@ impl OperatorCommand {
     pub fn validate(&self) -> Result<(), String> {
         for (i, r) in self.rates.iter().enumerate() {
             if !r.is_finite() || r.abs() > 1e3 {
-                return Err(format!("operator rate [{i}] = {r} is out of range: must be finite, |rate| <= 1000"));
+                return Err(format!(
+                    "operator rate [{i}] = {r} is out of range: must be finite, |rate| <= 1000"
+                ));
             }
         }
         self.profile.validate()

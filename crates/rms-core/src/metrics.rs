@@ -30,8 +30,8 @@ pub struct Measures {
     /// Largest peak position deviation of the uncommanded coordinates (rad or m; mixed
     /// units only for Cartesian commands, where each is also given alone).
     pub peak_uncommanded: f64,
-    /// Commanded rate level after the rate limits (rad/s or m/s), at the end of the
-    /// command phase.
+    /// Commanded rate level after the rate limits (rad/s or m/s): the largest commanded
+    /// rate of the command phase.
     pub commanded_rate: f64,
     /// Overshoot of the commanded rate during the command phase, as a fraction of the level.
     pub overshoot: f64,
@@ -86,10 +86,16 @@ pub fn measure(scenario: &Scenario, samples: &[Telemetry]) -> Measures {
     let start = scenario.command.start;
     let end = scenario.command.hold.map_or(f64::INFINITY, |h| start + h);
     let phase: Vec<&Telemetry> = samples.iter().filter(|s| s.t >= start && s.t < end).collect();
-    let commanded_rate = phase.last().map_or(0.0, |s| coordinate(s, joint, index).3);
+    // The level: the largest commanded rate of the phase (the rate limits may lower it
+    // later, near the edge of the workspace).
+    let commanded_rate = phase
+        .iter()
+        .map(|s| coordinate(s, joint, index).3)
+        .fold(0.0, |m: f64, r| if r.abs() > m.abs() { r } else { m });
     let level = commanded_rate.abs().max(f64::MIN_POSITIVE);
     let sign = if commanded_rate < 0.0 { -1.0 } else { 1.0 };
-    let peak_rate = phase.iter().map(|s| sign * coordinate(s, joint, index).1).fold(f64::NEG_INFINITY, f64::max);
+    let peak_rate =
+        phase.iter().map(|s| sign * coordinate(s, joint, index).1).fold(f64::NEG_INFINITY, f64::max);
     let overshoot = if phase.is_empty() { 0.0 } else { ((peak_rate - level) / level).max(0.0) };
     let outside = |s: &&Telemetry| {
         let (_, r, _, rr) = coordinate(s, joint, index);
@@ -105,9 +111,8 @@ pub fn measure(scenario: &Scenario, samples: &[Telemetry]) -> Measures {
         (r - rr, p - pr)
     });
     let period = if samples.len() > 1 { samples[1].t - samples[0].t } else { 0.0 };
-    let max_abs = |f: fn(&Telemetry) -> [f64; 3]| {
-        samples.iter().flat_map(|s| f(s)).map(f64::abs).fold(0.0, f64::max)
-    };
+    let max_abs =
+        |f: fn(&Telemetry) -> [f64; 3]| samples.iter().flat_map(f).map(f64::abs).fold(0.0, f64::max);
     Measures {
         name: scenario.name.clone(),
         axis: scenario.command.axis,

@@ -225,8 +225,20 @@ pub struct RateLimits {
 impl Default for RateLimits {
     fn default() -> Self {
         Self {
-            unloaded: RateLimitSet { x_dot: 0.36576, y_dot: 0.36576, v: 0.36576, theta_dot: 0.04, joint: 0.04 },
-            loaded: RateLimitSet { x_dot: 0.03048, y_dot: 0.03048, v: 0.03048, theta_dot: 0.003, joint: 0.003 },
+            unloaded: RateLimitSet {
+                x_dot: 0.36576,
+                y_dot: 0.36576,
+                v: 0.36576,
+                theta_dot: 0.04,
+                joint: 0.04,
+            },
+            loaded: RateLimitSet {
+                x_dot: 0.03048,
+                y_dot: 0.03048,
+                v: 0.03048,
+                theta_dot: 0.003,
+                joint: 0.003,
+            },
         }
     }
 }
@@ -417,7 +429,12 @@ impl Params {
         c.positive_each("arm.lengths", &a.lengths);
         c.positive_each("arm.masses", &a.masses);
         c.non_negative_each("arm.inertias", &a.inertias);
-        c.check(|| "arm.com_fraction".into(), a.com_fraction, (0.0..=1.0).contains(&a.com_fraction), "in [0, 1]");
+        c.check(
+            || "arm.com_fraction".into(),
+            a.com_fraction,
+            (0.0..=1.0).contains(&a.com_fraction),
+            "in [0, 1]",
+        );
         let p = &self.payload;
         c.non_negative("payload.mass", p.mass);
         c.non_negative("payload.inertia", p.inertia);
@@ -445,7 +462,12 @@ impl Params {
         c.positive("servo.l_d", s.l_d);
         c.positive("servo.k_d", s.k_d);
         let f = &self.friction;
-        c.check(|| "friction.stiction_ratio".into(), f.stiction_ratio, f.stiction_ratio >= 1.0, "finite and >= 1");
+        c.check(
+            || "friction.stiction_ratio".into(),
+            f.stiction_ratio,
+            f.stiction_ratio >= 1.0,
+            "finite and >= 1",
+        );
         c.positive("friction.nu_motor", f.nu_motor);
         c.positive("friction.nu_link", f.nu_link);
         c.positive("friction.motor_band", f.motor_band);

@@ -15,7 +15,7 @@ use crate::filters::TachFilter;
 use crate::friction::Friction;
 use crate::math::sgn;
 use crate::params::Params;
-use crate::spring::{gear_deflection, gear_torque_on_motor, spring_energy, spring_torque};
+use crate::spring::{forward_drive, gear_deflection, gear_torque_on_motor, spring_energy, spring_torque};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -37,7 +37,13 @@ pub struct PlantState {
 impl PlantState {
     /// At rest at link angles `ql` (rad) with gear deflections `deflection` (rad, motor side).
     pub fn at_rest(ql: Vector3<f64>, deflection: Vector3<f64>, n: f64) -> Self {
-        Self { ql, qld: Vector3::zeros(), qm: ql * n + deflection, qmd: Vector3::zeros(), filter: [[0.0; 4]; 3] }
+        Self {
+            ql,
+            qld: Vector3::zeros(),
+            qm: ql * n + deflection,
+            qmd: Vector3::zeros(),
+            filter: [[0.0; 4]; 3],
+        }
     }
 
     /// `self + h · rate`.
@@ -101,6 +107,25 @@ pub struct ServoOutputs {
     pub amplifier_saturated: [bool; 3],
     /// Tachometer stage limiter `L_I` active per joint (Full model).
     pub tach_limited: [bool; 3],
+    /// The forward/backdrive modes in use.
+    pub modes: ServoModes,
+    /// Gear switching function `θ̇m δ` per joint (forward drive where positive).
+    pub drive_switch: [f64; 3],
+    /// Torque-limit switching function `sgn(τm) θ̇m − 0.1758 rad/s` per joint (forward limit
+    /// where positive).
+    pub limit_switch: [f64; 3],
+}
+
+/// The Full model's forward/backdrive modes per joint, which switch the gear efficiency
+/// (23) and the torque limit. Within a sub-step they are held, and a sub-step across a
+/// switch is split at the switching instant, so that the integrator never steps over the
+/// discontinuity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ServoModes {
+    /// Gearbox in forward drive (`θ̇m δ > 0`), efficiency `1/η_F`; else `η_B`.
+    pub forward_drive: [bool; 3],
+    /// Forward-drive torque limit `T_F` in force; else `T_B`.
+    pub forward_limit: [bool; 3],
 }
 
 impl<'a> PlantContext<'a> {
@@ -122,8 +147,16 @@ impl<'a> PlantContext<'a> {
 
     /// The servo of joint `j` at motor rate `rate`: returns the motor's driving torque
     /// (applied motor torque minus the gear torque it feels) and the filter derivative.
+    /// `modes` holds the forward/backdrive modes; `None` takes them from the state.
     #[inline]
-    fn servo(&self, x: &PlantState, j: usize, rate: f64, out: &mut ServoOutputs) -> (f64, [f64; 4]) {
+    fn servo(
+        &self,
+        x: &PlantState,
+        j: usize,
+        rate: f64,
+        modes: Option<&ServoModes>,
+        out: &mut ServoOutputs,
+    ) -> (f64, [f64; 4]) {
         let s = &self.params.servo;
         let full = self.settings.full();
         let (tau_demand, filter_rate) = if self.settings.controller == ControllerKind::Off {
@@ -139,92 +172,175 @@ impl<'a> PlantContext<'a> {
             }
             ((u - s.kb * rate) * s.kt_over_rl, dx)
         };
+        let delta = gear_deflection(x.qm[j], x.ql[j], s.n);
+        out.limit_switch[j] = sgn(tau_demand) * rate - s.torque_mode_speed;
+        out.drive_switch[j] = rate * delta;
+        let (forward_limit, forward) = match modes {
+            Some(m) => (m.forward_limit[j], m.forward_drive[j]),
+            None => (out.limit_switch[j] > 0.0, forward_drive(rate, delta)),
+        };
+        out.modes.forward_limit[j] = forward_limit;
+        out.modes.forward_drive[j] = forward;
         let limit = if !self.settings.torque_limit {
             f64::INFINITY
-        } else if full && sgn(tau_demand) * rate <= s.torque_mode_speed {
+        } else if full && !forward_limit {
             s.t_b
         } else {
             s.t_f
         };
         let tau = tau_demand.clamp(-limit, limit);
-        let delta = gear_deflection(x.qm[j], x.ql[j], s.n);
         let tau_g = spring_torque(delta, s);
         out.tau_demand[j] = tau_demand;
         out.tau[j] = tau;
         out.tau_limit[j] = limit;
         out.tau_gear[j] = tau_g;
         out.torque_saturated[j] = tau != tau_demand;
-        (tau - gear_torque_on_motor(tau_g, rate, delta, s, full), filter_rate)
+        (tau - gear_torque_on_motor(tau_g, forward, s, full), filter_rate)
     }
 
     /// The time derivative of the plant state, and the servo outputs at this instant.
     pub fn derivative(&self, x: &PlantState) -> (PlantState, ServoOutputs) {
+        let (dx, out, _) = self.evaluate(x, None);
+        (dx, out)
+    }
+
+    /// [`Self::derivative`] with the modes held (or from the state), and the diagonal of
+    /// the mass matrix in kg m².
+    fn evaluate(
+        &self,
+        x: &PlantState,
+        modes: Option<&ServoModes>,
+    ) -> (PlantState, ServoOutputs, Vector3<f64>) {
         let s = &self.params.servo;
         let mut out = ServoOutputs::default();
-        let mut dx = PlantState { ql: x.qld, qld: Vector3::zeros(), qm: x.qmd, qmd: Vector3::zeros(), filter: [[0.0; 4]; 3] };
+        let mut dx = PlantState {
+            ql: x.qld,
+            qld: Vector3::zeros(),
+            qm: x.qmd,
+            qmd: Vector3::zeros(),
+            filter: [[0.0; 4]; 3],
+        };
         let motor_friction = self.motor_friction();
         for j in 0..3 {
             let rate = x.qmd[j];
-            let (drive, filter_rate) = self.servo(x, j, rate, &mut out);
+            let (drive, filter_rate) = self.servo(x, j, rate, modes, &mut out);
             dx.filter[j] = filter_rate;
             dx.qmd[j] = motor_acceleration(drive, rate, &motor_friction, s.jm);
         }
         let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &x.qld);
         let drive = out.tau_gear * s.n - h;
         dx.qld = link_accelerations(&m, &drive, &x.qld, &self.link_friction()).0;
-        (dx, out)
+        (dx, out, m.diagonal())
     }
 
-    /// Advances `x` by one classical Runge–Kutta step of `h` seconds, then applies the stick
-    /// logic. Returns the servo outputs at the start of the step.
-    pub fn rk4_step(&self, x: &mut PlantState, h: f64) -> ServoOutputs {
-        self.stick_before_step(x, h);
-        let (k1, out) = self.derivative(x);
-        let (k2, _) = self.derivative(&x.add_scaled(&k1, 0.5 * h));
-        let (k3, _) = self.derivative(&x.add_scaled(&k2, 0.5 * h));
-        let (k4, _) = self.derivative(&x.add_scaled(&k3, h));
-        let before = *x;
-        let mut next = *x;
+    /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, modes held.
+    fn rk4(&self, x: &PlantState, k1: &PlantState, h: f64, modes: Option<&ServoModes>) -> PlantState {
+        let (k2, _, _) = self.evaluate(&x.add_scaled(k1, 0.5 * h), modes);
+        let (k3, _, _) = self.evaluate(&x.add_scaled(&k2, 0.5 * h), modes);
+        let (k4, _, _) = self.evaluate(&x.add_scaled(&k3, h), modes);
         let w = h / 6.0;
-        next = next.add_scaled(&k1, w);
-        next = next.add_scaled(&k2, 2.0 * w);
-        next = next.add_scaled(&k3, 2.0 * w);
-        next = next.add_scaled(&k4, w);
+        x.add_scaled(k1, w).add_scaled(&k2, 2.0 * w).add_scaled(&k3, 2.0 * w).add_scaled(&k4, w)
+    }
+
+    /// Advances `x` by one sub-step of `h` seconds, then applies the stick logic. Returns
+    /// the servo outputs at the start of the step.
+    pub fn rk4_step(&self, x: &mut PlantState, h: f64) -> ServoOutputs {
+        let (mut k1, mut out, diagonal) = self.evaluate(x, None);
+        if self.stick_before_step(x, h, &diagonal) {
+            (k1, out) = self.derivative(x);
+        }
+        let before = *x;
+        let mut next = if self.settings.full() {
+            self.rk4_across_switches(x, &k1, &out, h)
+        } else {
+            self.rk4(x, &k1, h, None)
+        };
         self.stick(&before, &mut next);
         *x = next;
         out
+    }
+
+    /// A Full-model sub-step with the forward/backdrive modes held; if a mode switches
+    /// during it, the step is split at the switching instant (found by interpolating the
+    /// switching function) and the rest taken in the new mode.
+    fn rk4_across_switches(
+        &self,
+        x: &PlantState,
+        k1: &PlantState,
+        start: &ServoOutputs,
+        h: f64,
+    ) -> PlantState {
+        let modes = start.modes;
+        let next = self.rk4(x, k1, h, Some(&modes));
+        let (_, end, _) = self.evaluate(&next, None);
+        if end.modes == modes {
+            return next;
+        }
+        // The earliest switch, by linear interpolation of each switching function.
+        let mut frac = 1.0f64;
+        let mut after = modes;
+        for j in 0..3 {
+            for (switched, g0, g1) in [
+                (
+                    end.modes.forward_drive[j] != modes.forward_drive[j],
+                    start.drive_switch[j],
+                    end.drive_switch[j],
+                ),
+                (
+                    end.modes.forward_limit[j] != modes.forward_limit[j],
+                    start.limit_switch[j],
+                    end.limit_switch[j],
+                ),
+            ] {
+                if switched && g0 != g1 {
+                    frac = frac.min((g0 / (g0 - g1)).clamp(0.0, 1.0));
+                }
+            }
+        }
+        for j in 0..3 {
+            after.forward_drive[j] = end.modes.forward_drive[j];
+            after.forward_limit[j] = end.modes.forward_limit[j];
+        }
+        if frac <= 0.0 || frac >= 1.0 {
+            return next;
+        }
+        let mid = self.rk4(x, k1, frac * h, Some(&modes));
+        let (k1_mid, _, _) = self.evaluate(&mid, Some(&after));
+        self.rk4(&mid, &k1_mid, (1.0 - frac) * h, Some(&after))
     }
 
     /// Before a sub-step: a body that friction would stop within the step, and that can be
     /// held at rest, is stopped now. Without this a Runge–Kutta stage would see the rate
     /// cross zero, flip the friction and chatter instead of sticking (Fig. 7's band `ε`,
     /// sized to the rate friction removes in one sub-step).
-    fn stick_before_step(&self, x: &mut PlantState, h: f64) {
+    /// `mass_diagonal` is that of the mass matrix at `x`. Returns whether a rate changed.
+    fn stick_before_step(&self, x: &mut PlantState, h: f64, mass_diagonal: &Vector3<f64>) -> bool {
         let p = self.params;
         let motor_friction = self.motor_friction();
+        let motor_reach = (h * motor_friction.breakaway / p.servo.jm).max(p.friction.motor_band);
+        let mut changed = false;
         let mut scratch = ServoOutputs::default();
         for j in 0..3 {
             let v = x.qmd[j];
-            if v != 0.0 {
-                let (drive, _) = self.servo(x, j, 0.0, &mut scratch);
+            if v != 0.0 && v.abs() <= motor_reach {
+                let (drive, _) = self.servo(x, j, 0.0, None, &mut scratch);
                 let margin = motor_friction.breakaway - drive.abs();
                 if margin >= 0.0 && v.abs() <= (h * margin / p.servo.jm).max(p.friction.motor_band) {
                     x.qmd[j] = 0.0;
+                    changed = true;
                 }
             }
         }
-        if x.qld.iter().all(|v| *v == 0.0) {
-            return;
-        }
         let friction = self.link_friction();
-        let m = self.inertia.mass_matrix(&x.ql);
         let candidates: Vec<usize> = (0..3)
             .filter(|&j| {
                 let v = x.qld[j];
-                v != 0.0 && v.abs() <= (h * friction.breakaway / m[(j, j)]).max(p.friction.link_band)
+                v != 0.0 && v.abs() <= (h * friction.breakaway / mass_diagonal[j]).max(p.friction.link_band)
             })
             .collect();
+        let before = x.qld;
         self.hold_links(x, &candidates);
+        changed || x.qld != before
     }
 
     /// Sets the rates of the candidate links to zero where the links can be held there.
@@ -238,7 +354,8 @@ impl<'a> PlantContext<'a> {
             trial[j] = 0.0;
         }
         let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &trial);
-        let tau_gear = Vector3::from_fn(|j, _| spring_torque(gear_deflection(x.qm[j], x.ql[j], p.servo.n), &p.servo));
+        let tau_gear =
+            Vector3::from_fn(|j, _| spring_torque(gear_deflection(x.qm[j], x.ql[j], p.servo.n), &p.servo));
         let drive = tau_gear * p.servo.n - h;
         let (_, held) = link_accelerations(&m, &drive, &trial, &self.link_friction());
         for &j in candidates {
@@ -257,7 +374,7 @@ impl<'a> PlantContext<'a> {
         for j in 0..3 {
             let (v0, v1) = (before.qmd[j], x.qmd[j]);
             if v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < p.friction.motor_band) {
-                let (drive, _) = self.servo(x, j, 0.0, &mut scratch);
+                let (drive, _) = self.servo(x, j, 0.0, None, &mut scratch);
                 if drive.abs() <= motor_friction.breakaway {
                     x.qmd[j] = 0.0;
                 }
@@ -351,7 +468,45 @@ fn solve_constrained(m: &Matrix3<f64>, rhs: &Vector3<f64>, held: &[bool; 3]) -> 
             b[j] = 0.0;
         }
     }
-    // The reduced matrix is symmetric positive definite; a failure means a non-finite state,
-    // which the runaway check then reports.
-    a.cholesky().map_or_else(|| Vector3::repeat(f64::NAN), |c| c.solve(&b))
+    solve_spd3(&a, &b)
+}
+
+/// Solves `A x = b` for a symmetric positive definite 3×3 `A` by an unrolled Cholesky
+/// factorisation. A matrix that is not positive definite (only with a non-finite state)
+/// gives NaN, which the runaway check then reports.
+#[inline]
+fn solve_spd3(a: &Matrix3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+    let l11 = a[(0, 0)].sqrt();
+    let l21 = a[(1, 0)] / l11;
+    let l31 = a[(2, 0)] / l11;
+    let l22 = (a[(1, 1)] - l21 * l21).sqrt();
+    let l32 = (a[(2, 1)] - l31 * l21) / l22;
+    let l33 = (a[(2, 2)] - l31 * l31 - l32 * l32).sqrt();
+    // L y = b, then Lᵀ x = y.
+    let y1 = b[0] / l11;
+    let y2 = (b[1] - l21 * y1) / l22;
+    let y3 = (b[2] - l31 * y1 - l32 * y2) / l33;
+    let x3 = y3 / l33;
+    let x2 = (y2 - l32 * x3) / l22;
+    let x1 = (y1 - l21 * x2 - l31 * x3) / l11;
+    Vector3::new(x1, x2, x3)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unrolled_cholesky_solves_like_nalgebra() {
+        let m = Matrix3::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
+        let b = Vector3::new(1.0, -2.0, 0.5);
+        let x = solve_spd3(&m, &b);
+        assert!((m * x - b).norm() < 1e-14);
+        let held = [false, true, false];
+        let a = solve_constrained(&m, &b, &held);
+        assert_eq!(a[1], 0.0);
+        // Rows 0 and 2 hold with a1 = 0.
+        assert!((m[(0, 0)] * a[0] + m[(0, 2)] * a[2] - b[0]).abs() < 1e-14);
+        assert!((m[(2, 0)] * a[0] + m[(2, 2)] * a[2] - b[2]).abs() < 1e-14);
+    }
 }

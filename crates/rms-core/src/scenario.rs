@@ -152,7 +152,9 @@ impl Scenario {
         for (i, a) in self.initial_angles.iter().enumerate() {
             finite(&format!("initial_angles[{i}]"), *a)?;
             if a.abs() > 10.0 {
-                return Err(format!("scenario `initial_angles[{i}]` = {a} rad is out of range: |angle| <= 10"));
+                return Err(format!(
+                    "scenario `initial_angles[{i}]` = {a} rad is out of range: |angle| <= 10"
+                ));
             }
         }
         for (i, d) in self.initial_gear_deflection.iter().enumerate() {
@@ -160,7 +162,10 @@ impl Scenario {
         }
         finite("command.level", self.command.level)?;
         if self.command.level.abs() > 1e3 {
-            return Err(format!("scenario `command.level` = {} is out of range: |level| <= 1000", self.command.level));
+            return Err(format!(
+                "scenario `command.level` = {} is out of range: |level| <= 1000",
+                self.command.level
+            ));
         }
         if !(self.command.start.is_finite() && self.command.start >= 0.0) {
             return Err(format!("scenario `command.start` = {} s must be >= 0", self.command.start));
@@ -173,7 +178,10 @@ impl Scenario {
         self.command.profile.validate().map_err(|e| format!("scenario `command.profile`: {e}"))?;
         self.gains.gains().validate().map_err(|e| format!("scenario `gains`: {e}"))?;
         if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e5) {
-            return Err(format!("scenario `duration` = {} s is out of range: must be in (0, 100000]", self.duration));
+            return Err(format!(
+                "scenario `duration` = {} s is out of range: must be in (0, 100000]",
+                self.duration
+            ));
         }
         Ok(())
     }

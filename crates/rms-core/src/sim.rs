@@ -69,7 +69,11 @@ impl fmt::Display for StopReason {
                 "simulation stopped at t = {:.4} s: {} = {:.6e} is beyond the runaway limit {:e}",
                 self.t, self.quantity, self.value, limit
             ),
-            None => write!(f, "simulation stopped at t = {:.4} s: {} is not finite ({})", self.t, self.quantity, self.value),
+            None => write!(
+                f,
+                "simulation stopped at t = {:.4} s: {} is not finite ({})",
+                self.t, self.quantity, self.value
+            ),
         }
     }
 }
@@ -396,7 +400,14 @@ impl Simulation {
     fn resolved(&self, t: f64, q_des: &Vector3<f64>) -> ResolvedRate {
         let limits = self.params.rate_limits_for(self.state.settings.payload);
         let rates = Vector3::from(self.state.shaper.rates(t));
-        resolve(self.state.shaper.command.mode, &rates, q_des, &self.params.arm.lengths, &limits, &self.params.numerics)
+        resolve(
+            self.state.shaper.command.mode,
+            &rates,
+            q_des,
+            &self.params.arm.lengths,
+            &limits,
+            &self.params.numerics,
+        )
     }
 
     /// The desired trajectory at the current sample, and the resolved rate.
@@ -406,8 +417,11 @@ impl Simulation {
         let now = self.resolved(t, &self.state.q_des);
         let q_next = self.state.q_des + now.joint_rates * period;
         let next = self.resolved(t + period, &q_next);
-        let desired =
-            Desired { q: self.state.q_des, qd: now.joint_rates, qdd: (next.joint_rates - now.joint_rates) / period };
+        let desired = Desired {
+            q: self.state.q_des,
+            qd: now.joint_rates,
+            qdd: (next.joint_rates - now.joint_rates) / period,
+        };
         (desired, now)
     }
 
@@ -515,12 +529,22 @@ impl Simulation {
                 let bad = !v.is_finite() || limit.is_some_and(|l| v.abs() > l);
                 if bad {
                     let limit = if v.is_finite() { limit } else { None };
-                    return Some(StopReason { t, quantity: format!("{name} of joint {}", j + 1), value: v, limit });
+                    return Some(StopReason {
+                        t,
+                        quantity: format!("{name} of joint {}", j + 1),
+                        value: v,
+                        limit,
+                    });
                 }
             }
         }
         if !p.is_finite() {
-            return Some(StopReason { t, quantity: "tachometer filter state".into(), value: f64::NAN, limit: None });
+            return Some(StopReason {
+                t,
+                quantity: "tachometer filter state".into(),
+                value: f64::NAN,
+                limit: None,
+            });
         }
         None
     }

@@ -47,13 +47,19 @@ pub fn spring_energy(delta: f64, s: &ServoParams) -> f64 {
     }
 }
 
-/// The spring torque as the motor feels it (23): divided by `η_F` in forward drive
-/// (`θ̇m δ > 0`), multiplied by `η_B` in backdrive; unchanged with unit efficiency.
+/// Gearbox forward drive (`θ̇m δ > 0`): the motor drives the load. Otherwise backdrive.
 #[inline]
-pub fn gear_torque_on_motor(tau_g: f64, motor_rate: f64, delta: f64, s: &ServoParams, efficiency: bool) -> f64 {
+pub fn forward_drive(motor_rate: f64, delta: f64) -> bool {
+    motor_rate * delta > 0.0
+}
+
+/// The spring torque as the motor feels it (23): divided by `η_F` in forward drive,
+/// multiplied by `η_B` in backdrive; unchanged with unit efficiency (`efficiency = false`).
+#[inline]
+pub fn gear_torque_on_motor(tau_g: f64, forward: bool, s: &ServoParams, efficiency: bool) -> f64 {
     if !efficiency {
         tau_g
-    } else if motor_rate * delta > 0.0 {
+    } else if forward {
         tau_g / s.eta_f
     } else {
         tau_g * s.eta_b

@@ -49,7 +49,12 @@ fn energy_never_increases_with_friction() {
     for payload in [true, false] {
         let e = energies(Params::default(), payload, [4.0, -3.0, 2.5], 30.0);
         for w in e.windows(2) {
-            assert!(w[1] <= w[0] * (1.0 + 1e-12) + 1e-12, "energy rose from {} to {} J (payload {payload})", w[0], w[1]);
+            assert!(
+                w[1] <= w[0] * (1.0 + 1e-12) + 1e-12,
+                "energy rose from {} to {} J (payload {payload})",
+                w[0],
+                w[1]
+            );
         }
         assert!(e.last().unwrap() < &(0.5 * e[0]), "friction dissipates: {} -> {}", e[0], e.last().unwrap());
     }

@@ -3,8 +3,8 @@
 
 mod common;
 use common::coasting;
-use rms_core::{Params, Simulation};
 use rms_core::params::ServoParams;
+use rms_core::{Params, Simulation};
 
 /// The deflection inside the backlash band at which the spring carries `torque` N m.
 fn deflection_for(torque: f64) -> f64 {

@@ -27,7 +27,10 @@ fn out_of_range_fields_are_named() {
         (r#"{"servo": {"eta_f": 1.5}}"#, "servo.eta_f"),
         (r#"{"arm": {"lengths": [7.3, 0, 1.8]}}"#, "arm.lengths[1]"),
         (r#"{"numerics": {"substeps": 0}}"#, "numerics.substeps"),
-        (r#"{"rate_limits": {"loaded": {"x_dot": -1, "y_dot": 1, "v": 1, "theta_dot": 1, "joint": 1}}}"#, "rate_limits.loaded.x_dot"),
+        (
+            r#"{"rate_limits": {"loaded": {"x_dot": -1, "y_dot": 1, "v": 1, "theta_dot": 1, "joint": 1}}}"#,
+            "rate_limits.loaded.x_dot",
+        ),
     ] {
         match Params::from_json(text) {
             Err(e @ ParamError::OutOfRange { .. }) => {
@@ -55,7 +58,9 @@ fn malformed_files_say_what_is_wrong() {
 fn bad_scenarios_and_gains_are_rejected_and_change_nothing() {
     let mut sc = scenario("fig13");
     sc.duration = f64::NAN;
-    assert!(matches!(Simulation::new(Params::default(), &sc), Err(SimError::Input(m)) if m.contains("duration")));
+    assert!(
+        matches!(Simulation::new(Params::default(), &sc), Err(SimError::Input(m)) if m.contains("duration"))
+    );
 
     let sc = scenario("fig13");
     let mut sim = Simulation::new(Params::default(), &sc).unwrap();

@@ -2,8 +2,8 @@
 //! at a lower rate, and limits that follow the payload.
 
 mod common;
-use common::{CONFIG_53, scenario};
 use approx::assert_relative_eq;
+use common::{CONFIG_53, scenario};
 use nalgebra::Vector3;
 use rms_core::kinematics::jacobian;
 use rms_core::rate_limit::{cartesian_scale, resolve};
@@ -89,8 +89,12 @@ fn limits_follow_the_payload() {
     let loaded = sim.telemetry().pose_rate_ref[1];
     assert!(loaded <= limits.loaded.x_dot * (1.0 + 1e-9), "{loaded}");
     assert!(loaded < unloaded / 2.0);
-    sim.set_operator_command(OperatorCommand { mode: CommandMode::Cartesian, rates: [0.0; 3], profile: Profile::Step })
-        .unwrap();
+    sim.set_operator_command(OperatorCommand {
+        mode: CommandMode::Cartesian,
+        rates: [0.0; 3],
+        profile: Profile::Step,
+    })
+    .unwrap();
     sim.run_for(0.1, |_| {}).unwrap();
     assert_eq!(sim.telemetry().pose_rate_ref, [0.0; 3]);
 }

@@ -17,7 +17,11 @@ fn straight_arm_commanded_along_itself_stays_finite_and_is_reported() {
         sim.run_until(sc.duration, |s| {
             flagged |= s.near_singular;
             assert!(s.qld_des.iter().all(|w| w.is_finite()));
-            assert!(s.qld_des.iter().all(|w| w.abs() <= Params::default().rate_limits.unloaded.joint * (1.0 + 1e-12)));
+            assert!(
+                s.qld_des
+                    .iter()
+                    .all(|w| w.abs() <= Params::default().rate_limits.unloaded.joint * (1.0 + 1e-12))
+            );
         })
         .unwrap();
         assert!(flagged, "{axis:?}: the singular configuration must be reported");

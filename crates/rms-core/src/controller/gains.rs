@@ -70,7 +70,10 @@ impl Gains {
             ("kv_motor", "V s/rad", self.kv_motor),
         ] {
             if !(v.is_finite() && (0.0..=Self::MAX).contains(&v)) {
-                return Err(format!("gain `{name}` = {v} {unit} is out of range: must be in [0, {:e}]", Self::MAX));
+                return Err(format!(
+                    "gain `{name}` = {v} {unit} is out of range: must be in [0, {:e}]",
+                    Self::MAX
+                ));
             }
         }
         Ok(())

@@ -13,7 +13,7 @@ mod modified;
 mod rms;
 
 pub use gains::{GainSet, Gains};
-pub use modified::{modified_motor_reference, FrictionCompensation, InverseSpringForm};
+pub use modified::{FrictionCompensation, InverseSpringForm, modified_motor_reference};
 pub use rms::command_shaping;
 
 use crate::dynamics::ArmInertia;

@@ -71,8 +71,8 @@ pub fn modified_motor_reference(
         FrictionCompensation::Desired => Some(desired.qd),
         FrictionCompensation::Off => None,
     };
-    let link_comp =
-        comp_rate.map_or_else(Vector3::zeros, |v| v.map(|w| banded(s.t_of, w, params.modified.link_comp_band)));
+    let link_comp = comp_rate
+        .map_or_else(Vector3::zeros, |v| v.map(|w| banded(s.t_of, w, params.modified.link_comp_band)));
     let tau_link = inertia.mass_matrix(&desired.q) * accel + link_comp;
     let motor_friction = if settings.full() && settings.brake { s.t_mf + s.t_br } else { s.t_mf };
     let mut qm_des = Vector3::zeros();
