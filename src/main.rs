@@ -12,6 +12,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod figures;
+mod report;
+
 #[derive(Parser)]
 #[command(name = "rmsim", version, about = "Flexible-joint Shuttle RMS arm simulator (NASA-CR-188176)")]
 struct Cli {
@@ -43,6 +46,22 @@ enum Command {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Draw every scenario (PNG and SVG), the compared pairs and the configurations, and
+    /// optionally write the report beside the report's claims.
+    Figures {
+        /// Output directory for the figures.
+        #[arg(long)]
+        out: PathBuf,
+        /// Write the report (Markdown) to this file, with image links relative to it.
+        #[arg(long)]
+        report: Option<PathBuf>,
+        /// Directory of the scenarios.
+        #[arg(long, default_value = "assets/scenarios")]
+        scenarios: PathBuf,
+        /// The report's claims and their checks.
+        #[arg(long, default_value = "assets/report_claims.json")]
+        claims: PathBuf,
     },
     /// Measure simulation speed on the 40 s loaded θ̇ step (Fig. 11), Simplified and Full.
     Bench {
@@ -204,6 +223,11 @@ fn main() -> ExitCode {
         Command::Run { scenario, csv, params } => run(scenario, csv, params.as_deref()),
         Command::Compare { scenarios, params, json } => compare(scenarios, params.as_deref(), *json),
         Command::Bench { repeat } => bench(*repeat),
+        Command::Figures { out, report, scenarios, claims } => read(claims).and_then(|text| {
+            let n = report::figures(scenarios, out, report.as_deref(), &text)?;
+            println!("{n} figures written to {}", out.display());
+            Ok(())
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
