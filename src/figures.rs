@@ -61,7 +61,7 @@ fn line(
 
 /// The limit lines `±T` of joint `j`, if the torque limit was on.
 fn limit_lines(samples: &[Telemetry], j: usize) -> Vec<Series> {
-    if samples.iter().any(|s| !s.tau_limit[j].is_finite()) {
+    if samples.iter().any(|s| s.tau_limit[j] == 0.0) {
         return Vec::new();
     }
     [1.0, -1.0]

@@ -55,7 +55,8 @@ pub struct StopReason {
     pub t: f64,
     /// The quantity, e.g. `motor rate of joint 2`.
     pub quantity: String,
-    /// Its value (may be NaN or infinite).
+    /// Its value (may be NaN or infinite; in JSON then `"NaN"`, `"inf"` or `"-inf"`).
+    #[serde(with = "non_finite")]
     pub value: f64,
     /// The bound it passed, if it was a runaway rather than a non-finite value.
     pub limit: Option<f64>,
@@ -79,6 +80,45 @@ impl fmt::Display for StopReason {
 }
 
 impl std::error::Error for StopReason {}
+
+/// Serde for an `f64` that may be non-finite: JSON has no NaN or infinity, so those are
+/// written as the strings `"NaN"`, `"inf"`, `"-inf"`.
+mod non_finite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("NaN")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Number(f64),
+        Text(String),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        match Repr::deserialize(d)? {
+            Repr::Number(v) => Ok(v),
+            Repr::Text(t) => match t.as_str() {
+                "NaN" => Ok(f64::NAN),
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                other => Err(serde::de::Error::custom(format!(
+                    "expected a number, \"NaN\", \"inf\" or \"-inf\", got \"{other}\""
+                ))),
+            },
+        }
+    }
+}
 
 /// Errors creating or driving a simulation.
 #[derive(Debug, Clone, PartialEq)]
@@ -180,7 +220,7 @@ pub struct Telemetry {
     pub tau: [f64; 3],
     /// Motor torque demanded (before the torque limit) in N m.
     pub tau_demand: [f64; 3],
-    /// Torque limit in force in N m (infinite when the limit is off).
+    /// Torque limit in force in N m (`T_F` or `T_B`); zero when the torque limit is off.
     pub tau_limit: [f64; 3],
     /// Gear deflections `δ = θm − N θℓ` in rad (the backlash band is `±Δ`).
     pub gear_deflection: [f64; 3],
@@ -577,7 +617,7 @@ impl Simulation {
             qm_des: arr(out.qm_des),
             tau: arr(servo.tau),
             tau_demand: arr(servo.tau_demand),
-            tau_limit: arr(servo.tau_limit),
+            tau_limit: arr(servo.tau_limit.map(|l| if l.is_finite() { l } else { 0.0 })),
             gear_deflection: arr(p.gear_deflection(n)),
             tau_gear: arr(servo.tau_gear),
             u_digital: arr(out.u_digital),

@@ -1,0 +1,199 @@
+//! The messages: commands in (UI → worker), replies out (worker → UI), as JSON text.
+
+use rms_core::params::RateLimitSet;
+use rms_core::{ControlSettings, Event, OperatorCommand, Params, Scenario, Snapshot, StopReason, Telemetry};
+use serde::{Deserialize, Serialize};
+
+/// How fast simulated time runs against the wall clock.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Speed {
+    /// A multiple of real time.
+    Times {
+        /// Simulated seconds per wall-clock second, in `(0, 1000]`.
+        multiple: f64,
+    },
+    /// As fast as the machine steps, within each tick's time budget.
+    AsFastAsPossible,
+}
+
+impl Speed {
+    /// The choices the UI offers: 0.1×, 0.25×, 0.5×, 1×, 2×, 5×, 10×, as fast as possible.
+    pub const CHOICES: [Speed; 8] = [
+        Speed::Times { multiple: 0.1 },
+        Speed::Times { multiple: 0.25 },
+        Speed::Times { multiple: 0.5 },
+        Speed::Times { multiple: 1.0 },
+        Speed::Times { multiple: 2.0 },
+        Speed::Times { multiple: 5.0 },
+        Speed::Times { multiple: 10.0 },
+        Speed::AsFastAsPossible,
+    ];
+
+    /// A short label, e.g. `0.25×` or `max`.
+    pub fn label(&self) -> String {
+        match self {
+            Speed::Times { multiple } => format!("{multiple}×"),
+            Speed::AsFastAsPossible => "max".to_string(),
+        }
+    }
+
+    /// Checks the multiple is finite and in `(0, 1000]`.
+    pub fn validate(&self) -> Result<(), String> {
+        match *self {
+            Speed::Times { multiple } if !(multiple.is_finite() && multiple > 0.0 && multiple <= 1000.0) => {
+                Err(format!("speed {multiple}× is out of range: must be in (0, 1000]"))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+impl Default for Speed {
+    fn default() -> Self {
+        Speed::Times { multiple: 1.0 }
+    }
+}
+
+/// A recorded run: its starting state and every event applied, in order. Replaying it
+/// gives the same bits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Replay {
+    /// Format tag, `rms-replay-1`.
+    pub format: String,
+    /// Scenario name the run started from.
+    pub scenario: String,
+    /// The state at the start (no pending events).
+    pub start: Snapshot,
+    /// The events, with the time each took effect.
+    pub events: Vec<Event>,
+    /// Simulated time at the end of the recording in s.
+    pub end: f64,
+}
+
+impl Replay {
+    /// The format tag of this version.
+    pub const FORMAT: &'static str = "rms-replay-1";
+}
+
+/// A command to the worker.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Command {
+    /// The hand controller moved.
+    Operator {
+        /// The new hand-controller command.
+        command: OperatorCommand,
+    },
+    /// Controller, gains, filter, fidelity, torque limit or payload changed.
+    Settings {
+        /// The new settings.
+        settings: ControlSettings,
+    },
+    /// Load a scenario: it sets everything and restarts from its initial state.
+    Scenario {
+        /// The scenario.
+        scenario: Box<Scenario>,
+    },
+    /// Replace the parameter set and restart the current scenario.
+    Params {
+        /// The parameter set.
+        params: Box<Params>,
+    },
+    /// Run (paced at the speed).
+    Run,
+    /// Pause.
+    Pause,
+    /// Pause and step this many controller samples.
+    Step {
+        /// Number of 8.75 ms samples.
+        samples: u32,
+    },
+    /// Restart the current scenario from its initial state.
+    Reset,
+    /// Change the speed.
+    Speed {
+        /// The new speed.
+        speed: Speed,
+    },
+    /// Ask for the run as CSV (the columns of `rmsim run`), regenerated exactly by replay.
+    ExportCsv,
+    /// Ask for the run's replay file.
+    ExportReplay,
+    /// Load a replay file and run it from its start.
+    Replay {
+        /// The recording.
+        replay: Box<Replay>,
+    },
+}
+
+/// The worker's status, sent with every batch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Status {
+    /// Simulated time in s.
+    pub t: f64,
+    /// Running (not paused).
+    pub running: bool,
+    /// The speed chosen.
+    pub speed: Speed,
+    /// The multiple of real time achieved over the last second of wall time.
+    pub achieved: f64,
+    /// Controller samples stepped per wall second, over the last second.
+    pub samples_per_second: f64,
+    /// Scenario the run started from.
+    pub scenario: String,
+    /// The settings in force.
+    pub settings: ControlSettings,
+    /// The hand-controller command in force.
+    pub command: OperatorCommand,
+    /// The rate limits in force (they follow the payload).
+    pub limits: RateLimitSet,
+    /// Set once the run has stopped, with the reason.
+    pub stopped: Option<StopReason>,
+}
+
+/// A reply from the worker.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Reply {
+    /// Telemetry since the last batch (every sample, or evenly decimated at high speed;
+    /// the last sample stepped is always included), and the status.
+    Batch {
+        /// Samples in time order.
+        samples: Vec<Telemetry>,
+        /// Status after the last sample.
+        status: Box<Status>,
+    },
+    /// The run as CSV text.
+    Csv {
+        /// The CSV text.
+        text: String,
+    },
+    /// The run's replay file as JSON text.
+    Replay {
+        /// The JSON text.
+        text: String,
+    },
+    /// A command was rejected; nothing changed.
+    Error {
+        /// What was wrong.
+        message: String,
+    },
+}
+
+/// Parses a command, with an error a person can act on.
+pub fn parse_command(text: &str) -> Result<Command, String> {
+    serde_json::from_str(text).map_err(|e| format!("malformed command: {e}"))
+}
+
+/// Parses a reply.
+pub fn parse_reply(text: &str) -> Result<Reply, String> {
+    serde_json::from_str(text).map_err(|e| format!("malformed reply: {e}"))
+}
+
+/// A message as JSON text.
+pub fn to_json<T: Serialize>(message: &T) -> String {
+    // Serialising these types cannot fail: no maps with non-string keys, no custom errors.
+    serde_json::to_string(message).unwrap_or_else(|e| format!("{{\"type\":\"error\",\"message\":\"{e}\"}}"))
+}

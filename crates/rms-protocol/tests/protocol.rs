@@ -1,0 +1,208 @@
+//! The protocol: every message round-trips through serde_json; malformed messages get an
+//! error reply and the runner keeps going; pacing, batching, replay and export behave.
+
+use rms_core::{CommandMode, ControlSettings, GainSet, OperatorCommand, Params, Profile};
+use rms_protocol::{Command, Replay, Reply, Runner, Speed, parse_command, parse_reply, scenario, to_json};
+
+fn runner() -> Runner {
+    Runner::new(Params::default(), scenario("fig13").unwrap()).unwrap()
+}
+
+fn push() -> OperatorCommand {
+    OperatorCommand {
+        mode: CommandMode::Cartesian,
+        rates: [0.0, 0.02, 0.0],
+        profile: Profile::Ramp { time: 1.0 },
+    }
+}
+
+/// Runs `runner` for `seconds` of wall time in ticks of 1/60 s with a fake clock.
+fn run_wall(r: &mut Runner, from: f64, seconds: f64) -> Vec<Reply> {
+    let mut out = Vec::new();
+    let mut t = from;
+    while t < from + seconds {
+        out.push(r.tick(t, 1.0, &|| 0.0));
+        t += 1.0 / 60.0;
+    }
+    out
+}
+
+#[test]
+fn every_command_round_trips() {
+    let commands = vec![
+        Command::Operator { command: push() },
+        Command::Settings {
+            settings: ControlSettings { gains: GainSet::Gain1.gains(), ..ControlSettings::default() },
+        },
+        Command::Scenario { scenario: Box::new(scenario("fig23").unwrap()) },
+        Command::Params { params: Box::default() },
+        Command::Run,
+        Command::Pause,
+        Command::Step { samples: 3 },
+        Command::Reset,
+        Command::Speed { speed: Speed::Times { multiple: 0.25 } },
+        Command::Speed { speed: Speed::AsFastAsPossible },
+        Command::ExportCsv,
+        Command::ExportReplay,
+        Command::Replay { replay: Box::new(runner().replay()) },
+    ];
+    for c in commands {
+        let text = to_json(&c);
+        assert_eq!(parse_command(&text).unwrap(), c, "{text}");
+    }
+}
+
+#[test]
+fn every_reply_round_trips() {
+    let mut r = runner();
+    r.handle(Command::Step { samples: 5 });
+    let batch = r.batch();
+    let replies = vec![
+        batch,
+        Reply::Csv { text: "t\n0\n".into() },
+        Reply::Replay { text: "{}".into() },
+        Reply::Error { message: "no".into() },
+    ];
+    for reply in replies {
+        let text = to_json(&reply);
+        assert_eq!(parse_reply(&text).unwrap(), reply);
+    }
+}
+
+#[test]
+fn stopped_status_round_trips_with_non_finite_values() {
+    let mut sc = scenario("fig13").unwrap();
+    sc.gains =
+        rms_core::scenario::GainChoice::Custom(rms_core::Gains { kv_motor: 1e4, ..Default::default() });
+    sc.torque_limit = false;
+    let mut r = Runner::new(Params::default(), sc).unwrap();
+    r.handle(Command::Run);
+    let mut t = 0.0;
+    while r.running() {
+        r.tick(t, 1.0, &|| 0.0);
+        t += 0.5;
+    }
+    let reply = r.batch();
+    let Reply::Batch { status, .. } = &reply else { panic!() };
+    assert!(status.stopped.is_some(), "the run must stop with its reason");
+    assert_eq!(parse_reply(&to_json(&reply)).unwrap(), reply);
+}
+
+#[test]
+fn malformed_commands_get_an_error_and_change_nothing() {
+    let mut r = runner();
+    r.handle(Command::Step { samples: 10 });
+    let before = r.simulation().snapshot();
+    for text in [
+        "",
+        "{",
+        "null",
+        r#"{"type":"warp"}"#,
+        r#"{"type":"speed","speed":{"kind":"times","multiple":-1}}"#,
+        r#"{"type":"settings","settings":{"gains":{"kp_link":1e99,"kv_link":1,"kp_motor":1,"kv_motor":1}}}"#,
+        r#"{"type":"operator","command":{"rates":[1,2]}}"#,
+        r#"{"type":"replay","replay":{"format":"other"}}"#,
+    ] {
+        let replies = r.handle_text(text);
+        assert!(matches!(replies.as_slice(), [Reply::Error { .. }]), "{text}: {replies:?}");
+    }
+    assert_eq!(r.simulation().snapshot(), before);
+    // And it keeps running.
+    r.handle(Command::Step { samples: 1 });
+    assert_eq!(r.simulation().state().sample, before.state.sample + 1);
+}
+
+#[test]
+fn paced_run_follows_the_wall_clock_at_each_speed() {
+    for multiple in [0.25, 1.0, 5.0] {
+        let mut r = runner();
+        r.handle(Command::Speed { speed: Speed::Times { multiple } });
+        r.handle(Command::Run);
+        run_wall(&mut r, 100.0, 2.0);
+        let t = r.simulation().time();
+        assert!((t - 2.0 * multiple).abs() < 0.05 * multiple + 0.02, "{multiple}×: {t} s simulated");
+        let Reply::Batch { status, .. } = r.batch() else { panic!() };
+        assert!(
+            (status.achieved - multiple).abs() < 0.1 * multiple,
+            "{multiple}×: achieved {}",
+            status.achieved
+        );
+    }
+}
+
+#[test]
+fn batches_are_decimated_and_end_with_the_latest_sample() {
+    let mut r = runner();
+    r.handle(Command::Speed { speed: Speed::Times { multiple: 10.0 } });
+    r.handle(Command::Run);
+    r.tick(0.0, 1.0, &|| 0.0);
+    let Reply::Batch { samples, status } = r.tick(0.2, 1.0, &|| 0.0) else { panic!() };
+    assert!(samples.len() <= rms_protocol::MAX_BATCH);
+    assert_eq!(samples.last().unwrap().t, status.t - Params::default().numerics.sample_period);
+    assert!(samples.windows(2).all(|w| w[0].t < w[1].t));
+}
+
+#[test]
+fn pause_step_and_reset() {
+    let mut r = runner();
+    r.handle(Command::Run);
+    run_wall(&mut r, 0.0, 0.5);
+    r.handle(Command::Pause);
+    let t = r.simulation().time();
+    run_wall(&mut r, 0.5, 0.5);
+    assert_eq!(r.simulation().time(), t, "paused");
+    r.handle(Command::Step { samples: 4 });
+    assert_eq!(r.simulation().state().sample, (t / 0.00875).round() as u64 + 4);
+    r.handle(Command::Reset);
+    assert_eq!(r.simulation().time(), 0.0);
+}
+
+#[test]
+fn replay_and_csv_reproduce_the_live_run() {
+    let mut live = runner();
+    live.handle(Command::Speed { speed: Speed::AsFastAsPossible });
+    live.handle(Command::Run);
+    // A fake clock that advances a millisecond per reading: the tick's budget ends it.
+    let clock = std::cell::Cell::new(0.0);
+    live.tick(0.0, 0.05, &|| {
+        clock.set(clock.get() + 1e-3);
+        clock.get()
+    });
+    assert!(
+        live.simulation().state().sample >= 32 * 50,
+        "as fast as possible steps until the budget is spent"
+    );
+    live.handle(Command::Pause);
+    live.handle(Command::Step { samples: 100 });
+    live.handle(Command::Operator { command: push() });
+    live.handle(Command::Settings {
+        settings: ControlSettings { payload: false, ..*live.simulation().settings() },
+    });
+    live.handle(Command::Step { samples: 300 });
+    let replies = live.handle(Command::ExportReplay);
+    let [Reply::Replay { text }] = replies.as_slice() else { panic!() };
+    let replay: Replay = serde_json::from_str(text).unwrap();
+    let mut again = runner();
+    assert!(again.handle(Command::Replay { replay: Box::new(replay) }).is_empty());
+    let n = live.simulation().state().sample - again.simulation().state().sample;
+    again.handle(Command::Step { samples: n as u32 });
+    assert_eq!(again.simulation().state().plant, live.simulation().state().plant);
+    let replies = live.handle(Command::ExportCsv);
+    let [Reply::Csv { text }] = replies.as_slice() else { panic!() };
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len() as u64, live.simulation().state().sample + 1);
+    assert_eq!(lines.last().unwrap(), &rms_core::csv::row(live.simulation().telemetry()));
+}
+
+#[test]
+fn status_shows_the_limits_that_follow_the_payload() {
+    let mut r = runner();
+    let Reply::Batch { status, .. } = r.batch() else { panic!() };
+    assert_eq!(status.limits, Params::default().rate_limits.loaded);
+    r.handle(Command::Settings {
+        settings: ControlSettings { payload: false, ..*r.simulation().settings() },
+    });
+    r.handle(Command::Step { samples: 1 });
+    let Reply::Batch { status, .. } = r.batch() else { panic!() };
+    assert_eq!(status.limits, Params::default().rate_limits.unloaded);
+}
