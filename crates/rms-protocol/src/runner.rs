@@ -237,7 +237,7 @@ impl Runner {
                     }
                 }
                 stepped += 1;
-                if stepped % 32 == 0 && clock() - began > budget {
+                if stepped.is_multiple_of(32) && clock() - began > budget {
                     break;
                 }
             }
