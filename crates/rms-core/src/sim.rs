@@ -177,6 +177,20 @@ pub struct SimState {
     pub stopped: Option<StopReason>,
 }
 
+impl SimState {
+    /// Every floating-point number of the state as its bit pattern, in a fixed order:
+    /// two runs ended in the same bits exactly when these are equal.
+    pub fn bits(&self) -> Vec<u64> {
+        let p = &self.plant;
+        let l = &self.loop_state;
+        let vectors = [p.ql, p.qld, p.qm, p.qmd, self.q_des, l.z, l.trim, l.prev_qm, l.prev_qmd_des];
+        let mut out: Vec<u64> = vectors.iter().flat_map(|v| v.iter().map(|x| x.to_bits())).collect();
+        out.extend(p.filter.iter().flatten().map(|x| x.to_bits()));
+        out.push(self.sample);
+        out
+    }
+}
+
 /// A saved run: parameters and state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {

@@ -1,0 +1,235 @@
+//! The UI's link to the simulation: the same JSON protocol to a Web Worker in the browser,
+//! or to a thread natively. The UI sends commands and polls replies; it never steps.
+
+use rms_protocol::{Command, Reply, to_json};
+
+/// A connection to a runner.
+pub trait SimLink {
+    /// Sends a command (queued until the other side is ready).
+    fn send(&mut self, command: &Command);
+    /// Replies received since the last poll.
+    fn poll(&mut self) -> Vec<Reply>;
+    /// Why the other side is gone, if it is.
+    fn failure(&self) -> Option<String>;
+    /// Starts a fresh runner (after a failure).
+    fn restart(&mut self);
+}
+
+/// Parses a batch of reply texts; malformed ones become error replies.
+fn parse_all(texts: Vec<String>) -> Vec<Reply> {
+    texts
+        .into_iter()
+        .map(|t| rms_protocol::parse_reply(&t).unwrap_or_else(|message| Reply::Error { message }))
+        .collect()
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::{ThreadLink, Waker};
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native {
+    use super::*;
+    use rms_protocol::Runner;
+    use std::sync::Arc;
+    use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
+    use std::time::{Duration, Instant};
+
+    /// The runner on its own thread, behind channels of JSON text.
+    pub struct ThreadLink {
+        to: Sender<String>,
+        from: Receiver<String>,
+        wake: Option<Waker>,
+        failed: Option<String>,
+    }
+
+    /// Called by the simulation thread after each batch (to request a repaint).
+    pub type Waker = Arc<dyn Fn() + Send + Sync>;
+
+    /// Wall time between ticks of the simulation thread.
+    const TICK: Duration = Duration::from_millis(8);
+
+    impl ThreadLink {
+        /// Spawns the thread; `wake` is called after each batch.
+        pub fn spawn(wake: Option<Waker>) -> Self {
+            let (to, _) = channel();
+            let (_, from) = channel();
+            let mut link = Self { to, from, wake, failed: None };
+            link.respawn();
+            link
+        }
+
+        fn respawn(&mut self) {
+            let (to_thread, commands) = channel::<String>();
+            let (replies, from_thread) = channel::<String>();
+            let wake = self.wake.clone();
+            std::thread::spawn(move || serve(commands, replies, wake));
+            self.to = to_thread;
+            self.from = from_thread;
+            self.failed = None;
+        }
+    }
+
+    fn serve(commands: Receiver<String>, replies: Sender<String>, wake: Option<Waker>) {
+        let scenario = rms_protocol::scenario("fig13").expect("bundled scenario");
+        let Ok(mut runner) = Runner::new(rms_core::Params::default(), scenario) else { return };
+        let epoch = Instant::now();
+        let clock = move || epoch.elapsed().as_secs_f64();
+        loop {
+            match commands.recv_timeout(TICK) {
+                Ok(text) => {
+                    for reply in runner.handle_text(&text) {
+                        if replies.send(to_json(&reply)).is_err() {
+                            return;
+                        }
+                    }
+                    continue;
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => return,
+            }
+            let batch = runner.tick(clock(), 0.006, &clock);
+            if replies.send(to_json(&batch)).is_err() {
+                return;
+            }
+            if let Some(w) = &wake {
+                w();
+            }
+        }
+    }
+
+    impl SimLink for ThreadLink {
+        fn send(&mut self, command: &Command) {
+            if self.to.send(to_json(command)).is_err() {
+                self.failed = Some("the simulation thread has stopped".into());
+            }
+        }
+
+        fn poll(&mut self) -> Vec<Reply> {
+            parse_all(self.from.try_iter().collect())
+        }
+
+        fn failure(&self) -> Option<String> {
+            self.failed.clone()
+        }
+
+        fn restart(&mut self) {
+            self.respawn();
+        }
+    }
+}
+
+#[cfg(target_arch = "wasm32")]
+pub use web::WorkerLink;
+
+#[cfg(target_arch = "wasm32")]
+mod web {
+    use super::*;
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    use wasm_bindgen::JsCast;
+    use wasm_bindgen::prelude::*;
+
+    #[derive(Default)]
+    struct Shared {
+        ready: bool,
+        inbox: Vec<String>,
+        failure: Option<String>,
+    }
+
+    /// The runner in a Web Worker built by Trunk (`rms-worker.js`), over `postMessage`.
+    pub struct WorkerLink {
+        worker: Option<web_sys::Worker>,
+        shared: Rc<RefCell<Shared>>,
+        outbox: Vec<String>,
+        wake: Rc<dyn Fn()>,
+    }
+
+    fn spawn_worker(shared: &Rc<RefCell<Shared>>, wake: &Rc<dyn Fn()>) -> Result<web_sys::Worker, String> {
+        let window = web_sys::window().ok_or("no window")?;
+        let origin = window.location().origin().map_err(|_| "no origin")?;
+        let path = window.location().pathname().unwrap_or_default();
+        let base = format!("{origin}{}", path.rsplit_once('/').map_or("", |(b, _)| b));
+        let script = js_sys::Array::new();
+        script.push(
+            &format!("importScripts('{base}/rms-worker.js');wasm_bindgen('{base}/rms-worker_bg.wasm');")
+                .into(),
+        );
+        let options = web_sys::BlobPropertyBag::new();
+        options.set_type("text/javascript");
+        let blob = web_sys::Blob::new_with_str_sequence_and_options(&script, &options).map_err(|_| "blob")?;
+        let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|_| "object url")?;
+        let worker = web_sys::Worker::new(&url).map_err(|e| format!("cannot start the worker: {e:?}"))?;
+        let s = shared.clone();
+        let w = wake.clone();
+        let on_message = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
+            let mut s = s.borrow_mut();
+            match e.data().as_string() {
+                Some(text) if text == "ready" => s.ready = true,
+                Some(text) => s.inbox.push(text),
+                None => s.failure = Some("the worker sent a message that is not text".into()),
+            }
+            w();
+        });
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        on_message.forget();
+        let s = shared.clone();
+        let w = wake.clone();
+        let on_error = Closure::<dyn FnMut(web_sys::ErrorEvent)>::new(move |e: web_sys::ErrorEvent| {
+            s.borrow_mut().failure = Some(format!("the simulation worker failed: {}", e.message()));
+            w();
+        });
+        worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        on_error.forget();
+        Ok(worker)
+    }
+
+    impl WorkerLink {
+        /// Starts the worker; `wake` requests a repaint when a message arrives.
+        pub fn spawn(wake: Rc<dyn Fn()>) -> Self {
+            let mut link = Self { worker: None, shared: Rc::default(), outbox: Vec::new(), wake };
+            link.restart();
+            link
+        }
+
+        fn flush(&mut self) {
+            if !self.shared.borrow().ready {
+                return;
+            }
+            if let Some(worker) = &self.worker {
+                for text in self.outbox.drain(..) {
+                    if worker.post_message(&JsValue::from_str(&text)).is_err() {
+                        self.shared.borrow_mut().failure = Some("cannot post to the worker".into());
+                    }
+                }
+            }
+        }
+    }
+
+    impl SimLink for WorkerLink {
+        fn send(&mut self, command: &Command) {
+            self.outbox.push(to_json(command));
+            self.flush();
+        }
+
+        fn poll(&mut self) -> Vec<Reply> {
+            self.flush();
+            let texts = std::mem::take(&mut self.shared.borrow_mut().inbox);
+            parse_all(texts)
+        }
+
+        fn failure(&self) -> Option<String> {
+            self.shared.borrow().failure.clone()
+        }
+
+        fn restart(&mut self) {
+            if let Some(w) = self.worker.take() {
+                w.terminate();
+            }
+            self.shared = Rc::default();
+            match spawn_worker(&self.shared, &self.wake) {
+                Ok(w) => self.worker = Some(w),
+                Err(e) => self.shared.borrow_mut().failure = Some(e),
+            }
+        }
+    }
+}

@@ -1,0 +1,24 @@
+//! Starts the simulator: natively in a window, or in the browser page built by Trunk.
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> eframe::Result {
+    use std::sync::Arc;
+    let options = eframe::NativeOptions {
+        viewport: eframe::egui::ViewportBuilder::default().with_inner_size([1400.0, 900.0]),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "RMS flexible-joint arm simulator",
+        options,
+        Box::new(|cc| {
+            let ctx = cc.egui_ctx.clone();
+            let link = rms_app::link::ThreadLink::spawn(Some(Arc::new(move || ctx.request_repaint())));
+            Ok(Box::new(rms_app::NativeApp::new(rms_app::SimApp::new(Box::new(link)))))
+        }),
+    )
+}
+
+#[cfg(target_arch = "wasm32")]
+fn main() {
+    rms_app::web::start();
+}

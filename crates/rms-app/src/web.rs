@@ -1,0 +1,125 @@
+//! The browser side: starts eframe on the page's canvas with the core in a Web Worker,
+//! polls the gamepad, saves downloads, reports failures on the page, and exposes a
+//! read-only status for tests and scripts (`window.rmsStatus()`, JSON text).
+
+use crate::SimApp;
+use crate::link::WorkerLink;
+use eframe::egui;
+use std::cell::RefCell;
+use std::rc::Rc;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::prelude::*;
+
+thread_local! {
+    static STATUS: RefCell<String> = RefCell::new("null".to_string());
+}
+
+/// Shows `message` in the page's error box, with a restart button.
+fn show_error(message: &str) {
+    web_sys::console::error_1(&message.into());
+    let Some(doc) = web_sys::window().and_then(|w| w.document()) else { return };
+    if let Some(el) = doc.get_element_by_id("error") {
+        el.set_inner_html(&format!(
+            "<p>{}</p><button onclick=\"location.reload()\">Restart</button>",
+            message.replace('&', "&amp;").replace('<', "&lt;")
+        ));
+        let _ = el.set_attribute("style", "display:block");
+    }
+    if let Some(el) = doc.get_element_by_id("loading") {
+        el.remove();
+    }
+}
+
+/// Gamepad axes `[θ̇, ẋ, ẏ]` from the first connected pad, with a dead zone.
+fn gamepad() -> Option<[f64; 3]> {
+    let pads = web_sys::window()?.navigator().get_gamepads().ok()?;
+    for pad in pads.iter() {
+        let Ok(pad) = pad.dyn_into::<web_sys::Gamepad>() else { continue };
+        if !pad.connected() {
+            continue;
+        }
+        let axes = pad.axes();
+        let axis = |i: u32| {
+            let v = axes.get(i).as_f64().unwrap_or(0.0);
+            if v.abs() < 0.15 { 0.0 } else { v }
+        };
+        return Some([-axis(2), axis(0), -axis(1)]);
+    }
+    None
+}
+
+/// Saves a text file through a temporary link.
+fn download(name: &str, text: &str) {
+    let Some(doc) = web_sys::window().and_then(|w| w.document()) else { return };
+    let parts = js_sys::Array::new();
+    parts.push(&JsValue::from_str(text));
+    let Ok(blob) = web_sys::Blob::new_with_str_sequence(&parts) else { return };
+    let Ok(url) = web_sys::Url::create_object_url_with_blob(&blob) else { return };
+    if let Ok(a) =
+        doc.create_element("a").and_then(|e| e.dyn_into::<web_sys::HtmlAnchorElement>().map_err(|e| e.into()))
+    {
+        a.set_href(&url);
+        a.set_download(name);
+        a.click();
+    }
+    let _ = web_sys::Url::revoke_object_url(&url);
+}
+
+/// The app as the page runs it.
+struct WebApp {
+    app: SimApp,
+}
+
+impl eframe::App for WebApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.app.gamepad = gamepad();
+        self.app.show(ui);
+        for d in self.app.downloads.drain(..) {
+            download(&d.name, &d.text);
+        }
+        let json = self.app.status_json();
+        STATUS.with(|s| *s.borrow_mut() = json);
+    }
+}
+
+/// Starts the app on the canvas `#sim`.
+pub fn start() {
+    std::panic::set_hook(Box::new(|info| show_error(&format!("The simulator crashed: {info}"))));
+    let Some(window) = web_sys::window() else { return };
+    let status = Closure::<dyn Fn() -> String>::new(|| STATUS.with(|s| s.borrow().clone()));
+    let _ = js_sys::Reflect::set(&window, &"rmsStatus".into(), status.as_ref());
+    status.forget();
+    let Some(canvas) = window
+        .document()
+        .and_then(|d| d.get_element_by_id("sim"))
+        .and_then(|c| c.dyn_into::<web_sys::HtmlCanvasElement>().ok())
+    else {
+        show_error("The page has no canvas #sim.");
+        return;
+    };
+    wasm_bindgen_futures::spawn_local(async move {
+        let result = eframe::WebRunner::new()
+            .start(
+                canvas,
+                eframe::WebOptions::default(),
+                Box::new(|cc| {
+                    let ctx = cc.egui_ctx.clone();
+                    let link = WorkerLink::spawn(Rc::new(move || ctx.request_repaint()));
+                    Ok(Box::new(WebApp { app: SimApp::new(Box::new(link)) }))
+                }),
+            )
+            .await;
+        match result {
+            Ok(()) => {
+                if let Some(el) =
+                    web_sys::window().and_then(|w| w.document()).and_then(|d| d.get_element_by_id("loading"))
+                {
+                    el.remove();
+                }
+            }
+            Err(e) => show_error(&format!(
+                "The simulator could not start: {e:?}. It needs WebGL2 or WebGPU; check that hardware acceleration or WebGL is enabled."
+            )),
+        }
+    });
+}

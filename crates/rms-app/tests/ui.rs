@@ -1,0 +1,69 @@
+//! Native UI tests with egui_kittest: the app with its simulation thread, driven through
+//! its widgets and keys; each test checks that the action reached the simulation (the
+//! status and telemetry coming back), not the widget.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use rms_app::SimApp;
+use rms_app::link::ThreadLink;
+use std::time::{Duration, Instant};
+
+fn harness() -> Harness<'static, SimApp> {
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)));
+    Harness::builder().with_size([1400.0, 900.0]).build_ui_state(|ui, app: &mut SimApp| app.show(ui), app)
+}
+
+/// Steps frames until `done` holds (10 s of wall time at most).
+fn wait(h: &mut Harness<'static, SimApp>, what: &str, done: impl Fn(&SimApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "timed out waiting for {what}: {}",
+            h.state().status_json()
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn choosing_gain_1_then_gain_2_reaches_the_simulation() {
+    let mut h = harness();
+    wait(&mut h, "the first status", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    assert_eq!(h.state().status().unwrap().settings.gains, rms_core::GainSet::Gain2.gains());
+    h.get_by_label("gains").click();
+    h.run_steps(3);
+    h.get_by_label("Gain 1").click();
+    wait(&mut h, "Gain 1", |a| a.status().unwrap().settings.gains == rms_core::GainSet::Gain1.gains());
+    h.get_by_label("gains").click();
+    h.run_steps(3);
+    h.get_by_label("Gain 2").click();
+    wait(&mut h, "Gain 2", |a| a.status().unwrap().settings.gains == rms_core::GainSet::Gain2.gains());
+}
+
+#[test]
+fn toggling_the_payload_switches_the_plant_and_its_limits() {
+    let mut h = harness();
+    wait(&mut h, "the first status", |a| a.status().is_some());
+    assert!(h.state().status().unwrap().settings.payload);
+    h.get_by_label("payload").click();
+    wait(&mut h, "unloaded", |a| !a.status().unwrap().settings.payload);
+    let limits = h.state().status().unwrap().limits;
+    assert_eq!(limits, rms_core::Params::default().rate_limits.unloaded);
+}
+
+#[test]
+fn holding_a_hand_controller_key_commands_and_moves_the_arm() {
+    let mut h = harness();
+    wait(&mut h, "running", |a| a.status().is_some_and(|s| s.running && s.t > 0.1));
+    h.key_down(eframe::egui::Key::D);
+    wait(&mut h, "the ẋ command", |a| a.status().unwrap().command.rates[1] > 0.0);
+    assert_eq!(
+        h.state().status().unwrap().command.rates[1],
+        rms_core::Params::default().rate_limits.loaded.x_dot
+    );
+    wait(&mut h, "measured ẋ", |a| a.latest().is_some_and(|t| t.pose_rate[1] > 1e-4));
+    h.key_up(eframe::egui::Key::D);
+    wait(&mut h, "the command back to zero", |a| a.status().unwrap().command.rates == [0.0; 3]);
+}

@@ -1,0 +1,69 @@
+//! The Web Worker that steps the simulation: it receives `rms-protocol` commands as JSON
+//! text, ticks the runner every few milliseconds against `performance.now()`, and posts
+//! the batches back. It says `"ready"` once it listens (messages sent before are lost).
+
+#[cfg(target_arch = "wasm32")]
+mod worker {
+    use rms_protocol::{Runner, to_json};
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    use wasm_bindgen::JsCast;
+    use wasm_bindgen::prelude::*;
+    use web_sys::{DedicatedWorkerGlobalScope, MessageEvent};
+
+    /// Wall milliseconds between ticks.
+    const TICK_MS: i32 = 8;
+    /// Wall seconds of stepping per tick at most (as fast as possible).
+    const BUDGET: f64 = 0.012;
+
+    pub fn start() {
+        let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
+        let performance = scope.performance();
+        let clock = Rc::new(move || performance.as_ref().map_or(0.0, |p| p.now() / 1000.0));
+        let Some(scenario) = rms_protocol::scenario("fig13") else { return };
+        let Ok(runner) = Runner::new(rms_core::Params::default(), scenario) else { return };
+        let runner = Rc::new(RefCell::new(runner));
+        let post = {
+            let scope = scope.clone();
+            move |text: String| {
+                let _ = scope.post_message(&JsValue::from_str(&text));
+            }
+        };
+        let on_message = {
+            let runner = runner.clone();
+            let post = post.clone();
+            Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
+                let replies = match e.data().as_string() {
+                    Some(text) => runner.borrow_mut().handle_text(&text),
+                    None => {
+                        vec![rms_protocol::Reply::Error { message: "a command must be JSON text".into() }]
+                    }
+                };
+                for r in replies {
+                    post(to_json(&r));
+                }
+            })
+        };
+        scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        on_message.forget();
+        let tick = {
+            let clock = clock.clone();
+            Closure::<dyn FnMut()>::new(move || {
+                let now = clock();
+                let batch = runner.borrow_mut().tick(now, BUDGET, &*clock);
+                post(to_json(&batch));
+            })
+        };
+        let _ = scope
+            .set_interval_with_callback_and_timeout_and_arguments_0(tick.as_ref().unchecked_ref(), TICK_MS);
+        tick.forget();
+        let _ = scope.post_message(&JsValue::from_str("ready"));
+    }
+}
+
+fn main() {
+    #[cfg(target_arch = "wasm32")]
+    worker::start();
+    #[cfg(not(target_arch = "wasm32"))]
+    eprintln!("rms-worker runs in the browser; natively the app runs the simulation on a thread.");
+}

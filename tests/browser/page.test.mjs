@@ -1,0 +1,165 @@
+// The simulator page in Debian's Chromium, driven with real key presses and clicks.
+// Serves the Trunk build in ../../dist on a loopback port. The egui canvas has no DOM:
+// the page's read-only window.rmsStatus() returns the latest status, telemetry and the
+// screen rectangles of the main controls as JSON.
+//
+// Run: (cd tests/browser && npm test) after `trunk build --release`.
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import http from 'node:http';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+const dist = path.join(root, 'dist');
+const artifacts = path.join(root, 'target', 'browser');
+const RELIABILITY_WALL_S = Number(process.env.RMS_RELIABILITY_S ?? 60);
+
+const types = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm', '.css': 'text/css' };
+let server, browser, page, url;
+const consoleErrors = [];
+
+before(async () => {
+  assert.ok(fs.existsSync(path.join(dist, 'index.html')), 'build the page first: trunk build --release');
+  fs.mkdirSync(artifacts, { recursive: true });
+  server = http.createServer((req, res) => {
+    const name = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    const file = path.join(dist, name === '/' ? 'index.html' : name);
+    if (!file.startsWith(dist) || !fs.existsSync(file)) { res.writeHead(404); res.end(); return; }
+    res.writeHead(200, { 'content-type': types[path.extname(file)] ?? 'application/octet-stream' });
+    fs.createReadStream(file).pipe(res);
+  });
+  await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
+  url = `http://127.0.0.1:${server.address().port}/`;
+  browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+      '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+  });
+  page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(url);
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+const status = async () => JSON.parse(await page.evaluate(() => (window.rmsStatus ? window.rmsStatus() : 'null')));
+const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
+
+async function until(what, predicate, timeoutMs = 60000) {
+  const t0 = Date.now();
+  for (;;) {
+    const s = await status();
+    if (s && predicate(s)) return s;
+    if (Date.now() - t0 > timeoutMs) throw new Error(`timed out waiting for ${what}: ${JSON.stringify(s?.status ?? s)}`);
+    await sleep(200);
+  }
+}
+
+async function click(name) {
+  const s = await until(`control ${name} on screen`, (s) => s.rects && s.rects[name]);
+  const [x, y, w, h] = s.rects[name];
+  await page.mouse.click(x + w / 2, y + h / 2);
+}
+
+test('the page loads, the simulation runs, no console error', async () => {
+  const s1 = await until('the simulation to start', (s) => s.status && s.status.t > 0.5);
+  await sleep(1500);
+  const s2 = await status();
+  assert.ok(s2.status.t > s1.status.t + 0.3, `sim time advances: ${s1.status.t} -> ${s2.status.t}`);
+  assert.equal(s2.status.stopped, null);
+  assert.equal(await page.locator('#loading').count(), 0, 'the loading message is gone');
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('holding the ẋ key moves the arm in x; releasing returns the command to zero', async () => {
+  // Focus the canvas on the plots, away from the controls.
+  await page.mouse.click(1000, 600);
+  await page.keyboard.down('d');
+  const held = await until('the ẋ command', (s) => s.status.command.rates[1] > 0, 10000);
+  assert.equal(held.status.command.mode, 'cartesian');
+  await sleep(3000);
+  const moving = await status();
+  await page.keyboard.up('d');
+  assert.ok(moving.telemetry.pose_rate[1] > 1e-4, `measured ẋ ${moving.telemetry.pose_rate[1]} m/s`);
+  const released = await until('the command back to zero', (s) => s.status.command.rates.every((r) => r === 0), 10000);
+  assert.deepEqual(released.status.command.rates, [0, 0, 0]);
+});
+
+test('switching the payload changes the rate limits shown', async () => {
+  const before = await status();
+  assert.equal(before.status.settings.payload, true);
+  assert.equal(before.status.limits.x_dot, 0.03048);
+  await click('payload');
+  const after = await until('the unloaded limits', (s) => s.status.settings.payload === false, 10000);
+  assert.equal(after.status.limits.x_dot, 0.36576);
+  assert.equal(after.status.limits.theta_dot, 0.04);
+  await click('payload');
+  await until('the loaded limits again', (s) => s.status.limits.x_dot === 0.03048, 10000);
+});
+
+test('choosing scenario fig13 from the menu runs it', async () => {
+  await click('scenario');
+  await click('scenario_fig21');
+  await until('fig21 loaded', (s) => s.status.scenario === 'fig21', 10000);
+  await click('scenario');
+  await click('scenario_fig13');
+  const s = await until('fig13 loaded and running', (s) => s.status.scenario === 'fig13' && s.status.t > 1.0, 20000);
+  assert.equal(s.status.settings.controller, 'modified');
+  assert.equal(s.status.settings.gains.kp_motor, 4);
+  assert.equal(s.status.settings.torque_limit, false);
+  // Its own command runs: the θ̇ step.
+  assert.ok(s.status.command.rates[0] > 0, `fig13 commands θ̇: ${JSON.stringify(s.status.command)}`);
+  await page.screenshot({ path: path.join(artifacts, 'page.png') });
+  // The screenshot is not blank: the page drew something besides the background.
+  assert.ok(fs.statSync(path.join(artifacts, 'page.png')).size > 30000);
+});
+
+test('worker speed at "as fast as possible" (measured, printed, not asserted)', async () => {
+  await click('scenario');
+  await click('scenario_fig11');
+  await until('fig11 loaded', (s) => s.status.scenario === 'fig11', 10000);
+  await click('speed_max');
+  await sleep(4000);
+  const s = await status();
+  console.log(`worker speed, loaded θ̇ step (fig11), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
+    `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering)`);
+  assert.ok(s.status.achieved > 0);
+  await click('speed_1×');
+});
+
+test(`reliability: random operator input at 10× for ${RELIABILITY_WALL_S} s of wall time`, async () => {
+  await click('speed_10×');
+  const keys = ['q', 'e', 'a', 'd', 'w', 's'];
+  const t0 = Date.now();
+  let heapEarly = null;
+  let seed = 12345;
+  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  while (Date.now() - t0 < RELIABILITY_WALL_S * 1000) {
+    const key = keys[Math.floor(random() * keys.length)];
+    await page.keyboard.down(key);
+    await sleep(200 + random() * 800);
+    await page.keyboard.up(key);
+    await sleep(random() * 500);
+    if (heapEarly === null && Date.now() - t0 > 10000) {
+      heapEarly = await page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
+    }
+  }
+  const s = await status();
+  const heapLate = await page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
+  console.log(`reliability: ${s.status.t.toFixed(1)} s simulated, history ${s.history} samples, ` +
+    `JS heap ${(heapEarly / 1e6).toFixed(1)} -> ${(heapLate / 1e6).toFixed(1)} MB`);
+  assert.equal(s.status.stopped, null, 'no divergence');
+  assert.ok(s.history <= 68572, 'plot history is a bounded ring');
+  assert.ok(heapLate - heapEarly < 64e6, 'memory stays bounded');
+  assert.deepEqual(consoleErrors, []);
+  await page.screenshot({ path: path.join(artifacts, 'after-reliability.png') });
+});
