@@ -123,6 +123,24 @@ test('choosing scenario fig13 from the menu runs it', async () => {
   assert.ok(fs.statSync(path.join(artifacts, 'page.png')).size > 30000);
 });
 
+test('export the run as CSV and as a replay, load the replay back', async () => {
+  const [csv] = await Promise.all([page.waitForEvent('download'), click('export_csv')]);
+  const csvPath = path.join(artifacts, 'run.csv');
+  await csv.saveAs(csvPath);
+  const lines = fs.readFileSync(csvPath, 'utf8').trim().split('\n');
+  assert.ok(lines[0].startsWith('t,theta,x,y,theta_dot,x_dot,y_dot,theta_ref,x_ref,y_ref,ql1,ql2,ql3'));
+  assert.ok(lines.length > 100, `${lines.length} rows`);
+  const [replay] = await Promise.all([page.waitForEvent('download'), click('export_replay')]);
+  const replayPath = path.join(artifacts, 'replay.json');
+  await replay.saveAs(replayPath);
+  const recorded = JSON.parse(fs.readFileSync(replayPath, 'utf8'));
+  assert.equal(recorded.format, 'rms-replay-1');
+  const [chooser] = await Promise.all([page.waitForEvent('filechooser'), click('load_replay')]);
+  await chooser.setFiles(replayPath);
+  const s = await until('the replay running from its start', (s) => s.status.scenario === recorded.scenario && s.status.t < 2.0, 20000);
+  assert.equal(s.status.stopped, null);
+});
+
 test('worker speed at "as fast as possible" (measured, printed, not asserted)', async () => {
   await click('scenario');
   await click('scenario_fig11');

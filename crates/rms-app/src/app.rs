@@ -79,11 +79,21 @@ pub struct SimApp {
     pub gamepad: Option<[f64; 3]>,
     /// Files the user asked for, to be saved by the platform layer.
     pub downloads: Vec<Download>,
+    /// Set when the user asks to load a replay file; the platform layer opens a picker
+    /// and hands the text to [`SimApp::load_replay`].
+    pub wants_upload: bool,
+    /// Path typed for loading a replay natively.
+    replay_path: String,
     /// Screen rectangles (points: x, y, width, height) of the main controls this frame,
     /// published in [`SimApp::status_json`] so that browser tests can click them.
     rects: std::collections::BTreeMap<String, [f32; 4]>,
     fonts_installed: bool,
+    /// End-effector positions (m) of the last [`TRAIL_SECONDS`], for the arm view.
+    trail: std::collections::VecDeque<(f64, [f64; 2])>,
 }
+
+/// Length of the end-effector trail in the arm view, s.
+const TRAIL_SECONDS: f64 = 20.0;
 
 impl SimApp {
     /// The app over `link`, starting on the first scenario and running at real time.
@@ -107,12 +117,22 @@ impl SimApp {
             speed: Speed::default(),
             gamepad: None,
             downloads: Vec::new(),
+            wants_upload: false,
+            replay_path: String::new(),
             rects: Default::default(),
             fonts_installed: false,
+            trail: Default::default(),
         };
         app.load_scenario("fig13");
         app.link.send(&Command::Run);
         app
+    }
+
+    /// Chooses the plot window: `Some(10.0)`, `Some(30.0)`, `Some(60.0)` s or `None` (all).
+    pub fn set_window(&mut self, seconds: Option<f64>) {
+        if let Some(i) = WINDOWS.iter().position(|(w, _)| *w == seconds) {
+            self.window = i;
+        }
     }
 
     /// The latest status received.
@@ -161,12 +181,41 @@ impl SimApp {
         }
     }
 
+    /// Loads a replay file's text and runs it from its start; a bad file is reported and
+    /// changes nothing.
+    pub fn load_replay(&mut self, text: &str) {
+        match serde_json::from_str::<rms_protocol::Replay>(text) {
+            Ok(replay) => {
+                self.scenario = replay.scenario.clone();
+                self.history.clear();
+                self.trail.clear();
+                self.acted_deflection = [0.0; 3];
+                self.sent_command = None;
+                self.link.send(&Command::Replay { replay: Box::new(replay) });
+                self.link.send(&Command::Run);
+            }
+            Err(e) => self.errors.push(format!("not a replay file: {e}")),
+        }
+    }
+
     /// Receives replies: batches into the history, exports into downloads.
     pub fn receive(&mut self) {
         for reply in self.link.poll() {
             match reply {
                 Reply::Batch { samples, status } => {
                     self.history.extend(&samples);
+                    for s in &samples {
+                        if self.trail.back().is_some_and(|(t, _)| s.t < *t) {
+                            self.trail.clear();
+                        }
+                        self.trail.push_back((s.t, [s.pose[1], s.pose[2]]));
+                    }
+                    while let (Some(front), Some(back)) = (self.trail.front(), self.trail.back()) {
+                        if back.0 - front.0 <= TRAIL_SECONDS {
+                            break;
+                        }
+                        self.trail.pop_front();
+                    }
                     if let Some(s) = samples.last() {
                         self.latest = Some(*s);
                     }
@@ -400,14 +449,36 @@ impl SimApp {
             self.speed = speed;
             self.link.send(&Command::Speed { speed });
         }
-        ui.horizontal(|ui| {
-            if ui.button("Export CSV").clicked() {
-                self.link.send(&Command::ExportCsv);
+        let (csv, replay) = ui.horizontal(|ui| (ui.button("Export CSV"), ui.button("Export replay"))).inner;
+        if csv.clicked() {
+            self.link.send(&Command::ExportCsv);
+        }
+        if replay.clicked() {
+            self.link.send(&Command::ExportReplay);
+        }
+        self.mark("export_csv", &csv);
+        self.mark("export_replay", &replay);
+        if cfg!(target_arch = "wasm32") {
+            let load = ui.button("Load replay…");
+            if load.clicked() {
+                self.wants_upload = true;
             }
-            if ui.button("Export replay").clicked() {
-                self.link.send(&Command::ExportReplay);
-            }
-        });
+            self.mark("load_replay", &load);
+        } else {
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.replay_path)
+                        .hint_text("replay.json")
+                        .desired_width(150.0),
+                );
+                if ui.button("Load replay").clicked() {
+                    match std::fs::read_to_string(&self.replay_path) {
+                        Ok(text) => self.load_replay(&text),
+                        Err(e) => self.errors.push(format!("cannot read {}: {e}", self.replay_path)),
+                    }
+                }
+            });
+        }
     }
 
     fn readouts(&mut self, ui: &mut egui::Ui) {
@@ -532,6 +603,87 @@ impl SimApp {
         });
     }
 
+    /// The arm to scale, with the commanded configuration as a ghost, the payload, the
+    /// end-effector trail and each joint's gear state. Drawn with egui's painter until the
+    /// wgpu arm view takes this slot.
+    fn arm_view(&self, ui: &mut egui::Ui) {
+        ui.heading("Arm");
+        let size = egui::vec2(ui.available_width(), ui.available_width() * 0.75);
+        let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 4.0, egui::Color32::from_gray(24));
+        let Some(s) = self.latest else { return };
+        let params = rms_core::Params::default();
+        let l = params.arm.lengths;
+        // World window in m: the reach and the payload, equal scale on both axes.
+        let (x0, x1, y0, y1) = (-3.0f64, 21.0f64, -9.0f64, 9.0f64);
+        let scale = (f64::from(rect.width()) / (x1 - x0)).min(f64::from(rect.height()) / (y1 - y0));
+        let centre = rect.center();
+        let to_screen = |p: [f64; 2]| {
+            egui::pos2(
+                centre.x + ((p[0] - 0.5 * (x0 + x1)) * scale) as f32,
+                centre.y - ((p[1] - 0.5 * (y0 + y1)) * scale) as f32,
+            )
+        };
+        for m in (x0 as i32)..=(x1 as i32) {
+            let a = to_screen([f64::from(m), y0]);
+            let b = to_screen([f64::from(m), y1]);
+            painter.line_segment([a, b], egui::Stroke::new(1.0, egui::Color32::from_gray(34)));
+        }
+        let chain = |q: [f64; 3]| {
+            let mut pts = vec![[0.0, 0.0]];
+            pts.extend(rms_core::kinematics::joint_positions(&q.into(), &l));
+            pts
+        };
+        let ghost: Vec<egui::Pos2> = chain(s.ql_des).into_iter().map(to_screen).collect();
+        painter.add(egui::Shape::line(ghost, egui::Stroke::new(3.0, egui::Color32::from_white_alpha(50))));
+        let actual = chain(s.ql);
+        if self.settings.payload {
+            let phi = s.ql.iter().sum::<f64>();
+            let (c, sn) = (phi.cos(), phi.sin());
+            let d = params.payload.diameter;
+            let half = params.payload.length / 2.0;
+            let ee = actual[3];
+            let corner = |a: f64, b: f64| {
+                to_screen([ee[0] + c * (a + d / 2.0) - sn * b, ee[1] + sn * (a + d / 2.0) + c * b])
+            };
+            let outline = vec![
+                corner(-d / 2.0, -half),
+                corner(d / 2.0, -half),
+                corner(d / 2.0, half),
+                corner(-d / 2.0, half),
+            ];
+            painter.add(egui::Shape::convex_polygon(
+                outline,
+                egui::Color32::from_rgb(150, 110, 60),
+                egui::Stroke::NONE,
+            ));
+        }
+        let trail: Vec<egui::Pos2> = self.trail.iter().map(|(_, p)| to_screen(*p)).collect();
+        if trail.len() > 1 {
+            painter
+                .add(egui::Shape::line(trail, egui::Stroke::new(1.5, egui::Color32::from_rgb(90, 200, 120))));
+        }
+        let screen: Vec<egui::Pos2> = actual.iter().copied().map(to_screen).collect();
+        painter.add(egui::Shape::line(
+            screen.clone(),
+            egui::Stroke::new(5.0, egui::Color32::from_rgb(90, 160, 240)),
+        ));
+        let backlash = params.servo.backlash;
+        for j in 0..3 {
+            let color = if s.torque_saturated[j] {
+                egui::Color32::RED
+            } else if s.gear_deflection[j].abs() <= backlash {
+                egui::Color32::YELLOW
+            } else {
+                egui::Color32::from_rgb(80, 220, 80)
+            };
+            painter.circle_filled(screen[j], 6.0, color);
+        }
+        painter.circle_stroke(screen[3], 4.0, egui::Stroke::new(2.0, egui::Color32::WHITE));
+        ui.small("Joints: yellow inside the backlash band |δ| ≤ Δ, green engaged, red torque saturated. Ghost: commanded; green line: end-effector trail (20 s); 1 m grid.");
+    }
+
     /// Keyboard deflections `[θ̇, ẋ, ẏ]` held this frame.
     fn keys(ctx: &egui::Context) -> [f64; 3] {
         ctx.input(|i| {
@@ -577,6 +729,7 @@ impl SimApp {
             });
         });
         egui::Panel::top("readouts").show(ui, |ui| self.readouts(ui));
+        egui::Panel::right("arm").resizable(false).default_size(380.0).show(ui, |ui| self.arm_view(ui));
         egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
         ui.ctx().request_repaint();
     }

@@ -12,6 +12,37 @@ use wasm_bindgen::prelude::*;
 
 thread_local! {
     static STATUS: RefCell<String> = RefCell::new("null".to_string());
+    /// Replay files read by the page's file input, waiting for the app.
+    static UPLOADS: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Opens the page's hidden file input; the chosen file's text lands in `UPLOADS`.
+fn pick_replay_file() {
+    let Some(input) = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.get_element_by_id("replay-file"))
+        .and_then(|e| e.dyn_into::<web_sys::HtmlInputElement>().ok())
+    else {
+        return;
+    };
+    let target = input.clone();
+    let on_change = Closure::<dyn FnMut()>::new(move || {
+        let Some(file) = target.files().and_then(|f| f.get(0)) else { return };
+        let Ok(reader) = web_sys::FileReader::new() else { return };
+        let r = reader.clone();
+        let on_load = Closure::<dyn FnMut()>::new(move || {
+            if let Some(text) = r.result().ok().and_then(|v| v.as_string()) {
+                UPLOADS.with(|u| u.borrow_mut().push(text));
+            }
+        });
+        reader.set_onload(Some(on_load.as_ref().unchecked_ref()));
+        on_load.forget();
+        let _ = reader.read_as_text(&file);
+        target.set_value("");
+    });
+    input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
+    on_change.forget();
+    input.click();
 }
 
 /// Shows `message` in the page's error box, with a restart button.
@@ -73,7 +104,13 @@ struct WebApp {
 impl eframe::App for WebApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.app.gamepad = gamepad();
+        for text in UPLOADS.with(|u| std::mem::take(&mut *u.borrow_mut())) {
+            self.app.load_replay(&text);
+        }
         self.app.show(ui);
+        if std::mem::take(&mut self.app.wants_upload) {
+            pick_replay_file();
+        }
         for d in self.app.downloads.drain(..) {
             download(&d.name, &d.text);
         }
