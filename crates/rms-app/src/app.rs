@@ -670,15 +670,15 @@ impl SimApp {
             egui::Stroke::new(5.0, egui::Color32::from_rgb(90, 160, 240)),
         ));
         let backlash = params.servo.backlash;
-        for j in 0..3 {
-            let color = if s.torque_saturated[j] {
+        for ((joint, saturated), delta) in screen.iter().zip(s.torque_saturated).zip(s.gear_deflection) {
+            let color = if saturated {
                 egui::Color32::RED
-            } else if s.gear_deflection[j].abs() <= backlash {
+            } else if delta.abs() <= backlash {
                 egui::Color32::YELLOW
             } else {
                 egui::Color32::from_rgb(80, 220, 80)
             };
-            painter.circle_filled(screen[j], 6.0, color);
+            painter.circle_filled(*joint, 6.0, color);
         }
         painter.circle_stroke(screen[3], 4.0, egui::Stroke::new(2.0, egui::Color32::WHITE));
         ui.small("Joints: yellow inside the backlash band |δ| ≤ Δ, green engaged, red torque saturated. Ghost: commanded; green line: end-effector trail (20 s); 1 m grid.");
