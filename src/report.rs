@@ -227,7 +227,8 @@ fn write_report(
          Simplified model (the report's MATLAB model of its comparisons) and the default parameters. Measures \
          (section 5): uncommanded motion is `actual − commanded` of the uncommanded coordinates (rad for θ, m for \
          x, y), overshoot and settling (5 % band) are of the commanded rate during the command, final errors are \
-         at 40 s, torque is the motor torque.\n\n",
+         at 40 s, torque is the motor torque. The captions of Figs. 11–23 are the report's; those of Figs. 24–41 are \
+         not legible in the scanned text, and ours follow the report's style from the cases of its section 5.\n\n",
     );
     let (mut reproduced, mut total) = (0, 0);
     let mut body = String::new();
