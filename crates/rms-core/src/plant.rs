@@ -278,7 +278,7 @@ impl<'a> PlantContext<'a> {
         }
         // The earliest switch, by linear interpolation of each switching function.
         let mut frac = 1.0f64;
-        let mut after = modes;
+        let after = end.modes;
         for j in 0..3 {
             for (switched, g0, g1) in [
                 (
@@ -296,10 +296,6 @@ impl<'a> PlantContext<'a> {
                     frac = frac.min((g0 / (g0 - g1)).clamp(0.0, 1.0));
                 }
             }
-        }
-        for j in 0..3 {
-            after.forward_drive[j] = end.modes.forward_drive[j];
-            after.forward_limit[j] = end.modes.forward_limit[j];
         }
         if frac <= 0.0 || frac >= 1.0 {
             return next;
