@@ -283,5 +283,8 @@ pub fn decimate(samples: Vec<Telemetry>, max: usize) -> Vec<Telemetry> {
     if n <= max || max == 0 {
         return samples;
     }
+    if max == 1 {
+        return samples.into_iter().last().into_iter().collect();
+    }
     (0..max).map(|i| samples[(n - 1) - (max - 1 - i) * (n - 1) / (max - 1)]).collect()
 }
