@@ -496,18 +496,24 @@ impl Simulation {
 
     /// Telemetry of the present state without stepping (for a run not yet stepped).
     fn preview(&self) -> Telemetry {
-        let (desired, resolved) = self.desired();
         let mut loop_state = self.state.loop_state;
+        let (desired, resolved, out) = self.control(&mut loop_state);
+        let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
+        self.telemetry_of(&desired, &resolved, &out, &servo)
+    }
+
+    /// The command path and the controller at the current sample, on `loop_state`.
+    fn control(&self, loop_state: &mut LoopState) -> (Desired, ResolvedRate, ControlOutput) {
+        let (desired, resolved) = self.desired();
         let out = controller::sample(
             &self.params,
             &self.state.settings,
             &self.derived.inertia,
             &self.sensors(),
             &desired,
-            &mut loop_state,
+            loop_state,
         );
-        let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
-        self.telemetry_of(&desired, &resolved, &out, &servo)
+        (desired, resolved, out)
     }
 
     /// Advances one controller sample; returns the telemetry of the sample.
@@ -516,16 +522,9 @@ impl Simulation {
             return Err(reason.clone());
         }
         self.apply_due_events();
-        let (desired, resolved) = self.desired();
-        let sensors = self.sensors();
-        let out = controller::sample(
-            &self.params,
-            &self.state.settings,
-            &self.derived.inertia,
-            &sensors,
-            &desired,
-            &mut self.state.loop_state,
-        );
+        let mut loop_state = self.state.loop_state;
+        let (desired, resolved, out) = self.control(&mut loop_state);
+        self.state.loop_state = loop_state;
         let n = self.params.numerics.substeps;
         let h = self.params.numerics.sample_period / f64::from(n);
         let mut plant = self.state.plant;
