@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up what the tests need and runs every check: formatting, clippy, the native tests
-# (core, protocol, rmsim, report, UI), the WebAssembly build, and the page in Chromium.
+# (core, protocol, rmsim, report, UI, the arm view rendered off-screen on lavapipe), the
+# WebAssembly build, and the page in Chromium.
 # CI runs exactly this (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,6 +15,7 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 cargo clippy -p rms-core -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 echo "== cargo test"
+./scripts/setup-gpu.sh
 cargo test --workspace
 echo "== the page, built by Trunk"
 ./scripts/setup-web.sh

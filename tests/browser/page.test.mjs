@@ -12,6 +12,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { PNG } from 'pngjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -64,8 +65,16 @@ async function until(what, predicate, timeoutMs = 60000) {
   }
 }
 
+// Clicks a control once its rectangle has stayed put over two readings (a popup is laid
+// out in one frame and can move in the next).
 async function click(name) {
-  const s = await until(`control ${name} on screen`, (s) => s.rects && s.rects[name]);
+  let last = null;
+  const s = await until(`control ${name} on screen, settled`, (s) => {
+    const r = s.rects && s.rects[name];
+    const settled = r && last && r.every((v, k) => Math.abs(v - last[k]) < 0.5);
+    last = r ?? null;
+    return settled;
+  });
   const [x, y, w, h] = s.rects[name];
   await page.mouse.click(x + w / 2, y + h / 2);
 }
@@ -121,6 +130,32 @@ test('choosing scenario fig13 from the menu runs it', async () => {
   await page.screenshot({ path: path.join(artifacts, 'page.png') });
   // The screenshot is not blank: the page drew something besides the background.
   assert.ok(fs.statSync(path.join(artifacts, 'page.png')).size > 30000);
+});
+
+test('the wgpu arm view draws the links and the payload where the telemetry puts them', async () => {
+  const s = await until('the arm view drawn', (s) => s.rects && s.rects.arm_view && s.rects.arm_link2 && s.rects.arm_payload);
+  const shot = await page.screenshot({ path: path.join(artifacts, 'arm-view.png') });
+  const png = PNG.sync.read(shot);
+  const dpr = await page.evaluate(() => window.devicePixelRatio);
+  const pixel = ([x, y]) => {
+    const i = (Math.floor(y * dpr) * png.width + Math.floor(x * dpr)) * 4;
+    return [png.data[i], png.data[i + 1], png.data[i + 2]];
+  };
+  const off = (a, b) => Math.max(...a.map((v, k) => Math.abs(v - b[k])));
+  // The view's colours (crates/rms-app/src/arm_view/scene.rs), within what WebGL2 in
+  // software and the page's compositing change.
+  const LINK = [90, 160, 240], PAYLOAD = [205, 160, 95], BACKGROUND = [20, 22, 26];
+  for (const name of ['arm_link1', 'arm_link2', 'arm_link3']) {
+    const c = pixel(s.rects[name]);
+    assert.ok(off(c, LINK) <= 24, `${name} at ${s.rects[name]} has the link colour: ${c}`);
+  }
+  const p = pixel(s.rects.arm_payload);
+  assert.ok(off(p, PAYLOAD) <= 24, `the payload at ${s.rects.arm_payload} has its colour: ${p}`);
+  // Where the arm is, the view is not background; its corner, away from the arm, is dark.
+  const [x, y, w, h] = s.rects.arm_view;
+  assert.ok(off(pixel(s.rects.arm_joint2), BACKGROUND) > 60, 'the elbow is drawn');
+  const corner = pixel([x + w - 3, y + h - 3]);
+  assert.ok(Math.max(...corner) < 90, `the view's corner is background or grid: ${corner}`);
 });
 
 test('export the run as CSV and as a replay, load the replay back', async () => {

@@ -2,6 +2,7 @@
 //! readouts and live plots. It sends commands over a [`SimLink`] and draws the telemetry
 //! it receives; it never steps the simulation itself.
 
+use crate::arm_view::ArmView;
 use crate::history::{History, Quantity};
 use crate::link::SimLink;
 use eframe::egui;
@@ -90,6 +91,10 @@ pub struct SimApp {
     fonts_installed: bool,
     /// End-effector positions (m) of the last [`TRAIL_SECONDS`], for the arm view.
     trail: std::collections::VecDeque<(f64, [f64; 2])>,
+    /// The arm view.
+    view: ArmView,
+    /// The parameters the view draws the arm with.
+    params: rms_core::Params,
 }
 
 /// Length of the end-effector trail in the arm view, s.
@@ -122,10 +127,19 @@ impl SimApp {
             rects: Default::default(),
             fonts_installed: false,
             trail: Default::default(),
+            view: ArmView::new(None),
+            params: rms_core::Params::default(),
         };
         app.load_scenario("fig13");
         app.link.send(&Command::Run);
         app
+    }
+
+    /// Draws the arm view with wgpu on `render_state` (eframe's, from its creation context);
+    /// without one the view says that it cannot draw.
+    pub fn with_wgpu(mut self, render_state: Option<&eframe::egui_wgpu::RenderState>) -> Self {
+        self.view = ArmView::new(render_state);
+        self
     }
 
     /// Chooses the plot window: `Some(10.0)`, `Some(30.0)`, `Some(60.0)` s or `None` (all).
@@ -414,6 +428,7 @@ impl SimApp {
                     items.push((format!("scenario_{name}"), r));
                 }
             });
+        combo.response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::ComboBox, true, "scenario"));
         self.mark("scenario", &combo.response);
         for (name, r) in items {
             self.mark(&name, &r);
@@ -603,85 +618,23 @@ impl SimApp {
         });
     }
 
-    /// The arm to scale, with the commanded configuration as a ghost, the payload, the
-    /// end-effector trail and each joint's gear state. Drawn with egui's painter until the
-    /// wgpu arm view takes this slot.
-    fn arm_view(&self, ui: &mut egui::Ui) {
-        ui.heading("Arm");
-        let size = egui::vec2(ui.available_width(), ui.available_width() * 0.75);
-        let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
-        let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 4.0, egui::Color32::from_gray(24));
-        let Some(s) = self.latest else { return };
-        let params = rms_core::Params::default();
-        let l = params.arm.lengths;
-        // World window in m: the reach and the payload, equal scale on both axes.
-        let (x0, x1, y0, y1) = (-3.0f64, 21.0f64, -9.0f64, 9.0f64);
-        let scale = (f64::from(rect.width()) / (x1 - x0)).min(f64::from(rect.height()) / (y1 - y0));
-        let centre = rect.center();
-        let to_screen = |p: [f64; 2]| {
-            egui::pos2(
-                centre.x + ((p[0] - 0.5 * (x0 + x1)) * scale) as f32,
-                centre.y - ((p[1] - 0.5 * (y0 + y1)) * scale) as f32,
-            )
-        };
-        for m in (x0 as i32)..=(x1 as i32) {
-            let a = to_screen([f64::from(m), y0]);
-            let b = to_screen([f64::from(m), y1]);
-            painter.line_segment([a, b], egui::Stroke::new(1.0, egui::Color32::from_gray(34)));
+    /// The wgpu arm view with the latest sample; its probe points go into the rects.
+    fn arm_view(&mut self, ui: &mut egui::Ui) {
+        let payload = self.status.as_ref().map_or(self.settings.payload, |s| s.settings.payload);
+        let trail: Vec<(f64, [f64; 2])> = self.trail.iter().copied().collect();
+        let input = self.latest.as_ref().map(|telemetry| crate::arm_view::scene::Input {
+            telemetry,
+            payload,
+            trail: &trail,
+            trail_seconds: TRAIL_SECONDS,
+        });
+        let probes = self.view.show(ui, &self.params, &self.scenario, input);
+        if let Some(r) = probes.rect {
+            self.rects.insert("arm_view".into(), r);
         }
-        let chain = |q: [f64; 3]| {
-            let mut pts = vec![[0.0, 0.0]];
-            pts.extend(rms_core::kinematics::joint_positions(&q.into(), &l));
-            pts
-        };
-        let ghost: Vec<egui::Pos2> = chain(s.ql_des).into_iter().map(to_screen).collect();
-        painter.add(egui::Shape::line(ghost, egui::Stroke::new(3.0, egui::Color32::from_white_alpha(50))));
-        let actual = chain(s.ql);
-        if self.settings.payload {
-            let phi = s.ql.iter().sum::<f64>();
-            let (c, sn) = (phi.cos(), phi.sin());
-            let d = params.payload.diameter;
-            let half = params.payload.length / 2.0;
-            let ee = actual[3];
-            let corner = |a: f64, b: f64| {
-                to_screen([ee[0] + c * (a + d / 2.0) - sn * b, ee[1] + sn * (a + d / 2.0) + c * b])
-            };
-            let outline = vec![
-                corner(-d / 2.0, -half),
-                corner(d / 2.0, -half),
-                corner(d / 2.0, half),
-                corner(-d / 2.0, half),
-            ];
-            painter.add(egui::Shape::convex_polygon(
-                outline,
-                egui::Color32::from_rgb(150, 110, 60),
-                egui::Stroke::NONE,
-            ));
+        for (name, [x, y]) in probes.points {
+            self.rects.insert(format!("arm_{name}"), [x, y, 0.0, 0.0]);
         }
-        let trail: Vec<egui::Pos2> = self.trail.iter().map(|(_, p)| to_screen(*p)).collect();
-        if trail.len() > 1 {
-            painter
-                .add(egui::Shape::line(trail, egui::Stroke::new(1.5, egui::Color32::from_rgb(90, 200, 120))));
-        }
-        let screen: Vec<egui::Pos2> = actual.iter().copied().map(to_screen).collect();
-        painter.add(egui::Shape::line(
-            screen.clone(),
-            egui::Stroke::new(5.0, egui::Color32::from_rgb(90, 160, 240)),
-        ));
-        let backlash = params.servo.backlash;
-        for ((joint, saturated), delta) in screen.iter().zip(s.torque_saturated).zip(s.gear_deflection) {
-            let color = if saturated {
-                egui::Color32::RED
-            } else if delta.abs() <= backlash {
-                egui::Color32::YELLOW
-            } else {
-                egui::Color32::from_rgb(80, 220, 80)
-            };
-            painter.circle_filled(*joint, 6.0, color);
-        }
-        painter.circle_stroke(screen[3], 4.0, egui::Stroke::new(2.0, egui::Color32::WHITE));
-        ui.small("Joints: yellow inside the backlash band |δ| ≤ Δ, green engaged, red torque saturated. Ghost: commanded; green line: end-effector trail (20 s); 1 m grid.");
     }
 
     /// Keyboard deflections `[θ̇, ẋ, ẏ]` held this frame.

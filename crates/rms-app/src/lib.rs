@@ -2,6 +2,7 @@
 //! thread), both behind the `rms-protocol` messages.
 
 pub mod app;
+pub mod arm_view;
 pub mod history;
 pub mod link;
 #[cfg(target_arch = "wasm32")]

@@ -23,6 +23,57 @@ fn parse_all(texts: Vec<String>) -> Vec<Reply> {
         .collect()
 }
 
+/// The runner in the UI's own thread, clocked by the polls instead of the wall clock:
+/// each poll advances its clock by a fixed frame time and ticks the runner once. The same
+/// frames then give the same pictures, bit for bit: for snapshot tests and benchmarks.
+pub struct LockstepLink {
+    runner: rms_protocol::Runner,
+    /// Simulated wall clock, s.
+    now: f64,
+    /// Wall time per poll, s.
+    frame: f64,
+    replies: Vec<Reply>,
+}
+
+impl LockstepLink {
+    /// A runner on the bundled Fig. 13 scenario whose clock advances `frame` s per poll.
+    pub fn new(frame: f64) -> Self {
+        let scenario = rms_protocol::scenario("fig13").expect("bundled scenario");
+        let runner =
+            rms_protocol::Runner::new(rms_core::Params::default(), scenario).expect("fig13 is valid");
+        Self { runner, now: 0.0, frame, replies: Vec::new() }
+    }
+}
+
+impl SimLink for LockstepLink {
+    fn send(&mut self, command: &Command) {
+        let replies = self.runner.handle_text(&to_json(command));
+        self.replies.extend(replies);
+    }
+
+    fn poll(&mut self) -> Vec<Reply> {
+        self.now += self.frame;
+        // The budget clock advances a millisecond per reading, so that "as fast as
+        // possible" also ends each tick after a fixed amount of work.
+        let ticks = std::cell::Cell::new(0.0);
+        let clock = || {
+            ticks.set(ticks.get() + 1e-3);
+            self.now + ticks.get()
+        };
+        let batch = self.runner.tick(self.now, self.frame, &clock);
+        self.replies.push(batch);
+        std::mem::take(&mut self.replies)
+    }
+
+    fn failure(&self) -> Option<String> {
+        None
+    }
+
+    fn restart(&mut self) {
+        *self = Self::new(self.frame);
+    }
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 pub use native::{ThreadLink, Waker};
 

@@ -13,7 +13,8 @@ fn main() -> eframe::Result {
         Box::new(|cc| {
             let ctx = cc.egui_ctx.clone();
             let link = rms_app::link::ThreadLink::spawn(Some(Arc::new(move || ctx.request_repaint())));
-            Ok(Box::new(rms_app::NativeApp::new(rms_app::SimApp::new(Box::new(link)))))
+            let app = rms_app::SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref());
+            Ok(Box::new(rms_app::NativeApp::new(app)))
         }),
     )
 }

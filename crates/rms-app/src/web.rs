@@ -142,7 +142,9 @@ pub fn start() {
                 Box::new(|cc| {
                     let ctx = cc.egui_ctx.clone();
                     let link = WorkerLink::spawn(Rc::new(move || ctx.request_repaint()));
-                    Ok(Box::new(WebApp { app: SimApp::new(Box::new(link)) }))
+                    Ok(Box::new(WebApp {
+                        app: SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref()),
+                    }))
                 }),
             )
             .await;

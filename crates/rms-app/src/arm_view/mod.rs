@@ -1,0 +1,187 @@
+//! The arm view: the planar arm to scale, drawn by wgpu inside the egui UI (a custom
+//! `egui_wgpu` paint callback), with the commanded configuration as a ghost, the payload,
+//! the end-effector trail, a metre grid and scale bar, and each joint's gear state. Pan by
+//! dragging, zoom with the wheel or a pinch, double-click or "Fit arm" to frame the arm.
+//! It draws the latest telemetry; it never steps the simulation.
+
+pub mod gpu;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod offscreen;
+pub mod scene;
+
+use eframe::egui;
+use eframe::egui_wgpu;
+use rms_core::Params;
+use scene::{Camera, Input, Pose, Scene};
+
+/// The view's state: camera and whether a wgpu renderer is installed.
+pub struct ArmView {
+    camera: Option<Camera>,
+    /// What the camera was last fitted to: (payload, scenario).
+    fitted: Option<(bool, String)>,
+    gpu: bool,
+}
+
+/// Where things were drawn in the last frame, in screen points, for tests.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Probes {
+    /// The view's rectangle `[x, y, width, height]`.
+    pub rect: Option<[f32; 4]>,
+    /// Named points `[x, y]`: link midpoints, joints, a point inside the payload.
+    pub points: Vec<(String, [f32; 2])>,
+}
+
+/// Height of the view as a fraction of its width: at least, and at most.
+const MIN_ASPECT: f32 = 0.75;
+const MAX_ASPECT: f32 = 1.5;
+/// Room under the view for the legend, points.
+const LEGEND_HEIGHT: f32 = 90.0;
+
+impl ArmView {
+    /// A view; `render_state` is eframe's wgpu state, where the renderer's resources are
+    /// installed. Without one the view says so instead of drawing.
+    pub fn new(render_state: Option<&egui_wgpu::RenderState>) -> Self {
+        if let Some(rs) = render_state {
+            gpu::install(rs);
+        }
+        Self { camera: None, fitted: None, gpu: render_state.is_some() }
+    }
+
+    /// Frames the arm again on the next frame.
+    pub fn fit(&mut self) {
+        self.fitted = None;
+    }
+
+    /// Shows the view of `input` (none before the first sample) of the arm of `params`;
+    /// a change of `scenario` or of the payload refits the camera.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        params: &Params,
+        scenario: &str,
+        input: Option<Input<'_>>,
+    ) -> Probes {
+        ui.horizontal(|ui| {
+            ui.heading("Arm");
+            if ui
+                .button("Fit arm")
+                .on_hover_text("Frame the arm and payload (or double-click the view)")
+                .clicked()
+            {
+                self.fit();
+            }
+        });
+        // As tall as the panel allows, leaving room for the legend.
+        let width = ui.available_width();
+        let height = (ui.available_height() - LEGEND_HEIGHT).clamp(MIN_ASPECT * width, MAX_ASPECT * width);
+        let (rect, response) =
+            ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::click_and_drag());
+        let size = [rect.width(), rect.height()];
+        let mut probes =
+            Probes { rect: Some([rect.min.x, rect.min.y, rect.width(), rect.height()]), points: vec![] };
+        if !self.gpu {
+            ui.painter().rect_filled(rect, 4.0, scene::BACKGROUND);
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "The arm view needs wgpu (WebGPU or WebGL2),\nand no wgpu render state is available here.",
+                egui::FontId::proportional(14.0),
+                egui::Color32::LIGHT_RED,
+            );
+            return probes;
+        }
+        let Some(input) = input else {
+            ui.painter().rect_filled(rect, 4.0, scene::BACKGROUND);
+            return probes;
+        };
+        let (t, payload) = (input.telemetry, input.payload);
+        let pose = Pose::new(params, t.ql);
+        let key = (payload, scenario.to_string());
+        if response.double_clicked() || self.fitted.as_ref() != Some(&key) || self.camera.is_none() {
+            let (min, max) = pose.bounds(payload);
+            self.camera = Some(Camera::fit(min, max, size));
+            self.fitted = Some(key);
+        }
+        let camera = self.camera.as_mut().expect("set above");
+        if response.dragged() {
+            let d = response.drag_delta();
+            camera.pan([f64::from(d.x), f64::from(d.y)]);
+        }
+        if response.hovered() {
+            let (scroll, zoom, pointer) =
+                ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta(), i.pointer.hover_pos()));
+            let factor = f64::from(zoom) * (f64::from(scroll) * 0.003).exp();
+            if factor != 1.0 {
+                let anchor = pointer.unwrap_or(rect.center()) - rect.min;
+                camera.zoom(factor, [f64::from(anchor.x), f64::from(anchor.y)], size);
+            }
+        }
+        let camera = *camera;
+        let scene = Scene::build(params, &input, &camera, size);
+        let (bar, left) = scene.scale_bar;
+        ui.painter()
+            .add(egui_wgpu::Callback::new_paint_callback(rect, gpu::ArmCallback { scene, camera, size }));
+        let at = |p: [f64; 2]| {
+            let q = camera.to_px(p, size);
+            rect.min + egui::vec2(q[0] as f32, q[1] as f32)
+        };
+        let painter = ui.painter_at(rect);
+        painter.text(
+            rect.min + egui::vec2(left[0] as f32, left[1] as f32 - 4.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("{bar} m"),
+            egui::FontId::proportional(12.0),
+            scene::SCALE_BAR,
+        );
+        painter.text(
+            rect.min + egui::vec2(8.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            format!("1 m grid · {:.1} px/m", camera.px_per_m),
+            egui::FontId::proportional(11.0),
+            egui::Color32::GRAY,
+        );
+        for i in 0..3 {
+            let (a, b) = (pose.joints[i], pose.joints[i + 1]);
+            let mid = at([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]);
+            probes.points.push((format!("link{}", i + 1), [mid.x, mid.y]));
+        }
+        for (i, j) in pose.joints.iter().enumerate() {
+            let p = at(*j);
+            probes.points.push((format!("joint{}", i + 1), [p.x, p.y]));
+        }
+        if payload {
+            // Halfway from the payload's centre to its far end, clear of link 3.
+            let (c, s) = (pose.phi3.cos(), pose.phi3.sin());
+            let h = 0.5 * pose.payload_half[1];
+            let p = at([pose.payload_centre[0] - h * s, pose.payload_centre[1] + h * c]);
+            probes.points.push(("payload".into(), [p.x, p.y]));
+        }
+        legend(ui);
+        probes
+    }
+}
+
+/// The key to the view's colours.
+fn legend(ui: &mut egui::Ui) {
+    let swatch = |ui: &mut egui::Ui, color: egui::Color32, text: &str| {
+        ui.label(egui::RichText::new("●").color(color));
+        ui.small(text);
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 3.0;
+        ui.small("Joints:");
+        swatch(ui, scene::IN_BAND, "in backlash band |δ| ≤ Δ");
+        swatch(ui, scene::ENGAGED, "gear engaged");
+        swatch(ui, scene::SATURATED, "torque at limit");
+    });
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 3.0;
+        swatch(ui, scene::LINK, "links");
+        swatch(ui, egui::Color32::from_gray(150), "commanded (ghost)");
+        swatch(ui, scene::PAYLOAD, "payload");
+        swatch(ui, scene::TRAIL, "end-effector trail");
+        swatch(ui, scene::EE_X, "EE x");
+        swatch(ui, scene::EE_Y, "EE y");
+    });
+    ui.small("Drag to pan, wheel to zoom, double-click to fit.");
+}
