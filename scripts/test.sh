@@ -16,6 +16,8 @@ cargo clippy --workspace --all-targets -- -D warnings
 cargo clippy -p rms-core -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 echo "== cargo test"
 ./scripts/setup-gpu.sh
+# Vulkan's window-system layer complains on every device without a runtime directory.
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 cargo test --workspace
 echo "== the page, built by Trunk"
 ./scripts/setup-web.sh

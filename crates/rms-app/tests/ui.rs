@@ -67,3 +67,11 @@ fn holding_a_hand_controller_key_commands_and_moves_the_arm() {
     h.key_up(eframe::egui::Key::D);
     wait(&mut h, "the command back to zero", |a| a.status().unwrap().command.rates == [0.0; 3]);
 }
+
+#[test]
+fn without_a_wgpu_render_state_the_arm_view_says_so() {
+    let mut h = harness();
+    wait(&mut h, "the first sample", |a| a.latest().is_some());
+    h.run_steps(2);
+    h.get_by_label(rms_app::arm_view::NO_WGPU);
+}

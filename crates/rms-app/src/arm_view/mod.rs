@@ -31,6 +31,10 @@ pub struct Probes {
     pub points: Vec<(String, [f32; 2])>,
 }
 
+/// What the view says where it cannot draw.
+pub const NO_WGPU: &str =
+    "The arm view needs wgpu (WebGPU or WebGL2), and no wgpu render state is available here.";
+
 /// Height of the view as a fraction of its width: at least, and at most.
 const MIN_ASPECT: f32 = 0.75;
 const MAX_ASPECT: f32 = 1.5;
@@ -81,12 +85,9 @@ impl ArmView {
             Probes { rect: Some([rect.min.x, rect.min.y, rect.width(), rect.height()]), points: vec![] };
         if !self.gpu {
             ui.painter().rect_filled(rect, 4.0, scene::BACKGROUND);
-            ui.painter().text(
-                rect.center(),
-                egui::Align2::CENTER_CENTER,
-                "The arm view needs wgpu (WebGPU or WebGL2),\nand no wgpu render state is available here.",
-                egui::FontId::proportional(14.0),
-                egui::Color32::LIGHT_RED,
+            ui.put(
+                rect.shrink(12.0),
+                egui::Label::new(egui::RichText::new(NO_WGPU).color(egui::Color32::LIGHT_RED)),
             );
             return probes;
         }
@@ -184,4 +185,65 @@ fn legend(ui: &mut egui::Ui) {
         swatch(ui, scene::EE_Y, "EE y");
     });
     ui.small("Drag to pan, wheel to zoom, double-click to fit.");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::scene::Camera;
+
+    const SIZE: [f32; 2] = [400.0, 300.0];
+
+    #[test]
+    fn fit_shows_the_whole_box_with_a_margin() {
+        let c = Camera::fit([-2.0, -8.0], [22.0, 9.0], SIZE);
+        for p in [[-2.0, -8.0], [22.0, 9.0], [-2.0, 9.0], [22.0, -8.0]] {
+            let q = c.to_px(p, SIZE);
+            assert!(q[0] > 0.0 && q[0] < 400.0 && q[1] > 0.0 && q[1] < 300.0, "{p:?} at {q:?}");
+        }
+        // Equal scale on both axes, filling 90 % of the tighter one (x: 24 m in 400 px).
+        assert!((c.px_per_m - 0.9 * 400.0 / 24.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pixels_and_world_points_are_inverse_and_y_points_up() {
+        let c = Camera { centre: [5.0, 1.0], px_per_m: 12.5 };
+        let p = [7.25, -3.5];
+        let back = c.to_world(c.to_px(p, SIZE), SIZE);
+        assert!((back[0] - p[0]).abs() < 1e-12 && (back[1] - p[1]).abs() < 1e-12);
+        assert!(c.to_px([5.0, 2.0], SIZE)[1] < c.to_px([5.0, 1.0], SIZE)[1]);
+    }
+
+    #[test]
+    fn pan_moves_the_picture_with_the_pointer() {
+        let mut c = Camera { centre: [0.0, 0.0], px_per_m: 10.0 };
+        let p = [3.0, 4.0];
+        let before = c.to_px(p, SIZE);
+        c.pan([15.0, -5.0]);
+        let after = c.to_px(p, SIZE);
+        assert!((after[0] - before[0] - 15.0).abs() < 1e-9 && (after[1] - before[1] + 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn zoom_keeps_the_point_under_the_pointer_and_stays_in_range() {
+        let mut c = Camera { centre: [1.0, 2.0], px_per_m: 10.0 };
+        let anchor = [300.0, 50.0];
+        let under = c.to_world(anchor, SIZE);
+        c.zoom(2.5, anchor, SIZE);
+        assert_eq!(c.px_per_m, 25.0);
+        let still = c.to_world(anchor, SIZE);
+        assert!((still[0] - under[0]).abs() < 1e-9 && (still[1] - under[1]).abs() < 1e-9);
+        c.zoom(1e6, anchor, SIZE);
+        assert_eq!(c.px_per_m, 500.0);
+        c.zoom(1e-9, anchor, SIZE);
+        assert_eq!(c.px_per_m, 0.5);
+    }
+
+    #[test]
+    fn the_scale_bar_is_a_round_length() {
+        use super::scene::nice_length;
+        assert_eq!(nice_length(7.3), 5.0);
+        assert_eq!(nice_length(19.9), 10.0);
+        assert_eq!(nice_length(2.0), 2.0);
+        assert_eq!(nice_length(0.34), 0.2);
+    }
 }
