@@ -97,6 +97,10 @@ pub struct SimApp {
     params: rms_core::Params,
 }
 
+/// Time between frames while the simulation runs as fast as possible: the platform
+/// layer's wake-up on new telemetry also waits this long.
+pub const FRAME_WHILE_FAST: std::time::Duration = std::time::Duration::from_millis(100);
+
 /// Length of the end-effector trail in the arm view, s.
 const TRAIL_SECONDS: f64 = 20.0;
 
@@ -684,7 +688,13 @@ impl SimApp {
         egui::Panel::top("readouts").show(ui, |ui| self.readouts(ui));
         egui::Panel::right("arm").resizable(false).default_size(380.0).show(ui, |ui| self.arm_view(ui));
         egui::CentralPanel::default().show(ui, |ui| self.plots(ui));
-        ui.ctx().request_repaint();
+        if self.speed == Speed::AsFastAsPossible {
+            // Fast forward: fewer frames leave the CPU to the simulation (input still
+            // repaints at once).
+            ui.ctx().request_repaint_after(FRAME_WHILE_FAST);
+        } else {
+            ui.ctx().request_repaint();
+        }
     }
 }
 

@@ -12,7 +12,9 @@ fn main() -> eframe::Result {
         options,
         Box::new(|cc| {
             let ctx = cc.egui_ctx.clone();
-            let link = rms_app::link::ThreadLink::spawn(Some(Arc::new(move || ctx.request_repaint())));
+            let link = rms_app::link::ThreadLink::spawn(Some(Arc::new(move || {
+                ctx.request_repaint_after(rms_app::app::FRAME_WHILE_FAST)
+            })));
             let app = rms_app::SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref());
             Ok(Box::new(rms_app::NativeApp::new(app)))
         }),

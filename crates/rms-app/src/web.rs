@@ -141,7 +141,9 @@ pub fn start() {
                 eframe::WebOptions::default(),
                 Box::new(|cc| {
                     let ctx = cc.egui_ctx.clone();
-                    let link = WorkerLink::spawn(Rc::new(move || ctx.request_repaint()));
+                    let link = WorkerLink::spawn(Rc::new(move || {
+                        ctx.request_repaint_after(crate::app::FRAME_WHILE_FAST)
+                    }));
                     Ok(Box::new(WebApp {
                         app: SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref()),
                     }))
