@@ -174,16 +174,15 @@ fn compare(scenarios: &[PathBuf], params: Option<&Path>, json: bool) -> Result<(
 fn link_angles(scenario: &Scenario, substeps: u32) -> Result<Vec<[f64; 3]>, String> {
     let mut params = Params::default();
     params.numerics.substeps = substeps;
+    params.numerics.substeps_full = substeps;
     Ok(simulate(params, scenario)?.iter().map(|s| s.ql).collect())
 }
 
 fn bench(repeat: u32) -> Result<(), String> {
     let scenario = Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?;
-    let substeps = Params::default().numerics.substeps;
-    println!(
-        "40 s loaded θ̇ step (fig11, RMS controller), one core, best of {repeat}, {substeps} sub-steps per 8.75 ms:"
-    );
+    println!("40 s loaded θ̇ step (fig11, RMS controller), one core, best of {repeat}:");
     for fidelity in [Fidelity::Simplified, Fidelity::Full] {
+        let substeps = Params::default().numerics.substeps_for(fidelity);
         let mut sc = scenario.clone();
         sc.fidelity = fidelity;
         let mut best = f64::INFINITY;
@@ -204,8 +203,8 @@ fn bench(repeat: u32) -> Result<(), String> {
             .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
             .fold(0.0, f64::max);
         println!(
-            "  {:<10} {:>9.0} samples/s {:>10.0} plant steps/s {:>7.0}× real time ({:.2} ms); \
-             link angles within {:.1e} rad of the 8× finer step",
+            "  {:<10} {substeps} sub-steps/sample {:>9.0} samples/s {:>10.0} plant steps/s {:>7.0}× real \
+             time ({:.2} ms); link angles within {:.1e} rad of the 8× finer step",
             format!("{fidelity:?}"),
             samples as f64 / best,
             (samples * u64::from(substeps)) as f64 / best,

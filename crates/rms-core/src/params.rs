@@ -284,8 +284,12 @@ impl Default for ModifiedParams {
 pub struct NumericsParams {
     /// Controller sample period in s (default `0.00875`, the RMS digital loop).
     pub sample_period: f64,
-    /// Plant sub-steps (classical Runge–Kutta) per controller sample (default `4`).
+    /// Plant sub-steps (classical Runge–Kutta) per controller sample, Simplified model
+    /// (default `4`).
     pub substeps: u32,
+    /// Plant sub-steps per controller sample, Full model (default `6`: its gear-efficiency,
+    /// torque-limit and stiction switches need the finer step for 1e-6 rad accuracy).
+    pub substeps_full: u32,
     /// `|sin θ2|` under which the resolved-rate inverse is damped (default `0.01`);
     /// `det J = l1 l2 sin θ2`.
     pub singularity_threshold: f64,
@@ -299,11 +303,22 @@ pub struct NumericsParams {
     pub max_gear_deflection: f64,
 }
 
+impl NumericsParams {
+    /// Plant sub-steps per controller sample for `fidelity`.
+    pub fn substeps_for(&self, fidelity: crate::Fidelity) -> u32 {
+        match fidelity {
+            crate::Fidelity::Full => self.substeps_full,
+            crate::Fidelity::Simplified => self.substeps,
+        }
+    }
+}
+
 impl Default for NumericsParams {
     fn default() -> Self {
         Self {
             sample_period: 0.00875,
             substeps: 4,
+            substeps_full: 6,
             singularity_threshold: 0.01,
             singularity_damping: 0.05,
             max_motor_rate: 5000.0,
@@ -503,6 +518,12 @@ impl Params {
             || "numerics.substeps".into(),
             f64::from(n.substeps),
             (1..=1024).contains(&n.substeps),
+            "an integer in [1, 1024]",
+        );
+        c.check(
+            || "numerics.substeps_full".into(),
+            f64::from(n.substeps_full),
+            (1..=1024).contains(&n.substeps_full),
             "an integer in [1, 1024]",
         );
         c.check(

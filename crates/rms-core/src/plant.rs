@@ -116,6 +116,13 @@ pub struct ServoOutputs {
     pub limit_switch: [f64; 3],
 }
 
+/// Most mode switches located within one sub-step.
+const MAX_SWITCHES: usize = 4;
+/// Regula falsi iterations to locate a switch, at most.
+const SWITCH_ITERATIONS: usize = 6;
+/// A switch is located to this fraction of the sub-step.
+const SWITCH_TOLERANCE: f64 = 1e-7;
+
 /// The Full model's forward/backdrive modes per joint, which switch the gear efficiency
 /// (23) and the torque limit. Within a sub-step they are held, and a sub-step across a
 /// switch is split at the switching instant, so that the integrator never steps over the
@@ -195,7 +202,16 @@ impl<'a> PlantContext<'a> {
         out.tau_limit[j] = limit;
         out.tau_gear[j] = tau_g;
         out.torque_saturated[j] = tau != tau_demand;
-        (tau - gear_torque_on_motor(tau_g, forward, s, full), filter_rate)
+        let drive = if full && rate == 0.0 {
+            // At rest, the gear with its efficiencies (23) holds any torque between what
+            // it passes in backdrive and in forward drive; the motor feels only the excess.
+            let (a, b) =
+                (gear_torque_on_motor(tau_g, false, s, true), gear_torque_on_motor(tau_g, true, s, true));
+            tau - tau.clamp(a.min(b), a.max(b))
+        } else {
+            tau - gear_torque_on_motor(tau_g, forward, s, full)
+        };
+        (drive, filter_rate)
     }
 
     /// The time derivative of the plant state, and the servo outputs at this instant.
@@ -261,8 +277,9 @@ impl<'a> PlantContext<'a> {
     }
 
     /// A Full-model sub-step with the forward/backdrive modes held; if a mode switches
-    /// during it, the step is split at the switching instant (found by interpolating the
-    /// switching function) and the rest taken in the new mode.
+    /// during it, the step is split at the switching instant (located by regula falsi on
+    /// the switching function, to [`SWITCH_TOLERANCE`] of the step) and the rest taken in
+    /// the new mode, up to [`MAX_SWITCHES`] switches per sub-step.
     fn rk4_across_switches(
         &self,
         x: &PlantState,
@@ -270,39 +287,104 @@ impl<'a> PlantContext<'a> {
         start: &ServoOutputs,
         h: f64,
     ) -> PlantState {
-        let modes = start.modes;
-        let next = self.rk4(x, k1, h, Some(&modes));
-        let (_, end, _) = self.evaluate(&next, None);
-        if end.modes == modes {
-            return next;
+        let (mut x0, mut k0, mut s0, mut left) = (*x, *k1, *start, h);
+        for _ in 0..MAX_SWITCHES {
+            let modes = s0.modes;
+            let next = self.rk4(&x0, &k0, left, Some(&modes));
+            let (_, end, _) = self.evaluate(&next, None);
+            if end.modes == modes {
+                return next;
+            }
+            let Some((frac, after)) = self.switch_instant(&x0, &k0, &s0, &end, left) else {
+                return next;
+            };
+            let mid = self.rk4(&x0, &k0, frac * left, Some(&modes));
+            let (k_mid, mut out_mid, _) = self.evaluate(&mid, Some(&after));
+            out_mid.modes = after;
+            (x0, k0, s0, left) = (mid, k_mid, out_mid, (1.0 - frac) * left);
         }
-        // The earliest switch, by linear interpolation of each switching function.
-        let mut frac = 1.0f64;
-        let after = end.modes;
+        self.rk4(&x0, &k0, left, Some(&s0.modes))
+    }
+
+    /// The earliest mode switch within a step of `h` from `x` (first stage `k1`) whose
+    /// switching functions go from `start` to `end`: the fraction of the step just past
+    /// the switching instant, and the modes after it. `None` when no switching function
+    /// crosses within the step.
+    fn switch_instant(
+        &self,
+        x: &PlantState,
+        k1: &PlantState,
+        start: &ServoOutputs,
+        end: &ServoOutputs,
+        h: f64,
+    ) -> Option<(f64, ServoModes)> {
+        let modes = start.modes;
+        // The switching function that crosses first, by linear interpolation.
+        let mut first: Option<(f64, usize, bool)> = None;
         for j in 0..3 {
-            for (switched, g0, g1) in [
+            for (drive, switched, g0, g1) in [
                 (
+                    true,
                     end.modes.forward_drive[j] != modes.forward_drive[j],
                     start.drive_switch[j],
                     end.drive_switch[j],
                 ),
                 (
+                    false,
                     end.modes.forward_limit[j] != modes.forward_limit[j],
                     start.limit_switch[j],
                     end.limit_switch[j],
                 ),
             ] {
                 if switched && g0 != g1 {
-                    frac = frac.min((g0 / (g0 - g1)).clamp(0.0, 1.0));
+                    let f = (g0 / (g0 - g1)).clamp(0.0, 1.0);
+                    if first.is_none_or(|(best, _, _)| f < best) {
+                        first = Some((f, j, drive));
+                    }
                 }
             }
         }
-        if frac <= 0.0 || frac >= 1.0 {
-            return next;
+        let (estimate, j, drive) = first?;
+        let g = |out: &ServoOutputs| if drive { out.drive_switch[j] } else { out.limit_switch[j] };
+        // Regula falsi (Illinois) on [a, b] with g(a), g(b) of opposite signs or g(a) = 0.
+        let (mut a, mut ga, mut b, mut gb) = (0.0, g(start), 1.0, g(end));
+        let mut f = estimate;
+        let mut side = 0i8;
+        for _ in 0..SWITCH_ITERATIONS {
+            if b - a <= SWITCH_TOLERANCE || f <= a || f >= b {
+                break;
+            }
+            let mut out = ServoOutputs::default();
+            let trial = self.rk4(x, k1, f * h, Some(&modes));
+            for i in 0..3 {
+                self.servo(&trial, i, trial.qmd[i], Some(&modes), &mut out);
+            }
+            let gf = g(&out);
+            if gf == 0.0 || (gf > 0.0) != (ga > 0.0) {
+                (b, gb) = (f, gf);
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
+            } else {
+                (a, ga) = (f, gf);
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
+            }
+            f = if ga != gb { a - ga * (b - a) / (gb - ga) } else { 0.5 * (a + b) };
         }
-        let mid = self.rk4(x, k1, frac * h, Some(&modes));
-        let (k1_mid, _, _) = self.evaluate(&mid, Some(&after));
-        self.rk4(&mid, &k1_mid, (1.0 - frac) * h, Some(&after))
+        if b <= 0.0 || b >= 1.0 {
+            return None;
+        }
+        let mut after = modes;
+        if drive {
+            after.forward_drive[j] = !modes.forward_drive[j];
+        } else {
+            after.forward_limit[j] = !modes.forward_limit[j];
+        }
+        Some((b, after))
     }
 
     /// Before a sub-step: a body that friction would stop within the step, and that can be

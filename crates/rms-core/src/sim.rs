@@ -525,7 +525,7 @@ impl Simulation {
         let mut loop_state = self.state.loop_state;
         let (desired, resolved, out) = self.control(&mut loop_state);
         self.state.loop_state = loop_state;
-        let n = self.params.numerics.substeps;
+        let n = self.params.numerics.substeps_for(self.state.settings.fidelity);
         let h = self.params.numerics.sample_period / f64::from(n);
         let mut plant = self.state.plant;
         let ctx = self.context(out.u_digital);
