@@ -40,3 +40,16 @@ pub fn sgn(x: f64) -> f64 {
 pub fn sat(x: f64, limit: f64) -> f64 {
     x.clamp(-limit, limit)
 }
+
+/// Magnitude under which a decaying filter state is set to zero (far below any physical
+/// meaning: rates and voltages of 1e-200).
+pub const NEGLIGIBLE: f64 = 1e-200;
+
+/// `x`, or zero where `|x| <` [`NEGLIGIBLE`]. Filter states decay exponentially while the
+/// arm rests and would otherwise reach subnormal numbers, on which arithmetic is many
+/// times slower (x86 and WebAssembly alike); flushing them explicitly keeps the speed and
+/// gives the same bits on every target.
+#[inline]
+pub fn flush_negligible(x: f64) -> f64 {
+    if x.abs() < NEGLIGIBLE { 0.0 } else { x }
+}

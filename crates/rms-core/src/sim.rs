@@ -14,6 +14,7 @@ use crate::controller::{self, ControlOutput, ControlSettings, Desired, LoopState
 use crate::dynamics::ArmInertia;
 use crate::filters::TachFilter;
 use crate::kinematics::forward;
+use crate::math::flush_negligible;
 use crate::params::{ParamError, Params};
 use crate::plant::{PlantContext, PlantState, ServoOutputs};
 use crate::rate_limit::{ResolvedRate, resolve};
@@ -524,10 +525,15 @@ impl Simulation {
         self.apply_due_events();
         let mut loop_state = self.state.loop_state;
         let (desired, resolved, out) = self.control(&mut loop_state);
+        // Decayed filter states go to zero before they become slow subnormal numbers.
+        loop_state.z = loop_state.z.map(flush_negligible);
         self.state.loop_state = loop_state;
         let n = self.params.numerics.substeps_for(self.state.settings.fidelity);
         let h = self.params.numerics.sample_period / f64::from(n);
         let mut plant = self.state.plant;
+        for f in plant.filter.iter_mut().flatten() {
+            *f = flush_negligible(*f);
+        }
         let ctx = self.context(out.u_digital);
         let servo = ctx.rk4_step(&mut plant, h);
         for _ in 1..n {

@@ -61,6 +61,11 @@ impl Runner {
         self.running
     }
 
+    /// Whether the run is going as fast as possible (the host should tick again at once).
+    pub fn flat_out(&self) -> bool {
+        self.running && self.speed == Speed::AsFastAsPossible
+    }
+
     fn restart(&mut self) {
         self.anchor = None;
         self.history.clear();
@@ -251,7 +256,9 @@ impl Runner {
 
     /// The samples since the last batch (decimated to [`MAX_BATCH`]) and the status.
     pub fn batch(&mut self) -> Reply {
-        let samples = decimate(std::mem::take(&mut self.pending), MAX_BATCH);
+        // The buffer keeps its capacity: a tick at full speed fills thousands of samples.
+        let samples = decimate(&self.pending, MAX_BATCH);
+        self.pending.clear();
         Reply::Batch { samples, status: Box::new(self.status()) }
     }
 
@@ -278,13 +285,13 @@ impl Runner {
 }
 
 /// Keeps at most `max` samples, evenly spaced, always the last.
-pub fn decimate(samples: Vec<Telemetry>, max: usize) -> Vec<Telemetry> {
+pub fn decimate(samples: &[Telemetry], max: usize) -> Vec<Telemetry> {
     let n = samples.len();
     if n <= max || max == 0 {
-        return samples;
+        return samples.to_vec();
     }
     if max == 1 {
-        return samples.into_iter().last().into_iter().collect();
+        return samples.last().copied().into_iter().collect();
     }
     (0..max).map(|i| samples[(n - 1) - (max - 1 - i) * (n - 1) / (max - 1)]).collect()
 }

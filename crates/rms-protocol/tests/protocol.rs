@@ -212,10 +212,10 @@ fn decimation_keeps_the_last_and_spreads_the_rest() {
     let samples: Vec<rms_core::Telemetry> =
         (0..100).map(|k| rms_core::Telemetry { t: k as f64, ..Default::default() }).collect();
     for max in [1, 2, 7, 48] {
-        let kept = rms_protocol::decimate(samples.clone(), max);
+        let kept = rms_protocol::decimate(&samples, max);
         assert_eq!(kept.len(), max);
         assert_eq!(kept.last().unwrap().t, 99.0);
         assert!(kept.windows(2).all(|w| w[0].t < w[1].t));
     }
-    assert_eq!(rms_protocol::decimate(samples.clone(), 200).len(), 100);
+    assert_eq!(rms_protocol::decimate(&samples, 200).len(), 100);
 }
