@@ -8,10 +8,8 @@ use rms_core::{Params, Simulation};
 
 fn subnormals(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
     match v {
-        serde_json::Value::Number(n) => {
-            if n.as_f64().is_some_and(f64::is_subnormal) {
-                out.push(format!("{path} = {n}"));
-            }
+        serde_json::Value::Number(n) if n.as_f64().is_some_and(f64::is_subnormal) => {
+            out.push(format!("{path} = {n}"));
         }
         serde_json::Value::Array(a) => {
             a.iter().enumerate().for_each(|(i, x)| subnormals(x, &format!("{path}[{i}]"), out))
