@@ -93,7 +93,7 @@ pub struct SimApp {
     trail: std::collections::VecDeque<(f64, [f64; 2])>,
     /// The arm view.
     view: ArmView,
-    /// The parameters the view draws the arm with.
+    /// The parameters the view draws the arm with (the report's; a loaded replay's own).
     params: rms_core::Params,
 }
 
@@ -204,6 +204,10 @@ impl SimApp {
     pub fn load_replay(&mut self, text: &str) {
         match serde_json::from_str::<rms_protocol::Replay>(text) {
             Ok(replay) => {
+                // The arm view draws the replayed arm (its link lengths and payload).
+                if replay.start.params.validate().is_ok() {
+                    self.params = replay.start.params.clone();
+                }
                 self.scenario = replay.scenario.clone();
                 self.history.clear();
                 self.trail.clear();
