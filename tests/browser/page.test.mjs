@@ -158,6 +158,30 @@ test('the wgpu arm view draws the links and the payload where the telemetry puts
   assert.ok(Math.max(...corner) < 90, `the view's corner is background or grid: ${corner}`);
 });
 
+test('the arm view zooms with the wheel, pans by dragging and fits on a double-click', async () => {
+  const ready = (s) => s.rects && s.rects.arm_view && s.rects.arm_joint1 && s.rects.arm_joint2;
+  const span = (s) => Math.hypot(s.rects.arm_joint2[0] - s.rects.arm_joint1[0], s.rects.arm_joint2[1] - s.rects.arm_joint1[1]);
+  const s0 = await until('the arm view', ready);
+  const [x, y, w, h] = s0.rects.arm_view;
+  const [cx, cy] = [x + w / 2, y + h / 2];
+  await page.mouse.move(cx, cy);
+  await page.mouse.wheel(0, -300);
+  const s1 = await until('zoomed in', (s) => ready(s) && span(s) > 1.5 * span(s0), 20000);
+  await sleep(1000);
+  const s2 = await status();
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx + 40, cy + 25, { steps: 8 });
+  await page.mouse.up();
+  const moved = (s) => [s.rects.arm_joint1[0] - s2.rects.arm_joint1[0], s.rects.arm_joint1[1] - s2.rects.arm_joint1[1]];
+  const s3 = await until('panned with the pointer', (s) => ready(s) && Math.abs(moved(s)[0] - 40) < 4 && Math.abs(moved(s)[1] - 25) < 4, 20000);
+  assert.ok(Math.abs(span(s3) - span(s2)) < 2, `a pan keeps the scale: ${span(s2)} -> ${span(s3)}`);
+  await page.mouse.dblclick(cx, cy);
+  await until('fitted again', (s) => ready(s) && Math.abs(span(s) - span(s0)) < 2 &&
+    Math.abs(s.rects.arm_joint1[0] - s0.rects.arm_joint1[0]) < 3, 20000);
+  assert.ok(span(s1) > span(s0));
+});
+
 test('export the run as CSV and as a replay, load the replay back', async () => {
   const [csv] = await Promise.all([page.waitForEvent('download'), click('export_csv')]);
   const csvPath = path.join(artifacts, 'run.csv');

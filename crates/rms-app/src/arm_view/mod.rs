@@ -20,6 +20,8 @@ pub struct ArmView {
     /// What the camera was last fitted to: (payload, scenario).
     fitted: Option<(bool, String)>,
     gpu: bool,
+    /// While dragging: the camera centre (m) and the pointer (points) when it began.
+    drag: Option<([f64; 2], egui::Pos2)>,
 }
 
 /// Where things were drawn in the last frame, in screen points, for tests.
@@ -48,7 +50,7 @@ impl ArmView {
         if let Some(rs) = render_state {
             gpu::install(rs);
         }
-        Self { camera: None, fitted: None, gpu: render_state.is_some() }
+        Self { camera: None, fitted: None, gpu: render_state.is_some(), drag: None }
     }
 
     /// Frames the arm again on the next frame.
@@ -104,9 +106,21 @@ impl ArmView {
             self.fitted = Some(key);
         }
         let camera = self.camera.as_mut().expect("set above");
-        if response.dragged() {
-            let d = response.drag_delta();
+        // A drag moves the picture with the pointer from where the button went down (the
+        // movement before egui calls it a drag included).
+        if response.drag_started() {
+            let origin = ui.input(|i| i.pointer.press_origin());
+            self.drag = origin.map(|o| (camera.centre, o));
+        }
+        if response.dragged()
+            && let (Some((centre, origin)), Some(now)) = (self.drag, response.interact_pointer_pos())
+        {
+            camera.centre = centre;
+            let d = now - origin;
             camera.pan([f64::from(d.x), f64::from(d.y)]);
+        }
+        if response.drag_stopped() {
+            self.drag = None;
         }
         if response.hovered() {
             let (scroll, zoom, pointer) =
