@@ -629,11 +629,11 @@ impl SimApp {
     /// The wgpu arm view with the latest sample; its probe points go into the rects.
     fn arm_view(&mut self, ui: &mut egui::Ui) {
         let payload = self.status.as_ref().map_or(self.settings.payload, |s| s.settings.payload);
-        let trail: Vec<(f64, [f64; 2])> = self.trail.iter().copied().collect();
+        let trail = self.trail.make_contiguous();
         let input = self.latest.as_ref().map(|telemetry| crate::arm_view::scene::Input {
             telemetry,
             payload,
-            trail: &trail,
+            trail,
             trail_seconds: TRAIL_SECONDS,
         });
         let probes = self.view.show(ui, &self.params, &self.scenario, input);

@@ -84,14 +84,19 @@ fn add(a: [f64; 2], b: [f64; 2], k: f64) -> [f64; 2] {
     [a[0] + k * b[0], a[1] + k * b[1]]
 }
 
+/// The unit vector across the segment from `a` to `b`.
+fn unit_normal(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+    [-(b[1] - a[1]) / len, (b[0] - a[0]) / len]
+}
+
 /// Each link's midpoint has the link colour; beside it, on both sides, just past its half
 /// width (and outline), it has not.
 fn check_links(pic: &Picture, pose: &Pose) {
     for (i, link_half) in LINK_HALF_WIDTH.into_iter().enumerate() {
         let (a, b) = (pose.joints[i], pose.joints[i + 1]);
         let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
-        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-        let normal = [-(b[1] - a[1]) / len, (b[0] - a[0]) / len];
+        let normal = unit_normal(a, b);
         let half = link_half.max(pic.px(f64::from(scene::MIN_LINK_PX)));
         pic.assert_is(&format!("link {} middle", i + 1), mid, scene::LINK);
         pic.assert_is(
@@ -113,8 +118,7 @@ fn check_joints(pic: &Picture, pose: &Pose, colors: [Color32; 3]) {
         let c = pose.joints[i];
         pic.assert_is(&format!("joint {}", i + 1), c, color);
         let (a, b) = (pose.joints[i], pose.joints[i + 1]);
-        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-        let normal = [-(b[1] - a[1]) / len, (b[0] - a[0]) / len];
+        let normal = unit_normal(a, b);
         let r = scene::JOINT_RADIUS.max(pic.px(f64::from(scene::MIN_JOINT_PX)));
         for side in [-1.0, 1.0] {
             let outside = add(c, normal, side * (r + pic.px(1.5 + OUTSIDE_PX)));

@@ -356,9 +356,7 @@ impl<'a> PlantContext<'a> {
             }
             let mut out = ServoOutputs::default();
             let trial = self.rk4(x, k1, f * h, Some(&modes));
-            for i in 0..3 {
-                self.servo(&trial, i, trial.qmd[i], Some(&modes), &mut out);
-            }
+            self.servo(&trial, j, trial.qmd[j], Some(&modes), &mut out);
             let gf = g(&out);
             if gf == 0.0 || (gf > 0.0) != (ga > 0.0) {
                 (b, gb) = (f, gf);

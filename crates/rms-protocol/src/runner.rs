@@ -61,11 +61,6 @@ impl Runner {
         self.running
     }
 
-    /// Whether the run is going as fast as possible (the host should tick again at once).
-    pub fn flat_out(&self) -> bool {
-        self.running && self.speed == Speed::AsFastAsPossible
-    }
-
     fn restart(&mut self) {
         self.anchor = None;
         self.history.clear();

@@ -5,7 +5,7 @@
 #[cfg(target_arch = "wasm32")]
 mod worker {
     use rms_protocol::{Runner, to_json};
-    use std::cell::{Cell, RefCell};
+    use std::cell::RefCell;
     use std::rc::Rc;
     use wasm_bindgen::JsCast;
     use wasm_bindgen::prelude::*;
@@ -13,8 +13,7 @@ mod worker {
 
     /// Wall milliseconds between ticks.
     const TICK_MS: i32 = 8;
-    /// Wall seconds of stepping per tick at most (as fast as possible): between ticks the
-    /// worker takes commands and posts the batch.
+    /// Wall seconds of stepping per tick at most (as fast as possible).
     const BUDGET: f64 = 0.012;
 
     pub fn start() {
@@ -47,44 +46,17 @@ mod worker {
         };
         scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         on_message.forget();
-        // Paced runs tick on an interval. Flat out, the interval would leave the worker idle
-        // for its delay after every tick; instead each tick schedules the next at once
-        // through a message channel, which still lets commands in between ticks.
-        let Ok(channel) = web_sys::MessageChannel::new() else { return };
-        let again = channel.port2();
-        // Whether a chained tick is already on its way (then the interval skips its turn).
-        let chained = Rc::new(Cell::new(false));
-        let step = {
-            let chained = chained.clone();
-            Rc::new(move || {
-                let now = clock();
-                let mut runner = runner.borrow_mut();
-                let batch = runner.tick(now, BUDGET, &*clock);
-                post(to_json(&batch));
-                if runner.flat_out() && again.post_message(&JsValue::NULL).is_ok() {
-                    chained.set(true);
-                }
-            })
-        };
-        let on_chain = {
-            let (step, chained) = (step.clone(), chained.clone());
+        let tick = {
+            let clock = clock.clone();
             Closure::<dyn FnMut()>::new(move || {
-                chained.set(false);
-                step();
+                let now = clock();
+                let batch = runner.borrow_mut().tick(now, BUDGET, &*clock);
+                post(to_json(&batch));
             })
         };
-        channel.port1().set_onmessage(Some(on_chain.as_ref().unchecked_ref()));
-        on_chain.forget();
-        let on_interval = Closure::<dyn FnMut()>::new(move || {
-            if !chained.get() {
-                step();
-            }
-        });
-        let _ = scope.set_interval_with_callback_and_timeout_and_arguments_0(
-            on_interval.as_ref().unchecked_ref(),
-            TICK_MS,
-        );
-        on_interval.forget();
+        let _ = scope
+            .set_interval_with_callback_and_timeout_and_arguments_0(tick.as_ref().unchecked_ref(), TICK_MS);
+        tick.forget();
         let _ = scope.post_message(&JsValue::from_str("ready"));
     }
 }

@@ -100,7 +100,8 @@ impl ArmView {
         let (t, payload) = (input.telemetry, input.payload);
         let pose = Pose::new(params, t.ql);
         let key = (payload, scenario.to_string());
-        if response.double_clicked() || self.fitted.as_ref() != Some(&key) || self.camera.is_none() {
+        // `fitted` is set together with the camera: none yet means no camera yet.
+        if response.double_clicked() || self.fitted.as_ref() != Some(&key) {
             let (min, max) = pose.bounds(payload);
             self.camera = Some(Camera::fit(min, max, size));
             self.fitted = Some(key);

@@ -365,7 +365,7 @@ impl Scene {
         scene
     }
 
-    /// All instances, kind by kind in drawing order, with where each kind starts.
+    /// The instances of each kind, in drawing order.
     pub fn kinds(&self) -> [&[Instance]; 4] {
         [&self.grid, &self.boxes, &self.capsules, &self.discs]
     }
