@@ -63,11 +63,25 @@ enum Command {
         #[arg(long, default_value = "assets/report_claims.json")]
         claims: PathBuf,
     },
-    /// Measure simulation speed on the 40 s loaded θ̇ step (Fig. 11), Simplified and Full.
+    /// Measure simulation speed and accuracy on the 40 s loaded θ̇ step (Fig. 11), or on
+    /// every scenario with `--all`, Simplified and Full.
     Bench {
-        /// Repetitions per model (the best is reported).
+        /// Repetitions per run (the best is reported).
         #[arg(long, default_value_t = 5)]
         repeat: u32,
+        /// Every scenario of the directory, one line each, and the slowest per model.
+        #[arg(long)]
+        all: bool,
+        /// Directory of the scenarios (with `--all`).
+        #[arg(long, default_value = "assets/scenarios")]
+        scenarios: PathBuf,
+        /// Plant sub-steps per sample of the reference run the error is measured against.
+        #[arg(long, default_value_t = 512)]
+        reference: u32,
+        /// Parameter file (JSON) for the measured runs; the reference takes the same with
+        /// its sub-steps changed.
+        #[arg(long)]
+        params: Option<PathBuf>,
     },
 }
 
@@ -170,48 +184,122 @@ fn compare(scenarios: &[PathBuf], params: Option<&Path>, json: bool) -> Result<(
     Ok(())
 }
 
-/// Link angles of every sample of `scenario` run with `substeps` plant steps per sample.
-fn link_angles(scenario: &Scenario, substeps: u32) -> Result<Vec<[f64; 3]>, String> {
-    let mut params = Params::default();
-    params.numerics.substeps = substeps;
-    params.numerics.substeps_full = substeps;
-    Ok(simulate(params, scenario)?.iter().map(|s| s.ql).collect())
+/// One scenario in one model: its speed and its error against the fine-step reference.
+struct BenchLine {
+    name: String,
+    fidelity: Fidelity,
+    substeps: u32,
+    samples: u64,
+    seconds: f64,
+    duration: f64,
+    error: f64,
 }
 
-fn bench(repeat: u32) -> Result<(), String> {
-    let scenario = Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?;
-    println!("40 s loaded θ̇ step (fig11, RMS controller), one core, best of {repeat}:");
+impl BenchLine {
+    fn real_time(&self) -> f64 {
+        self.duration / self.seconds
+    }
+}
+
+/// The largest difference in link angles between two runs of the same scenario, in rad
+/// (infinite where one run is shorter, that is, stopped early).
+fn link_angle_error(a: &[Telemetry], b: &[Telemetry]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    a.iter().zip(b).flat_map(|(x, y)| x.ql.iter().zip(&y.ql).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
+}
+
+/// Times `scenario` in `fidelity` (best of `repeat`) and measures its link angles against
+/// the same run at `reference` sub-steps per sample.
+fn bench_one(
+    params: &Params,
+    scenario: &Scenario,
+    fidelity: Fidelity,
+    repeat: u32,
+    reference: u32,
+) -> Result<BenchLine, String> {
+    let mut sc = scenario.clone();
+    sc.fidelity = fidelity;
+    let mut fine = params.clone();
+    fine.numerics.substeps = reference;
+    fine.numerics.substeps_full = reference;
+    let (measured, fine) = std::thread::scope(|s| {
+        let fine = s.spawn(|| simulate(fine, &sc));
+        let measured = simulate(params.clone(), &sc);
+        (measured, fine.join().unwrap_or_else(|_| Err("reference run panicked".into())))
+    });
+    let error = link_angle_error(&measured?, &fine?);
+    let mut best = f64::INFINITY;
+    let mut samples = 0;
+    for _ in 0..repeat.max(1) {
+        let mut sim = Simulation::new(params.clone(), &sc).map_err(|e| e.to_string())?;
+        let start = Instant::now();
+        sim.run_until(sc.duration, |_| {}).map_err(|e| e.to_string())?;
+        best = best.min(start.elapsed().as_secs_f64());
+        samples = sim.state().sample;
+    }
+    Ok(BenchLine {
+        name: sc.name.clone(),
+        fidelity,
+        substeps: params.numerics.substeps_for(fidelity),
+        samples,
+        seconds: best,
+        duration: sc.duration,
+        error,
+    })
+}
+
+fn print_bench_line(line: &BenchLine, reference: u32) {
+    println!(
+        "  {:<7} {:<10} {} sub-steps {:>9.0} samples/s {:>7.0}× real time; link angles within {:.1e} rad of {reference} sub-steps",
+        line.name,
+        format!("{:?}", line.fidelity),
+        line.substeps,
+        line.samples as f64 / line.seconds,
+        line.real_time(),
+        line.error
+    );
+}
+
+fn bench(repeat: u32, all: bool, dir: &Path, reference: u32, params: Option<&Path>) -> Result<(), String> {
+    let params = load_params(params)?;
+    let scenarios = if all {
+        let mut paths: Vec<PathBuf> = fs::read_dir(dir)
+            .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        paths.sort();
+        paths.iter().map(|p| load_scenario(p)).collect::<Result<Vec<_>, _>>()?
+    } else {
+        vec![Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?]
+    };
+    println!(
+        "{} scenario(s), one core, release build, best of {repeat}; error: the largest link-angle difference over the run",
+        scenarios.len()
+    );
     for fidelity in [Fidelity::Simplified, Fidelity::Full] {
-        let substeps = Params::default().numerics.substeps_for(fidelity);
-        let mut sc = scenario.clone();
-        sc.fidelity = fidelity;
-        let mut best = f64::INFINITY;
-        let mut samples = 0u64;
-        for _ in 0..repeat.max(1) {
-            let mut sim = Simulation::new(Params::default(), &sc).map_err(|e| e.to_string())?;
-            let start = Instant::now();
-            sim.run_until(sc.duration, |_| {}).map_err(|e| e.to_string())?;
-            best = best.min(start.elapsed().as_secs_f64());
-            samples = sim.state().sample;
+        let mut lines = Vec::new();
+        for sc in &scenarios {
+            let line = bench_one(&params, sc, fidelity, repeat, reference)
+                .map_err(|e| format!("{}: {e}", sc.name))?;
+            print_bench_line(&line, reference);
+            lines.push(line);
         }
-        // Accuracy: the same run with an 8× finer plant step.
-        let coarse = link_angles(&sc, substeps)?;
-        let fine = link_angles(&sc, 8 * substeps)?;
-        let error = coarse
-            .iter()
-            .zip(&fine)
-            .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
-            .fold(0.0, f64::max);
-        println!(
-            "  {:<10} {substeps} sub-steps/sample {:>9.0} samples/s {:>10.0} plant steps/s {:>7.0}× real \
-             time ({:.2} ms); link angles within {:.1e} rad of the 8× finer step",
-            format!("{fidelity:?}"),
-            samples as f64 / best,
-            (samples * u64::from(substeps)) as f64 / best,
-            sc.duration / best,
-            best * 1e3,
-            error
-        );
+        if lines.len() > 1 {
+            let slowest = lines.iter().min_by(|a, b| a.real_time().total_cmp(&b.real_time()));
+            let worst = lines.iter().max_by(|a, b| a.error.total_cmp(&b.error));
+            if let (Some(slowest), Some(worst)) = (slowest, worst) {
+                println!(
+                    "  {fidelity:?}: slowest {} at {:.0}× real time; largest error {} at {:.1e} rad",
+                    slowest.name,
+                    slowest.real_time(),
+                    worst.name,
+                    worst.error
+                );
+            }
+        }
     }
     Ok(())
 }
@@ -221,7 +309,9 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run { scenario, csv, params } => run(scenario, csv, params.as_deref()),
         Command::Compare { scenarios, params, json } => compare(scenarios, params.as_deref(), *json),
-        Command::Bench { repeat } => bench(*repeat),
+        Command::Bench { repeat, all, scenarios, reference, params } => {
+            bench(*repeat, *all, scenarios, *reference, params.as_deref())
+        }
         Command::Figures { out, report, scenarios, claims } => read(claims).and_then(|text| {
             let n = report::figures(scenarios, out, report.as_deref(), &text)?;
             println!("{n} figures written to {}", out.display());

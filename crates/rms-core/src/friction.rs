@@ -22,9 +22,14 @@ impl Friction {
     /// The friction torque (19) in N m opposing motion at rate `v` rad/s (zero at `v = 0`).
     #[inline]
     pub fn torque(&self, v: f64) -> f64 {
+        self.level(v.abs()) * sgn(v)
+    }
+
+    /// The friction level in N m at speed `speed = |v|` rad/s: from `T_B0` at rest down to `T_C`.
+    #[inline]
+    pub fn level(&self, speed: f64) -> f64 {
         let excess = self.breakaway - self.sliding;
-        let level = if excess > 0.0 { excess * exp(-v.abs() / self.nu) + self.sliding } else { self.sliding };
-        level * sgn(v)
+        if excess > 0.0 { excess * exp(-speed / self.nu) + self.sliding } else { self.sliding }
     }
 
     /// Friction at the instant of breakaway, opposing a net driving torque `drive` N m.

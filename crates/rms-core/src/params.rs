@@ -285,11 +285,17 @@ pub struct NumericsParams {
     /// Controller sample period in s (default `0.00875`, the RMS digital loop).
     pub sample_period: f64,
     /// Plant sub-steps (classical Runge–Kutta) per controller sample, Simplified model
-    /// (default `4`).
+    /// (default `4`); the mode switches are located inside them.
     pub substeps: u32,
-    /// Plant sub-steps per controller sample, Full model (default `6`: its gear-efficiency,
-    /// torque-limit and stiction switches need the finer step for 1e-6 rad accuracy).
+    /// Plant sub-steps per controller sample, Full model (default `4`).
     pub substeps_full: u32,
+    /// Locate the mode switches (friction reversing or sticking, breakaway, gear drive
+    /// and torque-limit modes, torque saturation, the backlash band's edge) inside each
+    /// sub-step and split it there (default `true`). `false` takes the modes afresh at
+    /// every Runge–Kutta stage and applies the stick logic with its bands `ε` between
+    /// sub-steps: first order in the step at each switch, an independent check of the
+    /// locator at a fine step.
+    pub locate_events: bool,
     /// `|sin θ2|` under which the resolved-rate inverse is damped (default `0.01`);
     /// `det J = l1 l2 sin θ2`.
     pub singularity_threshold: f64,
@@ -318,7 +324,8 @@ impl Default for NumericsParams {
         Self {
             sample_period: 0.00875,
             substeps: 4,
-            substeps_full: 6,
+            substeps_full: 4,
+            locate_events: true,
             singularity_threshold: 0.01,
             singularity_damping: 0.05,
             max_motor_rate: 5000.0,

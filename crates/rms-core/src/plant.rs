@@ -1,13 +1,22 @@
 //! The plant: arm (26), joint servos (22)-(25), stiction, and the analog tachometer filter,
 //! integrated over one controller sample with classical Runge–Kutta sub-steps.
 //!
-//! Stage: (plant state, held voltage, settings) => (plant state one sub-step later).
+//! Stage: (plant state, held voltage, settings) => (plant state one sample later).
 //!
 //! Stiction (Figs. 6–7): a motor or link whose rate is exactly zero is held at rest while
 //! the torque that holding needs stays within its breakaway level; it breaks away above.
-//! After each sub-step, a rate that crossed zero or fell inside the band `ε` is set to
-//! exactly zero if the body can be held there. For the links the holding torques couple
-//! through the mass matrix, so the held set is found by solving the constrained system.
+//! For the links the holding torques couple through the mass matrix, so the held set is
+//! found by solving the constrained system.
+//!
+//! The plant is a hybrid system: friction changes sign or sticks, a gearbox switches
+//! between forward drive and backdrive, a torque saturates, a spring leaves its backlash
+//! band. Each of these is a [`Modes`] entry with a guard function that is positive while
+//! the mode holds. A sub-step is integrated with every mode held (each branch of the
+//! right-hand side is smooth), and where a guard goes negative the sub-step is split at
+//! its zero, located by regula falsi ([`step`]). A rate whose guard went through zero is
+//! set to exactly zero there and the body sticks or reverses. `numerics.locate_events =
+//! false` keeps the older scheme instead: modes taken afresh at every Runge–Kutta stage
+//! and the stick logic applied between sub-steps (first order in the step at each event).
 
 use crate::controller::{ControlSettings, ControllerKind};
 use crate::dynamics::ArmInertia;
@@ -15,9 +24,11 @@ use crate::filters::TachFilter;
 use crate::friction::Friction;
 use crate::math::sgn;
 use crate::params::Params;
-use crate::spring::{forward_drive, gear_deflection, gear_torque_on_motor, spring_energy, spring_torque};
+use crate::spring::{forward_drive, gear_deflection, gear_torque_on_motor, spring_energy, spring_torque_in};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
+
+mod step;
 
 /// The continuous state of the plant. Also used for its time derivative.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -47,7 +58,7 @@ impl PlantState {
     }
 
     /// `self + h · rate`.
-    fn add_scaled(&self, rate: &PlantState, h: f64) -> PlantState {
+    pub(crate) fn add_scaled(&self, rate: &PlantState, h: f64) -> PlantState {
         let mut filter = self.filter;
         for (f, r) in filter.iter_mut().zip(&rate.filter) {
             for (x, d) in f.iter_mut().zip(r) {
@@ -107,32 +118,119 @@ pub struct ServoOutputs {
     pub amplifier_saturated: [bool; 3],
     /// Tachometer stage limiter `L_I` active per joint (Full model).
     pub tach_limited: [bool; 3],
-    /// The forward/backdrive modes in use.
-    pub modes: ServoModes,
-    /// Gear switching function `θ̇m δ` per joint (forward drive where positive).
-    pub drive_switch: [f64; 3],
-    /// Torque-limit switching function `sgn(τm) θ̇m − 0.1758 rad/s` per joint (forward limit
-    /// where positive).
-    pub limit_switch: [f64; 3],
 }
 
-/// Most mode switches located within one sub-step.
-const MAX_SWITCHES: usize = 4;
-/// Regula falsi iterations to locate a switch, at most.
-const SWITCH_ITERATIONS: usize = 6;
-/// A switch is located to this fraction of the sub-step.
-const SWITCH_TOLERANCE: f64 = 1e-7;
-
-/// The Full model's forward/backdrive modes per joint, which switch the gear efficiency
-/// (23) and the torque limit. Within a sub-step they are held, and a sub-step across a
-/// switch is split at the switching instant, so that the integrator never steps over the
-/// discontinuity.
+/// A signed mode: a body sliding one way or the other or held at rest, or a torque at its
+/// upper or lower limit or free.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ServoModes {
-    /// Gearbox in forward drive (`θ̇m δ > 0`), efficiency `1/η_F`; else `η_B`.
-    pub forward_drive: [bool; 3],
-    /// Forward-drive torque limit `T_F` in force; else `T_B`.
-    pub forward_limit: [bool; 3],
+pub enum Sign {
+    /// At rest (held by stiction), or a torque within its limits.
+    #[default]
+    Zero,
+    /// Moving at a positive rate, or at the upper limit.
+    Plus,
+    /// Moving at a negative rate, or at the lower limit.
+    Minus,
+}
+
+impl Sign {
+    /// The sign of `x` (zero for zero).
+    #[inline]
+    pub fn of(x: f64) -> Self {
+        if x > 0.0 {
+            Sign::Plus
+        } else if x < 0.0 {
+            Sign::Minus
+        } else {
+            Sign::Zero
+        }
+    }
+
+    /// `+1`, `−1` or `0`.
+    #[inline]
+    pub fn value(self) -> f64 {
+        match self {
+            Sign::Zero => 0.0,
+            Sign::Plus => 1.0,
+            Sign::Minus => -1.0,
+        }
+    }
+}
+
+/// The modes of one joint's servo, gearbox and link, each a branch of the right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct JointModes {
+    /// Motor sliding up or down, or held by stiction (with the gear band of the Full model).
+    pub motor: Sign,
+    /// Link sliding up or down, or held by stiction.
+    pub link: Sign,
+    /// Gearbox in forward drive (`θ̇m δ > 0`), efficiency `1/η_F`; else `η_B` (Full model).
+    pub forward_drive: bool,
+    /// Forward-drive torque limit `T_F` in force; else `T_B` (Full model).
+    pub forward_limit: bool,
+    /// Motor torque at `+limit`, `−limit` or free.
+    pub saturation: Sign,
+    /// Gear deflection beyond the backlash band, `|δ| > Δ`.
+    pub beyond_backlash: bool,
+}
+
+/// The modes of the three joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Modes {
+    /// Per joint.
+    pub joints: [JointModes; 3],
+}
+
+/// The kinds of guard, one per [`JointModes`] entry that can switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Guard {
+    /// A sliding motor's rate times its direction, or a held motor's breakaway margin.
+    Motor = 0,
+    /// A sliding link's rate times its direction, or a held link's breakaway margin.
+    Link = 1,
+    /// `±θ̇m δ`, positive in the drive mode in force (Full model, sliding motor).
+    Drive = 2,
+    /// `±(sgn(τm) θ̇m − 0.1758 rad/s)`, positive in the limit mode in force (Full model).
+    Limit = 3,
+    /// `limit − |τm|` when free, `±τm − limit` when saturated.
+    Saturation = 4,
+    /// `Δ − |δ|` inside the backlash band, `|δ| − Δ` beyond it.
+    Spring = 5,
+}
+
+/// Number of guard kinds.
+const GUARD_KINDS: usize = 6;
+
+/// Guard values by kind and joint: positive while the mode holds; a mode with no guard in
+/// the settings (a Simplified model's gearbox, a torque limit switched off) has `+∞`.
+pub type Guards = [[f64; 3]; GUARD_KINDS];
+
+/// The right-hand side at one state: its derivative, the servo outputs, the modes it was
+/// evaluated in and their guards.
+#[derive(Debug, Clone, Copy)]
+pub struct Stage {
+    /// The time derivative of the state.
+    pub rate: PlantState,
+    /// The servo outputs.
+    pub out: ServoOutputs,
+    /// The modes in force.
+    pub modes: Modes,
+    /// The guards of those modes.
+    pub guards: Guards,
+    /// The diagonal of the mass matrix in kg m².
+    pub mass_diagonal: Vector3<f64>,
+}
+
+/// The link accelerations and what friction does at one state.
+struct LinkSolve {
+    /// Accelerations in rad/s².
+    accel: Vector3<f64>,
+    /// Links held at rest.
+    held: [bool; 3],
+    /// The direction in which each link at rest that is not held breaks away.
+    release: [Sign; 3],
+    /// Torques holding the held links in N m.
+    hold: Vector3<f64>,
 }
 
 impl<'a> PlantContext<'a> {
@@ -152,20 +250,24 @@ impl<'a> PlantContext<'a> {
         }
     }
 
-    /// The servo of joint `j` at motor rate `rate`: returns the motor's driving torque
-    /// (applied motor torque minus the gear torque it feels) and the filter derivative.
-    /// `modes` holds the forward/backdrive modes; `None` takes them from the state.
+    /// The servo of joint `j`: the motor acceleration and the filter derivative. Writes
+    /// the outputs, the joint's servo modes (`held`, or taken from the state where `None`)
+    /// and their guards.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn servo(
         &self,
         x: &PlantState,
         j: usize,
-        rate: f64,
-        modes: Option<&ServoModes>,
+        held: Option<&JointModes>,
+        friction: &Friction,
         out: &mut ServoOutputs,
+        modes: &mut JointModes,
+        guards: &mut Guards,
     ) -> (f64, [f64; 4]) {
         let s = &self.params.servo;
         let full = self.settings.full();
+        let rate = x.qmd[j];
         let (tau_demand, filter_rate) = if self.settings.controller == ControllerKind::Off {
             (0.0, [0.0; 4])
         } else {
@@ -180,14 +282,8 @@ impl<'a> PlantContext<'a> {
             ((u - s.kb * rate) * s.kt_over_rl, dx)
         };
         let delta = gear_deflection(x.qm[j], x.ql[j], s.n);
-        out.limit_switch[j] = sgn(tau_demand) * rate - s.torque_mode_speed;
-        out.drive_switch[j] = rate * delta;
-        let (forward_limit, forward) = match modes {
-            Some(m) => (m.forward_limit[j], m.forward_drive[j]),
-            None => (out.limit_switch[j] > 0.0, forward_drive(rate, delta)),
-        };
-        out.modes.forward_limit[j] = forward_limit;
-        out.modes.forward_drive[j] = forward;
+        let limit_switch = sgn(tau_demand) * rate - s.torque_mode_speed;
+        let forward_limit = held.map_or(limit_switch > 0.0, |m| m.forward_limit);
         let limit = if !self.settings.torque_limit {
             f64::INFINITY
         } else if full && !forward_limit {
@@ -195,41 +291,102 @@ impl<'a> PlantContext<'a> {
         } else {
             s.t_f
         };
-        let tau = tau_demand.clamp(-limit, limit);
-        let tau_g = spring_torque(delta, s);
+        let saturation = held.map_or(
+            if tau_demand > limit {
+                Sign::Plus
+            } else if tau_demand < -limit {
+                Sign::Minus
+            } else {
+                Sign::Zero
+            },
+            |m| m.saturation,
+        );
+        let tau = match saturation {
+            Sign::Zero => tau_demand,
+            Sign::Plus => limit,
+            Sign::Minus => -limit,
+        };
+        let beyond = held.map_or(delta.abs() > s.backlash, |m| m.beyond_backlash);
+        let tau_g = spring_torque_in(delta, beyond, s);
         out.tau_demand[j] = tau_demand;
         out.tau[j] = tau;
         out.tau_limit[j] = limit;
         out.tau_gear[j] = tau_g;
         out.torque_saturated[j] = tau != tau_demand;
-        let drive = if full && rate == 0.0 {
-            // At rest, the gear with its efficiencies (23) holds any torque between what
-            // it passes in backdrive and in forward drive; the motor feels only the excess.
-            let (a, b) =
-                (gear_torque_on_motor(tau_g, false, s, true), gear_torque_on_motor(tau_g, true, s, true));
-            tau - tau.clamp(a.min(b), a.max(b))
-        } else {
-            tau - gear_torque_on_motor(tau_g, forward, s, full)
+        // The excess torque on a motor at rest: at rest the gear with its efficiencies (23)
+        // holds any torque between what it passes in backdrive and in forward drive.
+        let rest_drive = || {
+            if full {
+                let (a, b) =
+                    (gear_torque_on_motor(tau_g, false, s, true), gear_torque_on_motor(tau_g, true, s, true));
+                tau - tau.clamp(a.min(b), a.max(b))
+            } else {
+                tau - tau_g
+            }
         };
-        (drive, filter_rate)
+        let (motion, forward, rest) = match held {
+            Some(m) => (m.motor, m.forward_drive, None),
+            None if rate != 0.0 => (Sign::of(rate), forward_drive(rate, delta), None),
+            None => {
+                let d = rest_drive();
+                if d.abs() <= friction.breakaway {
+                    (Sign::Zero, false, Some(d))
+                } else {
+                    // Breaking away: the gear mode is the one of the motion about to start.
+                    let m = Sign::of(d);
+                    (m, forward_drive(m.value(), delta), Some(d))
+                }
+            }
+        };
+        *modes = JointModes {
+            motor: motion,
+            link: modes.link,
+            forward_drive: forward,
+            forward_limit,
+            saturation,
+            beyond_backlash: beyond,
+        };
+        let accel = if motion == Sign::Zero {
+            let d = rest.unwrap_or_else(rest_drive);
+            guards[Guard::Motor as usize][j] = friction.breakaway - d.abs();
+            0.0
+        } else {
+            guards[Guard::Motor as usize][j] = motion.value() * rate;
+            if full {
+                guards[Guard::Drive as usize][j] = if forward { rate * delta } else { -rate * delta };
+            }
+            let drive = tau - gear_torque_on_motor(tau_g, forward, s, full);
+            (drive - friction.level(rate.abs()) * motion.value()) / s.jm
+        };
+        if self.settings.torque_limit {
+            if full {
+                guards[Guard::Limit as usize][j] = if forward_limit { limit_switch } else { -limit_switch };
+            }
+            guards[Guard::Saturation as usize][j] = match saturation {
+                Sign::Zero => limit - tau_demand.abs(),
+                Sign::Plus => tau_demand - limit,
+                Sign::Minus => -tau_demand - limit,
+            };
+        }
+        guards[Guard::Spring as usize][j] =
+            if beyond { delta.abs() - s.backlash } else { s.backlash - delta.abs() };
+        (accel, filter_rate)
     }
 
     /// The time derivative of the plant state, and the servo outputs at this instant.
     pub fn derivative(&self, x: &PlantState) -> (PlantState, ServoOutputs) {
-        let (dx, out, _) = self.evaluate(x, None);
-        (dx, out)
+        let stage = self.evaluate(x, None);
+        (stage.rate, stage.out)
     }
 
-    /// [`Self::derivative`] with the modes held (or from the state), and the diagonal of
-    /// the mass matrix in kg m².
-    fn evaluate(
-        &self,
-        x: &PlantState,
-        modes: Option<&ServoModes>,
-    ) -> (PlantState, ServoOutputs, Vector3<f64>) {
+    /// The right-hand side at `x` with the modes `held`, or with the modes the state is in
+    /// where `None`.
+    pub fn evaluate(&self, x: &PlantState, held: Option<&Modes>) -> Stage {
         let s = &self.params.servo;
         let mut out = ServoOutputs::default();
-        let mut dx = PlantState {
+        let mut modes = Modes::default();
+        let mut guards = [[f64::INFINITY; 3]; GUARD_KINDS];
+        let mut rate = PlantState {
             ql: x.qld,
             qld: Vector3::zeros(),
             qm: x.qmd,
@@ -238,231 +395,70 @@ impl<'a> PlantContext<'a> {
         };
         let motor_friction = self.motor_friction();
         for j in 0..3 {
-            let rate = x.qmd[j];
-            let (drive, filter_rate) = self.servo(x, j, rate, modes, &mut out);
-            dx.filter[j] = filter_rate;
-            dx.qmd[j] = motor_acceleration(drive, rate, &motor_friction, s.jm);
+            let (accel, filter_rate) = self.servo(
+                x,
+                j,
+                held.map(|m| &m.joints[j]),
+                &motor_friction,
+                &mut out,
+                &mut modes.joints[j],
+                &mut guards,
+            );
+            rate.filter[j] = filter_rate;
+            rate.qmd[j] = accel;
         }
         let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &x.qld);
         let drive = out.tau_gear * s.n - h;
-        dx.qld = link_accelerations(&m, &drive, &x.qld, &self.link_friction()).0;
-        (dx, out, m.diagonal())
+        let friction = self.link_friction();
+        let links = match held {
+            Some(held) => held_links(&m, &drive, &x.qld, &friction, held),
+            None => link_accelerations(&m, &drive, &x.qld, &friction),
+        };
+        for (j, (joint, guard)) in modes.joints.iter_mut().zip(&mut guards[Guard::Link as usize]).enumerate() {
+            if links.held[j] {
+                joint.link = Sign::Zero;
+                *guard = friction.breakaway - links.hold[j].abs();
+            } else {
+                joint.link = match held {
+                    Some(held) => held.joints[j].link,
+                    None if x.qld[j] != 0.0 => Sign::of(x.qld[j]),
+                    None => links.release[j],
+                };
+                *guard = joint.link.value() * x.qld[j];
+            }
+        }
+        rate.qld = links.accel;
+        Stage { rate, out, modes, guards, mass_diagonal: m.diagonal() }
     }
 
-    /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, modes held.
-    fn rk4(&self, x: &PlantState, k1: &PlantState, h: f64, modes: Option<&ServoModes>) -> PlantState {
-        let (k2, _, _) = self.evaluate(&x.add_scaled(k1, 0.5 * h), modes);
-        let (k3, _, _) = self.evaluate(&x.add_scaled(&k2, 0.5 * h), modes);
-        let (k4, _, _) = self.evaluate(&x.add_scaled(&k3, h), modes);
+    /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, with the
+    /// modes `held` (or, where `None`, the modes of each stage's own state).
+    pub(crate) fn rk4(&self, x: &PlantState, k1: &PlantState, h: f64, held: Option<&Modes>) -> PlantState {
+        let k2 = self.evaluate(&x.add_scaled(k1, 0.5 * h), held).rate;
+        let k3 = self.evaluate(&x.add_scaled(&k2, 0.5 * h), held).rate;
+        let k4 = self.evaluate(&x.add_scaled(&k3, h), held).rate;
         let w = h / 6.0;
         x.add_scaled(k1, w).add_scaled(&k2, 2.0 * w).add_scaled(&k3, 2.0 * w).add_scaled(&k4, w)
     }
 
-    /// Advances `x` by one sub-step of `h` seconds, then applies the stick logic. Returns
-    /// the servo outputs at the start of the step.
-    pub fn rk4_step(&self, x: &mut PlantState, h: f64) -> ServoOutputs {
-        let (mut k1, mut out, diagonal) = self.evaluate(x, None);
-        if self.stick_before_step(x, h, &diagonal) {
-            (k1, out) = self.derivative(x);
-        }
-        let before = *x;
-        let mut next = if self.settings.full() {
-            self.rk4_across_switches(x, &k1, &out, h)
+    /// Advances `x` by one controller sample of `substeps` sub-steps of `h` seconds each.
+    /// Returns the servo outputs at the start of the sample.
+    pub fn integrate(&self, x: &mut PlantState, h: f64, substeps: u32) -> ServoOutputs {
+        if self.params.numerics.locate_events {
+            let mut stage = self.evaluate(x, None);
+            let out = stage.out;
+            for _ in 0..substeps {
+                stage = self.step_located(x, &stage, h);
+            }
+            out
         } else {
-            self.rk4(x, &k1, h, None)
-        };
-        self.stick(&before, &mut next);
-        *x = next;
-        out
-    }
-
-    /// A Full-model sub-step with the forward/backdrive modes held; if a mode switches
-    /// during it, the step is split at the switching instant (located by regula falsi on
-    /// the switching function, to [`SWITCH_TOLERANCE`] of the step) and the rest taken in
-    /// the new mode, up to [`MAX_SWITCHES`] switches per sub-step.
-    fn rk4_across_switches(
-        &self,
-        x: &PlantState,
-        k1: &PlantState,
-        start: &ServoOutputs,
-        h: f64,
-    ) -> PlantState {
-        let (mut x0, mut k0, mut s0, mut left) = (*x, *k1, *start, h);
-        for _ in 0..MAX_SWITCHES {
-            let modes = s0.modes;
-            let next = self.rk4(&x0, &k0, left, Some(&modes));
-            let (_, end, _) = self.evaluate(&next, None);
-            if end.modes == modes {
-                return next;
+            let mut out = None;
+            for _ in 0..substeps {
+                let first = self.step_unlocated(x, h);
+                out.get_or_insert(first);
             }
-            let Some((frac, after)) = self.switch_instant(&x0, &k0, &s0, &end, left) else {
-                return next;
-            };
-            let mid = self.rk4(&x0, &k0, frac * left, Some(&modes));
-            let (k_mid, mut out_mid, _) = self.evaluate(&mid, Some(&after));
-            out_mid.modes = after;
-            (x0, k0, s0, left) = (mid, k_mid, out_mid, (1.0 - frac) * left);
+            out.unwrap_or_else(|| self.derivative(x).1)
         }
-        self.rk4(&x0, &k0, left, Some(&s0.modes))
-    }
-
-    /// The earliest mode switch within a step of `h` from `x` (first stage `k1`) whose
-    /// switching functions go from `start` to `end`: the fraction of the step just past
-    /// the switching instant, and the modes after it. `None` when no switching function
-    /// crosses within the step.
-    fn switch_instant(
-        &self,
-        x: &PlantState,
-        k1: &PlantState,
-        start: &ServoOutputs,
-        end: &ServoOutputs,
-        h: f64,
-    ) -> Option<(f64, ServoModes)> {
-        let modes = start.modes;
-        // The switching function that crosses first, by linear interpolation.
-        let mut first: Option<(f64, usize, bool)> = None;
-        for j in 0..3 {
-            for (drive, switched, g0, g1) in [
-                (
-                    true,
-                    end.modes.forward_drive[j] != modes.forward_drive[j],
-                    start.drive_switch[j],
-                    end.drive_switch[j],
-                ),
-                (
-                    false,
-                    end.modes.forward_limit[j] != modes.forward_limit[j],
-                    start.limit_switch[j],
-                    end.limit_switch[j],
-                ),
-            ] {
-                if switched && g0 != g1 {
-                    let f = (g0 / (g0 - g1)).clamp(0.0, 1.0);
-                    if first.is_none_or(|(best, _, _)| f < best) {
-                        first = Some((f, j, drive));
-                    }
-                }
-            }
-        }
-        let (estimate, j, drive) = first?;
-        let g = |out: &ServoOutputs| if drive { out.drive_switch[j] } else { out.limit_switch[j] };
-        // Regula falsi (Illinois) on [a, b] with g(a), g(b) of opposite signs or g(a) = 0.
-        let (mut a, mut ga, mut b, mut gb) = (0.0, g(start), 1.0, g(end));
-        let mut f = estimate;
-        let mut side = 0i8;
-        for _ in 0..SWITCH_ITERATIONS {
-            if b - a <= SWITCH_TOLERANCE || f <= a || f >= b {
-                break;
-            }
-            let mut out = ServoOutputs::default();
-            let trial = self.rk4(x, k1, f * h, Some(&modes));
-            self.servo(&trial, j, trial.qmd[j], Some(&modes), &mut out);
-            let gf = g(&out);
-            if gf == 0.0 || (gf > 0.0) != (ga > 0.0) {
-                (b, gb) = (f, gf);
-                if side == 1 {
-                    ga *= 0.5;
-                }
-                side = 1;
-            } else {
-                (a, ga) = (f, gf);
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
-            }
-            f = if ga != gb { a - ga * (b - a) / (gb - ga) } else { 0.5 * (a + b) };
-        }
-        if b <= 0.0 || b >= 1.0 {
-            return None;
-        }
-        let mut after = modes;
-        if drive {
-            after.forward_drive[j] = !modes.forward_drive[j];
-        } else {
-            after.forward_limit[j] = !modes.forward_limit[j];
-        }
-        Some((b, after))
-    }
-
-    /// Before a sub-step: a body that friction would stop within the step, and that can be
-    /// held at rest, is stopped now. Without this a Runge–Kutta stage would see the rate
-    /// cross zero, flip the friction and chatter instead of sticking (Fig. 7's band `ε`,
-    /// sized to the rate friction removes in one sub-step).
-    /// `mass_diagonal` is that of the mass matrix at `x`. Returns whether a rate changed.
-    fn stick_before_step(&self, x: &mut PlantState, h: f64, mass_diagonal: &Vector3<f64>) -> bool {
-        let p = self.params;
-        let motor_friction = self.motor_friction();
-        let motor_reach = (h * motor_friction.breakaway / p.servo.jm).max(p.friction.motor_band);
-        let mut changed = false;
-        let mut scratch = ServoOutputs::default();
-        for j in 0..3 {
-            let v = x.qmd[j];
-            if v != 0.0 && v.abs() <= motor_reach {
-                let (drive, _) = self.servo(x, j, 0.0, None, &mut scratch);
-                let margin = motor_friction.breakaway - drive.abs();
-                if margin >= 0.0 && v.abs() <= (h * margin / p.servo.jm).max(p.friction.motor_band) {
-                    x.qmd[j] = 0.0;
-                    changed = true;
-                }
-            }
-        }
-        let friction = self.link_friction();
-        let candidates: Vec<usize> = (0..3)
-            .filter(|&j| {
-                let v = x.qld[j];
-                v != 0.0 && v.abs() <= (h * friction.breakaway / mass_diagonal[j]).max(p.friction.link_band)
-            })
-            .collect();
-        let before = x.qld;
-        self.hold_links(x, &candidates);
-        changed || x.qld != before
-    }
-
-    /// Sets the rates of the candidate links to zero where the links can be held there.
-    fn hold_links(&self, x: &mut PlantState, candidates: &[usize]) {
-        if candidates.is_empty() {
-            return;
-        }
-        let p = self.params;
-        let mut trial = x.qld;
-        for &j in candidates {
-            trial[j] = 0.0;
-        }
-        let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &trial);
-        let tau_gear =
-            Vector3::from_fn(|j, _| spring_torque(gear_deflection(x.qm[j], x.ql[j], p.servo.n), &p.servo));
-        let drive = tau_gear * p.servo.n - h;
-        let (_, held) = link_accelerations(&m, &drive, &trial, &self.link_friction());
-        for &j in candidates {
-            if held[j] {
-                x.qld[j] = 0.0;
-            }
-        }
-    }
-
-    /// The stick logic after a sub-step: rates that crossed zero or sit inside the band are
-    /// set to exactly zero where the body can be held at rest.
-    fn stick(&self, before: &PlantState, x: &mut PlantState) {
-        let p = self.params;
-        let motor_friction = self.motor_friction();
-        let mut scratch = ServoOutputs::default();
-        for j in 0..3 {
-            let (v0, v1) = (before.qmd[j], x.qmd[j]);
-            if v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < p.friction.motor_band) {
-                let (drive, _) = self.servo(x, j, 0.0, None, &mut scratch);
-                if drive.abs() <= motor_friction.breakaway {
-                    x.qmd[j] = 0.0;
-                }
-            }
-        }
-        let candidates: Vec<usize> = (0..3)
-            .filter(|&j| {
-                let (v0, v1) = (before.qld[j], x.qld[j]);
-                v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < p.friction.link_band)
-            })
-            .collect();
-        self.hold_links(x, &candidates);
     }
 
     /// Total mechanical energy in J: link and motor kinetic energy plus spring energy.
@@ -474,27 +470,39 @@ impl<'a> PlantContext<'a> {
     }
 }
 
-/// Motor acceleration `θ̈m` in rad/s² from its driving torque `drive` (N m) at rate `rate`:
-/// a motor at rest stays there while `|drive|` is within the breakaway level (23).
-#[inline]
-fn motor_acceleration(drive: f64, rate: f64, friction: &Friction, jm: f64) -> f64 {
-    if rate == 0.0 {
-        if drive.abs() <= friction.breakaway { 0.0 } else { (drive - friction.breakaway_torque(drive)) / jm }
-    } else {
-        (drive - friction.torque(rate)) / jm
+/// Link accelerations from `M θ̈ = drive − F` with the link modes held: sliding friction
+/// of the mode's direction on the sliding links, whatever torque holds the held ones.
+fn held_links(
+    m: &Matrix3<f64>,
+    drive: &Vector3<f64>,
+    rates: &Vector3<f64>,
+    friction: &Friction,
+    modes: &Modes,
+) -> LinkSolve {
+    let mut held = [false; 3];
+    let mut f = Vector3::zeros();
+    for j in 0..3 {
+        match modes.joints[j].link {
+            Sign::Zero => held[j] = true,
+            m => f[j] = friction.level(rates[j].abs()) * m.value(),
+        }
     }
+    let accel = solve_constrained(m, &(drive - f), &held);
+    let hold = drive - f - m * accel;
+    LinkSolve { accel, held, hold, release: [Sign::Zero; 3] }
 }
 
 /// Link accelerations from `M θ̈ = drive − F`, with link friction `F`: sliding friction on
 /// moving links, and on links at rest (rate exactly zero) whatever torque holds them, up to
-/// the breakaway level. Returns the accelerations and which links are held.
+/// the breakaway level; a link held beyond it breaks away with the breakaway torque.
 fn link_accelerations(
     m: &Matrix3<f64>,
     drive: &Vector3<f64>,
     rates: &Vector3<f64>,
     friction: &Friction,
-) -> (Vector3<f64>, [bool; 3]) {
+) -> LinkSolve {
     let mut held = [false; 3];
+    let mut release = [Sign::Zero; 3];
     let mut f = Vector3::zeros();
     for j in 0..3 {
         if rates[j] == 0.0 {
@@ -507,9 +515,6 @@ fn link_accelerations(
     // of the rest are within the breakaway level. At most three rounds.
     for _ in 0..4 {
         let accel = solve_constrained(m, &(drive - f), &held);
-        if !held.iter().any(|&h| h) {
-            return (accel, held);
-        }
         let hold = drive - f - m * accel;
         let mut worst: Option<(usize, f64)> = None;
         for j in (0..3).filter(|&j| held[j]) {
@@ -519,14 +524,18 @@ fn link_accelerations(
             }
         }
         match worst {
-            None => return (accel, held),
+            None => return LinkSolve { accel, held, hold, release },
             Some((j, _)) => {
+                // Breaking away, in the direction of the torque that held it.
                 held[j] = false;
+                release[j] = Sign::of(hold[j]);
                 f[j] = friction.breakaway_torque(hold[j]);
             }
         }
     }
-    (solve_constrained(m, &(drive - f), &held), held)
+    let accel = solve_constrained(m, &(drive - f), &held);
+    let hold = drive - f - m * accel;
+    LinkSolve { accel, held, hold, release }
 }
 
 /// Solves `M a = rhs` with `a_j = 0` for the held links.

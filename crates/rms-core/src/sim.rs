@@ -535,10 +535,7 @@ impl Simulation {
             *f = flush_negligible(*f);
         }
         let ctx = self.context(out.u_digital);
-        let servo = ctx.rk4_step(&mut plant, h);
-        for _ in 1..n {
-            ctx.rk4_step(&mut plant, h);
-        }
+        let servo = ctx.integrate(&mut plant, h, n);
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo);
         self.state.plant = plant;
         self.state.q_des += resolved.joint_rates * self.params.numerics.sample_period;

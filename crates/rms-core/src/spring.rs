@@ -13,8 +13,15 @@ pub fn gear_deflection(theta_m: f64, theta_l: f64, n: f64) -> f64 {
 /// band `|δ| ≤ Δ`, `K_G δ + (T_Δ − K_G Δ) sgn δ` beyond it (continuous at `Δ`).
 #[inline]
 pub fn spring_torque(delta: f64, s: &ServoParams) -> f64 {
-    let d = delta.abs();
-    if d <= s.backlash {
+    spring_torque_in(delta, delta.abs() > s.backlash, s)
+}
+
+/// The spring torque (25) by the formula of one region, `beyond` the backlash band or
+/// inside it, whatever `δ`: each formula is smooth, so that an integrator holding the
+/// region through a step never meets the kink at `Δ` (it locates the crossing instead).
+#[inline]
+pub fn spring_torque_in(delta: f64, beyond: bool, s: &ServoParams) -> f64 {
+    if !beyond {
         let r = delta / s.backlash;
         s.t_delta * r * r * sgn(delta)
     } else {

@@ -1,6 +1,5 @@
 //! The Full (truth) model's limits: forward/backdrive torque limit, command shaping, the
-//! RMS trim limit, that the Full and Simplified models differ only through them, and that
-//! the Full model converges at its sub-step.
+//! RMS trim limit, and that the Full and Simplified models differ only through them.
 
 mod common;
 use common::scenario;
@@ -62,29 +61,4 @@ fn unloaded_rms_step_drives_the_trim_to_its_limit() {
         "the Simplified model has no trim limit"
     );
     assert_ne!(samples.last().unwrap().ql, simplified.last().unwrap().ql);
-}
-
-/// The loaded θ̇ step (Fig. 11's case) in the Full model at its default sub-step, against
-/// the same run at an 8× finer step: the link angles agree within 1e-6 rad over the 40 s,
-/// through the gear-efficiency and torque-limit switches and the stiction events.
-#[test]
-fn full_model_link_angles_converge_within_1e_6_rad() {
-    let mut sc = scenario("fig11");
-    sc.fidelity = Fidelity::Full;
-    let angles = |substeps: u32| {
-        let mut p = Params::default();
-        p.numerics.substeps_full = substeps;
-        let mut sim = Simulation::new(p, &sc).unwrap();
-        let mut out = Vec::new();
-        sim.run_until(sc.duration, |s| out.push(s.ql)).unwrap();
-        out
-    };
-    let n = Params::default().numerics.substeps_full;
-    let (coarse, fine) = (angles(n), angles(8 * n));
-    let error = coarse
-        .iter()
-        .zip(&fine)
-        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
-        .fold(0.0, f64::max);
-    assert!(error < 1e-6, "link angles within {error:.2e} rad of the 8× finer step");
 }

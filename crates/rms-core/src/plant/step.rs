@@ -1,0 +1,305 @@
+//! Sub-steps of the plant: with the mode switches located inside them (the default), or
+//! with the stick logic applied between them (`numerics.locate_events = false`).
+//!
+//! Located: every mode of [`Modes`] is held through the sub-step, so each Runge–Kutta stage
+//! sees one smooth branch of the right-hand side. If a guard is negative at the end, the
+//! earliest zero is found by regula falsi (Illinois) on that guard along the Runge–Kutta
+//! solution from the sub-step's start, to [`EVENT_TOLERANCE`] of the sub-step; the state
+//! there is the start of the rest of the sub-step, in the modes the state is then in. A
+//! motor or link whose rate went through zero is set to exactly zero at the event, where
+//! it sticks if friction can hold it and reverses otherwise.
+
+use super::{Guard, PlantContext, PlantState, Sign, Stage};
+
+/// Most events located within one sub-step; the rest of a sub-step with more is
+/// integrated in the modes of the last one.
+const MAX_EVENTS: usize = 8;
+/// Regula falsi iterations per event, at most.
+const EVENT_ITERATIONS: usize = 12;
+/// An event is located to this fraction of the (remaining) sub-step.
+const EVENT_TOLERANCE: f64 = 1e-7;
+
+/// Whether the guard `(kind, joint)` went from non-negative in `start` to negative in `end`.
+#[inline]
+fn crossed(start: &Stage, end: &Stage, kind: usize, j: usize) -> bool {
+    start.guards[kind][j] >= 0.0 && end.guards[kind][j] < 0.0
+}
+
+/// The cubic Hermite interpolant on `[0, 1]` with values `g0`, `g1` and derivatives `d0`,
+/// `d1` (per unit of the interval) at its ends, at `theta`.
+#[inline]
+fn hermite(g0: f64, g1: f64, d0: f64, d1: f64, theta: f64) -> f64 {
+    let a = d0 + d1 + 2.0 * (g0 - g1);
+    let b = 3.0 * (g1 - g0) - 2.0 * d0 - d1;
+    ((a * theta + b) * theta + d0) * theta + g0
+}
+
+/// Where the interpolant of [`hermite`] falling at 0 (`d0 < 0`) and rising at 1 (`d1 > 0`)
+/// has its minimum in `(0, 1)`.
+fn hermite_minimum(g0: f64, g1: f64, d0: f64, d1: f64) -> Option<f64> {
+    let a = d0 + d1 + 2.0 * (g0 - g1);
+    let b = 3.0 * (g1 - g0) - 2.0 * d0 - d1;
+    // p'(θ) = 3a θ² + 2b θ + d0: one root in (0, 1), where p' turns from negative to positive.
+    let (qa, qb, qc) = (3.0 * a, 2.0 * b, d0);
+    let theta = if qa.abs() < 1e-300 {
+        -qc / qb
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc < 0.0 {
+            return None;
+        }
+        let root = disc.sqrt();
+        // The root with p'' = 2 qa θ + qb > 0.
+        let q = -0.5 * (qb + qb.signum() * root);
+        let (r1, r2) = (q / qa, if q != 0.0 { qc / q } else { f64::NAN });
+        [r1, r2].into_iter().find(|&r| r > 0.0 && r < 1.0 && 2.0 * qa * r + qb > 0.0)?
+    };
+    (theta > 0.0 && theta < 1.0).then_some(theta)
+}
+
+impl PlantContext<'_> {
+    /// One sub-step of `h` from `x`, whose right-hand side in its modes is `stage`, with the
+    /// events located inside it. Returns the right-hand side at the new `x` in the modes
+    /// the state is in there.
+    pub(super) fn step_located(&self, x: &mut PlantState, stage: &Stage, h: f64) -> Stage {
+        let mut stage = *stage;
+        let mut left = h;
+        for _ in 0..MAX_EVENTS {
+            let next = self.rk4(x, &stage.rate, left, Some(&stage.modes));
+            let end = self.evaluate(&next, Some(&stage.modes));
+            let Some((fraction, mut at, event)) = self.locate(x, &stage, &next, &end, left) else {
+                *x = next;
+                return end;
+            };
+            // A rate whose guard went through zero stops exactly; it then sticks or
+            // reverses in the modes taken from the state.
+            for j in 0..3 {
+                if stage.modes.joints[j].motor != Sign::Zero && event.guards[Guard::Motor as usize][j] < 0.0 {
+                    at.qmd[j] = 0.0;
+                }
+                if stage.modes.joints[j].link != Sign::Zero && event.guards[Guard::Link as usize][j] < 0.0 {
+                    at.qld[j] = 0.0;
+                }
+            }
+            *x = at;
+            stage = self.evaluate(x, None);
+            left *= 1.0 - fraction;
+            if left <= 0.0 {
+                return stage;
+            }
+        }
+        *x = self.rk4(x, &stage.rate, left, Some(&stage.modes));
+        self.evaluate(x, None)
+    }
+
+    /// The earliest guard zero within a sub-step of `h` from `x` (right-hand side `start`)
+    /// that ended at `next` (right-hand side `end`, same modes): the fraction of the
+    /// sub-step just past the zero, the state there and its right-hand side in the held
+    /// modes. `None` when every guard stayed non-negative.
+    fn locate(
+        &self,
+        x: &PlantState,
+        start: &Stage,
+        next: &PlantState,
+        end: &Stage,
+        h: f64,
+    ) -> Option<(f64, PlantState, Stage)> {
+        let any_crossed = |s: &Stage, except: Option<(usize, usize)>| {
+            (0..super::GUARD_KINDS)
+                .flat_map(|k| (0..3).map(move |j| (k, j)))
+                .any(|(k, j)| Some((k, j)) != except && crossed(start, s, k, j))
+        };
+        let modes = start.modes;
+        // Bracket [0, hi] with a crossing at hi.
+        let (mut hi, mut hi_state, mut hi_stage) = (1.0, *next, *end);
+        // A rate that slows through zero and back within the step has a guard that is
+        // positive at both ends: look for a dip of its cubic (Hermite) interpolant.
+        if let Some(dip) = self.rate_dip(start, end, h) {
+            let trial = self.rk4(x, &start.rate, dip * h, Some(&modes));
+            let trial_stage = self.evaluate(&trial, Some(&modes));
+            if any_crossed(&trial_stage, None) {
+                (hi, hi_state, hi_stage) = (dip, trial, trial_stage);
+            }
+        }
+        if !any_crossed(&hi_stage, None) {
+            return None;
+        }
+        loop {
+            // The guard that crosses first by linear interpolation.
+            let mut first: Option<(f64, usize, usize)> = None;
+            for k in 0..super::GUARD_KINDS {
+                for j in 0..3 {
+                    if crossed(start, &hi_stage, k, j) {
+                        let (g0, g1) = (start.guards[k][j], hi_stage.guards[k][j]);
+                        let f = hi * g0 / (g0 - g1);
+                        if first.is_none_or(|(best, _, _)| f < best) {
+                            first = Some((f, k, j));
+                        }
+                    }
+                }
+            }
+            let (estimate, k, j) = first?;
+            // Regula falsi (Illinois) on [a, b]: the guard is >= 0 at a and < 0 at b.
+            let (mut a, mut ga, mut a_state, mut a_stage) = (0.0, start.guards[k][j], *x, *start);
+            let (mut b, mut gb, mut b_state, mut b_stage) = (hi, hi_stage.guards[k][j], hi_state, hi_stage);
+            let mut f = estimate;
+            let mut side = 0i8;
+            for _ in 0..EVENT_ITERATIONS {
+                if b - a <= EVENT_TOLERANCE {
+                    break;
+                }
+                let trial = self.rk4(x, &start.rate, f * h, Some(&modes));
+                let trial_stage = self.evaluate(&trial, Some(&modes));
+                let gf = trial_stage.guards[k][j];
+                if gf < 0.0 {
+                    (b, gb, b_state, b_stage) = (f, gf, trial, trial_stage);
+                    if side == 1 {
+                        ga *= 0.5;
+                    }
+                    side = 1;
+                } else {
+                    (a, ga, a_state, a_stage) = (f, gf, trial, trial_stage);
+                    if side == -1 {
+                        gb *= 0.5;
+                    }
+                    side = -1;
+                }
+                f = a - ga * (b - a) / (gb - ga);
+                if f <= a || f >= b {
+                    f = 0.5 * (a + b);
+                }
+            }
+            // Another guard already negative at a crossed earlier: locate that one in [0, a].
+            if a > 0.0 && any_crossed(&a_stage, None) {
+                (hi, hi_state, hi_stage) = (a, a_state, a_stage);
+                continue;
+            }
+            return Some((b, b_state, b_stage));
+        }
+    }
+
+    /// The earliest fraction of a step of `h` at which the cubic interpolant of a sliding
+    /// body's rate guard (`±rate`, with its derivative `±acceleration` at both ends) dips
+    /// below zero while the guard is non-negative at both ends.
+    fn rate_dip(&self, start: &Stage, end: &Stage, h: f64) -> Option<f64> {
+        let mut earliest: Option<f64> = None;
+        for j in 0..3 {
+            let joint = &start.modes.joints[j];
+            for (kind, sign, d0, d1) in [
+                (Guard::Motor, joint.motor, start.rate.qmd[j], end.rate.qmd[j]),
+                (Guard::Link, joint.link, start.rate.qld[j], end.rate.qld[j]),
+            ] {
+                let (g0, g1) = (start.guards[kind as usize][j], end.guards[kind as usize][j]);
+                let (d0, d1) = (sign.value() * d0 * h, sign.value() * d1 * h);
+                if sign == Sign::Zero || g0 < 0.0 || g1 < 0.0 || d0 >= 0.0 || d1 <= 0.0 {
+                    continue;
+                }
+                if let Some(theta) = hermite_minimum(g0, g1, d0, d1)
+                    && hermite(g0, g1, d0, d1, theta) < 0.0
+                    && earliest.is_none_or(|e| theta < e)
+                {
+                    earliest = Some(theta);
+                }
+            }
+        }
+        earliest
+    }
+
+    /// One sub-step of `h` without event location: the modes are those of each
+    /// Runge–Kutta stage's own state, and the stick logic runs before and after the step.
+    /// Returns the servo outputs at the start.
+    pub(super) fn step_unlocated(&self, x: &mut PlantState, h: f64) -> super::ServoOutputs {
+        let mut stage = self.evaluate(x, None);
+        if self.stick_before_step(x, h, &stage) {
+            stage = self.evaluate(x, None);
+        }
+        let before = *x;
+        let mut next = self.rk4(x, &stage.rate, h, None);
+        self.stick_after_step(&before, &mut next);
+        *x = next;
+        stage.out
+    }
+
+    /// Before an unlocated sub-step: a body that friction would stop within the step, and
+    /// that can be held at rest, is stopped now. Without this a Runge–Kutta stage would see
+    /// the rate cross zero, flip the friction and chatter instead of sticking (Fig. 7's
+    /// band `ε`, sized to the rate friction removes in one sub-step). Returns whether a
+    /// rate changed.
+    fn stick_before_step(&self, x: &mut PlantState, h: f64, stage: &Stage) -> bool {
+        let p = self.params;
+        let motor_breakaway = self.motor_friction().breakaway;
+        let link_breakaway = self.link_friction().breakaway;
+        let mut trial = *x;
+        let mut motors = Vec::new();
+        for j in 0..3 {
+            let v = x.qmd[j];
+            if v != 0.0 && v.abs() <= (h * motor_breakaway / p.servo.jm).max(p.friction.motor_band) {
+                trial.qmd[j] = 0.0;
+                motors.push(j);
+            }
+        }
+        let mut links = Vec::new();
+        for j in 0..3 {
+            let v = x.qld[j];
+            if v != 0.0 && v.abs() <= (h * link_breakaway / stage.mass_diagonal[j]).max(p.friction.link_band)
+            {
+                trial.qld[j] = 0.0;
+                links.push(j);
+            }
+        }
+        if motors.is_empty() && links.is_empty() {
+            return false;
+        }
+        let held = self.evaluate(&trial, None);
+        let mut changed = false;
+        for &j in &motors {
+            // Held, and with a margin that stops the motor within the step.
+            let margin = held.guards[Guard::Motor as usize][j];
+            if held.modes.joints[j].motor == Sign::Zero
+                && x.qmd[j].abs() <= (h * margin / p.servo.jm).max(p.friction.motor_band)
+            {
+                x.qmd[j] = 0.0;
+                changed = true;
+            }
+        }
+        for &j in &links {
+            if held.modes.joints[j].link == Sign::Zero {
+                x.qld[j] = 0.0;
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// After an unlocated sub-step: rates that crossed zero or sit inside the band are set
+    /// to exactly zero where the body can be held at rest.
+    fn stick_after_step(&self, before: &PlantState, x: &mut PlantState) {
+        let p = self.params;
+        let mut trial = *x;
+        let stopped = |v0: f64, v1: f64, band: f64| v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < band);
+        let motors: Vec<usize> =
+            (0..3).filter(|&j| stopped(before.qmd[j], x.qmd[j], p.friction.motor_band)).collect();
+        let links: Vec<usize> =
+            (0..3).filter(|&j| stopped(before.qld[j], x.qld[j], p.friction.link_band)).collect();
+        if motors.is_empty() && links.is_empty() {
+            return;
+        }
+        for &j in &motors {
+            trial.qmd[j] = 0.0;
+        }
+        for &j in &links {
+            trial.qld[j] = 0.0;
+        }
+        let held = self.evaluate(&trial, None);
+        for &j in &motors {
+            if held.modes.joints[j].motor == Sign::Zero {
+                x.qmd[j] = 0.0;
+            }
+        }
+        for &j in &links {
+            if held.modes.joints[j].link == Sign::Zero {
+                x.qld[j] = 0.0;
+            }
+        }
+    }
+}

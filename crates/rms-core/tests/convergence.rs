@@ -1,0 +1,124 @@
+//! Every report run converges at the default numerics: its link angles stay within 1e-6 rad
+//! over the whole run of the same run at 512 plant sub-steps per sample, in the Simplified
+//! model (as the scenarios are written) and in the Full model. And the event locator is
+//! checked against the scheme without it: at 512 sub-steps the stick logic applied between
+//! sub-steps, with the modes taken afresh at each Runge–Kutta stage, converges to the same
+//! runs.
+
+mod common;
+use common::scenario;
+use rms_core::{Fidelity, Params, Scenario, Simulation};
+use std::sync::Mutex;
+
+/// The bar for link angles, rad.
+const TOLERANCE: f64 = 1e-6;
+
+fn link_angles(params: Params, scenario: &Scenario) -> Vec<[f64; 3]> {
+    let mut sim = Simulation::new(params, scenario).unwrap();
+    let mut out = Vec::new();
+    sim.run_until(scenario.duration, |s| out.push(s.ql)).unwrap();
+    out
+}
+
+fn fine(substeps: u32, locate_events: bool) -> Params {
+    let mut p = Params::default();
+    p.numerics.substeps = substeps;
+    p.numerics.substeps_full = substeps;
+    p.numerics.locate_events = locate_events;
+    p
+}
+
+/// The largest link-angle difference of two runs over all samples, rad.
+fn difference(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
+}
+
+/// Every scenario of `assets/scenarios/`, by name.
+fn all_scenarios() -> Vec<String> {
+    let dir = format!("{}/../../assets/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".json").map(str::to_owned))
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 30, "the report's 30 runs");
+    names
+}
+
+/// Runs `check` on each of `jobs` on two threads (the machine's cores); returns the
+/// failures' messages.
+fn on_two_threads<T: Sync>(jobs: &[T], check: impl Fn(&T) -> Option<String> + Sync) -> Vec<String> {
+    let next = Mutex::new(0usize);
+    let failures = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                loop {
+                    let i = {
+                        let mut n = next.lock().unwrap();
+                        *n += 1;
+                        *n - 1
+                    };
+                    let Some(job) = jobs.get(i) else { break };
+                    if let Some(f) = check(job) {
+                        failures.lock().unwrap().push(f);
+                    }
+                }
+            });
+        }
+    });
+    failures.into_inner().unwrap()
+}
+
+fn converges(fidelity: Fidelity) {
+    let names = all_scenarios();
+    let failures = on_two_threads(&names, |name| {
+        let mut sc = scenario(name);
+        sc.fidelity = fidelity;
+        let error = difference(&link_angles(Params::default(), &sc), &link_angles(fine(512, true), &sc));
+        println!("{name} {fidelity:?}: {error:.2e} rad");
+        (error >= TOLERANCE).then(|| format!("{name}: {error:.2e} rad"))
+    });
+    assert!(failures.is_empty(), "{fidelity:?} runs off their 512-sub-step runs by ≥ 1e-6 rad: {failures:?}");
+}
+
+/// The Simplified model (every scenario as written) at its default sub-steps.
+#[test]
+fn every_simplified_run_is_within_1e_6_rad_of_512_substeps() {
+    converges(Fidelity::Simplified);
+}
+
+/// The Full model (every scenario with `fidelity` forced to `full`) at its default sub-steps.
+#[test]
+fn every_full_run_is_within_1e_6_rad_of_512_substeps() {
+    converges(Fidelity::Full);
+}
+
+/// The unloaded ramps (Figs. 36–41, as written), whose light links stick and slip the
+/// most: the default run against the run without event location at 512 sub-steps
+/// (measured 4e-8 … 9.3e-7 rad; the unlocated scheme converges at first order, so in the
+/// Full model, with its gear modes, it needs more than 512 sub-steps for this bar).
+#[test]
+fn the_located_runs_agree_with_the_unlocated_scheme_at_512_substeps() {
+    let jobs: Vec<String> = (36..=41).map(|n| format!("fig{n}")).collect();
+    let failures = on_two_threads(&jobs, |name| {
+        let sc = scenario(name);
+        let error = difference(&link_angles(Params::default(), &sc), &link_angles(fine(512, false), &sc));
+        println!("{name}: {error:.2e} rad from the unlocated scheme");
+        (error >= TOLERANCE).then(|| format!("{name}: {error:.2e} rad"))
+    });
+    assert!(failures.is_empty(), "off the unlocated scheme at 512 sub-steps: {failures:?}");
+}
+
+/// Without event location the unloaded runs do not converge at the default sub-steps
+/// (link 3 sticks and slips at the step's rhythm): what the locator is for.
+#[test]
+fn without_event_location_an_unloaded_ramp_is_off_by_far_more() {
+    let sc = scenario("fig38");
+    let reference = link_angles(fine(512, true), &sc);
+    let mut unlocated = Params::default();
+    unlocated.numerics.locate_events = false;
+    let error = difference(&link_angles(unlocated, &sc), &reference);
+    assert!(error > 100.0 * TOLERANCE, "unlocated fig38 within {error:.2e} rad");
+}
