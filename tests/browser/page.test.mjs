@@ -200,18 +200,22 @@ test('export the run as CSV and as a replay, load the replay back', async () => 
   assert.equal(s.status.stopped, null);
 });
 
-test('worker speed at "as fast as possible" (measured, printed, not asserted)', async () => {
-  await click('scenario');
-  await click('scenario_fig11');
-  await until('fig11 loaded', (s) => s.status.scenario === 'fig11', 10000);
-  await click('speed_max');
-  await sleep(4000);
-  const s = await status();
-  console.log(`worker speed, loaded θ̇ step (fig11), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
-    `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering)`);
-  assert.ok(s.status.achieved > 0);
-  await click('speed_1×');
-});
+// The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
+// --all` (see the README): printed for the README's table, never asserted beyond > 0.
+for (const [name, what] of [['fig11', 'loaded θ̇ step'], ['fig34', 'unloaded ẏ step']]) {
+  test(`worker speed at "as fast as possible", ${name} (measured, printed, not asserted)`, async () => {
+    await click('scenario');
+    await click(`scenario_${name}`);
+    await until(`${name} loaded`, (s) => s.status.scenario === name, 10000);
+    await click('speed_max');
+    await sleep(4000);
+    const s = await status();
+    console.log(`worker speed, ${what} (${name}), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
+      `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering)`);
+    assert.ok(s.status.achieved > 0);
+    await click('speed_1×');
+  });
+}
 
 test(`reliability: random operator input at 10× for ${RELIABILITY_WALL_S} s of wall time`, async () => {
   await click('speed_10×');

@@ -3,10 +3,19 @@
 //! `M(θℓ) θ̈ℓ + C(θℓ, θ̇ℓ) θ̇ℓ = N τ_G − τ_FL(θ̇ℓ)` with `M = U m Uᵀ` and
 //! `C θ̇ℓ = U c [φ̇1², φ̇2², φ̇3²]ᵀ`, `U` the upper-triangular ones matrix.
 
-use crate::math::{cos, sin};
+use crate::math::sin_cos;
 use crate::params::Params;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
+
+/// `sin θ2, cos θ2, sin θ3, cos θ3`; the sum angle `θ2 + θ3` follows by the addition
+/// formulas (two argument reductions instead of six).
+#[inline]
+fn trig(q: &Vector3<f64>) -> (f64, f64, f64, f64) {
+    let (s2, c2) = sin_cos(q[1]);
+    let (s3, c3) = sin_cos(q[2]);
+    (s2, c2, s3, c3)
+}
 
 /// The configuration-independent coefficients of (4)-(18) for one payload state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -46,8 +55,8 @@ impl ArmInertia {
 
     /// The mass matrix `M(θℓ) = U m(θℓ) Uᵀ` in kg m², symmetric positive definite.
     pub fn mass_matrix(&self, q: &Vector3<f64>) -> Matrix3<f64> {
-        let (c2, c3, c23) = (cos(q[1]), cos(q[2]), cos(q[1] + q[2]));
-        self.mass_matrix_from(c2, c3, c23)
+        let (s2, c2, s3, c3) = trig(q);
+        self.mass_matrix_from(c2, c3, c2 * c3 - s2 * s3)
     }
 
     fn mass_matrix_from(&self, c2: f64, c3: f64, c23: f64) -> Matrix3<f64> {
@@ -69,8 +78,8 @@ impl ArmInertia {
     ///
     /// The first entry of the velocity vector in (3) is printed `(θℓ1)`; it is `φ̇1²`.
     pub fn coriolis(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
-        let (s2, s3, s23) = (sin(q[1]), sin(q[2]), sin(q[1] + q[2]));
-        self.coriolis_from(s2, s3, s23, qd)
+        let (s2, c2, s3, c3) = trig(q);
+        self.coriolis_from(s2, s3, s2 * c3 + c2 * s3, qd)
     }
 
     fn coriolis_from(&self, s2: f64, s3: f64, s23: f64, qd: &Vector3<f64>) -> Vector3<f64> {
@@ -90,9 +99,8 @@ impl ArmInertia {
 
     /// Mass matrix and Coriolis vector together, sharing the trigonometry.
     pub fn mass_and_coriolis(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>) {
-        let (s2, c2) = (sin(q[1]), cos(q[1]));
-        let (s3, c3) = (sin(q[2]), cos(q[2]));
-        let (s23, c23) = (sin(q[1] + q[2]), cos(q[1] + q[2]));
+        let (s2, c2, s3, c3) = trig(q);
+        let (s23, c23) = (s2 * c3 + c2 * s3, c2 * c3 - s2 * s3);
         (self.mass_matrix_from(c2, c3, c23), self.coriolis_from(s2, s3, s23, qd))
     }
 

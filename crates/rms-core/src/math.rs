@@ -16,6 +16,13 @@ pub fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
 
+/// Sine and cosine of an angle in radians together (one argument reduction), bit-identical
+/// on every target.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
 /// Natural exponential, bit-identical on every target.
 #[inline]
 pub fn exp(x: f64) -> f64 {

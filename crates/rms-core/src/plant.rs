@@ -414,7 +414,8 @@ impl<'a> PlantContext<'a> {
             Some(held) => held_links(&m, &drive, &x.qld, &friction, held),
             None => link_accelerations(&m, &drive, &x.qld, &friction),
         };
-        for (j, (joint, guard)) in modes.joints.iter_mut().zip(&mut guards[Guard::Link as usize]).enumerate() {
+        for (j, (joint, guard)) in modes.joints.iter_mut().zip(&mut guards[Guard::Link as usize]).enumerate()
+        {
             if links.held[j] {
                 joint.link = Sign::Zero;
                 *guard = friction.breakaway - links.hold[j].abs();
@@ -448,7 +449,7 @@ impl<'a> PlantContext<'a> {
             let mut stage = self.evaluate(x, None);
             let out = stage.out;
             for _ in 0..substeps {
-                stage = self.step_located(x, &stage, h);
+                self.step_located(x, &mut stage, h);
             }
             out
         } else {

@@ -59,17 +59,17 @@ fn hermite_minimum(g0: f64, g1: f64, d0: f64, d1: f64) -> Option<f64> {
 
 impl PlantContext<'_> {
     /// One sub-step of `h` from `x`, whose right-hand side in its modes is `stage`, with the
-    /// events located inside it. Returns the right-hand side at the new `x` in the modes
-    /// the state is in there.
-    pub(super) fn step_located(&self, x: &mut PlantState, stage: &Stage, h: f64) -> Stage {
-        let mut stage = *stage;
+    /// events located inside it. Leaves in `stage` the right-hand side at the new `x` in
+    /// the modes the state is in there.
+    pub(super) fn step_located(&self, x: &mut PlantState, stage: &mut Stage, h: f64) {
         let mut left = h;
         for _ in 0..MAX_EVENTS {
             let next = self.rk4(x, &stage.rate, left, Some(&stage.modes));
             let end = self.evaluate(&next, Some(&stage.modes));
-            let Some((fraction, mut at, event)) = self.locate(x, &stage, &next, &end, left) else {
+            let Some((fraction, mut at, event)) = self.locate(x, stage, &next, &end, left) else {
                 *x = next;
-                return end;
+                *stage = end;
+                return;
             };
             // A rate whose guard went through zero stops exactly; it then sticks or
             // reverses in the modes taken from the state.
@@ -82,14 +82,14 @@ impl PlantContext<'_> {
                 }
             }
             *x = at;
-            stage = self.evaluate(x, None);
+            *stage = self.evaluate(x, None);
             left *= 1.0 - fraction;
             if left <= 0.0 {
-                return stage;
+                return;
             }
         }
         *x = self.rk4(x, &stage.rate, left, Some(&stage.modes));
-        self.evaluate(x, None)
+        *stage = self.evaluate(x, None);
     }
 
     /// The earliest guard zero within a sub-step of `h` from `x` (right-hand side `start`)
