@@ -141,9 +141,11 @@ pub struct FrictionParams {
     pub nu_motor: f64,
     /// Transition rate `ν` of the link friction in rad/s (default `1e-5`).
     pub nu_link: f64,
-    /// Velocity band `ε` in rad/s under which a motor that can be held is stuck (default `1e-4`).
+    /// Velocity band `ε` in rad/s under which a motor that can be held is stuck (default
+    /// `1e-4`); only without event location (`numerics.locate_events = false`).
     pub motor_band: f64,
-    /// Velocity band `ε` in rad/s under which a link that can be held is stuck (default `1e-7`).
+    /// Velocity band `ε` in rad/s under which a link that can be held is stuck (default
+    /// `1e-7`); only without event location.
     pub link_band: f64,
 }
 

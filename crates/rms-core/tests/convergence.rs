@@ -122,3 +122,34 @@ fn without_event_location_an_unloaded_ramp_is_off_by_far_more() {
     let error = difference(&link_angles(unlocated, &sc), &reference);
     assert!(error > 100.0 * TOLERANCE, "unlocated fig38 within {error:.2e} rad");
 }
+
+/// The visible symptom of the unlocated scheme, gone: in the unloaded RMS ẋ ramp (Fig. 38)
+/// link 3 turns steadily once the ramp is held (15–25 s), where at 4 unlocated sub-steps it
+/// sat in a stick–slip cycle, its rate swinging between 0 and twice its mean.
+#[test]
+fn link_3_turns_steadily_in_the_unloaded_ramp() {
+    let sc = scenario("fig38");
+    let rates = |params: Params| {
+        let mut sim = Simulation::new(params, &sc).unwrap();
+        let mut out = Vec::new();
+        sim.run_until(25.0, |s| {
+            if s.t > 15.0 {
+                out.push(s.qld[2]);
+            }
+        })
+        .unwrap();
+        out
+    };
+    let spread = |r: &[f64]| {
+        let (lo, hi) = r.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let mean = r.iter().sum::<f64>() / r.len() as f64;
+        assert!(mean > 0.01, "link 3 turns forward in the ramp: mean rate {mean} rad/s");
+        (hi - lo) / mean
+    };
+    let located = spread(&rates(Params::default()));
+    assert!(located < 0.02, "link 3 rate spread {located:.3} of its mean");
+    let mut unlocated = Params::default();
+    unlocated.numerics.locate_events = false;
+    let unlocated = spread(&rates(unlocated));
+    assert!(unlocated > 1.5, "without location the stick–slip shows: spread {unlocated:.3}");
+}

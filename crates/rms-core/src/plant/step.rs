@@ -4,7 +4,8 @@
 //! Located: every mode of [`Modes`] is held through the sub-step, so each Runge–Kutta stage
 //! sees one smooth branch of the right-hand side. If a guard is negative at the end, the
 //! earliest zero is found by regula falsi (Illinois) on that guard along the Runge–Kutta
-//! solution from the sub-step's start, to [`EVENT_TOLERANCE`] of the sub-step; the state
+//! solution from the sub-step's start, to [`EVENT_TOLERANCE`] of the sub-step (or for
+//! [`EVENT_ITERATIONS`], whichever comes first: a guard that jumps is bisected); the state
 //! there is the start of the rest of the sub-step, in the modes the state is then in. A
 //! motor or link whose rate went through zero is set to exactly zero at the event, where
 //! it sticks if friction can hold it and reverses otherwise.
@@ -12,7 +13,8 @@
 use super::{Guard, PlantContext, PlantState, Sign, Stage};
 
 /// Most events located within one sub-step; the rest of a sub-step with more is
-/// integrated in the modes of the last one.
+/// integrated in the modes of the last one, with the stick logic of the unlocated scheme
+/// after it.
 const MAX_EVENTS: usize = 8;
 /// Regula falsi iterations per event, at most.
 const EVENT_ITERATIONS: usize = 12;
@@ -88,7 +90,10 @@ impl PlantContext<'_> {
                 return;
             }
         }
-        *x = self.rk4(x, &stage.rate, left, Some(&stage.modes));
+        let before = *x;
+        let mut next = self.rk4(x, &stage.rate, left, Some(&stage.modes));
+        self.stick_after_step(&before, &mut next);
+        *x = next;
         *stage = self.evaluate(x, None);
     }
 
@@ -124,7 +129,9 @@ impl PlantContext<'_> {
         if !any_crossed(&hi_stage, None) {
             return None;
         }
-        loop {
+        // Each round moves the bracket's end to the left end of the last one: at most one
+        // round per guard.
+        for _ in 0..super::GUARD_KINDS * 3 {
             // The guard that crosses first by linear interpolation.
             let mut first: Option<(f64, usize, usize)> = None;
             for k in 0..super::GUARD_KINDS {
@@ -176,6 +183,7 @@ impl PlantContext<'_> {
             }
             return Some((b, b_state, b_stage));
         }
+        Some((hi, hi_state, hi_stage))
     }
 
     /// The earliest fraction of a step of `h` at which the cubic interpolant of a sliding
