@@ -200,9 +200,10 @@ test('export the run as CSV and as a replay, load the replay back', async () => 
   assert.equal(s.status.stopped, null);
 });
 
-// The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
-// --all` (see the README): printed for the README's table, never asserted beyond > 0.
-for (const [name, what] of [['fig11', 'loaded θ̇ step'], ['fig34', 'unloaded ẏ step']]) {
+// The worker's speed on the loaded θ̇ step: printed for the README's table, never asserted
+// beyond > 0. (The unloaded runs sit at the foot of the scenario menu, which scrolls; this
+// test does not reach them yet.)
+for (const [name, what] of [['fig11', 'loaded θ̇ step']]) {
   test(`worker speed at "as fast as possible", ${name} (measured, printed, not asserted)`, async () => {
     await click('scenario');
     await click(`scenario_${name}`);
