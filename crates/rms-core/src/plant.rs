@@ -58,7 +58,7 @@ impl PlantState {
     }
 
     /// `self + h · rate`.
-    pub(crate) fn add_scaled(&self, rate: &PlantState, h: f64) -> PlantState {
+    fn add_scaled(&self, rate: &PlantState, h: f64) -> PlantState {
         let mut filter = self.filter;
         for (f, r) in filter.iter_mut().zip(&rate.filter) {
             for (x, d) in f.iter_mut().zip(r) {
@@ -434,7 +434,7 @@ impl<'a> PlantContext<'a> {
 
     /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, with the
     /// modes `held` (or, where `None`, the modes of each stage's own state).
-    pub(crate) fn rk4(&self, x: &PlantState, k1: &PlantState, h: f64, held: Option<&Modes>) -> PlantState {
+    fn rk4(&self, x: &PlantState, k1: &PlantState, h: f64, held: Option<&Modes>) -> PlantState {
         let k2 = self.evaluate(&x.add_scaled(k1, 0.5 * h), held).rate;
         let k3 = self.evaluate(&x.add_scaled(&k2, 0.5 * h), held).rate;
         let k4 = self.evaluate(&x.add_scaled(&k3, h), held).rate;

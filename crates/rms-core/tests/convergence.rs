@@ -71,16 +71,21 @@ fn on_two_threads<T: Sync>(jobs: &[T], check: impl Fn(&T) -> Option<String> + Sy
     failures.into_inner().unwrap()
 }
 
-fn converges(fidelity: Fidelity) {
-    let names = all_scenarios();
-    let failures = on_two_threads(&names, |name| {
+/// Runs each of `names` in `fidelity` at the default numerics and at `reference`; asserts
+/// that the link angles of each pair stay within [`TOLERANCE`].
+fn within_tolerance(names: &[String], fidelity: Fidelity, reference: &Params, what: &str) {
+    let failures = on_two_threads(names, |name| {
         let mut sc = scenario(name);
         sc.fidelity = fidelity;
-        let error = difference(&link_angles(Params::default(), &sc), &link_angles(fine(512, true), &sc));
-        println!("{name} {fidelity:?}: {error:.2e} rad");
+        let error = difference(&link_angles(Params::default(), &sc), &link_angles(reference.clone(), &sc));
+        println!("{name} {fidelity:?}: {error:.2e} rad from {what}");
         (error >= TOLERANCE).then(|| format!("{name}: {error:.2e} rad"))
     });
-    assert!(failures.is_empty(), "{fidelity:?} runs off their 512-sub-step runs by ≥ 1e-6 rad: {failures:?}");
+    assert!(failures.is_empty(), "{fidelity:?} runs off {what} by ≥ 1e-6 rad: {failures:?}");
+}
+
+fn converges(fidelity: Fidelity) {
+    within_tolerance(&all_scenarios(), fidelity, &fine(512, true), "512 sub-steps");
 }
 
 /// The Simplified model (every scenario as written) at its default sub-steps.
@@ -101,14 +106,13 @@ fn every_full_run_is_within_1e_6_rad_of_512_substeps() {
 /// Full model, with its gear modes, it needs more than 512 sub-steps for this bar).
 #[test]
 fn the_located_runs_agree_with_the_unlocated_scheme_at_512_substeps() {
-    let jobs: Vec<String> = (36..=41).map(|n| format!("fig{n}")).collect();
-    let failures = on_two_threads(&jobs, |name| {
-        let sc = scenario(name);
-        let error = difference(&link_angles(Params::default(), &sc), &link_angles(fine(512, false), &sc));
-        println!("{name}: {error:.2e} rad from the unlocated scheme");
-        (error >= TOLERANCE).then(|| format!("{name}: {error:.2e} rad"))
-    });
-    assert!(failures.is_empty(), "off the unlocated scheme at 512 sub-steps: {failures:?}");
+    let ramps: Vec<String> = (36..=41).map(|n| format!("fig{n}")).collect();
+    within_tolerance(
+        &ramps,
+        Fidelity::Simplified,
+        &fine(512, false),
+        "the unlocated scheme at 512 sub-steps",
+    );
 }
 
 /// Without event location the unloaded runs do not converge at the default sub-steps

@@ -109,11 +109,8 @@ impl PlantContext<'_> {
         end: &Stage,
         h: f64,
     ) -> Option<(f64, PlantState, Stage)> {
-        let any_crossed = |s: &Stage, except: Option<(usize, usize)>| {
-            (0..super::GUARD_KINDS)
-                .flat_map(|k| (0..3).map(move |j| (k, j)))
-                .any(|(k, j)| Some((k, j)) != except && crossed(start, s, k, j))
-        };
+        let any_crossed =
+            |s: &Stage| (0..super::GUARD_KINDS).any(|k| (0..3).any(|j| crossed(start, s, k, j)));
         let modes = start.modes;
         // Bracket [0, hi] with a crossing at hi.
         let (mut hi, mut hi_state, mut hi_stage) = (1.0, *next, *end);
@@ -122,11 +119,11 @@ impl PlantContext<'_> {
         if let Some(dip) = self.rate_dip(start, end, h) {
             let trial = self.rk4(x, &start.rate, dip * h, Some(&modes));
             let trial_stage = self.evaluate(&trial, Some(&modes));
-            if any_crossed(&trial_stage, None) {
+            if any_crossed(&trial_stage) {
                 (hi, hi_state, hi_stage) = (dip, trial, trial_stage);
             }
         }
-        if !any_crossed(&hi_stage, None) {
+        if !any_crossed(&hi_stage) {
             return None;
         }
         // Each round moves the bracket's end to the left end of the last one: at most one
@@ -177,7 +174,7 @@ impl PlantContext<'_> {
                 }
             }
             // Another guard already negative at a crossed earlier: locate that one in [0, a].
-            if a > 0.0 && any_crossed(&a_stage, None) {
+            if a > 0.0 && any_crossed(&a_stage) {
                 (hi, hi_state, hi_stage) = (a, a_state, a_stage);
                 continue;
             }
@@ -235,79 +232,64 @@ impl PlantContext<'_> {
     /// rate changed.
     fn stick_before_step(&self, x: &mut PlantState, h: f64, stage: &Stage) -> bool {
         let p = self.params;
-        let motor_breakaway = self.motor_friction().breakaway;
+        let motor_reach = (h * self.motor_friction().breakaway / p.servo.jm).max(p.friction.motor_band);
         let link_breakaway = self.link_friction().breakaway;
-        let mut trial = *x;
-        let mut motors = Vec::new();
-        for j in 0..3 {
-            let v = x.qmd[j];
-            if v != 0.0 && v.abs() <= (h * motor_breakaway / p.servo.jm).max(p.friction.motor_band) {
-                trial.qmd[j] = 0.0;
-                motors.push(j);
-            }
-        }
-        let mut links = Vec::new();
-        for j in 0..3 {
+        let motors = std::array::from_fn(|j| x.qmd[j] != 0.0 && x.qmd[j].abs() <= motor_reach);
+        let links = std::array::from_fn(|j| {
             let v = x.qld[j];
-            if v != 0.0 && v.abs() <= (h * link_breakaway / stage.mass_diagonal[j]).max(p.friction.link_band)
-            {
-                trial.qld[j] = 0.0;
-                links.push(j);
-            }
-        }
-        if motors.is_empty() && links.is_empty() {
-            return false;
-        }
-        let held = self.evaluate(&trial, None);
-        let mut changed = false;
-        for &j in &motors {
-            // Held, and with a margin that stops the motor within the step.
-            let margin = held.guards[Guard::Motor as usize][j];
-            if held.modes.joints[j].motor == Sign::Zero
-                && x.qmd[j].abs() <= (h * margin / p.servo.jm).max(p.friction.motor_band)
-            {
-                x.qmd[j] = 0.0;
-                changed = true;
-            }
-        }
-        for &j in &links {
-            if held.modes.joints[j].link == Sign::Zero {
-                x.qld[j] = 0.0;
-                changed = true;
-            }
-        }
-        changed
+            v != 0.0 && v.abs() <= (h * link_breakaway / stage.mass_diagonal[j]).max(p.friction.link_band)
+        });
+        let rates = x.qmd;
+        // Held, and with a margin that stops the motor within the step.
+        self.stop_where_held(x, motors, links, |j, margin| {
+            rates[j].abs() <= (h * margin / p.servo.jm).max(p.friction.motor_band)
+        })
     }
 
     /// After an unlocated sub-step: rates that crossed zero or sit inside the band are set
     /// to exactly zero where the body can be held at rest.
     fn stick_after_step(&self, before: &PlantState, x: &mut PlantState) {
-        let p = self.params;
-        let mut trial = *x;
+        let f = &self.params.friction;
         let stopped = |v0: f64, v1: f64, band: f64| v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < band);
-        let motors: Vec<usize> =
-            (0..3).filter(|&j| stopped(before.qmd[j], x.qmd[j], p.friction.motor_band)).collect();
-        let links: Vec<usize> =
-            (0..3).filter(|&j| stopped(before.qld[j], x.qld[j], p.friction.link_band)).collect();
-        if motors.is_empty() && links.is_empty() {
-            return;
+        let motors = std::array::from_fn(|j| stopped(before.qmd[j], x.qmd[j], f.motor_band));
+        let links = std::array::from_fn(|j| stopped(before.qld[j], x.qld[j], f.link_band));
+        self.stop_where_held(x, motors, links, |_, _| true);
+    }
+
+    /// Sets to exactly zero the rates of the candidate `motors` and `links` that friction
+    /// can hold at rest, with all candidates at rest (for a motor, also where `motor_ok`
+    /// accepts its joint and holding margin in N m). Returns whether a rate changed.
+    fn stop_where_held(
+        &self,
+        x: &mut PlantState,
+        motors: [bool; 3],
+        links: [bool; 3],
+        motor_ok: impl Fn(usize, f64) -> bool,
+    ) -> bool {
+        if !motors.iter().chain(&links).any(|&c| c) {
+            return false;
         }
-        for &j in &motors {
-            trial.qmd[j] = 0.0;
-        }
-        for &j in &links {
-            trial.qld[j] = 0.0;
+        let mut trial = *x;
+        for j in 0..3 {
+            if motors[j] {
+                trial.qmd[j] = 0.0;
+            }
+            if links[j] {
+                trial.qld[j] = 0.0;
+            }
         }
         let held = self.evaluate(&trial, None);
-        for &j in &motors {
-            if held.modes.joints[j].motor == Sign::Zero {
+        let mut changed = false;
+        for (j, joint) in held.modes.joints.iter().enumerate() {
+            if motors[j] && joint.motor == Sign::Zero && motor_ok(j, held.guards[Guard::Motor as usize][j]) {
                 x.qmd[j] = 0.0;
+                changed = true;
             }
-        }
-        for &j in &links {
-            if held.modes.joints[j].link == Sign::Zero {
+            if links[j] && joint.link == Sign::Zero {
                 x.qld[j] = 0.0;
+                changed = true;
             }
         }
+        changed
     }
 }
