@@ -200,12 +200,18 @@ test('export the run as CSV and as a replay, load the replay back', async () => 
   assert.equal(s.status.stopped, null);
 });
 
-// The worker's speed on the loaded θ̇ step: printed for the README's table, never asserted
-// beyond > 0. (The unloaded runs sit at the foot of the scenario menu, which scrolls; this
-// test does not reach them yet.)
-for (const [name, what] of [['fig11', 'loaded θ̇ step']]) {
+// The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
+// --all` (fig34): printed for the README's table, never asserted beyond > 0.
+for (const [name, what, atFoot] of [['fig11', 'loaded θ̇ step', false], ['fig34', 'unloaded ẏ step', true]]) {
   test(`worker speed at "as fast as possible", ${name} (measured, printed, not asserted)`, async () => {
     await click('scenario');
+    if (atFoot) {
+      // The menu scrolls: the unloaded runs are at its foot, below what it shows at first.
+      const top = (await until('the scenario menu open', (s) => s.rects && s.rects.scenario_fig11)).rects.scenario_fig11;
+      await page.mouse.move(top[0] + top[2] / 2, top[1] + 3 * top[3]);
+      await page.mouse.wheel(0, 5000);
+      await sleep(1000);
+    }
     await click(`scenario_${name}`);
     await until(`${name} loaded`, (s) => s.status.scenario === name, 10000);
     await click('speed_max');
