@@ -4,6 +4,7 @@
 //! Stage: (operator target, time) => (commanded rate `V_des` or joint rates, before limits).
 
 use crate::math::exp;
+use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
 
 /// Where the hand-controller rates are expressed.
@@ -42,29 +43,25 @@ pub enum Profile {
 }
 
 impl Profile {
-    /// Checks the profile's time is finite and positive.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the profile's time is in `[1e-3, 1e4]` s; the error's field is
+    /// `profile.time` or `profile.tau`.
+    pub fn validate(&self) -> Result<(), OutOfRange> {
         let (name, v) = match *self {
             Profile::Step => return Ok(()),
-            Profile::Ramp { time } => ("ramp time", time),
-            Profile::Exponential { tau } => ("exponential time constant", tau),
-            Profile::RampedAcceleration { time } => ("ramped-acceleration time", time),
+            Profile::Ramp { time } | Profile::RampedAcceleration { time } => ("profile.time", time),
+            Profile::Exponential { tau } => ("profile.tau", tau),
         };
-        if v.is_finite() && v > 0.0 && v <= 1e4 {
-            Ok(())
-        } else {
-            Err(format!("{name} = {v} s is out of range: must be in (0, 10000] s"))
-        }
+        Range::new(1e-3, 1e4, "s").check(name, v)
     }
 
     /// Fraction of the change done `elapsed` seconds after it began, in `[0, 1]`.
     fn progress(&self, elapsed: f64) -> f64 {
         match *self {
             Profile::Step => 1.0,
-            Profile::Ramp { time } => (elapsed / time).clamp(0.0, 1.0),
+            Profile::Ramp { time } => crate::math::clamp(elapsed / time, 0.0, 1.0),
             Profile::Exponential { tau } => 1.0 - exp(-elapsed.max(0.0) / tau),
             Profile::RampedAcceleration { time } => {
-                let u = (elapsed / time).clamp(0.0, 1.0);
+                let u = crate::math::clamp(elapsed / time, 0.0, 1.0);
                 u * u
             }
         }
@@ -84,16 +81,22 @@ pub struct OperatorCommand {
 }
 
 impl OperatorCommand {
-    /// Checks every rate is finite and the profile valid.
+    /// Largest hand-controller rate in rad/s or m/s (far beyond any rate limit, which
+    /// lowers a command to at most 10 rad/s or m/s).
+    pub const MAX_RATE: f64 = 100.0;
+
+    /// Checks every rate is in `[-MAX_RATE, MAX_RATE]` and the profile valid.
     pub fn validate(&self) -> Result<(), String> {
+        let unit = match self.mode {
+            CommandMode::Cartesian => ["rad/s", "m/s", "m/s"],
+            CommandMode::Joint => ["rad/s"; 3],
+        };
         for (i, r) in self.rates.iter().enumerate() {
-            if !r.is_finite() || r.abs() > 1e3 {
-                return Err(format!(
-                    "operator rate [{i}] = {r} is out of range: must be finite, |rate| <= 1000"
-                ));
-            }
+            Range::new(-Self::MAX_RATE, Self::MAX_RATE, unit[i])
+                .check(format!("rates[{i}]"), *r)
+                .map_err(|e| format!("operator command {e}"))?;
         }
-        self.profile.validate()
+        self.profile.validate().map_err(|e| format!("operator command {e}"))
     }
 }
 

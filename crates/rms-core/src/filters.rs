@@ -85,7 +85,7 @@ impl TachFilter {
                 if let Some(l) = stage_limit
                     && w1.abs() > l
                 {
-                    w1 = w1.clamp(-l, l);
+                    w1 = crate::math::sat(w1, l);
                     limited = true;
                 }
                 // x[1]: w1 low-passed by τ2; y = s/(τ2 s + 1) w1 = (w1 − x1)/τ2.

@@ -42,10 +42,24 @@ pub fn sgn(x: f64) -> f64 {
     }
 }
 
-/// `x` clamped to `[-limit, limit]`; `limit` must be non-negative.
+/// `x` clamped to `[lo, hi]`, the same bits as `f64::clamp` where that is defined; unlike
+/// it, never panics: a NaN `x` stays NaN (so the run's checks stop it with the reason),
+/// and with a NaN bound or `lo > hi` the comparisons that fail leave `x` as it is.
+#[inline]
+pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
+/// `x` clamped to `[-limit, limit]` ([`clamp`]: no panic on NaN).
 #[inline]
 pub fn sat(x: f64, limit: f64) -> f64 {
-    x.clamp(-limit, limit)
+    clamp(x, -limit, limit)
 }
 
 /// Magnitude under which a decaying filter state is set to zero (far below any physical

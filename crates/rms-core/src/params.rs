@@ -4,6 +4,7 @@
 //! any subset of fields (the rest keep their defaults) and is validated on load by
 //! [`Params::from_json`], whose errors name the field and the allowed range.
 
+use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -365,26 +366,18 @@ pub struct Params {
 /// A parameter that is out of range, or a file that is not a parameter set.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamError {
-    /// The text is not valid JSON for a parameter set (unknown field, wrong type, …).
+    /// The text is not valid JSON for a parameter set (unknown field, wrong type, …); the
+    /// message names the field's path.
     Parse(String),
     /// A field's value is outside its allowed range.
-    OutOfRange {
-        /// Dotted path of the field, e.g. `servo.n` or `arm.lengths[2]`.
-        field: String,
-        /// The rejected value.
-        value: f64,
-        /// The allowed range, in words, e.g. `> 0` or `in (0, 1]`.
-        allowed: &'static str,
-    },
+    OutOfRange(OutOfRange),
 }
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ParamError::Parse(msg) => write!(f, "invalid parameter file: {msg}"),
-            ParamError::OutOfRange { field, value, allowed } => {
-                write!(f, "parameter `{field}` = {value} is out of range: must be {allowed}")
-            }
+            ParamError::OutOfRange(e) => write!(f, "parameter {e}"),
         }
     }
 }
@@ -393,160 +386,120 @@ impl std::error::Error for ParamError {}
 
 /// Collects range checks; the first failure is the error.
 struct Checker {
-    error: Option<ParamError>,
+    error: Option<OutOfRange>,
 }
 
 impl Checker {
-    fn check(&mut self, field: impl FnOnce() -> String, value: f64, ok: bool, allowed: &'static str) {
-        if self.error.is_none() && !(value.is_finite() && ok) {
-            self.error = Some(ParamError::OutOfRange { field: field(), value, allowed });
+    fn check(&mut self, field: &str, value: f64, min: f64, max: f64, unit: &'static str) {
+        if self.error.is_none() {
+            self.error = Range::new(min, max, unit).check(field, value).err();
         }
     }
-    fn positive(&mut self, field: &str, value: f64) {
-        self.check(|| field.to_string(), value, value > 0.0, "finite and > 0");
-    }
-    fn non_negative(&mut self, field: &str, value: f64) {
-        self.check(|| field.to_string(), value, value >= 0.0, "finite and >= 0");
-    }
-    fn unit_interval(&mut self, field: &str, value: f64) {
-        self.check(|| field.to_string(), value, value > 0.0 && value <= 1.0, "in (0, 1]");
-    }
-    fn positive_each(&mut self, field: &str, values: &[f64]) {
+    fn each(&mut self, field: &str, values: &[f64], min: f64, max: f64, unit: &'static str) {
         for (i, v) in values.iter().enumerate() {
-            self.check(|| format!("{field}[{i}]"), *v, *v > 0.0, "finite and > 0");
-        }
-    }
-    fn non_negative_each(&mut self, field: &str, values: &[f64]) {
-        for (i, v) in values.iter().enumerate() {
-            self.check(|| format!("{field}[{i}]"), *v, *v >= 0.0, "finite and >= 0");
-        }
-    }
-    fn negative_each(&mut self, field: &str, values: &[f64]) {
-        for (i, v) in values.iter().enumerate() {
-            self.check(|| format!("{field}[{i}]"), *v, *v < 0.0, "finite and < 0");
+            if self.error.is_none() {
+                self.error = Range::new(min, max, unit).check(format!("{field}[{i}]"), *v).err();
+            }
         }
     }
 }
 
 impl RateLimitSet {
     fn validate(&self, c: &mut Checker, prefix: &str) {
-        c.positive(&format!("{prefix}.x_dot"), self.x_dot);
-        c.positive(&format!("{prefix}.y_dot"), self.y_dot);
-        c.positive(&format!("{prefix}.v"), self.v);
-        c.positive(&format!("{prefix}.theta_dot"), self.theta_dot);
-        c.positive(&format!("{prefix}.joint"), self.joint);
+        for (name, v) in [("x_dot", self.x_dot), ("y_dot", self.y_dot), ("v", self.v)] {
+            c.check(&format!("{prefix}.{name}"), v, 1e-5, 10.0, "m/s");
+        }
+        for (name, v) in [("theta_dot", self.theta_dot), ("joint", self.joint)] {
+            c.check(&format!("{prefix}.{name}"), v, 1e-6, 10.0, "rad/s");
+        }
     }
 }
 
 impl Params {
     /// Parses a JSON parameter set (missing fields keep the report's values) and validates it.
     pub fn from_json(text: &str) -> Result<Self, ParamError> {
-        let params: Params = serde_json::from_str(text).map_err(|e| ParamError::Parse(e.to_string()))?;
+        let params: Params = crate::json::from_str(text).map_err(ParamError::Parse)?;
         params.validate()?;
         Ok(params)
     }
 
-    /// Checks every field against its allowed range; the error names the first bad field.
+    /// Checks every field against its allowed range; the error names the first bad field,
+    /// its value, unit and range.
+    ///
+    /// The ranges are wide around the report's values (a factor of 100 to 10⁴ either way
+    /// for most) and bounded everywhere, so that no accepted set makes the arithmetic
+    /// meaningless; a set inside them may still make the arm diverge, which then stops the
+    /// run with the reason.
     pub fn validate(&self) -> Result<(), ParamError> {
         let mut c = Checker { error: None };
         let a = &self.arm;
-        c.positive_each("arm.lengths", &a.lengths);
-        c.positive_each("arm.masses", &a.masses);
-        c.non_negative_each("arm.inertias", &a.inertias);
-        c.check(
-            || "arm.com_fraction".into(),
-            a.com_fraction,
-            (0.0..=1.0).contains(&a.com_fraction),
-            "in [0, 1]",
-        );
+        c.each("arm.lengths", &a.lengths, 0.01, 100.0, "m");
+        c.each("arm.masses", &a.masses, 0.01, 1e5, "kg");
+        c.each("arm.inertias", &a.inertias, 0.0, 1e7, "kg m²");
+        c.check("arm.com_fraction", a.com_fraction, 0.0, 1.0, "");
         let p = &self.payload;
-        c.non_negative("payload.mass", p.mass);
-        c.non_negative("payload.inertia", p.inertia);
-        c.non_negative("payload.length", p.length);
-        c.non_negative("payload.diameter", p.diameter);
+        c.check("payload.mass", p.mass, 0.0, 1e6, "kg");
+        c.check("payload.inertia", p.inertia, 0.0, 1e9, "kg m²");
+        c.check("payload.length", p.length, 0.0, 100.0, "m");
+        c.check("payload.diameter", p.diameter, 0.0, 50.0, "m");
         let s = &self.servo;
-        c.positive("servo.jm", s.jm);
-        c.positive("servo.kt_over_rl", s.kt_over_rl);
-        c.non_negative("servo.kb", s.kb);
-        c.non_negative("servo.t_mf", s.t_mf);
-        c.non_negative("servo.t_br", s.t_br);
-        c.positive("servo.t_f", s.t_f);
-        c.positive("servo.t_b", s.t_b);
-        c.non_negative("servo.torque_mode_speed", s.torque_mode_speed);
-        c.positive("servo.ka", s.ka);
-        c.positive("servo.l_a", s.l_a);
-        c.non_negative("servo.t_of", s.t_of);
-        c.check(|| "servo.n".into(), s.n, s.n >= 1.0, "finite and >= 1");
-        c.positive("servo.k_g", s.k_g);
-        c.positive("servo.backlash", s.backlash);
-        c.positive("servo.t_delta", s.t_delta);
-        c.unit_interval("servo.eta_f", s.eta_f);
-        c.unit_interval("servo.eta_b", s.eta_b);
-        c.positive("servo.k_da", s.k_da);
-        c.positive("servo.l_d", s.l_d);
-        c.positive("servo.k_d", s.k_d);
+        c.check("servo.jm", s.jm, 1e-7, 1.0, "kg m²");
+        c.check("servo.kt_over_rl", s.kt_over_rl, 1e-4, 10.0, "N m/V");
+        c.check("servo.kb", s.kb, 0.0, 10.0, "V s/rad");
+        c.check("servo.t_mf", s.t_mf, 0.0, 10.0, "N m");
+        c.check("servo.t_br", s.t_br, 0.0, 10.0, "N m");
+        c.check("servo.t_f", s.t_f, 1e-3, 100.0, "N m");
+        c.check("servo.t_b", s.t_b, 1e-3, 100.0, "N m");
+        c.check("servo.torque_mode_speed", s.torque_mode_speed, 0.0, 1e3, "rad/s");
+        c.check("servo.ka", s.ka, 1e-3, 1e3, "V/V");
+        c.check("servo.l_a", s.l_a, 1e-3, 1e3, "V");
+        c.check("servo.t_of", s.t_of, 0.0, 1e5, "N m");
+        c.check("servo.n", s.n, 1.0, 1e5, "");
+        c.check("servo.k_g", s.k_g, 1e-4, 1e3, "N m/rad");
+        c.check("servo.backlash", s.backlash, 1e-4, 10.0, "rad");
+        c.check("servo.t_delta", s.t_delta, 1e-4, 10.0, "N m");
+        c.check("servo.eta_f", s.eta_f, 0.1, 1.0, "");
+        c.check("servo.eta_b", s.eta_b, 0.1, 1.0, "");
+        c.check("servo.k_da", s.k_da, 1e-4, 10.0, "V/count");
+        c.check("servo.l_d", s.l_d, 1.0, 1e4, "counts");
+        c.check("servo.k_d", s.k_d, 1e-3, 1e3, "counts/(rad/s)");
         let f = &self.friction;
-        c.check(
-            || "friction.stiction_ratio".into(),
-            f.stiction_ratio,
-            f.stiction_ratio >= 1.0,
-            "finite and >= 1",
-        );
-        c.positive("friction.nu_motor", f.nu_motor);
-        c.positive("friction.nu_link", f.nu_link);
-        c.positive("friction.motor_band", f.motor_band);
-        c.positive("friction.link_band", f.link_band);
+        c.check("friction.stiction_ratio", f.stiction_ratio, 1.0, 10.0, "");
+        c.check("friction.nu_motor", f.nu_motor, 1e-6, 10.0, "rad/s");
+        c.check("friction.nu_link", f.nu_link, 1e-8, 1.0, "rad/s");
+        c.check("friction.motor_band", f.motor_band, 1e-8, 1.0, "rad/s");
+        c.check("friction.link_band", f.link_band, 1e-10, 1e-2, "rad/s");
         let r = &self.rms;
-        c.positive("rms.l_t", r.l_t);
-        c.non_negative("rms.k_tr", r.k_tr);
-        c.positive("rms.tau_f", r.tau_f);
-        c.non_negative("rms.k_i", r.k_i);
-        c.positive("rms.tau_1", r.tau_1);
-        c.positive("rms.tau_2", r.tau_2);
-        c.positive("rms.l_i", r.l_i);
-        c.positive("rms.k1", r.k1);
-        c.non_negative("rms.k2", r.k2);
-        c.positive("rms.l_shape", r.l_shape);
+        c.check("rms.l_t", r.l_t, 1e-3, 100.0, "V");
+        c.check("rms.k_tr", r.k_tr, 0.0, 100.0, "1/s");
+        c.check("rms.tau_f", r.tau_f, 1e-3, 10.0, "s");
+        c.check("rms.k_i", r.k_i, 0.0, 100.0, "V/(rad/s)");
+        c.check("rms.tau_1", r.tau_1, 1e-3, 10.0, "s");
+        c.check("rms.tau_2", r.tau_2, 1e-3, 10.0, "s");
+        c.check("rms.l_i", r.l_i, 1e-3, 1e3, "V");
+        c.check("rms.k1", r.k1, 1e-3, 1e3, "counts/(rad/s)");
+        c.check("rms.k2", r.k2, 0.0, 1e3, "counts");
+        c.check("rms.l_shape", r.l_shape, 1e-3, 1e4, "rad/s");
         self.rate_limits.unloaded.validate(&mut c, "rate_limits.unloaded");
         self.rate_limits.loaded.validate(&mut c, "rate_limits.loaded");
         let b = &self.band_pass;
-        c.non_negative("band_pass.gain", b.gain);
-        c.negative_each("band_pass.zeros", &b.zeros);
-        c.negative_each("band_pass.poles", &b.poles);
+        c.check("band_pass.gain", b.gain, 0.0, 1e9, "");
+        c.each("band_pass.zeros", &b.zeros, -1e4, -1e-3, "1/s");
+        c.each("band_pass.poles", &b.poles, -1e4, -1e-3, "1/s");
         let m = &self.modified;
-        c.positive("modified.link_comp_band", m.link_comp_band);
-        c.positive("modified.motor_comp_band", m.motor_comp_band);
+        c.check("modified.link_comp_band", m.link_comp_band, 1e-8, 1.0, "rad/s");
+        c.check("modified.motor_comp_band", m.motor_comp_band, 1e-6, 100.0, "rad/s");
         let n = &self.numerics;
-        c.check(
-            || "numerics.sample_period".into(),
-            n.sample_period,
-            n.sample_period > 0.0 && n.sample_period <= 0.1,
-            "in (0, 0.1] s",
-        );
-        c.check(
-            || "numerics.substeps".into(),
-            f64::from(n.substeps),
-            (1..=1024).contains(&n.substeps),
-            "an integer in [1, 1024]",
-        );
-        c.check(
-            || "numerics.substeps_full".into(),
-            f64::from(n.substeps_full),
-            (1..=1024).contains(&n.substeps_full),
-            "an integer in [1, 1024]",
-        );
-        c.check(
-            || "numerics.singularity_threshold".into(),
-            n.singularity_threshold,
-            n.singularity_threshold > 0.0 && n.singularity_threshold < 1.0,
-            "in (0, 1)",
-        );
-        c.positive("numerics.singularity_damping", n.singularity_damping);
-        c.positive("numerics.max_motor_rate", n.max_motor_rate);
-        c.positive("numerics.max_link_rate", n.max_link_rate);
-        c.positive("numerics.max_gear_deflection", n.max_gear_deflection);
+        c.check("numerics.sample_period", n.sample_period, 1e-4, 0.1, "s");
+        c.check("numerics.substeps", f64::from(n.substeps), 1.0, 1024.0, "");
+        c.check("numerics.substeps_full", f64::from(n.substeps_full), 1.0, 1024.0, "");
+        c.check("numerics.singularity_threshold", n.singularity_threshold, 1e-6, 0.5, "");
+        c.check("numerics.singularity_damping", n.singularity_damping, 1e-6, 1.0, "");
+        c.check("numerics.max_motor_rate", n.max_motor_rate, 1e-3, 1e6, "rad/s");
+        c.check("numerics.max_link_rate", n.max_link_rate, 1e-3, 1e3, "rad/s");
+        c.check("numerics.max_gear_deflection", n.max_gear_deflection, 1e-3, 1e6, "rad");
         match c.error {
-            Some(e) => Err(e),
+            Some(e) => Err(ParamError::OutOfRange(e)),
             None => Ok(()),
         }
     }

@@ -22,7 +22,7 @@ use crate::controller::{ControlSettings, ControllerKind};
 use crate::dynamics::ArmInertia;
 use crate::filters::TachFilter;
 use crate::friction::Friction;
-use crate::math::sgn;
+use crate::math::{sat, sgn};
 use crate::params::Params;
 use crate::spring::{forward_drive, gear_deflection, gear_torque_on_motor, spring_energy, spring_torque_in};
 use nalgebra::{Matrix3, Vector3};
@@ -276,7 +276,7 @@ impl<'a> PlantContext<'a> {
             out.tach_limited[j] = limited;
             let mut u = self.u_digital[j] - y;
             if full && u.abs() > s.l_a {
-                u = u.clamp(-s.l_a, s.l_a);
+                u = sat(u, s.l_a);
                 out.amplifier_saturated[j] = true;
             }
             ((u - s.kb * rate) * s.kt_over_rl, dx)
@@ -319,7 +319,7 @@ impl<'a> PlantContext<'a> {
             if full {
                 let (a, b) =
                     (gear_torque_on_motor(tau_g, false, s, true), gear_torque_on_motor(tau_g, true, s, true));
-                tau - tau.clamp(a.min(b), a.max(b))
+                tau - crate::math::clamp(tau, a.min(b), a.max(b))
             } else {
                 tau - tau_g
             }

@@ -6,6 +6,7 @@
 use crate::command::{CommandMode, OperatorCommand, Profile};
 use crate::controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains};
 use crate::filters::TachFilterKind;
+use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
 
 /// The commanded coordinate.
@@ -72,8 +73,9 @@ pub struct ScenarioCommand {
     pub hold: Option<f64>,
 }
 
-/// Either a named gain set or custom gains.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// Either a named gain set or custom gains: in JSON the name (`"gain1"`, `"gain2"`,
+/// `"gain3"`) or an object of the four gains.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum GainChoice {
     /// One of the report's sets, `"gain1"`, `"gain2"` or `"gain3"`.
@@ -89,6 +91,30 @@ impl GainChoice {
             GainChoice::Named(g) => g.gains(),
             GainChoice::Custom(g) => *g,
         }
+    }
+}
+
+/// By the JSON type: a string is a set's name, an object the four gains, so that a typo
+/// inside custom gains names the field (an untagged enum would only say that no variant
+/// matched).
+impl<'de> Deserialize<'de> for GainChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Choice;
+        impl<'de> serde::de::Visitor<'de> for Choice {
+            type Value = GainChoice;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "\"gain1\", \"gain2\", \"gain3\" or an object of kp_link, kv_link, kp_motor, kv_motor",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<GainChoice, E> {
+                GainSet::deserialize(serde::de::value::StrDeserializer::<E>::new(v)).map(GainChoice::Named)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<GainChoice, A::Error> {
+                Gains::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(GainChoice::Custom)
+            }
+        }
+        d.deserialize_any(Choice)
     }
 }
 
@@ -139,50 +165,45 @@ pub struct Scenario {
 impl Scenario {
     /// Parses and validates a scenario file.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let s: Scenario = serde_json::from_str(text).map_err(|e| format!("invalid scenario: {e}"))?;
+        let s: Scenario = crate::json::from_str(text).map_err(|e| format!("invalid scenario: {e}"))?;
         s.validate()?;
         Ok(s)
     }
 
-    /// Checks the numbers of the scenario; the error names the field.
+    /// Longest run in s.
+    pub const MAX_DURATION: f64 = 1e5;
+
+    /// Checks the numbers of the scenario; the error names the field, its value, unit and
+    /// allowed range.
     pub fn validate(&self) -> Result<(), String> {
-        let finite = |name: &str, v: f64| {
-            if v.is_finite() { Ok(()) } else { Err(format!("scenario `{name}` = {v} must be finite")) }
-        };
+        self.check().map_err(|e| format!("scenario {e}"))
+    }
+
+    fn check(&self) -> Result<(), OutOfRange> {
+        let angle = Range::new(-10.0, 10.0, "rad");
         for (i, a) in self.initial_angles.iter().enumerate() {
-            finite(&format!("initial_angles[{i}]"), *a)?;
-            if a.abs() > 10.0 {
-                return Err(format!(
-                    "scenario `initial_angles[{i}]` = {a} rad is out of range: |angle| <= 10"
-                ));
-            }
+            angle.check(format!("initial_angles[{i}]"), *a)?;
         }
+        let deflection = Range::new(-100.0, 100.0, "rad");
         for (i, d) in self.initial_gear_deflection.iter().enumerate() {
-            finite(&format!("initial_gear_deflection[{i}]"), *d)?;
+            deflection.check(format!("initial_gear_deflection[{i}]"), *d)?;
         }
-        finite("command.level", self.command.level)?;
-        if self.command.level.abs() > 1e3 {
-            return Err(format!(
-                "scenario `command.level` = {} is out of range: |level| <= 1000",
-                self.command.level
-            ));
+        let unit = match self.command.axis {
+            Axis::X | Axis::Y => "m/s",
+            _ => "rad/s",
+        };
+        Range::new(-OperatorCommand::MAX_RATE, OperatorCommand::MAX_RATE, unit)
+            .check("command.level", self.command.level)?;
+        Range::new(0.0, Self::MAX_DURATION, "s").check("command.start", self.command.start)?;
+        if let Some(h) = self.command.hold {
+            Range::new(1e-3, Self::MAX_DURATION, "s").check("command.hold", h)?;
         }
-        if !(self.command.start.is_finite() && self.command.start >= 0.0) {
-            return Err(format!("scenario `command.start` = {} s must be >= 0", self.command.start));
-        }
-        if let Some(h) = self.command.hold
-            && !(h.is_finite() && h > 0.0)
-        {
-            return Err(format!("scenario `command.hold` = {h} s must be > 0"));
-        }
-        self.command.profile.validate().map_err(|e| format!("scenario `command.profile`: {e}"))?;
-        self.gains.gains().validate().map_err(|e| format!("scenario `gains`: {e}"))?;
-        if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e5) {
-            return Err(format!(
-                "scenario `duration` = {} s is out of range: must be in (0, 100000]",
-                self.duration
-            ));
-        }
+        self.command
+            .profile
+            .validate()
+            .map_err(|e| OutOfRange { field: format!("command.{}", e.field), ..e })?;
+        self.gains.gains().validate()?;
+        Range::new(1e-3, Self::MAX_DURATION, "s").check("duration", self.duration)?;
         Ok(())
     }
 

@@ -269,6 +269,53 @@ pub struct Telemetry {
     pub energy: f64,
 }
 
+impl Telemetry {
+    /// The first quantity of the sample that is not finite, with its value: every number
+    /// of the sample is checked, derived ones included (energy, demanded torque, scale
+    /// factors), in the order of the fields.
+    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        let triples: [(&str, &[f64; 3]); 18] = [
+            ("end-effector pose", &self.pose),
+            ("end-effector rate", &self.pose_rate),
+            ("commanded pose", &self.pose_ref),
+            ("commanded end-effector rate", &self.pose_rate_ref),
+            ("link angle", &self.ql),
+            ("link rate", &self.qld),
+            ("desired link angle", &self.ql_des),
+            ("desired link rate", &self.qld_des),
+            ("motor angle", &self.qm),
+            ("motor rate", &self.qmd),
+            ("motor rate over N", &self.qmd_over_n),
+            ("desired motor angle", &self.qm_des),
+            ("motor torque", &self.tau),
+            ("demanded motor torque", &self.tau_demand),
+            ("torque limit", &self.tau_limit),
+            ("gear deflection", &self.gear_deflection),
+            ("spring torque", &self.tau_gear),
+            ("digital voltage", &self.u_digital),
+        ];
+        const POSE: [&str; 3] = ["θ", "x", "y"];
+        for (k, (name, values)) in triples.iter().enumerate() {
+            for (j, v) in values.iter().enumerate() {
+                if !v.is_finite() {
+                    let which = if k < 4 { POSE[j].to_string() } else { format!("joint {}", j + 1) };
+                    return Some((format!("{name} of {which}"), *v));
+                }
+            }
+        }
+        [
+            ("time", self.t),
+            ("Cartesian rate scale factor", self.cartesian_scale),
+            ("joint rate scale factor", self.joint_scale),
+            ("singularity measure", self.singularity),
+            ("mechanical energy", self.energy),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(name, v)| (name.to_string(), v))
+    }
+}
+
 /// Quantities derived from parameters and settings, rebuilt whenever those change.
 #[derive(Debug, Clone)]
 struct Derived {
@@ -295,6 +342,10 @@ pub struct Simulation {
     log: Vec<Event>,
 }
 
+/// Most controller samples in a run (a scenario's duration over the sample period, or a
+/// snapshot's sample index): 1e8 samples are 10 days at the default 8.75 ms.
+pub const MAX_SAMPLES: u64 = 100_000_000;
+
 /// Relative slack when comparing an event time to a sample time, in samples.
 const EVENT_SLACK: f64 = 1e-6;
 
@@ -303,6 +354,15 @@ impl Simulation {
     pub fn new(params: Params, scenario: &Scenario) -> Result<Self, SimError> {
         params.validate()?;
         scenario.validate().map_err(SimError::Input)?;
+        let samples = scenario.duration / params.numerics.sample_period;
+        if samples > MAX_SAMPLES as f64 {
+            return Err(SimError::Input(format!(
+                "scenario `duration` = {} s at `numerics.sample_period` = {} s is {} samples: at most {MAX_SAMPLES:e}",
+                crate::range::short(scenario.duration),
+                crate::range::short(params.numerics.sample_period),
+                crate::range::short(samples.ceil()),
+            )));
+        }
         let settings = scenario.settings();
         let ql = Vector3::from(scenario.initial_angles);
         let plant = PlantState::at_rest(ql, Vector3::from(scenario.initial_gear_deflection), params.servo.n);
@@ -325,14 +385,50 @@ impl Simulation {
         Self::from_parts(params, state)
     }
 
-    /// Restores a saved run.
+    /// Restores a saved run. The snapshot gets the checks a scenario gets: its parameters,
+    /// settings, hand-controller command and pending events are validated, and its state
+    /// must be finite and inside the runaway limits.
     pub fn from_snapshot(snapshot: Snapshot) -> Result<Self, SimError> {
         snapshot.params.validate()?;
-        snapshot.state.settings.validate().map_err(SimError::Input)?;
-        if !snapshot.state.plant.is_finite() {
-            return Err(SimError::Input("snapshot plant state is not finite".into()));
+        let input = |e: String| SimError::Input(format!("snapshot: {e}"));
+        let state = &snapshot.state;
+        state.settings.validate().map_err(input)?;
+        if state.sample > MAX_SAMPLES {
+            return Err(input(format!(
+                "sample {} is beyond the longest run ({MAX_SAMPLES:e} samples)",
+                state.sample
+            )));
         }
-        Self::from_parts(snapshot.params, snapshot.state)
+        if !state.plant.is_finite() {
+            return Err(input("plant state is not finite".into()));
+        }
+        let l = &state.loop_state;
+        let loop_finite = [l.z, l.trim, l.prev_qm, l.prev_qmd_des, state.q_des]
+            .iter()
+            .all(|v| v.iter().all(|x| x.is_finite()));
+        if !loop_finite {
+            return Err(input("loop state or desired angles not finite".into()));
+        }
+        let shaper = &state.shaper;
+        shaper.command.validate().map_err(input)?;
+        let rate = crate::range::Range::new(-OperatorCommand::MAX_RATE, OperatorCommand::MAX_RATE, "");
+        for (i, r) in shaper.from.iter().enumerate() {
+            rate.check(format!("shaper.from[{i}]"), *r).map_err(|e| input(e.to_string()))?;
+        }
+        if !shaper.since.is_finite() {
+            return Err(input(format!("shaper.since = {} s is not finite", shaper.since)));
+        }
+        let mut pending = state.pending.clone();
+        let mut restored = snapshot.state.clone();
+        restored.pending.clear();
+        let mut sim = Self::from_parts(snapshot.params, restored)?;
+        if let Some(reason) = sim.check() {
+            return Err(input(format!("state out of bounds: {reason}")));
+        }
+        for e in pending.drain(..) {
+            sim.schedule(e).map_err(|e| input(e.to_string()))?;
+        }
+        Ok(sim)
     }
 
     fn from_parts(params: Params, state: SimState) -> Result<Self, SimError> {
@@ -541,6 +637,11 @@ impl Simulation {
         self.state.q_des += resolved.joint_rates * self.params.numerics.sample_period;
         self.state.sample += 1;
         if let Some(reason) = self.check() {
+            self.state.stopped = Some(reason.clone());
+            return Err(reason);
+        }
+        if let Some((quantity, value)) = self.latest.first_non_finite() {
+            let reason = StopReason { t: self.latest.t, quantity, value, limit: None };
             self.state.stopped = Some(reason.clone());
             return Err(reason);
         }

@@ -1,5 +1,6 @@
 //! Gain sets (55), (56), (58) of the modified controller.
 
+use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
 
 /// The four gains of the modified controller. Motor-side angles, amplifier-output volts.
@@ -61,20 +62,16 @@ impl Gains {
     /// Largest magnitude a gain may have (a typed gain beyond it is rejected).
     pub const MAX: f64 = 1e6;
 
-    /// Checks that every gain is finite and in `[0, MAX]`; the error names the gain.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks that every gain is finite and in `[0, MAX]`; the error names the gain
+    /// (`gains.kp_link`, …), its value and unit.
+    pub fn validate(&self) -> Result<(), OutOfRange> {
         for (name, unit, v) in [
             ("kp_link", "1/s²", self.kp_link),
             ("kv_link", "1/s", self.kv_link),
             ("kp_motor", "V/rad", self.kp_motor),
             ("kv_motor", "V s/rad", self.kv_motor),
         ] {
-            if !(v.is_finite() && (0.0..=Self::MAX).contains(&v)) {
-                return Err(format!(
-                    "gain `{name}` = {v} {unit} is out of range: must be in [0, {:e}]",
-                    Self::MAX
-                ));
-            }
+            Range::new(0.0, Self::MAX, unit).check(format!("gains.{name}"), v)?;
         }
         Ok(())
     }

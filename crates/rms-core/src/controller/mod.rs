@@ -51,8 +51,11 @@ pub enum Fidelity {
 }
 
 /// Controller and plant choices a user may change at any time during a run.
+///
+/// In JSON (a worker message, a replay, a snapshot) every field is required: a partial
+/// set is rejected, never completed with defaults behind the sender's back.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ControlSettings {
     /// Joint controller (default RMS).
     pub controller: ControllerKind,
@@ -93,7 +96,7 @@ impl Default for ControlSettings {
 impl ControlSettings {
     /// Checks the user-editable numbers (the gains).
     pub fn validate(&self) -> Result<(), String> {
-        self.gains.validate()
+        self.gains.validate().map_err(|e| format!("setting {e}"))
     }
 
     /// Whether the Full model's limits and effects are on.

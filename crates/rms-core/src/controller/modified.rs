@@ -48,7 +48,7 @@ pub struct MotorReference {
 
 /// `level · sat(v / band, 1)`: a friction compensation that does not chatter at rest.
 fn banded(level: f64, v: f64, band: f64) -> f64 {
-    level * (v / band).clamp(-1.0, 1.0)
+    level * crate::math::sat(v / band, 1.0)
 }
 
 /// Desired motor angle (49), rate (46) and feedforward (47) of the modified controller.
