@@ -2,10 +2,11 @@
 //!
 //! - `rmsim run SCENARIO.json --csv OUT.csv` writes one row per controller sample;
 //! - `rmsim compare SCENARIO…` prints the report's section-5 measures of each run;
-//! - `rmsim bench` prints steps per second and the multiple of real time.
+//! - `rmsim bench` prints steps per second and the multiple of real time;
+//! - `rmsim soak` flies every controller for hours with random input.
 
 use clap::{Parser, Subcommand};
-use rms_core::{Fidelity, Measures, Params, Scenario, Simulation, Telemetry, csv, measure};
+use rms_core::{Fidelity, Measurer, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -14,6 +15,7 @@ use std::time::Instant;
 
 mod figures;
 mod report;
+mod soak;
 
 #[derive(Parser)]
 #[command(name = "rmsim", version, about = "Flexible-joint Shuttle RMS arm simulator (NASA-CR-188176)")]
@@ -63,6 +65,17 @@ enum Command {
         #[arg(long, default_value = "assets/report_claims.json")]
         claims: PathBuf,
     },
+    /// Fly every controller (RMS; modified with Gains 1, 2, 3) in both models for hours
+    /// with random hand-controller input at full speed: reports divergence and resident
+    /// memory.
+    Soak {
+        /// Simulated hours per run.
+        #[arg(long, default_value_t = 10.0)]
+        hours: f64,
+        /// Seed of the random input.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Measure simulation speed and accuracy on the 40 s loaded θ̇ step (Fig. 11), or on
     /// every scenario with `--all`, Simplified and Full.
     Bench {
@@ -103,31 +116,65 @@ fn load_scenario(path: &Path) -> Result<Scenario, String> {
 /// Runs a scenario to its end, collecting every sample.
 pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, String> {
     let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
-    let mut samples = Vec::with_capacity((scenario.duration / 0.00875) as usize + 2);
+    let expected = scenario.duration / sim.params().numerics.sample_period;
+    let mut samples = Vec::with_capacity((expected as usize).min(1 << 20) + 2);
     sim.run_until(scenario.duration, |s| samples.push(*s)).map_err(|e| e.to_string())?;
     Ok(samples)
 }
 
-fn run(scenario: &Path, out: &Path, params: Option<&Path>) -> Result<(), String> {
-    let params = load_params(params)?;
-    let scenario = load_scenario(scenario)?;
-    let mut sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
-    let file = fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut w = BufWriter::new(file);
-    let io = |e: std::io::Error| format!("cannot write {}: {e}", out.display());
-    writeln!(w, "{}", csv::HEADER).map_err(io)?;
-    let mut result = Ok(());
-    let stopped = sim.run_until(scenario.duration, |s| {
-        if result.is_ok() {
-            result = writeln!(w, "{}", csv::row(s)).map_err(io);
-        }
-    });
-    result?;
-    w.flush().map_err(io)?;
-    stopped.map_err(|e| e.to_string())
+/// Whether `a` and `b` name the same file (`b` may not exist yet).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let canonical = |p: &Path| {
+        p.canonicalize().ok().or_else(|| {
+            let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            Some(parent.canonicalize().ok()?.join(p.file_name()?))
+        })
+    };
+    matches!((canonical(a), canonical(b)), (Some(x), Some(y)) if x == y)
 }
 
-fn print_table(all: &[Measures]) {
+/// `OUT.partial` beside `OUT`: where a run writes until it completes.
+fn partial_path(out: &Path) -> PathBuf {
+    let mut name = out.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".partial");
+    out.with_file_name(name)
+}
+
+/// Runs `scenario` into `out`: rows go to `OUT.partial`, renamed to `out` only when the
+/// run completes; a run that stops or fails leaves its rows there and names the file.
+fn run(scenario_path: &Path, out: &Path, params_path: Option<&Path>) -> Result<(), String> {
+    for input in std::iter::once(scenario_path).chain(params_path) {
+        if same_file(input, out) {
+            return Err(format!(
+                "--csv {} is the input file {}: refusing to overwrite it",
+                out.display(),
+                input.display()
+            ));
+        }
+    }
+    let params = load_params(params_path)?;
+    let scenario = load_scenario(scenario_path)?;
+    let mut sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
+    let partial = partial_path(out);
+    let file = fs::File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
+    let mut w = BufWriter::new(file);
+    let io = |e: std::io::Error| format!("cannot write {}: {e}", partial.display());
+    writeln!(w, "{}", csv::HEADER).map_err(io)?;
+    let mut written = Ok(());
+    let stopped = sim.run_until(scenario.duration, |s| {
+        if written.is_ok() {
+            written = writeln!(w, "{}", csv::row(s)).map_err(io);
+        }
+    });
+    let flushed = written.and_then(|()| w.flush().map_err(io));
+    let kept = |e: String| format!("{e}; the rows so far are in {}", partial.display());
+    flushed.map_err(kept)?;
+    stopped.map_err(|e| kept(e.to_string()))?;
+    fs::rename(&partial, out)
+        .map_err(|e| format!("cannot rename {} to {}: {e}", partial.display(), out.display()))
+}
+
+fn print_table(rows: &[CompareRow]) {
     println!(
         "{:<6} {:<5} {:>11} {:>11} {:>9} {:>8} {:>11} {:>11} {:>10} {:>10} {:>7}",
         "run",
@@ -142,7 +189,8 @@ fn print_table(all: &[Measures]) {
         "peak_dem",
         "sat_s"
     );
-    for m in all {
+    for row in rows {
+        let m = &row.measures;
         let final_unc = m.uncommanded.iter().map(|d| d.last).fold(0.0, f64::max);
         let settle = m.settling_time.map_or("-".to_string(), |t| format!("{t:.2}"));
         println!(
@@ -165,23 +213,48 @@ fn print_table(all: &[Measures]) {
                 d.coordinate, d.peak, d.last, d.peak_rate
             );
         }
+        if let Some(reason) = &row.stopped {
+            println!("         stopped: {reason}");
+        }
     }
 }
 
+/// One run of `compare`: the measures of the samples it produced and, for a run that
+/// stopped before its end, why.
+#[derive(serde::Serialize)]
+struct CompareRow {
+    #[serde(flatten)]
+    measures: Measures,
+    /// Why the run stopped before its end; none when it ran to the end.
+    stopped: Option<StopReason>,
+}
+
+/// Measures a run of `scenario` sample by sample (memory independent of its length).
+fn measure_run(params: Params, scenario: &Scenario) -> Result<CompareRow, String> {
+    let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
+    let mut m = Measurer::new(scenario);
+    let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
+    Ok(CompareRow { measures: m.finish(), stopped })
+}
+
+/// Prints the measures of each scenario; a run that stops is reported in its row and the
+/// others go on; the exit status then says that some stopped.
 fn compare(scenarios: &[PathBuf], params: Option<&Path>, json: bool) -> Result<(), String> {
     let params = load_params(params)?;
-    let mut all = Vec::new();
+    let mut rows = Vec::new();
     for path in scenarios {
         let scenario = load_scenario(path)?;
-        let samples = simulate(params.clone(), &scenario).map_err(|e| format!("{}: {e}", path.display()))?;
-        all.push(measure(&scenario, &samples));
+        rows.push(measure_run(params.clone(), &scenario).map_err(|e| format!("{}: {e}", path.display()))?);
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&all).map_err(|e| e.to_string())?);
+        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?);
     } else {
-        print_table(&all);
+        print_table(&rows);
     }
-    Ok(())
+    match rows.iter().filter(|r| r.stopped.is_some()).count() {
+        0 => Ok(()),
+        n => Err(format!("{n} of {} runs stopped before their end (see their rows)", rows.len())),
+    }
 }
 
 /// One scenario in one model: its speed and its error against the fine-step reference.
@@ -312,6 +385,7 @@ fn main() -> ExitCode {
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }
+        Command::Soak { hours, seed } => soak::soak(*hours, *seed),
         Command::Figures { out, report, scenarios, claims } => read(claims).and_then(|text| {
             let n = report::figures(scenarios, out, report.as_deref(), &text)?;
             println!("{n} figures written to {}", out.display());

@@ -64,6 +64,18 @@ fn bad_input_gives_a_one_line_error_and_failure() {
     std::fs::write(&bad_params, r#"{"servo": {"n": -1}}"#).unwrap();
     let bad_scenario = tmp("bad-scenario.json");
     std::fs::write(&bad_scenario, r#"{"name": "x"}"#).unwrap();
+    let type_error = tmp("type-error.json");
+    std::fs::write(&type_error, r#"{"servo": {"n": "1841.95"}}"#).unwrap();
+    let tiny_period = tmp("tiny-period.json");
+    std::fs::write(&tiny_period, r#"{"numerics": {"sample_period": 1e-300}}"#).unwrap();
+    let custom_gains = tmp("custom-gains.json");
+    let fig13 = std::fs::read_to_string("assets/scenarios/fig13.json").unwrap();
+    let typo = fig13.replace(
+        r#""gains": "gain2""#,
+        r#""gains": {"kp_lnk": 1, "kv_link": 1, "kp_motor": 1, "kv_motor": 1}"#,
+    );
+    assert_ne!(typo, fig13);
+    std::fs::write(&custom_gains, typo).unwrap();
     let out = tmp("never.csv");
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["run", "no/such/file.json", "--csv", out.to_str().unwrap()], "cannot read"),
@@ -81,6 +93,29 @@ fn bad_input_gives_a_one_line_error_and_failure() {
         ),
         (vec!["compare", "assets/scenarios/fig13.json", "--params", bad_params.to_str().unwrap()], "servo.n"),
         (vec!["run", "assets/scenarios/fig13.json", "--csv", "/no/such/dir/out.csv"], "cannot create"),
+        (
+            vec![
+                "run",
+                "assets/scenarios/fig13.json",
+                "--csv",
+                out.to_str().unwrap(),
+                "--params",
+                type_error.to_str().unwrap(),
+            ],
+            "`servo.n`: invalid type",
+        ),
+        (
+            vec![
+                "run",
+                "assets/scenarios/fig13.json",
+                "--csv",
+                out.to_str().unwrap(),
+                "--params",
+                tiny_period.to_str().unwrap(),
+            ],
+            "`numerics.sample_period` = 1e-300 s is out of range: must be in [0.0001, 0.1] s",
+        ),
+        (vec!["run", custom_gains.to_str().unwrap(), "--csv", out.to_str().unwrap()], "kp_lnk"),
     ];
     for (args, needle) in cases {
         let o = rmsim(&args);
@@ -91,4 +126,71 @@ fn bad_input_gives_a_one_line_error_and_failure() {
     }
     let o = rmsim(&["frobnicate"]);
     assert!(!o.status.success());
+}
+
+#[test]
+fn the_csv_is_never_the_input_and_never_left_half_written() {
+    // Refused: the output would overwrite the scenario.
+    let scenario = tmp("fig13-copy.json");
+    std::fs::copy("assets/scenarios/fig13.json", &scenario).unwrap();
+    let before = std::fs::read(&scenario).unwrap();
+    let o = rmsim(&["run", scenario.to_str().unwrap(), "--csv", scenario.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is the input file"));
+    assert_eq!(std::fs::read(&scenario).unwrap(), before);
+
+    // A run that stops leaves its rows in OUT.csv.partial, named in the error, not at OUT.csv.
+    let strict = tmp("strict.json");
+    std::fs::write(&strict, r#"{"numerics": {"max_link_rate": 1e-3}}"#).unwrap();
+    let out = tmp("stopped.csv");
+    let partial = tmp("stopped.csv.partial");
+    let o = rmsim(&[
+        "run",
+        "assets/scenarios/fig13.json",
+        "--csv",
+        out.to_str().unwrap(),
+        "--params",
+        strict.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert!(err.contains("link rate of joint") && err.contains("stopped.csv.partial"), "{err}");
+    assert!(!out.exists());
+    let rows = std::fs::read_to_string(&partial).unwrap().lines().count();
+    assert!(rows > 1 && rows < 4572, "{rows} lines in the partial file");
+
+    // A complete run replaces the partial file by the CSV.
+    let o = rmsim(&["run", "assets/scenarios/fig12.json", "--csv", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(out.exists() && !tmp("stopped.csv.partial.partial").exists());
+}
+
+#[test]
+fn compare_reports_a_stopped_run_in_its_row_and_goes_on() {
+    let strict = tmp("strict-compare.json");
+    std::fs::write(&strict, r#"{"numerics": {"max_link_rate": 2e-3}}"#).unwrap();
+    // fig13 (θ step) moves a link faster than 2e-3 rad/s and stops; fig11 still gets its row.
+    let o = rmsim(&[
+        "compare",
+        "--json",
+        "assets/scenarios/fig13.json",
+        "assets/scenarios/fig11.json",
+        "--params",
+        strict.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success(), "a stopped run makes the exit status non-zero");
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2, "both runs reported");
+    assert!(rows[0]["stopped"]["quantity"].as_str().unwrap().contains("link rate"), "{:?}", rows[0]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("runs stopped before their end"));
+}
+
+#[test]
+fn a_short_soak_runs_every_controller_to_its_end_with_flat_memory() {
+    let o = rmsim(&["soak", "--hours", "0.05"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(text.matches("ran to the end").count(), 8, "{text}");
+    assert!(text.contains("resident memory"), "{text}");
 }

@@ -42,7 +42,7 @@ pub mod spring;
 pub use command::{CommandMode, OperatorCommand, Profile};
 pub use controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains};
 pub use filters::TachFilterKind;
-pub use metrics::{Measures, measure};
+pub use metrics::{Measurer, Measures, measure};
 pub use params::{ParamError, Params};
 pub use range::{OutOfRange, Range};
 pub use scenario::{Axis, Scenario};

@@ -66,66 +66,213 @@ fn coordinate(s: &Telemetry, joint: bool, c: usize) -> (f64, f64, f64, f64) {
 const NAMES: [&str; 3] = ["θ", "x", "y"];
 
 /// Measures a run of `scenario` from its telemetry (one sample per controller period).
+/// The same as feeding every sample to a [`Measurer`].
 pub fn measure(scenario: &Scenario, samples: &[Telemetry]) -> Measures {
-    let (mode, index) = scenario.command.axis.mode_and_index();
-    let joint = mode == crate::command::CommandMode::Joint;
-    let name = |c: usize| if joint { format!("joint {}", c + 1) } else { NAMES[c].to_string() };
-    let uncommanded: Vec<Deviation> = (0..3)
-        .filter(|&c| c != index)
-        .map(|c| {
-            let mut d = Deviation { coordinate: name(c), peak: 0.0, last: 0.0, peak_rate: 0.0 };
-            for s in samples {
-                let (p, r, pr, rr) = coordinate(s, joint, c);
-                d.peak = d.peak.max((p - pr).abs());
-                d.peak_rate = d.peak_rate.max((r - rr).abs());
-                d.last = (p - pr).abs();
+    let mut m = Measurer::new(scenario);
+    samples.iter().for_each(|s| m.push(s));
+    m.finish()
+}
+
+/// A sample of the command phase whose rate error may yet lie outside the settling band.
+#[derive(Debug, Clone, Copy)]
+struct Outside {
+    /// `|rate − commanded rate|` of the commanded coordinate.
+    error: f64,
+    /// Time of the next sample of the phase in s (none yet).
+    next: Option<f64>,
+}
+
+/// The section-5 measures of a run, sample by sample: memory independent of the run's
+/// length (a few numbers per coordinate, and for the settling time the samples that may
+/// still be outside the band: at most those of the transient not yet settled).
+#[derive(Debug, Clone)]
+pub struct Measurer {
+    name: String,
+    axis: Axis,
+    joint: bool,
+    index: usize,
+    start: f64,
+    end: f64,
+    uncommanded: Vec<(usize, Deviation)>,
+    commanded_rate: f64,
+    /// Largest rate and largest negated rate of the commanded coordinate in the phase.
+    peak_rate: [f64; 2],
+    phase_samples: u64,
+    /// Outside candidates, errors strictly decreasing from first to last: a later sample
+    /// with a larger error hides every earlier one for the question "last sample outside".
+    outside: Vec<Outside>,
+    last: Option<Telemetry>,
+    first_times: [Option<f64>; 2],
+    peak_torque_demand: f64,
+    peak_torque: f64,
+    saturated_samples: u64,
+}
+
+impl Measurer {
+    /// A measurer for a run of `scenario`, before its first sample.
+    pub fn new(scenario: &Scenario) -> Self {
+        let (mode, index) = scenario.command.axis.mode_and_index();
+        let joint = mode == crate::command::CommandMode::Joint;
+        let name = |c: usize| if joint { format!("joint {}", c + 1) } else { NAMES[c].to_string() };
+        let start = scenario.command.start;
+        Self {
+            name: scenario.name.clone(),
+            axis: scenario.command.axis,
+            joint,
+            index,
+            start,
+            end: scenario.command.hold.map_or(f64::INFINITY, |h| start + h),
+            uncommanded: (0..3)
+                .filter(|&c| c != index)
+                .map(|c| (c, Deviation { coordinate: name(c), peak: 0.0, last: 0.0, peak_rate: 0.0 }))
+                .collect(),
+            commanded_rate: 0.0,
+            peak_rate: [f64::NEG_INFINITY; 2],
+            phase_samples: 0,
+            outside: Vec::new(),
+            last: None,
+            first_times: [None; 2],
+            peak_torque_demand: 0.0,
+            peak_torque: 0.0,
+            saturated_samples: 0,
+        }
+    }
+
+    /// Takes the next sample.
+    pub fn push(&mut self, s: &Telemetry) {
+        for (c, d) in &mut self.uncommanded {
+            let (p, r, pr, rr) = coordinate(s, self.joint, *c);
+            d.peak = d.peak.max((p - pr).abs());
+            d.peak_rate = d.peak_rate.max((r - rr).abs());
+            d.last = (p - pr).abs();
+        }
+        if s.t >= self.start && s.t < self.end {
+            let (_, r, _, rr) = coordinate(s, self.joint, self.index);
+            // The level: the largest commanded rate of the phase (the rate limits may lower
+            // it later, near the edge of the workspace).
+            if rr.abs() > self.commanded_rate.abs() {
+                self.commanded_rate = rr;
             }
-            d
-        })
-        .collect();
-    let start = scenario.command.start;
-    let end = scenario.command.hold.map_or(f64::INFINITY, |h| start + h);
-    let phase: Vec<&Telemetry> = samples.iter().filter(|s| s.t >= start && s.t < end).collect();
-    // The level: the largest commanded rate of the phase (the rate limits may lower it
-    // later, near the edge of the workspace).
-    let commanded_rate = phase
-        .iter()
-        .map(|s| coordinate(s, joint, index).3)
-        .fold(0.0, |m: f64, r| if r.abs() > m.abs() { r } else { m });
-    let level = commanded_rate.abs().max(f64::MIN_POSITIVE);
-    let sign = if commanded_rate < 0.0 { -1.0 } else { 1.0 };
-    let peak_rate =
-        phase.iter().map(|s| sign * coordinate(s, joint, index).1).fold(f64::NEG_INFINITY, f64::max);
-    let overshoot = if phase.is_empty() { 0.0 } else { ((peak_rate - level) / level).max(0.0) };
-    let outside = |s: &&Telemetry| {
-        let (_, r, _, rr) = coordinate(s, joint, index);
-        (r - rr).abs() > SETTLING_BAND * level
-    };
-    let settling_time = match phase.iter().rposition(outside) {
-        None => Some(0.0),
-        Some(i) if i + 1 < phase.len() => Some(phase[i + 1].t - start),
-        Some(_) => None,
-    };
-    let (final_rate_error, final_position_error) = samples.last().map_or((0.0, 0.0), |s| {
-        let (p, r, pr, rr) = coordinate(s, joint, index);
-        (r - rr, p - pr)
-    });
-    let period = if samples.len() > 1 { samples[1].t - samples[0].t } else { 0.0 };
-    let max_abs =
-        |f: fn(&Telemetry) -> [f64; 3]| samples.iter().flat_map(f).map(f64::abs).fold(0.0, f64::max);
-    Measures {
-        name: scenario.name.clone(),
-        axis: scenario.command.axis,
-        peak_uncommanded: uncommanded.iter().map(|d| d.peak).fold(0.0, f64::max),
-        uncommanded,
-        commanded_rate,
-        overshoot,
-        settling_time,
-        final_rate_error,
-        final_position_error,
-        peak_torque_demand: max_abs(|s| s.tau_demand),
-        peak_torque: max_abs(|s| s.tau),
-        time_at_torque_limit: samples.iter().filter(|s| s.torque_saturated.iter().any(|&b| b)).count() as f64
-            * period,
+            self.peak_rate = [self.peak_rate[0].max(r), self.peak_rate[1].max(-r)];
+            self.phase_samples += 1;
+            if let Some(top) = self.outside.last_mut()
+                && top.next.is_none()
+            {
+                top.next = Some(s.t);
+            }
+            // The level only grows, so an error inside the band now stays inside it.
+            let band = self.band();
+            let error = (r - rr).abs();
+            while self.outside.last().is_some_and(|o| o.error <= error || o.error <= band) {
+                self.outside.pop();
+            }
+            if error > band {
+                self.outside.push(Outside { error, next: None });
+            }
+        }
+        match self.first_times {
+            [None, _] => self.first_times[0] = Some(s.t),
+            [Some(_), None] => self.first_times[1] = Some(s.t),
+            _ => {}
+        }
+        let max_abs = |m: f64, v: &[f64; 3]| v.iter().map(|x| x.abs()).fold(m, f64::max);
+        self.peak_torque_demand = max_abs(self.peak_torque_demand, &s.tau_demand);
+        self.peak_torque = max_abs(self.peak_torque, &s.tau);
+        self.saturated_samples += u64::from(s.torque_saturated.iter().any(|&b| b));
+        self.last = Some(*s);
+    }
+
+    /// The settling band around the commanded rate for the level so far.
+    fn band(&self) -> f64 {
+        SETTLING_BAND * self.commanded_rate.abs().max(f64::MIN_POSITIVE)
+    }
+
+    /// The measures of the samples taken.
+    pub fn finish(self) -> Measures {
+        let level = self.commanded_rate.abs().max(f64::MIN_POSITIVE);
+        let peak_rate = if self.commanded_rate < 0.0 { self.peak_rate[1] } else { self.peak_rate[0] };
+        let overshoot = if self.phase_samples == 0 { 0.0 } else { ((peak_rate - level) / level).max(0.0) };
+        let band = self.band();
+        let settling_time = match self.outside.iter().rev().find(|o| o.error > band) {
+            None => Some(0.0),
+            Some(o) => o.next.map(|t| t - self.start),
+        };
+        let (final_rate_error, final_position_error) = self.last.map_or((0.0, 0.0), |s| {
+            let (p, r, pr, rr) = coordinate(&s, self.joint, self.index);
+            (r - rr, p - pr)
+        });
+        let period = match self.first_times {
+            [Some(a), Some(b)] => b - a,
+            _ => 0.0,
+        };
+        let uncommanded: Vec<Deviation> = self.uncommanded.into_iter().map(|(_, d)| d).collect();
+        Measures {
+            name: self.name,
+            axis: self.axis,
+            peak_uncommanded: uncommanded.iter().map(|d| d.peak).fold(0.0, f64::max),
+            uncommanded,
+            commanded_rate: self.commanded_rate,
+            overshoot,
+            settling_time,
+            final_rate_error,
+            final_position_error,
+            peak_torque_demand: self.peak_torque_demand,
+            peak_torque: self.peak_torque,
+            time_at_torque_limit: self.saturated_samples as f64 * period,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The settling time of rates `r` against a constant commanded rate 1, by the
+    /// definition: after the last phase sample outside the band.
+    fn naive(times: &[f64], rates: &[f64], start: f64) -> Option<f64> {
+        let outside = |i: usize| (rates[i] - 1.0).abs() > SETTLING_BAND;
+        match (0..rates.len()).rev().find(|&i| outside(i)) {
+            None => Some(0.0),
+            Some(i) if i + 1 < rates.len() => Some(times[i + 1] - start),
+            Some(_) => None,
+        }
+    }
+
+    fn streamed(times: &[f64], rates: &[f64]) -> Option<f64> {
+        let sc = Scenario::from_json(include_str!("../../../assets/scenarios/fig13.json")).unwrap();
+        let mut m = Measurer::new(&sc);
+        for (t, r) in times.iter().zip(rates) {
+            let mut s = Telemetry { t: *t, ..Telemetry::default() };
+            s.pose_rate[0] = *r;
+            s.pose_rate_ref[0] = 1.0;
+            m.push(&s);
+        }
+        m.finish().settling_time
+    }
+
+    #[test]
+    fn streamed_settling_time_is_the_definitions() {
+        let times: Vec<f64> = (0..400).map(|i| f64::from(i) * 0.01).collect();
+        let cases: Vec<Vec<f64>> = vec![
+            // Decaying oscillation, settling inside the band.
+            times.iter().map(|t| 1.0 + (-t).exp() * (20.0 * t).cos()).collect(),
+            // Monotone approach from below.
+            times.iter().map(|t| 1.0 - (-2.0 * t).exp()).collect(),
+            // Never settles.
+            times.iter().map(|t| 1.0 + 0.2 * (7.0 * t).sin()).collect(),
+            // Always inside.
+            vec![1.0; times.len()],
+            // Outside only at the very end.
+            times.iter().enumerate().map(|(i, _)| if i == 399 { 2.0 } else { 1.0 }).collect(),
+            // Bursts outside, decreasing then increasing.
+            times
+                .iter()
+                .enumerate()
+                .map(|(i, _)| 1.0 + [0.3, 0.01, 0.2, 0.0, 0.06, 0.02][i % 6] * f64::from(i as u32 % 97 < 50))
+                .collect(),
+        ];
+        for rates in &cases {
+            assert_eq!(streamed(&times, rates), naive(&times, rates, 0.0));
+        }
     }
 }

@@ -7,7 +7,7 @@ mod message;
 mod runner;
 
 pub use message::{Command, Replay, Reply, Speed, Status, parse_command, parse_reply, to_json};
-pub use runner::{MAX_BATCH, Runner, decimate};
+pub use runner::{MAX_BATCH, MAX_STEP, Runner, decimate};
 
 /// The report's scenarios, bundled: `(name, JSON text)` in figure order.
 pub const SCENARIOS: [(&str, &str); 30] = [

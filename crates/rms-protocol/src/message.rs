@@ -182,14 +182,40 @@ pub enum Reply {
     },
 }
 
-/// Parses a command, with an error a person can act on.
+/// Parses a command, with an error a person can act on: it names the field's path
+/// (`params.servo.n: invalid type: …`).
 pub fn parse_command(text: &str) -> Result<Command, String> {
-    serde_json::from_str(text).map_err(|e| format!("malformed command: {e}"))
+    let malformed = |e: String| format!("malformed command: {e}");
+    let value: serde_json::Value = rms_core::json::from_str(text).map_err(malformed)?;
+    serde_json::from_value(value.clone()).map_err(|e| malformed(locate(&value).unwrap_or(e.to_string())))
+}
+
+/// Where a command's payload fails to parse, with the path: the command's tag makes serde
+/// read the payload through a buffer that loses the path, so the payload is parsed again
+/// on its own.
+fn locate(value: &serde_json::Value) -> Option<String> {
+    fn at<T: serde::de::DeserializeOwned>(key: &str, v: &serde_json::Value) -> Option<String> {
+        let text = v.get(key)?.to_string();
+        let e = rms_core::json::from_str::<T>(&text).err()?;
+        Some(match e.strip_prefix('`') {
+            Some(rest) => format!("`{key}.{rest}"),
+            None => format!("`{key}`: {e}"),
+        })
+    }
+    match value.get("type")?.as_str()? {
+        "operator" => at::<OperatorCommand>("command", value),
+        "settings" => at::<ControlSettings>("settings", value),
+        "scenario" => at::<Scenario>("scenario", value),
+        "params" => at::<Params>("params", value),
+        "speed" => at::<Speed>("speed", value),
+        "replay" => at::<Replay>("replay", value),
+        _ => None,
+    }
 }
 
 /// Parses a reply.
 pub fn parse_reply(text: &str) -> Result<Reply, String> {
-    serde_json::from_str(text).map_err(|e| format!("malformed reply: {e}"))
+    rms_core::json::from_str(text).map_err(|e| format!("malformed reply: {e}"))
 }
 
 /// A message as JSON text.

@@ -8,16 +8,86 @@ use std::collections::VecDeque;
 
 /// Most samples in one batch; more are decimated evenly (the last always kept).
 pub const MAX_BATCH: usize = 48;
+/// Most samples one [`Command::Step`] may ask for (175 s of simulated time at the default
+/// period; stepping them takes the worker a fraction of a second).
+pub const MAX_STEP: u32 = 20_000;
+/// Samples held for the next batch at most: the buffer thins itself evenly beyond this,
+/// so its memory does not grow with the samples stepped between two batches.
+const PENDING_CAP: usize = 2 * MAX_BATCH;
 /// A paced run that falls this many wall seconds behind drops the backlog instead of
 /// trying to catch up (so a slow machine runs slower, never freezes).
 const MAX_LAG: f64 = 0.25;
 /// Wall seconds over which the achieved speed is measured.
 const SPEED_WINDOW: f64 = 1.0;
 
+/// Samples since the last batch, thinned evenly to at most [`PENDING_CAP`], the latest
+/// always kept.
+#[derive(Debug, Default)]
+struct Pending {
+    kept: Vec<Telemetry>,
+    /// Every `stride`-th sample since the last batch is kept.
+    stride: u64,
+    seen: u64,
+    latest: Option<Telemetry>,
+}
+
+impl Pending {
+    fn push(&mut self, s: Telemetry) {
+        self.stride = self.stride.max(1);
+        if self.seen.is_multiple_of(self.stride) && self.kept.len() == PENDING_CAP {
+            let mut i = 0;
+            self.kept.retain(|_| {
+                i += 1;
+                i % 2 == 1
+            });
+            self.stride *= 2;
+        }
+        if self.seen.is_multiple_of(self.stride) {
+            self.kept.push(s);
+        }
+        self.seen += 1;
+        self.latest = Some(s);
+    }
+
+    fn clear(&mut self) {
+        *self = Self::default();
+    }
+
+    /// The samples kept since the last batch, the latest last, at most `max`.
+    fn take(&mut self, max: usize) -> Vec<Telemetry> {
+        let mut kept = std::mem::take(&mut self.kept);
+        if let Some(latest) = self.latest
+            && kept.last().is_none_or(|k| k.t != latest.t)
+        {
+            kept.push(latest);
+        }
+        self.clear();
+        decimate(&kept, max)
+    }
+}
+
+/// Where the run started from: what `Reset` and a new parameter set restart.
+#[derive(Debug, Clone)]
+enum Origin {
+    /// A scenario, started afresh.
+    Scenario(Box<Scenario>),
+    /// A replay: its start state and its events.
+    Replay(Box<Replay>),
+}
+
+impl Origin {
+    fn name(&self) -> &str {
+        match self {
+            Origin::Scenario(s) => &s.name,
+            Origin::Replay(r) => &r.scenario,
+        }
+    }
+}
+
 /// The simulation and how it is being run.
 pub struct Runner {
     params: Params,
-    scenario: Scenario,
+    origin: Origin,
     sim: Simulation,
     start: Snapshot,
     running: bool,
@@ -26,7 +96,7 @@ pub struct Runner {
     anchor: Option<(f64, f64)>,
     /// `(wall, simulated time, samples)` at recent ticks.
     history: VecDeque<(f64, f64, u64)>,
-    pending: Vec<Telemetry>,
+    pending: Pending,
 }
 
 fn err(e: impl std::fmt::Display) -> Reply {
@@ -40,14 +110,14 @@ impl Runner {
         let start = sim.snapshot();
         Ok(Self {
             params,
-            scenario,
+            origin: Origin::Scenario(Box::new(scenario)),
             sim,
             start,
             running: false,
             speed: Speed::default(),
             anchor: None,
             history: VecDeque::new(),
-            pending: Vec::new(),
+            pending: Pending::default(),
         })
     }
 
@@ -90,13 +160,13 @@ impl Runner {
                 Ok(sim) => {
                     self.start = sim.snapshot();
                     self.sim = sim;
-                    self.scenario = *scenario;
+                    self.origin = Origin::Scenario(scenario);
                     self.restart();
                     Vec::new()
                 }
                 Err(e) => vec![err(e)],
             },
-            Command::Params { params } => match Simulation::new((*params).clone(), &self.scenario) {
+            Command::Params { params } => match self.restarted_with(&params) {
                 Ok(sim) => {
                     self.params = *params;
                     self.start = sim.snapshot();
@@ -115,9 +185,12 @@ impl Runner {
                 self.running = false;
                 Vec::new()
             }
+            Command::Step { samples } if !(1..=MAX_STEP).contains(&samples) => {
+                vec![err(format!("step of {samples} samples is out of range: must be in [1, {MAX_STEP}]"))]
+            }
             Command::Step { samples } => {
                 self.running = false;
-                for _ in 0..samples.min(1_000_000) {
+                for _ in 0..samples {
                     match self.sim.step_sample() {
                         Ok(s) => self.pending.push(*s),
                         Err(_) => break,
@@ -161,29 +234,46 @@ impl Runner {
         events.extend(self.sim.state().pending.iter().copied());
         Replay {
             format: Replay::FORMAT.to_string(),
-            scenario: self.scenario.name.clone(),
+            scenario: self.origin.name().to_string(),
             start,
             events,
             end: self.sim.time(),
         }
     }
 
+    /// The simulation at the start of `replay`, its events scheduled: the replay gets the
+    /// checks a scenario gets (parameters, state, settings, commands, times).
     fn replayed(replay: &Replay) -> Result<Simulation, String> {
         if replay.format != Replay::FORMAT {
             return Err(format!("replay format `{}` is not `{}`", replay.format, Replay::FORMAT));
         }
+        let longest = rms_core::sim::MAX_SAMPLES as f64 * replay.start.params.numerics.sample_period;
+        rms_core::Range::new(0.0, longest, "s")
+            .check("end", replay.end)
+            .map_err(|e| format!("replay {e}"))?;
         let mut sim = Simulation::from_snapshot(replay.start.clone()).map_err(|e| format!("replay: {e}"))?;
-        for e in &replay.events {
-            sim.schedule(*e).map_err(|e| format!("replay: {e}"))?;
+        for (i, e) in replay.events.iter().enumerate() {
+            sim.schedule(*e).map_err(|e| format!("replay event {i}: {e}"))?;
         }
         Ok(sim)
+    }
+
+    /// The run's origin restarted under `params`.
+    fn restarted_with(&self, params: &Params) -> Result<Simulation, String> {
+        match &self.origin {
+            Origin::Scenario(sc) => Simulation::new(params.clone(), sc).map_err(|e| e.to_string()),
+            Origin::Replay(r) => {
+                let start = Snapshot { params: params.clone(), state: r.start.state.clone() };
+                Self::replayed(&Replay { start, ..(**r).clone() })
+            }
+        }
     }
 
     fn load_replay(&mut self, replay: &Replay) -> Result<(), String> {
         let sim = Self::replayed(replay)?;
         self.params = replay.start.params.clone();
         self.start = sim.snapshot();
-        self.scenario.name = replay.scenario.clone();
+        self.origin = Origin::Replay(Box::new(replay.clone()));
         self.sim = sim;
         self.restart();
         Ok(())
@@ -193,7 +283,8 @@ impl Runner {
     pub fn csv(&self) -> Result<String, String> {
         let replay = self.replay();
         let mut sim = Self::replayed(&replay)?;
-        let mut text = String::with_capacity(64 + 600 * self.sim.state().sample as usize);
+        let rows = usize::try_from(self.sim.state().sample).unwrap_or(usize::MAX).min(1 << 16);
+        let mut text = String::with_capacity(64 + 600 * rows);
         text.push_str(csv::HEADER);
         text.push('\n');
         while sim.state().sample < self.sim.state().sample {
@@ -251,9 +342,7 @@ impl Runner {
 
     /// The samples since the last batch (decimated to [`MAX_BATCH`]) and the status.
     pub fn batch(&mut self) -> Reply {
-        // The buffer keeps its capacity: a tick at full speed fills thousands of samples.
-        let samples = decimate(&self.pending, MAX_BATCH);
-        self.pending.clear();
+        let samples = self.pending.take(MAX_BATCH);
         Reply::Batch { samples, status: Box::new(self.status()) }
     }
 
@@ -270,7 +359,7 @@ impl Runner {
             speed: self.speed,
             achieved,
             samples_per_second,
-            scenario: self.scenario.name.clone(),
+            scenario: self.origin.name().to_string(),
             settings,
             command: self.sim.state().shaper.command,
             limits: self.params.rate_limits_for(settings.payload),

@@ -219,3 +219,88 @@ fn decimation_keeps_the_last_and_spreads_the_rest() {
     }
     assert_eq!(rms_protocol::decimate(&samples, 200).len(), 100);
 }
+
+#[test]
+fn partial_settings_and_oversized_steps_are_rejected() {
+    let mut r = runner();
+    r.handle(Command::Step { samples: 3 });
+    let before = r.simulation().snapshot();
+    for text in [
+        r#"{"type":"settings","settings":{"payload":false}}"#,
+        r#"{"type":"step","samples":0}"#,
+        r#"{"type":"step","samples":1000000}"#,
+        r#"{"type":"params","params":{"numerics":{"sample_period":1e-300}}}"#,
+        r#"{"type":"params","params":{"servo":{"n":"1841"}}}"#,
+    ] {
+        let replies = r.handle_text(text);
+        let [Reply::Error { message }] = replies.as_slice() else { panic!("{text}: {replies:?}") };
+        assert!(
+            ["missing field", "out of range", "servo.n"].iter().any(|n| message.contains(n)),
+            "{text}: {message}"
+        );
+    }
+    assert_eq!(r.simulation().snapshot(), before);
+}
+
+#[test]
+fn a_batch_holds_few_samples_however_many_were_stepped() {
+    let mut r = runner();
+    r.handle(Command::Step { samples: rms_protocol::MAX_STEP });
+    let Reply::Batch { samples, status } = r.batch() else { panic!() };
+    assert!(samples.len() <= rms_protocol::MAX_BATCH);
+    let period = Params::default().numerics.sample_period;
+    assert!((samples.last().unwrap().t - (status.t - period)).abs() < 1e-9);
+    // Evenly spread: no gap more than three times the mean.
+    let gaps: Vec<f64> = samples.windows(2).map(|w| w[1].t - w[0].t).collect();
+    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+    assert!(gaps.iter().all(|g| *g > 0.0 && *g < 3.0 * mean), "{gaps:?}");
+}
+
+fn recorded() -> Replay {
+    let mut live = runner();
+    live.handle(Command::Step { samples: 50 });
+    live.handle(Command::Operator { command: push() });
+    live.handle(Command::Step { samples: 50 });
+    let replies = live.handle(Command::ExportReplay);
+    let [Reply::Replay { text }] = replies.as_slice() else { panic!() };
+    serde_json::from_str(text).unwrap()
+}
+
+#[test]
+fn new_parameters_restart_a_replay_not_the_scenario_before_it() {
+    let replay = recorded();
+    let mut r = Runner::new(Params::default(), scenario("fig11").unwrap()).unwrap();
+    assert!(r.handle(Command::Replay { replay: Box::new(replay.clone()) }).is_empty());
+    let mut params = Params::default();
+    params.servo.t_of = 40.0;
+    assert!(r.handle(Command::Params { params: Box::new(params.clone()) }).is_empty());
+    let Reply::Batch { status, .. } = r.batch() else { panic!() };
+    assert_eq!(status.scenario, "fig13");
+    // The replay's start (fig13's initial state, not fig11's) under the new parameters,
+    // with the replay's events still to come.
+    assert_eq!(r.simulation().state().plant, replay.start.state.plant);
+    assert_eq!(r.simulation().params(), &params);
+    assert_eq!(r.simulation().state().pending.len(), replay.events.len());
+}
+
+#[test]
+fn a_replay_gets_the_checks_a_scenario_gets() {
+    let good = recorded();
+    let mut bad_event = good.clone();
+    bad_event.start.state.pending.push(rms_core::Event {
+        at: 1.0,
+        action: rms_core::Action::Operator { command: OperatorCommand { rates: [1e9, 0.0, 0.0], ..push() } },
+    });
+    let mut bad_state = good.clone();
+    bad_state.start.state.plant.qmd[1] = 1e7;
+    let mut bad_end = good.clone();
+    bad_end.end = -1.0;
+    let mut r = runner();
+    let before = r.simulation().snapshot();
+    for (replay, needle) in [(bad_event, "rates[0]"), (bad_state, "motor rate"), (bad_end, "end")] {
+        let replies = r.handle(Command::Replay { replay: Box::new(replay) });
+        let [Reply::Error { message }] = replies.as_slice() else { panic!("{replies:?}") };
+        assert!(message.contains(needle), "{needle}: {message}");
+    }
+    assert_eq!(r.simulation().snapshot(), before);
+}
