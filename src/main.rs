@@ -75,6 +75,12 @@ enum Command {
         /// Seed of the random input.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Parameter file (JSON).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Only the runs whose name contains this, e.g. `full` or `gain 2`.
+        #[arg(long)]
+        only: Option<String>,
     },
     /// Measure simulation speed and accuracy on the 40 s loaded θ̇ step (Fig. 11), or on
     /// every scenario with `--all`, Simplified and Full.
@@ -385,7 +391,9 @@ fn main() -> ExitCode {
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }
-        Command::Soak { hours, seed } => soak::soak(*hours, *seed),
+        Command::Soak { hours, seed, params, only } => {
+            load_params(params.as_deref()).and_then(|p| soak::soak(&p, *hours, *seed, only.as_deref()))
+        }
         Command::Figures { out, report, scenarios, claims } => read(claims).and_then(|text| {
             let n = report::figures(scenarios, out, report.as_deref(), &text)?;
             println!("{n} figures written to {}", out.display());

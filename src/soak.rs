@@ -67,6 +67,7 @@ fn random_command(
 
 /// One soak run; prints its line and returns whether it ran to the end.
 fn soak_one(
+    params: &Params,
     hours: f64,
     seed: u64,
     fidelity: Fidelity,
@@ -80,7 +81,7 @@ fn soak_one(
     sc.controller = setup.1;
     sc.gains = rms_core::scenario::GainChoice::Named(setup.2);
     sc.duration = hours * 3600.0;
-    let params = Params::default();
+    let params = params.clone();
     let limits = params.rate_limits_for(true);
     let limits = [limits.theta_dot, limits.x_dot, limits.y_dot];
     let lengths = params.arm.lengths;
@@ -96,6 +97,8 @@ fn soak_one(
     // Largest distance from the starting pose in home radii, and the least |sin θ2|.
     let mut farthest: f64 = 0.0;
     let mut least_singularity: f64 = 1.0;
+    // Largest distance of the end effector from its commanded position in m, and when.
+    let mut worst_tracking = (0.0, 0.0);
     let mut result = Ok(());
     while sim.time() < sc.duration {
         if sim.time() >= next_change {
@@ -123,6 +126,10 @@ fn soak_one(
         let s = sim.telemetry();
         let off = (0..3).map(|i| (s.pose[i] - home[i]).abs() / HOME_RADIUS[i]).fold(0.0, f64::max);
         farthest = farthest.max(off);
+        let tracking = (1..3).map(|i| (s.pose[i] - s.pose_ref[i]).abs()).fold(0.0, f64::max);
+        if tracking > worst_tracking.0 {
+            worst_tracking = (tracking, s.t);
+        }
         least_singularity = least_singularity.min(s.singularity);
         if memory_hour.is_none() && sim.time() >= 3600.0_f64.min(0.1 * sc.duration) {
             memory_hour = resident_kib();
@@ -130,17 +137,23 @@ fn soak_one(
     }
     let seconds = began.elapsed().as_secs_f64();
     let memory_end = resident_kib();
+    let lost = worst_tracking.0 > MAX_TRACKING_ERROR;
     let outcome = match &result {
+        Ok(()) if lost => format!(
+            "ran to the end but LOST THE ARM: more than {MAX_TRACKING_ERROR} m from its commanded position"
+        ),
         Ok(()) => "ran to the end".to_string(),
         Err(reason) => format!("DIVERGED: {reason}"),
     };
     println!(
-        "  {:<10} {:<17} {:>6.2} h simulated in {seconds:>6.1} s ({:>5.0}× real time), {} operator commands, peak motor rate {peak_motor_rate:.1} rad/s, farthest {farthest:.1} home radii, least |sin θ2| {least_singularity:.2}; resident memory {} at start, {} after the first tenth, {} at the end; {outcome}",
+        "  {:<10} {:<17} {:>6.2} h simulated in {seconds:>6.1} s ({:>5.0}× real time), {} operator commands, peak motor rate {peak_motor_rate:.1} rad/s, largest tracking error {:.3} m (t = {:.0} s), farthest {farthest:.1} home radii, least |sin θ2| {least_singularity:.2}; resident memory {} at start, {} after the first tenth, {} at the end; {outcome}",
         format!("{fidelity:?}"),
         setup.0,
         sim.time() / 3600.0,
         sim.time() / seconds,
         sim.applied_events().len(),
+        worst_tracking.0,
+        worst_tracking.1,
         kib(memory_start),
         kib(memory_hour),
         kib(memory_end),
@@ -150,15 +163,19 @@ fn soak_one(
     {
         return Err(format!("resident memory grew from {} to {} during the run", kib(Some(a)), kib(Some(b))));
     }
-    Ok(result.is_ok())
+    Ok(result.is_ok() && !lost)
 }
+
+/// Distance in m of the end effector from its commanded position beyond which a run has
+/// lost the arm, even where no runaway limit stops it.
+const MAX_TRACKING_ERROR: f64 = 1.0;
 
 /// Growth of resident memory from the first tenth of a run to its end that fails the
 /// soak, in KiB (the run itself keeps only its state and the operator-event log).
 const MAX_GROWTH_KIB: u64 = 8 * 1024;
 
 /// Soaks every controller in both models for `hours` simulated hours each.
-pub fn soak(hours: f64, seed: u64) -> Result<(), String> {
+pub fn soak(params: &Params, hours: f64, seed: u64, only: Option<&str>) -> Result<(), String> {
     if !(hours.is_finite() && hours > 0.0 && hours <= 100.0) {
         return Err(format!("--hours {hours} is out of range: must be in (0, 100]"));
     }
@@ -168,13 +185,17 @@ pub fn soak(hours: f64, seed: u64) -> Result<(), String> {
     let mut diverged = 0;
     for fidelity in [Fidelity::Simplified, Fidelity::Full] {
         for (k, setup) in SETUPS.iter().enumerate() {
-            if !soak_one(hours, seed + k as u64, fidelity, setup)? {
+            let name = format!("{fidelity:?} {}", setup.0).to_lowercase();
+            if only.is_some_and(|o| !name.contains(&o.to_lowercase())) {
+                continue;
+            }
+            if !soak_one(params, hours, seed + k as u64, fidelity, setup)? {
                 diverged += 1;
             }
         }
     }
     match diverged {
         0 => Ok(()),
-        n => Err(format!("{n} soak run(s) diverged")),
+        n => Err(format!("{n} soak run(s) diverged or lost the arm")),
     }
 }

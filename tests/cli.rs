@@ -188,7 +188,7 @@ fn compare_reports_a_stopped_run_in_its_row_and_goes_on() {
 
 #[test]
 fn a_short_soak_runs_every_controller_to_its_end_with_flat_memory() {
-    let o = rmsim(&["soak", "--hours", "0.05"]);
+    let o = rmsim(&["soak", "--hours", "0.25"]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{text}{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(text.matches("ran to the end").count(), 8, "{text}");
