@@ -415,15 +415,19 @@ impl Simulation {
         for (i, r) in shaper.from.iter().enumerate() {
             rate.check(format!("shaper.from[{i}]"), *r).map_err(|e| input(e.to_string()))?;
         }
-        if !shaper.since.is_finite() {
-            return Err(input(format!("shaper.since = {} s is not finite", shaper.since)));
-        }
+        let now = state.sample as f64 * snapshot.params.numerics.sample_period;
+        crate::range::Range::new(0.0, now, "s")
+            .check("shaper.since", shaper.since)
+            .map_err(|e| input(format!("{e} (the time of the last command, at most the snapshot's)")))?;
         let mut pending = state.pending.clone();
         let mut restored = snapshot.state.clone();
         restored.pending.clear();
         let mut sim = Self::from_parts(snapshot.params, restored)?;
         if let Some(reason) = sim.check() {
             return Err(input(format!("state out of bounds: {reason}")));
+        }
+        if let Some((quantity, value)) = sim.latest.first_non_finite() {
+            return Err(input(format!("the state gives a non-finite {quantity} ({value})")));
         }
         for e in pending.drain(..) {
             sim.schedule(e).map_err(|e| input(e.to_string()))?;
