@@ -137,10 +137,10 @@ fn soak_one(
     }
     let seconds = began.elapsed().as_secs_f64();
     let memory_end = resident_kib();
-    let lost = worst_tracking.0 > MAX_TRACKING_ERROR;
+    let lost = farthest > MAX_EXCURSION;
     let outcome = match &result {
         Ok(()) if lost => format!(
-            "ran to the end but LOST THE ARM: more than {MAX_TRACKING_ERROR} m from its commanded position"
+            "ran to the end but LOST THE ARM: it went {farthest:.1} home radii from the start pose, where the commands keep it within about 2"
         ),
         Ok(()) => "ran to the end".to_string(),
         Err(reason) => format!("DIVERGED: {reason}"),
@@ -166,9 +166,11 @@ fn soak_one(
     Ok(result.is_ok() && !lost)
 }
 
-/// Distance in m of the end effector from its commanded position beyond which a run has
-/// lost the arm, even where no runaway limit stops it.
-const MAX_TRACKING_ERROR: f64 = 1.0;
+/// Distance from the start pose, in home radii, beyond which a run has lost the arm even
+/// where no runaway limit stops it: the commands turn back at one radius, so an arm that
+/// follows them stays within about two (the tracking error of a rate-commanded arm is
+/// reported, but it drifts by design and is no criterion).
+const MAX_EXCURSION: f64 = 5.0;
 
 /// Growth of resident memory from the first tenth of a run to its end that fails the
 /// soak, in KiB (the run itself keeps only its state and the operator-event log).

@@ -406,7 +406,6 @@ fn known_crashers_are_refused_or_stop_with_the_reason() {
     }
 }
 
-
 /// Worker messages that once got through: each is refused now and changes nothing.
 #[test]
 fn known_bad_messages_are_refused() {
