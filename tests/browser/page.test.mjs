@@ -103,6 +103,46 @@ test('holding the ẋ key moves the arm in x; releasing returns the command to z
   assert.deepEqual(released.status.command.rates, [0, 0, 0]);
 });
 
+// A synthetic gamepad: an object on Gamepad.prototype with its own axes, returned by
+// navigator.getGamepads (the app reads the attributes as properties).
+async function setGamepad(axes) {
+  await page.evaluate((axes) => {
+    const pad = Object.create(Gamepad.prototype, {
+      connected: { value: true }, axes: { value: axes }, buttons: { value: [] },
+      id: { value: 'synthetic pad' }, index: { value: 0 }, mapping: { value: 'standard' },
+      timestamp: { value: performance.now() },
+    });
+    navigator.getGamepads = () => (axes ? [pad, null, null, null] : [null, null, null, null]);
+  }, axes);
+}
+
+test('a gamepad stick deflection commands its share of the rate limit; releasing returns to zero', async () => {
+  const before = await status();
+  const limit = before.status.limits.x_dot;
+  // Left stick right: ẋ at 60 % of the limit.
+  await setGamepad([0.6, 0, 0, 0]);
+  const held = await until('the ẋ command from the stick', (s) => s.status.command.rates[1] > 0, 10000);
+  assert.ok(Math.abs(held.status.command.rates[1] - 0.6 * limit) < 1e-9,
+    `ẋ ${held.status.command.rates[1]} m/s for 0.6 of ${limit} m/s`);
+  assert.equal(held.status.command.rates[0], 0);
+  assert.equal(held.status.command.rates[2], 0);
+  // Right stick left (axis 2 at -0.5): +θ̇ at half its limit.
+  await setGamepad([0, 0, -0.5, 0]);
+  const turning = await until('the θ̇ command from the right stick', (s) => s.status.command.rates[0] > 0, 10000);
+  assert.ok(Math.abs(turning.status.command.rates[0] - 0.5 * before.status.limits.theta_dot) < 1e-9,
+    `θ̇ ${turning.status.command.rates[0]} rad/s`);
+  // Inside the dead zone the stick commands nothing.
+  await setGamepad([0.1, -0.1, 0.1, 0]);
+  await until('the command back to zero in the dead zone', (s) => s.status.command.rates.every((r) => r === 0), 10000);
+  await setGamepad([0, -0.8, 0, 0]);
+  await until('ẏ from the left stick pushed up', (s) => Math.abs(s.status.command.rates[2] - 0.8 * limit) < 1e-9, 10000);
+  // Disconnected: back to zero.
+  await setGamepad(null);
+  const released = await until('the command back to zero', (s) => s.status.command.rates.every((r) => r === 0), 10000);
+  assert.deepEqual(released.status.command.rates, [0, 0, 0]);
+  assert.deepEqual(consoleErrors, []);
+});
+
 test('switching the payload changes the rate limits shown', async () => {
   const before = await status();
   assert.equal(before.status.settings.payload, true);

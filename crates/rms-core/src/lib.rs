@@ -24,6 +24,7 @@
 pub mod command;
 pub mod controller;
 pub mod csv;
+pub mod digest;
 pub mod dynamics;
 pub mod filters;
 pub mod friction;

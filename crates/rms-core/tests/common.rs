@@ -32,3 +32,55 @@ pub fn frictionless() -> Params {
     p.servo.t_of = 0.0;
     p
 }
+
+/// The report's scenarios, bundled (for the WebAssembly tests, which have no files).
+pub const SCENARIO_TEXTS: [&str; 30] = [
+    include_str!("../../../assets/scenarios/fig11.json"),
+    include_str!("../../../assets/scenarios/fig12.json"),
+    include_str!("../../../assets/scenarios/fig13.json"),
+    include_str!("../../../assets/scenarios/fig14.json"),
+    include_str!("../../../assets/scenarios/fig16.json"),
+    include_str!("../../../assets/scenarios/fig17.json"),
+    include_str!("../../../assets/scenarios/fig18.json"),
+    include_str!("../../../assets/scenarios/fig19.json"),
+    include_str!("../../../assets/scenarios/fig20.json"),
+    include_str!("../../../assets/scenarios/fig21.json"),
+    include_str!("../../../assets/scenarios/fig22.json"),
+    include_str!("../../../assets/scenarios/fig23.json"),
+    include_str!("../../../assets/scenarios/fig24.json"),
+    include_str!("../../../assets/scenarios/fig25.json"),
+    include_str!("../../../assets/scenarios/fig26.json"),
+    include_str!("../../../assets/scenarios/fig27.json"),
+    include_str!("../../../assets/scenarios/fig28.json"),
+    include_str!("../../../assets/scenarios/fig29.json"),
+    include_str!("../../../assets/scenarios/fig30.json"),
+    include_str!("../../../assets/scenarios/fig31.json"),
+    include_str!("../../../assets/scenarios/fig32.json"),
+    include_str!("../../../assets/scenarios/fig33.json"),
+    include_str!("../../../assets/scenarios/fig34.json"),
+    include_str!("../../../assets/scenarios/fig35.json"),
+    include_str!("../../../assets/scenarios/fig36.json"),
+    include_str!("../../../assets/scenarios/fig37.json"),
+    include_str!("../../../assets/scenarios/fig38.json"),
+    include_str!("../../../assets/scenarios/fig39.json"),
+    include_str!("../../../assets/scenarios/fig40.json"),
+    include_str!("../../../assets/scenarios/fig41.json"),
+];
+
+/// The digest of every scenario in both models, keyed `fig11/simplified`, as hex.
+pub fn every_run_digest() -> std::collections::BTreeMap<String, String> {
+    let mut out = std::collections::BTreeMap::new();
+    for text in SCENARIO_TEXTS {
+        let base = Scenario::from_json(text).unwrap();
+        for (fidelity, label) in
+            [(rms_core::Fidelity::Simplified, "simplified"), (rms_core::Fidelity::Full, "full")]
+        {
+            let sc = Scenario { fidelity, ..base.clone() };
+            let mut sim = rms_core::Simulation::new(Params::default(), &sc).unwrap();
+            let mut digest = rms_core::digest::RunDigest::default();
+            sim.run_until(sc.duration, |s| digest.push(s)).unwrap();
+            out.insert(format!("{}/{label}", sc.name), format!("{:016x}", digest.finish(sim.state())));
+        }
+    }
+    out
+}

@@ -1,11 +1,15 @@
-//! The native run of Fig. 14 ends in the bits recorded in `tests/golden/fig14_bits.json`;
-//! `wasm_determinism.rs` checks that the WebAssembly build ends in the same bits, so that
-//! native and browser runs agree bit for bit. `UPDATE_GOLDEN=1` rewrites the file (only
-//! when the model changes on purpose).
+//! The native runs end in the bits recorded in `tests/golden/`: Fig. 14's final state in
+//! `fig14_bits.json`, and a digest of every scenario's telemetry and final state, in both
+//! models, in `digests.json`. `wasm_determinism.rs` checks that the WebAssembly build gives
+//! the same, so that native and browser runs agree bit for bit (a math function or
+//! floating-point contraction differing between the targets cannot hide). `UPDATE_GOLDEN=1`
+//! rewrites the files (only when the model changes on purpose).
 
 #![cfg(not(target_arch = "wasm32"))]
 
 mod common;
+
+use std::collections::BTreeMap;
 
 fn fig14_bits() -> Vec<String> {
     let sc = common::scenario("fig14");
@@ -14,13 +18,31 @@ fn fig14_bits() -> Vec<String> {
     sim.state().bits().iter().map(|b| format!("{b:016x}")).collect()
 }
 
+fn golden(name: &str) -> String {
+    format!("{}/tests/golden/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
 #[test]
 fn native_fig14_ends_in_the_recorded_bits() {
-    let path = format!("{}/tests/golden/fig14_bits.json", env!("CARGO_MANIFEST_DIR"));
+    let path = golden("fig14_bits.json");
     let bits = fig14_bits();
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         std::fs::write(&path, serde_json::to_string_pretty(&bits).unwrap() + "\n").unwrap();
     }
     let golden: Vec<String> = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(bits, golden, "the final state of fig14 changed; if on purpose, UPDATE_GOLDEN=1");
+}
+
+#[test]
+fn native_runs_of_every_scenario_in_both_models_match_their_digests() {
+    let path = golden("digests.json");
+    let digests: BTreeMap<String, String> = common::every_run_digest();
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(&path, serde_json::to_string_pretty(&digests).unwrap() + "\n").unwrap();
+    }
+    let golden: BTreeMap<String, String> =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(golden.len(), 60);
+    let changed: Vec<&String> = digests.keys().filter(|k| golden.get(*k) != digests.get(*k)).collect();
+    assert!(changed.is_empty(), "runs changed: {changed:?}; if on purpose, UPDATE_GOLDEN=1");
 }

@@ -1,9 +1,13 @@
-//! The core's determinism in WebAssembly: Fig. 14 run inside a dedicated worker in
-//! headless Chromium ends in the same bits as the native run (`golden_bits.rs`).
+//! The core's determinism in WebAssembly: inside a dedicated worker in headless Chromium,
+//! Fig. 14 ends in the native bits, and every scenario in both models gives the native
+//! digest of its telemetry and final state (`golden_bits.rs` records them).
 //! Run: `./scripts/test-wasm.sh`.
 
 #![cfg(target_arch = "wasm32")]
 
+mod common;
+
+use std::collections::BTreeMap;
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_dedicated_worker);
@@ -16,4 +20,13 @@ fn fig14_in_wasm_ends_in_the_native_bits() {
     let bits: Vec<String> = sim.state().bits().iter().map(|b| format!("{b:016x}")).collect();
     let golden: Vec<String> = serde_json::from_str(include_str!("golden/fig14_bits.json")).unwrap();
     assert_eq!(bits, golden);
+}
+
+#[wasm_bindgen_test]
+fn every_scenario_in_both_models_gives_the_native_digest_in_wasm() {
+    let golden: BTreeMap<String, String> = serde_json::from_str(include_str!("golden/digests.json")).unwrap();
+    let digests = common::every_run_digest();
+    assert_eq!(golden.len(), 60);
+    let changed: Vec<&String> = digests.keys().filter(|k| golden.get(*k) != digests.get(*k)).collect();
+    assert!(changed.is_empty(), "runs that differ in WebAssembly: {changed:?}");
 }
