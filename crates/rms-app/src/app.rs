@@ -168,6 +168,11 @@ impl SimApp {
         &self.errors
     }
 
+    /// Samples held for the plots.
+    pub fn history_len(&self) -> usize {
+        self.history.len()
+    }
+
     /// The latest status and sample as JSON, for tests and scripts.
     pub fn status_json(&self) -> String {
         format!(
@@ -202,12 +207,12 @@ impl SimApp {
     /// Loads a replay file's text and runs it from its start; a bad file is reported and
     /// changes nothing.
     pub fn load_replay(&mut self, text: &str) {
-        match serde_json::from_str::<rms_protocol::Replay>(text) {
+        let parsed = rms_core::json::from_str::<rms_protocol::Replay>(text)
+            .and_then(|replay| replay.validate().map(|()| replay));
+        match parsed {
             Ok(replay) => {
                 // The arm view draws the replayed arm (its link lengths and payload).
-                if replay.start.params.validate().is_ok() {
-                    self.params = replay.start.params.clone();
-                }
+                self.params = replay.start.params.clone();
                 self.scenario = replay.scenario.clone();
                 self.history.clear();
                 self.trail.clear();

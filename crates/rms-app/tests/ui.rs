@@ -75,3 +75,31 @@ fn without_a_wgpu_render_state_the_arm_view_says_so() {
     h.run_steps(2);
     h.get_by_label(rms_app::arm_view::NO_WGPU);
 }
+
+#[test]
+fn a_bad_replay_file_is_reported_and_changes_nothing() {
+    let mut h = harness();
+    wait(&mut h, "the first status", |a| a.status().is_some_and(|s| s.scenario == "fig13" && s.t > 0.1));
+    // A recording of fig11 with a runaway motor rate in its start state.
+    let mut runner =
+        rms_protocol::Runner::new(rms_core::Params::default(), rms_protocol::scenario("fig11").unwrap())
+            .unwrap();
+    let mut replay = runner.replay();
+    runner.handle(rms_protocol::Command::Step { samples: 1 });
+    replay.start.state.plant.qmd[0] = 1e9;
+    let text = serde_json::to_string(&replay).unwrap();
+    let history = h.state().history_len();
+    h.state_mut().load_replay(&text);
+    h.step();
+    let app = h.state();
+    assert!(app.errors().last().is_some_and(|e| e.contains("motor rate of joint 1")), "{:?}", app.errors());
+    assert_eq!(app.status().unwrap().scenario, "fig13", "the run goes on unchanged");
+    assert!(app.history_len() >= history, "its plots are kept");
+    // A type error names the field.
+    h.state_mut().load_replay(&text.replacen("\"sample\":0", "\"sample\":\"0\"", 1));
+    assert!(
+        h.state().errors().last().is_some_and(|e| e.contains("start.state.sample")),
+        "{:?}",
+        h.state().errors()
+    );
+}

@@ -88,7 +88,8 @@ pub enum Command {
     },
     /// Controller, gains, filter, fidelity, torque limit or payload changed.
     Settings {
-        /// The new settings.
+        /// The new settings, every field given: a partial set is rejected (nothing is
+        /// filled in from defaults; send the status's settings with the change made).
         settings: ControlSettings,
     },
     /// Load a scenario: it sets everything and restarts from its initial state.
@@ -105,7 +106,9 @@ pub enum Command {
     Run,
     /// Pause.
     Pause,
-    /// Pause and step this many controller samples.
+    /// Pause and step this many controller samples (at most [`crate::MAX_STEP`]; the
+    /// next batch holds at most [`crate::MAX_BATCH`] of them, evenly spread, the last
+    /// one included).
     Step {
         /// Number of 8.75 ms samples.
         samples: u32,

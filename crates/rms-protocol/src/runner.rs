@@ -368,6 +368,14 @@ impl Runner {
     }
 }
 
+impl Replay {
+    /// Checks the replay as the runner will before loading it: format, parameters, state,
+    /// settings, commands and times. A UI calls it before it changes anything of its own.
+    pub fn validate(&self) -> Result<(), String> {
+        Runner::replayed(self).map(|_| ())
+    }
+}
+
 /// Keeps at most `max` samples, evenly spaced, always the last.
 pub fn decimate(samples: &[Telemetry], max: usize) -> Vec<Telemetry> {
     let n = samples.len();
