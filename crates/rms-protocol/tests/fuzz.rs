@@ -113,10 +113,10 @@ fn apply(doc: &mut Value, m: &Mutation) {
             // Numbers only: the structure around them stays valid.
             let numbers: Vec<&String> =
                 all.iter().filter(|p| doc.pointer(p).is_some_and(Value::is_number)).collect();
-            if let Some(p) = numbers.get(at as usize % numbers.len().max(1)) {
-                if let Some(slot) = doc.pointer_mut(p) {
-                    *slot = parse(EXTREMES[which]);
-                }
+            if let Some(p) = numbers.get(at as usize % numbers.len().max(1))
+                && let Some(slot) = doc.pointer_mut(p)
+            {
+                *slot = parse(EXTREMES[which]);
             }
         }
         Mutation::Other { at, which } => {
