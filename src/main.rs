@@ -149,8 +149,9 @@ fn partial_path(out: &Path) -> PathBuf {
 /// Runs `scenario` into `out`: rows go to `OUT.partial`, renamed to `out` only when the
 /// run completes; a run that stops or fails leaves its rows there and names the file.
 fn run(scenario_path: &Path, out: &Path, params_path: Option<&Path>) -> Result<(), String> {
+    let partial = partial_path(out);
     for input in std::iter::once(scenario_path).chain(params_path) {
-        if same_file(input, out) {
+        if same_file(input, out) || same_file(input, &partial) {
             return Err(format!(
                 "--csv {} is the input file {}: refusing to overwrite it",
                 out.display(),
@@ -161,7 +162,6 @@ fn run(scenario_path: &Path, out: &Path, params_path: Option<&Path>) -> Result<(
     let params = load_params(params_path)?;
     let scenario = load_scenario(scenario_path)?;
     let mut sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
-    let partial = partial_path(out);
     let file = fs::File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
     let mut w = BufWriter::new(file);
     let io = |e: std::io::Error| format!("cannot write {}: {e}", partial.display());
@@ -235,7 +235,7 @@ struct CompareRow {
     stopped: Option<StopReason>,
 }
 
-/// Measures a run of `scenario` sample by sample (memory independent of its length).
+/// Measures a run of `scenario` sample by sample, without storing it.
 fn measure_run(params: Params, scenario: &Scenario) -> Result<CompareRow, String> {
     let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
     let mut m = Measurer::new(scenario);

@@ -97,7 +97,8 @@ fn soak_one(
     // Largest distance from the starting pose in home radii, and the least |sin θ2|.
     let mut farthest: f64 = 0.0;
     let mut least_singularity: f64 = 1.0;
-    // Largest distance of the end effector from its commanded position in m, and when.
+    // Largest distance of the end effector from its commanded position in m (the larger of
+    // |Δx| and |Δy|), and when.
     let mut worst_tracking = (0.0, 0.0);
     let mut result = Ok(());
     while sim.time() < sc.duration {
@@ -178,8 +179,11 @@ const MAX_GROWTH_KIB: u64 = 8 * 1024;
 
 /// Soaks every controller in both models for `hours` simulated hours each.
 pub fn soak(params: &Params, hours: f64, seed: u64, only: Option<&str>) -> Result<(), String> {
-    if !(hours.is_finite() && hours > 0.0 && hours <= 100.0) {
-        return Err(format!("--hours {hours} is out of range: must be in (0, 100]"));
+    let longest = Scenario::MAX_DURATION / 3600.0;
+    if !(hours.is_finite() && (0.001..=longest).contains(&hours)) {
+        return Err(format!(
+            "--hours {hours} is out of range: must be in [0.001, {longest:.1}] (a scenario's longest run)"
+        ));
     }
     println!(
         "soak: {hours} h simulated per run, random hand-controller input (seed {seed}), loaded arm from Fig. 11's pose"
@@ -191,7 +195,7 @@ pub fn soak(params: &Params, hours: f64, seed: u64, only: Option<&str>) -> Resul
             if only.is_some_and(|o| !name.contains(&o.to_lowercase())) {
                 continue;
             }
-            if !soak_one(params, hours, seed + k as u64, fidelity, setup)? {
+            if !soak_one(params, hours, seed.wrapping_add(k as u64), fidelity, setup)? {
                 diverged += 1;
             }
         }

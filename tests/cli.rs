@@ -162,7 +162,7 @@ fn the_csv_is_never_the_input_and_never_left_half_written() {
     // A complete run replaces the partial file by the CSV.
     let o = rmsim(&["run", "assets/scenarios/fig12.json", "--csv", out.to_str().unwrap()]);
     assert!(o.status.success());
-    assert!(out.exists() && !tmp("stopped.csv.partial.partial").exists());
+    assert!(out.exists() && !partial.exists(), "the partial file became the CSV");
 }
 
 #[test]

@@ -1,6 +1,8 @@
-//! A run's fingerprint: a 64-bit digest of every telemetry sample and the final state, so
-//! that two runs (natively and in WebAssembly, or before and after a change) are compared
-//! bit for bit by one number each.
+//! A run's fingerprint: a 64-bit digest of every sample's CSV row (the columns of `rmsim
+//! run`: pose, rates, commanded values, link and motor states, torques, deflections, flags,
+//! scale factors, energy) and of the final state's numbers ([`SimState::bits`]), so that two
+//! runs (natively and in WebAssembly, or before and after a change) are compared bit for
+//! bit in those numbers by one number each.
 
 use crate::sim::{SimState, Telemetry};
 

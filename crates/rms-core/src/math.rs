@@ -43,8 +43,8 @@ pub fn sgn(x: f64) -> f64 {
 }
 
 /// `x` clamped to `[lo, hi]`, the same bits as `f64::clamp` where that is defined; unlike
-/// it, never panics: a NaN `x` stays NaN (so the run's checks stop it with the reason),
-/// and with a NaN bound or `lo > hi` the comparisons that fail leave `x` as it is.
+/// it, never panics: a NaN `x` stays NaN (so the run's checks stop it with the reason), a
+/// NaN bound is ignored, and with `lo > hi` the result is `lo` below `lo`, `hi` above `hi`.
 #[inline]
 pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     if x < lo {

@@ -82,9 +82,11 @@ struct Outside {
     next: Option<f64>,
 }
 
-/// The section-5 measures of a run, sample by sample: memory independent of the run's
-/// length (a few numbers per coordinate, and for the settling time the samples that may
-/// still be outside the band: at most those of the transient not yet settled).
+/// The section-5 measures of a run, sample by sample, without storing the run: a few
+/// numbers per coordinate, and for the settling time the samples that may still be
+/// outside the band, those whose errors decrease strictly towards the latest (in practice
+/// the transient not yet settled; a run whose error shrinks at every sample for ever, as
+/// with a zero command, keeps them all).
 #[derive(Debug, Clone)]
 pub struct Measurer {
     name: String,

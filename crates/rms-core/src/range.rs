@@ -63,7 +63,7 @@ pub struct OutOfRange {
 
 impl fmt::Display for OutOfRange {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "`{}` = {}", self.field, short(self.value))?;
+        write!(f, "`{}` = {}", self.field, short_beside(self.value, [self.range.min, self.range.max]))?;
         if !self.range.unit.is_empty() {
             write!(f, " {}", self.range.unit)?;
         }
@@ -94,6 +94,12 @@ pub fn short(value: f64) -> String {
         return format!("{parsed}");
     }
     exp_form
+}
+
+/// `value` in short form, or in full where the short form would read as `bound`.
+fn short_beside(value: f64, bounds: [f64; 2]) -> String {
+    let text = short(value);
+    if bounds.iter().any(|b| *b != value && short(*b) == text) { format!("{value}") } else { text }
 }
 
 /// `1.23400e5` → `1.234e5`.
@@ -132,5 +138,7 @@ mod tests {
         assert_eq!(e.to_string(), "`servo.jm` = 5e-324 kg m² is out of range: must be in [1e-7, 1] kg m²");
         assert!(r.check("servo.jm", f64::NAN).is_err());
         assert!(r.check("servo.jm", 3.6755e-4).is_ok());
+        let e = Range::new(0.1, 1.0, "").check("servo.eta_f", 1.0000001).unwrap_err();
+        assert!(e.to_string().starts_with("`servo.eta_f` = 1.0000001 is"), "{e}");
     }
 }

@@ -385,9 +385,9 @@ impl Simulation {
         Self::from_parts(params, state)
     }
 
-    /// Restores a saved run. The snapshot gets the checks a scenario gets: its parameters,
-    /// settings, hand-controller command and pending events are validated, and its state
-    /// must be finite and inside the runaway limits.
+    /// Restores a saved run. Its parameters, settings, hand-controller command and pending
+    /// events get the checks a scenario's get; its state must be finite, inside the runaway
+    /// limits, and give finite telemetry.
     pub fn from_snapshot(snapshot: Snapshot) -> Result<Self, SimError> {
         snapshot.params.validate()?;
         let input = |e: String| SimError::Input(format!("snapshot: {e}"));

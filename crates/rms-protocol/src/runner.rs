@@ -53,16 +53,27 @@ impl Pending {
         *self = Self::default();
     }
 
-    /// The samples kept since the last batch, the latest last, at most `max`.
+    /// The samples kept since the last batch, at most `max`: a uniform grid of them (every
+    /// `stride`-th from the first, thinned by two until it fits), then the latest.
     fn take(&mut self, max: usize) -> Vec<Telemetry> {
         let mut kept = std::mem::take(&mut self.kept);
-        if let Some(latest) = self.latest
-            && kept.last().is_none_or(|k| k.t != latest.t)
+        if let (Some(k), Some(l)) = (kept.last(), self.latest)
+            && k.t == l.t
         {
-            kept.push(latest);
+            kept.pop();
         }
+        let latest = self.latest;
+        let room = max.saturating_sub(usize::from(latest.is_some())).max(1);
+        while kept.len() > room {
+            let mut i = 0;
+            kept.retain(|_| {
+                i += 1;
+                i % 2 == 1
+            });
+        }
+        kept.extend(latest);
         self.clear();
-        decimate(&kept, max)
+        kept
     }
 }
 
@@ -263,6 +274,18 @@ impl Runner {
         match &self.origin {
             Origin::Scenario(sc) => Simulation::new(params.clone(), sc).map_err(|e| e.to_string()),
             Origin::Replay(r) => {
+                // The start state's motor angles are `N θℓ` plus the deflection and its
+                // filter states belong to the tachometer filters: under another gear ratio
+                // or other filters it would not be the state it was.
+                let old = &r.start.params;
+                if params.servo.n != old.servo.n || params.rms != old.rms || params.band_pass != old.band_pass
+                {
+                    return Err(
+                        "this run is a replay: its start state holds for its own gear ratio `servo.n`, \
+                         `rms` and `band_pass` parameters; load a scenario to change those"
+                            .into(),
+                    );
+                }
                 let start = Snapshot { params: params.clone(), state: r.start.state.clone() };
                 Self::replayed(&Replay { start, ..(**r).clone() })
             }

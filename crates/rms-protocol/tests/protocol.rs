@@ -250,10 +250,12 @@ fn a_batch_holds_few_samples_however_many_were_stepped() {
     assert!(samples.len() <= rms_protocol::MAX_BATCH);
     let period = Params::default().numerics.sample_period;
     assert!((samples.last().unwrap().t - (status.t - period)).abs() < 1e-9);
-    // Evenly spread: no gap more than three times the mean.
-    let gaps: Vec<f64> = samples.windows(2).map(|w| w[1].t - w[0].t).collect();
-    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
-    assert!(gaps.iter().all(|g| *g > 0.0 && *g < 3.0 * mean), "{gaps:?}");
+    // Evenly spread: every gap the same but the last (to the latest sample), which is no
+    // longer than the others; and most of the batch used.
+    let gaps: Vec<u64> = samples.windows(2).map(|w| ((w[1].t - w[0].t) / period).round() as u64).collect();
+    let (last, grid) = gaps.split_last().unwrap();
+    assert!(grid.iter().all(|g| *g == grid[0]) && *last > 0 && *last <= grid[0], "{gaps:?}");
+    assert!(samples.len() > rms_protocol::MAX_BATCH / 2, "{} samples", samples.len());
 }
 
 fn recorded() -> Replay {
@@ -281,6 +283,13 @@ fn new_parameters_restart_a_replay_not_the_scenario_before_it() {
     assert_eq!(r.simulation().state().plant, replay.start.state.plant);
     assert_eq!(r.simulation().params(), &params);
     assert_eq!(r.simulation().state().pending.len(), replay.events.len());
+    // A gear ratio that changes what the start state means is refused.
+    params.servo.n = 1000.0;
+    let replies = r.handle(Command::Params { params: Box::new(params) });
+    assert!(
+        matches!(replies.as_slice(), [Reply::Error { message }] if message.contains("servo.n")),
+        "{replies:?}"
+    );
 }
 
 #[test]
