@@ -3,7 +3,8 @@
 //! - `rmsim run SCENARIO.json --csv OUT.csv` writes one row per controller sample;
 //! - `rmsim compare SCENARIO…` prints the report's section-5 measures of each run;
 //! - `rmsim bench` prints steps per second and the multiple of real time;
-//! - `rmsim soak` flies every controller for hours with random input.
+//! - `rmsim soak` flies every controller for hours with random input;
+//! - `rmsim claims` judges the report's claims on our runs.
 
 use clap::{Parser, Subcommand};
 use rms_core::{Fidelity, Measurer, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
@@ -81,6 +82,19 @@ enum Command {
         /// Only the runs whose name contains this, e.g. `full` or `gain 2`.
         #[arg(long)]
         only: Option<String>,
+    },
+    /// Judge each of the report's claims on our runs: its verdict, the one the claims file
+    /// expects, and why; fails when a verdict differs from the expected one.
+    Claims {
+        /// Directory of the scenarios.
+        #[arg(long, default_value = "assets/scenarios")]
+        scenarios: PathBuf,
+        /// The report's claims and their checks.
+        #[arg(long, default_value = "assets/report_claims.json")]
+        claims: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
     },
     /// Measure simulation speed and accuracy on the 40 s loaded θ̇ step (Fig. 11), or on
     /// every scenario with `--all`, Simplified and Full.
@@ -197,7 +211,7 @@ fn print_table(rows: &[CompareRow]) {
     );
     for row in rows {
         let m = &row.measures;
-        let final_unc = m.uncommanded.iter().map(|d| d.last).fold(0.0, f64::max);
+        let final_unc = m.final_uncommanded;
         let settle = m.settling_time.map_or("-".to_string(), |t| format!("{t:.2}"));
         println!(
             "{:<6} {:<5} {:>11.4e} {:>11.4e} {:>8.1}% {:>8} {:>11.3e} {:>11.3e} {:>10.4} {:>10.4} {:>7.2}",
@@ -237,8 +251,8 @@ struct CompareRow {
 
 /// Measures a run of `scenario` sample by sample, without storing it.
 fn measure_run(params: Params, scenario: &Scenario) -> Result<CompareRow, String> {
+    let mut m = Measurer::new(scenario, &params);
     let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
-    let mut m = Measurer::new(scenario);
     let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
     Ok(CompareRow { measures: m.finish(), stopped })
 }
@@ -383,6 +397,24 @@ fn bench(repeat: u32, all: bool, dir: &Path, reference: u32, params: Option<&Pat
     Ok(())
 }
 
+/// Prints every claim's verdict; an error when any differs from the expected one.
+fn judge_claims(scenarios: &Path, text: &str, json: bool) -> Result<(), String> {
+    let judged = report::claims(scenarios, text)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&judged).map_err(|e| e.to_string())?);
+    } else {
+        for j in &judged {
+            let mark = if j.verdict == j.expected { "  " } else { "!!" };
+            println!("{mark} {:?} (expected {:?}): {}\n     {}", j.verdict, j.expected, j.reason, j.report);
+        }
+    }
+    let changed = judged.iter().filter(|j| j.verdict != j.expected).count();
+    match changed {
+        0 => Ok(()),
+        n => Err(format!("{n} verdict(s) differ from the claims file's expected ones")),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -390,6 +422,9 @@ fn main() -> ExitCode {
         Command::Compare { scenarios, params, json } => compare(scenarios, params.as_deref(), *json),
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench(*repeat, *all, scenarios, *reference, params.as_deref())
+        }
+        Command::Claims { scenarios, claims, json } => {
+            read(claims).and_then(|text| judge_claims(scenarios, &text, *json))
         }
         Command::Soak { hours, seed, params, only } => {
             load_params(params.as_deref()).and_then(|p| soak::soak(&p, *hours, *seed, only.as_deref()))

@@ -14,6 +14,9 @@ use std::path::Path;
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Claims {
+    words: Vec<Word>,
+    /// What changed in the verdicts and why, newest first: printed under the tally.
+    changes: Vec<String>,
     diagrams: Vec<Diagram>,
     configurations: Vec<Configuration>,
     groups: Vec<Group>,
@@ -51,68 +54,221 @@ struct Group {
 struct Claim {
     /// The report's words.
     report: String,
+    /// The verdict this claim had when the claims file was last reviewed: a test fails
+    /// when the computed verdict differs, so that a change of verdict is always seen.
+    expected: Verdict,
     checks: Vec<Check>,
-    /// Why it is not reproduced and what would settle it (shown only when a check fails).
+    /// Why it is not (fully) reproduced and what would settle it (shown unless reproduced).
     #[serde(default)]
     analysis: Option<String>,
 }
 
-/// `run.metric op factor × (of.metric | value)`.
+/// A claim's verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every check holds.
+    Reproduced,
+    /// The checks of some of the cases the claim names hold, those of others do not.
+    Partly,
+    /// No case holds in full.
+    NotReproduced,
+}
+
+impl Verdict {
+    fn label(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "Reproduced",
+            Verdict::Partly => "Partly reproduced",
+            Verdict::NotReproduced => "Not reproduced",
+        }
+    }
+}
+
+/// A word of the report and the factor that stands for it, stated once.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Word {
+    word: String,
+    factor: f64,
+    meaning: String,
+}
+
+/// `run.metric op factor × (of.metric | value | param)`, for one case of the claim.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Check {
+    /// The case of the claim this check belongs to (a controller, an axis); default the run.
+    #[serde(default)]
+    case: Option<String>,
     run: String,
+    /// A measure, or `stated_measures` for every measure of the report's section 5.
     metric: String,
     op: String,
-    #[serde(default = "one")]
-    factor: f64,
+    /// A word of the claims file's `words`, whose factor multiplies the right side.
+    #[serde(default)]
+    word: Option<String>,
     #[serde(default)]
     of: Option<String>,
     #[serde(default)]
     value: Option<f64>,
+    /// A parameter's dotted path, e.g. `servo.t_f`, taken from the default parameter set.
+    #[serde(default)]
+    param: Option<String>,
 }
 
-fn one() -> f64 {
-    1.0
-}
+/// The report's "stated measures" (section 5): uncommanded motion (peak and steady-state
+/// position and rate deviation), transient (settling time, overshoot), steady state (rate
+/// and position error).
+const STATED_MEASURES: [&str; 8] = [
+    "peak_uncommanded",
+    "final_uncommanded",
+    "peak_uncommanded_rate",
+    "final_uncommanded_rate",
+    "settling_time",
+    "overshoot",
+    "final_rate_error",
+    "final_position_error",
+];
 
-/// A named measure of a run, as the checks use it.
-fn metric(m: &Measures, name: &str) -> Result<f64, String> {
+/// A named measure of a run, as the checks use it, and its resolution: two values both
+/// under the resolution are equal (neither side of a comparison is worse).
+fn metric(m: &Measures, name: &str) -> Result<(f64, f64), String> {
     Ok(match name {
-        "peak_uncommanded" => m.peak_uncommanded,
-        "final_uncommanded" => m.uncommanded.iter().map(|d| d.last).fold(0.0, f64::max),
-        "peak_uncommanded_rate" => m.uncommanded.iter().map(|d| d.peak_rate).fold(0.0, f64::max),
-        "overshoot" => m.overshoot,
-        "final_rate_error" => m.final_rate_error.abs(),
-        "final_position_error" => m.final_position_error.abs(),
-        "peak_torque_demand" => m.peak_torque_demand,
-        "peak_torque" => m.peak_torque,
-        "time_at_torque_limit" => m.time_at_torque_limit,
+        "peak_uncommanded" => (m.peak_uncommanded, 1e-5),
+        "final_uncommanded" => (m.final_uncommanded, 1e-5),
+        "peak_uncommanded_rate" => (m.peak_uncommanded_rate, 1e-6),
+        "final_uncommanded_rate" => (m.final_uncommanded_rate, 1e-6),
+        "overshoot" => (m.overshoot, 1e-3),
+        "settling_time" => (m.settling_time.unwrap_or(f64::INFINITY), 0.00875),
+        "final_rate_error" => (m.final_rate_error, 1e-6),
+        "final_position_error" => (m.final_position_error, 1e-5),
+        "peak_torque_demand" => (m.peak_torque_demand, 1e-3),
+        "peak_torque" => (m.peak_torque, 1e-3),
+        "time_at_torque_limit" => (m.time_at_torque_limit, 0.0),
+        "time_demand_above_t_f" => (m.time_demand_above_t_f, 0.0),
+        "hf_theta_rate_rms" => (m.hf_theta_rate_rms, 1e-7),
+        "hf_theta_rms" => (m.hf_theta_rms, 1e-8),
         other => return Err(format!("claims: unknown metric `{other}`")),
     })
 }
 
+/// A number of the default parameter set by its dotted path.
+fn param(path: &str) -> Result<f64, String> {
+    let v = serde_json::to_value(Params::default()).map_err(|e| e.to_string())?;
+    v.pointer(&format!("/{}", path.replace('.', "/")))
+        .and_then(serde_json::Value::as_f64)
+        .ok_or_else(|| format!("claims: no parameter `{path}`"))
+}
+
+/// One evaluated check: its case, whether it holds, and how it reads.
+struct Outcome {
+    case: String,
+    holds: bool,
+    text: String,
+}
+
 impl Check {
-    fn evaluate(&self, runs: &BTreeMap<String, Measures>) -> Result<(bool, String), String> {
+    fn evaluate(&self, runs: &BTreeMap<String, Measures>, words: &[Word]) -> Result<Vec<Outcome>, String> {
         let get = |name: &str| runs.get(name).ok_or_else(|| format!("claims: no run `{name}`"));
-        let lhs = metric(get(&self.run)?, &self.metric)?;
-        let (rhs, rhs_text) = match (&self.of, self.value) {
-            (Some(of), None) => {
-                let v = metric(get(of)?, &self.metric)?;
-                (v, format!("{} × {of} ({v:.3e})", self.factor))
+        let (factor, word) = match &self.word {
+            None => (1.0, String::new()),
+            Some(w) => {
+                let entry =
+                    words.iter().find(|x| &x.word == w).ok_or_else(|| format!("claims: no word `{w}`"))?;
+                (entry.factor, format!(" (\"{w}\")"))
             }
-            (None, Some(v)) => (v, format!("{} × {v}", self.factor)),
-            _ => return Err("claims: a check needs exactly one of `of` and `value`".into()),
         };
-        let bound = self.factor * rhs;
-        let ok = match self.op.as_str() {
-            "<" => lhs < bound,
-            ">" => lhs > bound,
-            other => return Err(format!("claims: unknown comparison `{other}`")),
+        let metrics: Vec<&str> = if self.metric == "stated_measures" {
+            STATED_MEASURES.to_vec()
+        } else {
+            vec![self.metric.as_str()]
         };
-        let text = format!("{} {} = {lhs:.3e} {} {rhs_text}", self.run, self.metric, self.op);
-        Ok((ok, text))
+        let mut out = Vec::new();
+        for name in metrics {
+            let (lhs, resolution) = metric(get(&self.run)?, name)?;
+            let (rhs, rhs_text) = match (&self.of, self.value, &self.param) {
+                (Some(of), None, None) => {
+                    let v = metric(get(of)?, name)?.0;
+                    (v, format!("{factor} × {of} ({})", show(v)))
+                }
+                (None, Some(v), None) => (v, format!("{factor} × {v}")),
+                (None, None, Some(p)) => {
+                    let v = param(p)?;
+                    (v, format!("{factor} × {p} ({v})"))
+                }
+                _ => return Err("claims: a check needs exactly one of `of`, `value` and `param`".into()),
+            };
+            let bound = factor * rhs;
+            // Equal within the resolution, or both never settling: neither side is worse.
+            let tie = (lhs <= resolution && bound <= resolution) || (lhs.is_infinite() && lhs == bound);
+            let holds = match self.op.as_str() {
+                "<" => lhs < bound || tie,
+                ">" => lhs > bound,
+                other => return Err(format!("claims: unknown comparison `{other}`")),
+            };
+            let tie_text = match (tie && lhs >= bound, lhs.is_infinite()) {
+                (false, _) => "",
+                (true, false) => " (both under the resolution: a tie)",
+                (true, true) => " (neither settles: a tie)",
+            };
+            out.push(Outcome {
+                case: self.case.clone().unwrap_or_else(|| self.run.clone()),
+                holds,
+                text: format!("{} {name} = {} {} {rhs_text}{word}{tie_text}", self.run, show(lhs), self.op),
+            });
+        }
+        Ok(out)
     }
+}
+
+/// A measure in short form (`∞` for a run that never settles).
+fn show(v: f64) -> String {
+    if v.is_infinite() { "∞ (never)".to_string() } else { format!("{v:.3e}") }
+}
+
+/// A claim's verdict by the rule, with a one-line reason, and its checks.
+fn judge(
+    claim: &Claim,
+    runs: &BTreeMap<String, Measures>,
+    words: &[Word],
+) -> Result<(Verdict, String, Vec<Outcome>), String> {
+    let mut outcomes = Vec::new();
+    for check in &claim.checks {
+        outcomes.extend(check.evaluate(runs, words)?);
+    }
+    let mut cases: Vec<(String, bool)> = Vec::new();
+    for o in &outcomes {
+        match cases.iter_mut().find(|(c, _)| *c == o.case) {
+            Some((_, all)) => *all &= o.holds,
+            None => cases.push((o.case.clone(), o.holds)),
+        }
+    }
+    let holding: Vec<&str> = cases.iter().filter(|c| c.1).map(|c| c.0.as_str()).collect();
+    let failing: Vec<&str> = cases.iter().filter(|c| !c.1).map(|c| c.0.as_str()).collect();
+    let (verdict, reason) = if failing.is_empty() {
+        (Verdict::Reproduced, "every check holds".to_string())
+    } else if holding.is_empty() {
+        (Verdict::NotReproduced, format!("fails for {}", failing.join(", ")))
+    } else {
+        (Verdict::Partly, format!("holds for {}; fails for {}", holding.join(", "), failing.join(", ")))
+    };
+    Ok((verdict, reason, outcomes))
+}
+
+/// Every claim's computed and expected verdict, for `rmsim claims`.
+#[derive(serde::Serialize)]
+pub struct Judged {
+    /// The report's words.
+    pub report: String,
+    /// The verdict computed now.
+    pub verdict: Verdict,
+    /// The verdict the claims file expects.
+    pub expected: Verdict,
+    /// The rule's one-line reason.
+    pub reason: String,
+    /// Each check as it reads.
+    pub checks: Vec<String>,
 }
 
 fn load_scenario(dir: &Path, name: &str) -> Result<Scenario, String> {
@@ -127,21 +283,22 @@ fn fmt_opt(v: Option<f64>) -> String {
 
 fn measures_table(out: &mut String, names: &[String], runs: &BTreeMap<String, Measures>) {
     out.push_str(
-        "| run | peak uncommanded | final uncommanded | peak uncommanded rate | overshoot | settling (s) | final rate error | final position error | peak torque (N m) | peak demand (N m) | at torque limit (s) |\n",
+        "| run | peak uncommanded | final uncommanded | peak uncommanded rate | overshoot | settling (s) | final rate error | final position error | θ̇ above 1 Hz (RMS) | peak torque (N m) | peak demand (N m) | at torque limit (s) |\n",
     );
-    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for name in names {
         let m = &runs[name];
         let _ = writeln!(
             out,
-            "| {name} | {:.3e} | {:.3e} | {:.3e} | {:.1} % | {} | {:.2e} | {:.2e} | {:.3} | {:.3} | {:.2} |",
+            "| {name} | {:.3e} | {:.3e} | {:.3e} | {:.1} % | {} | {:.2e} | {:.2e} | {:.2e} | {:.3} | {:.3} | {:.2} |",
             m.peak_uncommanded,
-            metric(m, "final_uncommanded").unwrap_or(f64::NAN),
-            metric(m, "peak_uncommanded_rate").unwrap_or(f64::NAN),
+            m.final_uncommanded,
+            m.peak_uncommanded_rate,
             100.0 * m.overshoot,
             fmt_opt(m.settling_time),
             m.final_rate_error,
             m.final_position_error,
+            m.hf_theta_rate_rms,
             m.peak_torque,
             m.peak_torque_demand,
             m.time_at_torque_limit
@@ -156,17 +313,15 @@ fn relative(target: &Path, from: &Path) -> String {
     t.to_string_lossy().replace('\\', "/")
 }
 
-/// Renders every scenario of `scenarios_dir` into `out_dir`, the pairs and the
-/// configurations, and, if `report` is given, writes the report there.
-pub fn figures(
-    scenarios_dir: &Path,
-    out_dir: &Path,
-    report: Option<&Path>,
-    claims_text: &str,
-) -> Result<usize, String> {
-    let claims: Claims =
-        serde_json::from_str(claims_text).map_err(|e| format!("invalid claims file: {e}"))?;
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+/// Every scenario of a directory run to its end: the scenarios, their samples and measures.
+struct Runs {
+    names: Vec<String>,
+    scenarios: BTreeMap<String, Scenario>,
+    traces: BTreeMap<String, Vec<Telemetry>>,
+    measures: BTreeMap<String, Measures>,
+}
+
+fn run_all(scenarios_dir: &Path) -> Result<Runs, String> {
     let mut names: Vec<String> = std::fs::read_dir(scenarios_dir)
         .map_err(|e| format!("cannot read {}: {e}", scenarios_dir.display()))?
         .filter_map(|e| e.ok())
@@ -176,22 +331,71 @@ pub fn figures(
         })
         .collect();
     names.sort_by_key(|n| n.trim_start_matches("fig").parse::<u32>().unwrap_or(u32::MAX));
-    let mut scenarios = BTreeMap::new();
-    let mut traces: BTreeMap<String, Vec<Telemetry>> = BTreeMap::new();
-    let mut runs = BTreeMap::new();
+    let mut runs = Runs {
+        names: names.clone(),
+        scenarios: BTreeMap::new(),
+        traces: BTreeMap::new(),
+        measures: BTreeMap::new(),
+    };
     for name in &names {
         let sc = load_scenario(scenarios_dir, name)?;
         let samples = crate::simulate(Params::default(), &sc).map_err(|e| format!("{name}: {e}"))?;
-        figures::run_figure(out_dir, &sc, &samples)?;
-        runs.insert(name.clone(), measure(&sc, &samples));
-        traces.insert(name.clone(), samples);
-        scenarios.insert(name.clone(), sc);
+        runs.measures.insert(name.clone(), measure(&sc, &Params::default(), &samples));
+        runs.traces.insert(name.clone(), samples);
+        runs.scenarios.insert(name.clone(), sc);
     }
-    let mut count = names.len();
+    Ok(runs)
+}
+
+fn parse_claims(text: &str) -> Result<Claims, String> {
+    rms_core::json::from_str(text).map_err(|e| format!("invalid claims file: {e}"))
+}
+
+/// Every claim judged on the runs of `scenarios_dir`.
+pub fn claims(scenarios_dir: &Path, claims_text: &str) -> Result<Vec<Judged>, String> {
+    let claims = parse_claims(claims_text)?;
+    let runs = run_all(scenarios_dir)?;
+    let mut out = Vec::new();
+    for g in &claims.groups {
+        for c in &g.claims {
+            let (verdict, reason, outcomes) = judge(c, &runs.measures, &claims.words)?;
+            out.push(Judged {
+                report: c.report.clone(),
+                verdict,
+                expected: c.expected,
+                reason,
+                checks: outcomes
+                    .iter()
+                    .map(|o| format!("{} {}", if o.holds { "✓" } else { "✗" }, o.text))
+                    .collect(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Renders every scenario of `scenarios_dir` into `out_dir`, the pairs and the
+/// configurations, and, if `report` is given, writes the report there.
+pub fn figures(
+    scenarios_dir: &Path,
+    out_dir: &Path,
+    report: Option<&Path>,
+    claims_text: &str,
+) -> Result<usize, String> {
+    let claims = parse_claims(claims_text)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let runs = run_all(scenarios_dir)?;
+    for name in &runs.names {
+        figures::run_figure(out_dir, &runs.scenarios[name], &runs.traces[name])?;
+    }
+    let mut count = runs.names.len();
     for group in &claims.groups {
         for [a, b] in &group.pairs {
             let get = |n: &String| {
-                scenarios.get(n).zip(traces.get(n)).ok_or_else(|| format!("claims: no run `{n}` to pair"))
+                runs.scenarios
+                    .get(n)
+                    .zip(runs.traces.get(n))
+                    .ok_or_else(|| format!("claims: no run `{n}` to pair"))
             };
             let (sa, ta) = get(a)?;
             let (sb, tb) = get(b)?;
@@ -204,12 +408,11 @@ pub fn figures(
         count += 1;
     }
     if let Some(report) = report {
-        let text = write_report(&claims, &runs, &scenarios, out_dir, report)?;
+        let text = write_report(&claims, &runs.measures, &runs.scenarios, out_dir, report)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
 }
-
 fn write_report(
     claims: &Claims,
     runs: &BTreeMap<String, Measures>,
@@ -230,7 +433,7 @@ fn write_report(
          at 40 s, torque is the motor torque. The captions of Figs. 11–23 are the report's; those of Figs. 24–41 are \
          not legible in the scanned text, and ours follow the report's style from the cases of its section 5.\n\n",
     );
-    let (mut reproduced, mut total) = (0, 0);
+    let mut tally: BTreeMap<&str, usize> = BTreeMap::new();
     let mut body = String::new();
     body.push_str("## Model diagrams (Figs. 1–9)\n\n| Fig. | Caption | In the code |\n|---|---|---|\n");
     for d in &claims.diagrams {
@@ -266,18 +469,23 @@ fn write_report(
         measures_table(&mut body, &g.runs, runs);
         body.push('\n');
         for claim in &g.claims {
-            let mut ok = true;
-            let mut lines = Vec::new();
-            for check in &claim.checks {
-                let (pass, text) = check.evaluate(runs)?;
-                ok &= pass;
-                lines.push(format!("{} {text}", if pass { "✓" } else { "✗" }));
-            }
-            total += 1;
-            reproduced += usize::from(ok);
-            let verdict = if ok { "**Reproduced.**" } else { "**Not reproduced.**" };
-            let _ = writeln!(body, "- The report: {}\n  {verdict} {}", claim.report, lines.join("; "));
-            if !ok {
+            let (verdict, reason, outcomes) = judge(claim, runs, &claims.words)?;
+            *tally.entry(verdict.label()).or_insert(0) += 1;
+            let lines: Vec<String> =
+                outcomes.iter().map(|o| format!("{} {}", if o.holds { "✓" } else { "✗" }, o.text)).collect();
+            let changed = if verdict == claim.expected {
+                String::new()
+            } else {
+                format!(" (changed: the claims file expects {})", claim.expected.label().to_lowercase())
+            };
+            let _ = writeln!(
+                body,
+                "- The report: {}\n  **{}**{changed}: {reason}. {}",
+                claim.report,
+                verdict.label(),
+                lines.join("; ")
+            );
+            if verdict != Verdict::Reproduced {
                 let analysis = claim
                     .analysis
                     .as_deref()
@@ -287,7 +495,39 @@ fn write_report(
         }
         body.push('\n');
     }
-    let _ = writeln!(out, "**{reproduced} of {total} claims reproduced.**\n");
+    let _ = writeln!(
+        out,
+        "**Of {} claims: {} reproduced, {} partly reproduced, {} not reproduced.**\n",
+        tally.values().sum::<usize>(),
+        tally.get("Reproduced").unwrap_or(&0),
+        tally.get("Partly reproduced").unwrap_or(&0),
+        tally.get("Not reproduced").unwrap_or(&0)
+    );
+    out.push_str(
+        "Verdicts follow one rule: a claim is *reproduced* when every check holds, *partly reproduced* when the \
+         checks of some of the cases it names (a controller, an axis, a run) hold and those of others do not (the \
+         verdict says which), *not reproduced* otherwise. A check compares one measure of a run with another run's, \
+         a value or a parameter, times the factor of the report's word it stands for; two values both under the \
+         measure's resolution, or two runs that both never settle, are a tie (\"less\" then holds). The words and \
+         their factors, stated once:\n\n\
+         | The report's word | Factor | Read as |\n|---|---|---|\n",
+    );
+    for w in &claims.words {
+        let _ = writeln!(out, "| {} | {} | {} |", w.word, w.factor, w.meaning);
+    }
+    if let Some((first, rest)) = claims.changes.split_first() {
+        let _ = writeln!(out, "\n{first}\n");
+        for c in rest {
+            let _ = writeln!(out, "- {c}");
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\n\"The stated measures\" (section 5) are all of: {}. The high-frequency measures are the RMS of θ̇ and of θ \
+         above {} Hz (second-order Butterworth high-pass).\n",
+        STATED_MEASURES.join(", "),
+        rms_core::metrics::HF_CUTOFF
+    );
     out.push_str(&body);
     Ok(out)
 }

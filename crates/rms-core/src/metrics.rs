@@ -1,6 +1,14 @@
-//! The report's section-5 measures of a run: uncommanded motion, transient, steady state,
-//! and torque.
+//! The report's section-5 measures of a run: uncommanded motion (peak and steady-state
+//! position and rate deviation of the uncommanded coordinates), transient (overshoot and
+//! settling time of the commanded rate), steady state (rate and position error of the
+//! commanded coordinate), and torque; and the high-frequency content of the end-effector
+//! orientation.
+//!
+//! Every measure is a magnitude (`≥ 0`): deviations and errors are absolute values. A run
+//! that never settles has `settling_time: None` (and compares as infinitely slow). The
+//! CLI (`rmsim compare`), the report's checks and the coming sweeps all use these names.
 
+use crate::params::Params;
 use crate::scenario::{Axis, Scenario};
 use crate::sim::Telemetry;
 use serde::{Deserialize, Serialize};
@@ -16,6 +24,8 @@ pub struct Deviation {
     pub last: f64,
     /// Peak `|rate − commanded rate|` over the run (rad/s or m/s).
     pub peak_rate: f64,
+    /// `|rate − commanded rate|` at the end of the run (rad/s or m/s).
+    pub last_rate: f64,
 }
 
 /// The section-5 measures of one run.
@@ -30,6 +40,12 @@ pub struct Measures {
     /// Largest peak position deviation of the uncommanded coordinates (rad or m; mixed
     /// units only for Cartesian commands, where each is also given alone).
     pub peak_uncommanded: f64,
+    /// Largest final position deviation of the uncommanded coordinates (rad or m).
+    pub final_uncommanded: f64,
+    /// Largest peak rate deviation of the uncommanded coordinates (rad/s or m/s).
+    pub peak_uncommanded_rate: f64,
+    /// Largest final rate deviation of the uncommanded coordinates (rad/s or m/s).
+    pub final_uncommanded_rate: f64,
     /// Commanded rate level after the rate limits (rad/s or m/s): the largest commanded
     /// rate of the command phase.
     pub commanded_rate: f64,
@@ -38,9 +54,11 @@ pub struct Measures {
     /// Seconds from the command until its rate stays within 5 % of the level around the
     /// commanded rate, during the command phase; `None` if it never settles there.
     pub settling_time: Option<f64>,
-    /// Rate error of the commanded coordinate at the end of the run (rad/s or m/s).
+    /// `|rate − commanded rate|` of the commanded coordinate at the end of the run (rad/s
+    /// or m/s).
     pub final_rate_error: f64,
-    /// Position error of the commanded coordinate at the end of the run (rad or m).
+    /// `|position − commanded position|` of the commanded coordinate at the end of the run
+    /// (rad or m).
     pub final_position_error: f64,
     /// Peak demanded motor torque over all joints, N m.
     pub peak_torque_demand: f64,
@@ -48,6 +66,67 @@ pub struct Measures {
     pub peak_torque: f64,
     /// Seconds during which any joint's torque was at its limit.
     pub time_at_torque_limit: f64,
+    /// Seconds during which any joint's demanded torque exceeded the forward-drive limit
+    /// `T_F` (whether or not the limit is on).
+    pub time_demand_above_t_f: f64,
+    /// RMS of the end-effector orientation rate `θ̇` above [`HF_CUTOFF`], over the run
+    /// (rad/s): its high-frequency oscillation.
+    pub hf_theta_rate_rms: f64,
+    /// RMS of the end-effector orientation `θ` above [`HF_CUTOFF`], over the run (rad).
+    pub hf_theta_rms: f64,
+}
+
+/// Cut-off of the high-frequency measures in Hz: above the commanded motion (a 10 s step or
+/// a ramp, under 0.1 Hz) and below the unloaded arm's first structural mode (about 2 Hz).
+pub const HF_CUTOFF: f64 = 1.0;
+
+/// A second-order Butterworth high-pass filter at [`HF_CUTOFF`] (bilinear transform at
+/// the sample period), started in steady state on its first input, and the running sum of
+/// the squares of its output.
+#[derive(Debug, Clone, Copy)]
+struct HighPassRms {
+    b: [f64; 3],
+    a: [f64; 2],
+    x: [f64; 2],
+    y: [f64; 2],
+    started: bool,
+    sum_squares: f64,
+    count: u64,
+}
+
+impl HighPassRms {
+    fn new(period: f64) -> Self {
+        let w = (std::f64::consts::PI * HF_CUTOFF * period).tan();
+        let r2 = std::f64::consts::SQRT_2;
+        let k = 1.0 / (1.0 + r2 * w + w * w);
+        Self {
+            b: [k, -2.0 * k, k],
+            a: [2.0 * (w * w - 1.0) * k, (1.0 - r2 * w + w * w) * k],
+            x: [0.0; 2],
+            y: [0.0; 2],
+            started: false,
+            sum_squares: 0.0,
+            count: 0,
+        }
+    }
+
+    fn push(&mut self, v: f64) {
+        if !self.started {
+            self.x = [v; 2];
+            self.started = true;
+        }
+        let y = self.b[0] * v + self.b[1] * self.x[0] + self.b[2] * self.x[1]
+            - self.a[0] * self.y[0]
+            - self.a[1] * self.y[1];
+        self.x = [v, self.x[0]];
+        self.y = [y, self.y[0]];
+        self.sum_squares += y * y;
+        self.count += 1;
+    }
+
+    fn rms(&self) -> f64 {
+        if self.count == 0 { 0.0 } else { (self.sum_squares / self.count as f64).sqrt() }
+    }
 }
 
 /// Band around the commanded rate for the settling time, as a fraction of the level.
@@ -65,10 +144,10 @@ fn coordinate(s: &Telemetry, joint: bool, c: usize) -> (f64, f64, f64, f64) {
 
 const NAMES: [&str; 3] = ["θ", "x", "y"];
 
-/// Measures a run of `scenario` from its telemetry (one sample per controller period).
-/// The same as feeding every sample to a [`Measurer`].
-pub fn measure(scenario: &Scenario, samples: &[Telemetry]) -> Measures {
-    let mut m = Measurer::new(scenario);
+/// Measures a run of `scenario` under `params` from its telemetry (one sample per
+/// controller period). The same as feeding every sample to a [`Measurer`].
+pub fn measure(scenario: &Scenario, params: &Params, samples: &[Telemetry]) -> Measures {
+    let mut m = Measurer::new(scenario, params);
     samples.iter().for_each(|s| m.push(s));
     m.finish()
 }
@@ -108,11 +187,15 @@ pub struct Measurer {
     peak_torque_demand: f64,
     peak_torque: f64,
     saturated_samples: u64,
+    t_f: f64,
+    demand_above_samples: u64,
+    hf_rate: HighPassRms,
+    hf_angle: HighPassRms,
 }
 
 impl Measurer {
-    /// A measurer for a run of `scenario`, before its first sample.
-    pub fn new(scenario: &Scenario) -> Self {
+    /// A measurer for a run of `scenario` under `params`, before its first sample.
+    pub fn new(scenario: &Scenario, params: &Params) -> Self {
         let (mode, index) = scenario.command.axis.mode_and_index();
         let joint = mode == crate::command::CommandMode::Joint;
         let name = |c: usize| if joint { format!("joint {}", c + 1) } else { NAMES[c].to_string() };
@@ -126,7 +209,18 @@ impl Measurer {
             end: scenario.command.hold.map_or(f64::INFINITY, |h| start + h),
             uncommanded: (0..3)
                 .filter(|&c| c != index)
-                .map(|c| (c, Deviation { coordinate: name(c), peak: 0.0, last: 0.0, peak_rate: 0.0 }))
+                .map(|c| {
+                    (
+                        c,
+                        Deviation {
+                            coordinate: name(c),
+                            peak: 0.0,
+                            last: 0.0,
+                            peak_rate: 0.0,
+                            last_rate: 0.0,
+                        },
+                    )
+                })
                 .collect(),
             commanded_rate: 0.0,
             peak_rate: [f64::NEG_INFINITY; 2],
@@ -137,6 +231,10 @@ impl Measurer {
             peak_torque_demand: 0.0,
             peak_torque: 0.0,
             saturated_samples: 0,
+            t_f: params.servo.t_f,
+            demand_above_samples: 0,
+            hf_rate: HighPassRms::new(params.numerics.sample_period),
+            hf_angle: HighPassRms::new(params.numerics.sample_period),
         }
     }
 
@@ -147,6 +245,7 @@ impl Measurer {
             d.peak = d.peak.max((p - pr).abs());
             d.peak_rate = d.peak_rate.max((r - rr).abs());
             d.last = (p - pr).abs();
+            d.last_rate = (r - rr).abs();
         }
         if s.t >= self.start && s.t < self.end {
             let (_, r, _, rr) = coordinate(s, self.joint, self.index);
@@ -181,6 +280,9 @@ impl Measurer {
         self.peak_torque_demand = max_abs(self.peak_torque_demand, &s.tau_demand);
         self.peak_torque = max_abs(self.peak_torque, &s.tau);
         self.saturated_samples += u64::from(s.torque_saturated.iter().any(|&b| b));
+        self.demand_above_samples += u64::from(s.tau_demand.iter().any(|t| t.abs() > self.t_f));
+        self.hf_rate.push(s.pose_rate[0]);
+        self.hf_angle.push(s.pose[0]);
         self.last = Some(*s);
     }
 
@@ -201,17 +303,21 @@ impl Measurer {
         };
         let (final_rate_error, final_position_error) = self.last.map_or((0.0, 0.0), |s| {
             let (p, r, pr, rr) = coordinate(&s, self.joint, self.index);
-            (r - rr, p - pr)
+            ((r - rr).abs(), (p - pr).abs())
         });
         let period = match self.first_times {
             [Some(a), Some(b)] => b - a,
             _ => 0.0,
         };
         let uncommanded: Vec<Deviation> = self.uncommanded.into_iter().map(|(_, d)| d).collect();
+        let largest = |f: fn(&Deviation) -> f64| uncommanded.iter().map(f).fold(0.0, f64::max);
         Measures {
             name: self.name,
             axis: self.axis,
-            peak_uncommanded: uncommanded.iter().map(|d| d.peak).fold(0.0, f64::max),
+            peak_uncommanded: largest(|d| d.peak),
+            final_uncommanded: largest(|d| d.last),
+            peak_uncommanded_rate: largest(|d| d.peak_rate),
+            final_uncommanded_rate: largest(|d| d.last_rate),
             uncommanded,
             commanded_rate: self.commanded_rate,
             overshoot,
@@ -221,6 +327,9 @@ impl Measurer {
             peak_torque_demand: self.peak_torque_demand,
             peak_torque: self.peak_torque,
             time_at_torque_limit: self.saturated_samples as f64 * period,
+            time_demand_above_t_f: self.demand_above_samples as f64 * period,
+            hf_theta_rate_rms: self.hf_rate.rms(),
+            hf_theta_rms: self.hf_angle.rms(),
         }
     }
 }
@@ -242,7 +351,7 @@ mod tests {
 
     fn streamed(times: &[f64], rates: &[f64]) -> Option<f64> {
         let sc = Scenario::from_json(include_str!("../../../assets/scenarios/fig13.json")).unwrap();
-        let mut m = Measurer::new(&sc);
+        let mut m = Measurer::new(&sc, &Params::default());
         for (t, r) in times.iter().zip(rates) {
             let mut s = Telemetry { t: *t, ..Telemetry::default() };
             s.pose_rate[0] = *r;

@@ -46,7 +46,7 @@ fn streamed_measures_equal_the_definition_on_ramps_steps_and_negated_commands() 
             let mut sim = Simulation::new(Params::default(), &sc).unwrap();
             let mut samples = Vec::new();
             sim.run_until(sc.duration, |s| samples.push(*s)).unwrap();
-            let m = measure(&sc, &samples);
+            let m = measure(&sc, &Params::default(), &samples);
             let (overshoot, settling) = by_definition(&sc, &samples);
             assert_eq!(m.overshoot, overshoot, "{name} negated {negate}");
             assert_eq!(m.settling_time, settling, "{name} negated {negate}");
