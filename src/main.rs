@@ -37,6 +37,10 @@ enum Command {
         /// Parameter file (JSON); missing fields keep the report's values.
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Link friction, overriding the scenario's: `sticking` or `discontinuous` (the
+        /// report's friction function without stick logic).
+        #[arg(long)]
+        link_friction: Option<String>,
     },
     /// Print the report's section-5 measures for each scenario.
     Compare {
@@ -49,6 +53,9 @@ enum Command {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+        /// Link friction, overriding the scenarios': `sticking` or `discontinuous`.
+        #[arg(long)]
+        link_friction: Option<String>,
     },
     /// Draw every scenario (PNG and SVG), the compared pairs and the configurations, and
     /// optionally write the report beside the report's claims.
@@ -133,6 +140,16 @@ fn load_scenario(path: &Path) -> Result<Scenario, String> {
     Scenario::from_json(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// A scenario file with the link friction overridden where `link_friction` names one.
+fn load_scenario_with(path: &Path, link_friction: Option<&str>) -> Result<Scenario, String> {
+    let mut sc = load_scenario(path)?;
+    if let Some(name) = link_friction {
+        sc.link_friction = serde_json::from_value(serde_json::Value::String(name.to_string()))
+            .map_err(|_| format!("--link-friction `{name}`: must be `sticking` or `discontinuous`"))?;
+    }
+    Ok(sc)
+}
+
 /// Runs a scenario to its end, collecting every sample.
 pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, String> {
     let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
@@ -162,7 +179,12 @@ fn partial_path(out: &Path) -> PathBuf {
 
 /// Runs `scenario` into `out`: rows go to `OUT.partial`, renamed to `out` only when the
 /// run completes; a run that stops or fails leaves its rows there and names the file.
-fn run(scenario_path: &Path, out: &Path, params_path: Option<&Path>) -> Result<(), String> {
+fn run(
+    scenario_path: &Path,
+    out: &Path,
+    params_path: Option<&Path>,
+    link_friction: Option<&str>,
+) -> Result<(), String> {
     let partial = partial_path(out);
     for input in std::iter::once(scenario_path).chain(params_path) {
         if same_file(input, out) || same_file(input, &partial) {
@@ -174,7 +196,7 @@ fn run(scenario_path: &Path, out: &Path, params_path: Option<&Path>) -> Result<(
         }
     }
     let params = load_params(params_path)?;
-    let scenario = load_scenario(scenario_path)?;
+    let scenario = load_scenario_with(scenario_path, link_friction)?;
     let mut sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
     let file = fs::File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
     let mut w = BufWriter::new(file);
@@ -259,11 +281,16 @@ fn measure_run(params: Params, scenario: &Scenario) -> Result<CompareRow, String
 
 /// Prints the measures of each scenario; a run that stops is reported in its row and the
 /// others go on; the exit status then says that some stopped.
-fn compare(scenarios: &[PathBuf], params: Option<&Path>, json: bool) -> Result<(), String> {
+fn compare(
+    scenarios: &[PathBuf],
+    params: Option<&Path>,
+    json: bool,
+    link_friction: Option<&str>,
+) -> Result<(), String> {
     let params = load_params(params)?;
     let mut rows = Vec::new();
     for path in scenarios {
-        let scenario = load_scenario(path)?;
+        let scenario = load_scenario_with(path, link_friction)?;
         rows.push(measure_run(params.clone(), &scenario).map_err(|e| format!("{}: {e}", path.display()))?);
     }
     if json {
@@ -418,8 +445,12 @@ fn judge_claims(scenarios: &Path, text: &str, json: bool) -> Result<(), String> 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, csv, params } => run(scenario, csv, params.as_deref()),
-        Command::Compare { scenarios, params, json } => compare(scenarios, params.as_deref(), *json),
+        Command::Run { scenario, csv, params, link_friction } => {
+            run(scenario, csv, params.as_deref(), link_friction.as_deref())
+        }
+        Command::Compare { scenarios, params, json, link_friction } => {
+            compare(scenarios, params.as_deref(), *json, link_friction.as_deref())
+        }
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }

@@ -408,11 +408,85 @@ pub fn figures(
         count += 1;
     }
     if let Some(report) = report {
-        let text = write_report(&claims, &runs.measures, &runs.scenarios, out_dir, report)?;
+        let mut text = write_report(&claims, &runs.measures, &runs.scenarios, out_dir, report)?;
+        link_friction_section(&mut text, &runs)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
 }
+/// Sub-steps of the finer discontinuous-friction runs of the link-friction section.
+const FINE_SUBSTEPS: u32 = 64;
+
+/// The unloaded runs again with the report's discontinuous link friction, at the default
+/// sub-steps and at [`FINE_SUBSTEPS`], beside the sticking default: the high-frequency θ̇
+/// measure and the transient.
+fn link_friction_section(out: &mut String, runs: &Runs) -> Result<(), String> {
+    let unloaded: Vec<&String> = runs.names.iter().filter(|n| !runs.scenarios[*n].payload).collect();
+    out.push_str(
+        "## The report's link friction\n\nThe report's links have no stick logic (sec. 2.3: \"the friction function without \
+         the logic is used for the links\"); ours stick by default. With `link_friction: discontinuous` (scenario field, \
+         `--link-friction` in `rmsim run` and `compare`, the page's settings) the links get `T_of sgn(θ̇ℓ)` at every \
+         Runge–Kutta stage, with no stick logic and no event location. A discontinuous right-hand side converges only \
+         to first order, so those runs are shown at two step sizes. θ̇ HF is the RMS of θ̇ above 1 Hz (rad/s).\n\n\
+         | run | θ̇ HF, sticking | θ̇ HF, discontinuous | θ̇ HF, discontinuous, 64 sub-steps | overshoot, sticking | overshoot, discontinuous | peak uncommanded, sticking | peak uncommanded, discontinuous |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    // θ̇ HF per run: sticking, discontinuous, discontinuous fine; the largest relative
+    // difference of the transient measures between the frictions.
+    let mut hf: BTreeMap<&str, [f64; 3]> = BTreeMap::new();
+    let (mut overshoot_points, mut peak_relative): (f64, f64) = (0.0, 0.0);
+    for name in unloaded {
+        let mut sc = runs.scenarios[name].clone();
+        sc.link_friction = rms_core::LinkFriction::Discontinuous;
+        let mut fine = Params::default();
+        fine.numerics.substeps = FINE_SUBSTEPS;
+        fine.numerics.substeps_full = FINE_SUBSTEPS;
+        let coarse_m = measure(&sc, &Params::default(), &crate::simulate(Params::default(), &sc)?);
+        let fine_m = measure(&sc, &fine, &crate::simulate(fine.clone(), &sc)?);
+        let m = &runs.measures[name];
+        hf.insert(name, [m.hf_theta_rate_rms, coarse_m.hf_theta_rate_rms, fine_m.hf_theta_rate_rms]);
+        overshoot_points = overshoot_points.max(100.0 * (m.overshoot - coarse_m.overshoot).abs());
+        let (a, b) = (m.peak_uncommanded, coarse_m.peak_uncommanded);
+        peak_relative = peak_relative.max((a - b).abs() / a.max(b).max(f64::MIN_POSITIVE));
+        let _ = writeln!(
+            out,
+            "| {name} | {:.2e} | {:.2e} | {:.2e} | {:.1} % | {:.1} % | {:.3e} | {:.3e} |",
+            m.hf_theta_rate_rms,
+            coarse_m.hf_theta_rate_rms,
+            fine_m.hf_theta_rate_rms,
+            100.0 * m.overshoot,
+            100.0 * coarse_m.overshoot,
+            m.peak_uncommanded,
+            coarse_m.peak_uncommanded
+        );
+    }
+    let (Some(rms), Some(modified)) = (hf.get("fig36"), hf.get("fig37")) else { return Ok(()) };
+    let ratios: Vec<f64> = (0..3).map(|k| modified[k] / rms[k]).collect();
+    let oscillates = ratios[1].max(ratios[2]) > 2.0;
+    let _ = writeln!(
+        out,
+        "\nAbove 1 Hz the modified controller's unloaded θ̇ ramp (fig37) has {:.2} times the θ̇ content of the RMS \
+         controller's (fig36) with the discontinuous friction at the default step, {:.2} times at {FINE_SUBSTEPS} sub-steps, \
+         and {:.2} times with the sticking links (converged). {} Between the two frictions the unloaded runs' overshoots \
+         differ by at most {:.1} percentage points and their peak uncommanded deviations by at most {:.0} %.",
+        ratios[1],
+        ratios[2],
+        ratios[0],
+        if oscillates {
+            "The discontinuous friction makes it oscillate (over twice the RMS controller's): the report's \"high frequency \
+             oscillation in θ̇\" is consistent with that friction's numerical oscillation."
+        } else {
+            "The discontinuous friction does not make it oscillate (under twice the RMS controller's, the factor of \
+             \"exhibits a high frequency oscillation\"): the oscillation the report saw is not the numerical oscillation of \
+             that friction as integrated here (classical Runge–Kutta, fixed steps); the report's own integrator, which it \
+             does not name, remains a candidate."
+        },
+        overshoot_points,
+        100.0 * peak_relative
+    );
+    Ok(())
+}
+
 fn write_report(
     claims: &Claims,
     runs: &BTreeMap<String, Measures>,

@@ -400,6 +400,23 @@ impl SimApp {
             ui.selectable_value(&mut s.fidelity, Fidelity::Simplified, "Simplified");
             ui.selectable_value(&mut s.fidelity, Fidelity::Full, "Full");
         });
+        ui.horizontal(|ui| {
+            ui.label("link friction");
+            ui.selectable_value(&mut s.link_friction, rms_core::LinkFriction::Sticking, "sticking")
+                .on_hover_text(
+                    "Links stick at rest until the torque on them exceeds the breakaway level (default).",
+                );
+            let r = ui
+                .selectable_value(
+                    &mut s.link_friction,
+                    rms_core::LinkFriction::Discontinuous,
+                    "discontinuous",
+                )
+                .on_hover_text(
+                    "As the report has it: T_of sgn(rate), no stick logic (chatters about zero rate).",
+                );
+            self.mark("link_friction_discontinuous", &r);
+        });
         let r = ui.checkbox(&mut s.torque_limit, "torque limit");
         self.mark("torque_limit", &r);
         let r = ui.checkbox(&mut s.payload, "payload");

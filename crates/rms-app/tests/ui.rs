@@ -103,3 +103,18 @@ fn a_bad_replay_file_is_reported_and_changes_nothing() {
         h.state().errors()
     );
 }
+
+#[test]
+fn choosing_the_reports_discontinuous_link_friction_reaches_the_simulation() {
+    let mut h = harness();
+    wait(&mut h, "the first status", |a| a.status().is_some());
+    assert_eq!(h.state().status().unwrap().settings.link_friction, rms_core::LinkFriction::Sticking);
+    h.get_by_label("discontinuous").click();
+    wait(&mut h, "discontinuous link friction", |a| {
+        a.status().unwrap().settings.link_friction == rms_core::LinkFriction::Discontinuous
+    });
+    h.get_by_label("sticking").click();
+    wait(&mut h, "sticking again", |a| {
+        a.status().unwrap().settings.link_friction == rms_core::LinkFriction::Sticking
+    });
+}

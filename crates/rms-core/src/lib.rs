@@ -41,7 +41,7 @@ pub mod sim;
 pub mod spring;
 
 pub use command::{CommandMode, OperatorCommand, Profile};
-pub use controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains};
+pub use controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction};
 pub use filters::TachFilterKind;
 pub use metrics::{Measurer, Measures, measure};
 pub use params::{ParamError, Params};

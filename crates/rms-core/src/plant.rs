@@ -18,7 +18,7 @@
 //! false` keeps the older scheme instead: modes taken afresh at every Runge–Kutta stage
 //! and the stick logic applied between sub-steps (first order in the step at each event).
 
-use crate::controller::{ControlSettings, ControllerKind};
+use crate::controller::{ControlSettings, ControllerKind, LinkFriction};
 use crate::dynamics::ArmInertia;
 use crate::filters::TachFilter;
 use crate::friction::Friction;
@@ -410,6 +410,12 @@ impl<'a> PlantContext<'a> {
         let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &x.qld);
         let drive = out.tau_gear * s.n - h;
         let friction = self.link_friction();
+        if self.settings.link_friction == LinkFriction::Discontinuous {
+            // No link modes and no link guards: the friction follows the stage's own rate.
+            let f = Vector3::from_fn(|j, _| friction.torque(x.qld[j]));
+            rate.qld = solve_spd3(&m, &(drive - f));
+            return Stage { rate, out, modes, guards, mass_diagonal: m.diagonal() };
+        }
         let links = match held {
             Some(held) => held_links(&m, &drive, &x.qld, &friction, held),
             None => link_accelerations(&m, &drive, &x.qld, &friction),

@@ -4,7 +4,7 @@
 //! profile, timing), the controller and its gains, fidelity, torque limit and duration.
 
 use crate::command::{CommandMode, OperatorCommand, Profile};
-use crate::controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains};
+use crate::controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction};
 use crate::filters::TachFilterKind;
 use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
@@ -158,6 +158,9 @@ pub struct Scenario {
     /// High-frequency filter (default `H`).
     #[serde(default)]
     pub filter: TachFilterKind,
+    /// How the links' friction acts (default sticking; `discontinuous` as the report has it).
+    #[serde(default)]
+    pub link_friction: LinkFriction,
     /// Duration in s.
     pub duration: f64,
 }
@@ -216,6 +219,7 @@ impl Scenario {
             fidelity: self.fidelity,
             torque_limit: self.torque_limit,
             payload: self.payload,
+            link_friction: self.link_friction,
             ..ControlSettings::default()
         }
     }

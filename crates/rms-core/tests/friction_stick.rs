@@ -68,3 +68,30 @@ fn a_released_motor_comes_to_rest_without_chatter() {
     assert_eq!(sim.telemetry().qmd, [0.0; 3]);
     assert!(sim.telemetry().tau_gear.iter().all(|t| t.abs() <= s.t_mf));
 }
+
+/// The report's link friction (`LinkFriction::Discontinuous`): no stick logic, so a link
+/// under a torque below its friction level is not held; it chatters about zero rate, the
+/// rate bounded by what one sub-step of friction and drive can change (the report's
+/// "insignificant numerical oscillations"), and barely moves.
+#[test]
+fn the_reports_discontinuous_link_friction_chatters_where_sticking_holds() {
+    let s = ServoParams::default();
+    let d = deflection_for(0.9 * s.t_mf);
+    let mut scenario = coasting(true, [d, -d, d], 5.0);
+    scenario.link_friction = rms_core::LinkFriction::Discontinuous;
+    let mut sim = Simulation::new(Params::default(), &scenario).unwrap();
+    let first = *sim.telemetry();
+    let (mut moving, mut peak_rate) = (0, 0.0_f64);
+    sim.run_until(5.0, |t| {
+        moving += usize::from(t.qld.iter().any(|v| *v != 0.0));
+        peak_rate = t.qld.iter().fold(peak_rate, |m, v| m.max(v.abs()));
+    })
+    .unwrap();
+    let t = sim.telemetry();
+    assert!(moving > 100, "the links are never held: {moving} samples moving");
+    assert!(peak_rate > 0.0 && peak_rate < 1e-5, "chatter bounded: peak link rate {peak_rate:e} rad/s");
+    let drift = t.ql.iter().zip(&first.ql).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(drift < 1e-5, "the links barely move: {drift:e} rad");
+    // The motors keep their own stick logic.
+    assert_eq!(t.qmd, [0.0; 3]);
+}

@@ -37,6 +37,23 @@ pub enum ControllerKind {
     Off,
 }
 
+/// How the links' output friction `T_of` acts (sec. 2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LinkFriction {
+    /// Sliding friction on a moving link; a link at rest sticks until the torque on it
+    /// exceeds the breakaway level (the stick logic of Figs. 6–7), its stops and breakaways
+    /// located inside the sub-steps (default).
+    #[default]
+    Sticking,
+    /// As the report has it: "the friction function without the logic is used for the
+    /// links", `T_of sgn(θ̇ℓ)` (zero at exactly zero rate), evaluated at every Runge–Kutta
+    /// stage, with no stick logic and no event location. A discontinuous right-hand side:
+    /// it chatters about zero rate ("only insignificant numerical oscillations can occur")
+    /// and converges only to first order, so it is exempt from the 1e-6 rad bar.
+    Discontinuous,
+}
+
 /// Model fidelity (sec. 2.3–2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -75,6 +92,8 @@ pub struct ControlSettings {
     pub friction_compensation: FrictionCompensation,
     /// Form of the inverse spring in (49) (default as printed).
     pub inverse_spring: InverseSpringForm,
+    /// How the links' friction acts (default sticking).
+    pub link_friction: LinkFriction,
 }
 
 impl Default for ControlSettings {
@@ -89,6 +108,7 @@ impl Default for ControlSettings {
             brake: false,
             friction_compensation: FrictionCompensation::Measured,
             inverse_spring: InverseSpringForm::Printed,
+            link_friction: LinkFriction::Sticking,
         }
     }
 }

@@ -11,6 +11,7 @@
 //! it sticks if friction can hold it and reverses otherwise.
 
 use super::{Guard, PlantContext, PlantState, Sign, Stage};
+use crate::controller::LinkFriction;
 
 /// Most events located within one sub-step; the rest of a sub-step with more is
 /// integrated in the modes of the last one, with the stick logic of the unlocated scheme
@@ -235,9 +236,12 @@ impl PlantContext<'_> {
         let motor_reach = (h * self.motor_friction().breakaway / p.servo.jm).max(p.friction.motor_band);
         let link_breakaway = self.link_friction().breakaway;
         let motors = std::array::from_fn(|j| x.qmd[j] != 0.0 && x.qmd[j].abs() <= motor_reach);
+        let sticking = self.settings.link_friction == LinkFriction::Sticking;
         let links = std::array::from_fn(|j| {
             let v = x.qld[j];
-            v != 0.0 && v.abs() <= (h * link_breakaway / stage.mass_diagonal[j]).max(p.friction.link_band)
+            sticking
+                && v != 0.0
+                && v.abs() <= (h * link_breakaway / stage.mass_diagonal[j]).max(p.friction.link_band)
         });
         let rates = x.qmd;
         // Held, and with a margin that stops the motor within the step.
@@ -252,7 +256,8 @@ impl PlantContext<'_> {
         let f = &self.params.friction;
         let stopped = |v0: f64, v1: f64, band: f64| v1 != 0.0 && (v0 * v1 <= 0.0 || v1.abs() < band);
         let motors = std::array::from_fn(|j| stopped(before.qmd[j], x.qmd[j], f.motor_band));
-        let links = std::array::from_fn(|j| stopped(before.qld[j], x.qld[j], f.link_band));
+        let sticking = self.settings.link_friction == LinkFriction::Sticking;
+        let links = std::array::from_fn(|j| sticking && stopped(before.qld[j], x.qld[j], f.link_band));
         self.stop_where_held(x, motors, links, |_, _| true);
     }
 
