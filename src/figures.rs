@@ -15,16 +15,30 @@ struct Series {
     points: Vec<(f64, f64)>,
 }
 
-/// One panel: a title and its lines.
+/// One panel: what it shows, the unit of its values, and its lines.
 struct Panel {
-    title: String,
+    name: String,
+    /// SI unit of the values (`rad`, `m`, `rad/s`, `m/s`, `N m`): small values are drawn in
+    /// milli-units (`mrad`, `mm`, `mrad/s`, `mm/s`) so that the ticks read at a glance.
+    unit: &'static str,
     series: Vec<Series>,
+}
+
+/// Where a panel was drawn, in pixels of the figure: its plot area and its legend strip,
+/// each `[x0, x1, y0, y1]` (ends exclusive).
+#[derive(Debug, Clone, Copy)]
+// Read by the clipping test.
+#[cfg_attr(not(test), allow(dead_code))]
+struct PanelLayout {
+    plot: [i32; 4],
+    legend: [i32; 4],
 }
 
 const ACTUAL: RGBColor = RGBColor(31, 119, 180);
 const OTHER: RGBColor = RGBColor(230, 120, 20);
 const COMMAND: RGBColor = RGBColor(20, 20, 20);
 const LIMIT: RGBColor = RGBColor(200, 30, 30);
+const BAND: RGBColor = RGBColor(40, 150, 60);
 const COORDS: [&str; 3] = ["θ", "x", "y"];
 const RATE_UNITS: [&str; 3] = ["rad/s", "m/s", "m/s"];
 const POSE_UNITS: [&str; 3] = ["rad", "m", "m"];
@@ -59,8 +73,8 @@ fn line(
     }
 }
 
-/// The limit lines `±T` of joint `j`, if the torque limit was on.
-fn limit_lines(samples: &[Telemetry], j: usize) -> Vec<Series> {
+/// The limit lines `±T` of joint `j`, if the torque limit was on, labelled `label`.
+fn limit_lines(samples: &[Telemetry], j: usize, label: &str) -> Vec<Series> {
     if samples.iter().any(|s| s.tau_limit[j] == 0.0) {
         return Vec::new();
     }
@@ -68,13 +82,27 @@ fn limit_lines(samples: &[Telemetry], j: usize) -> Vec<Series> {
         .into_iter()
         .enumerate()
         .map(|(i, sign)| {
-            let label = if i == 0 { "limit" } else { "" };
+            let label = if i == 0 { label } else { "" };
             line(samples, label, LIMIT, true, move |s| sign * s.tau_limit[j])
         })
         .collect()
 }
 
-/// The four rows of panels for one run, or for two runs compared (`other` drawn in orange).
+/// The backlash band `±Δ` over the run's time.
+fn band_lines(samples: &[Telemetry], backlash: f64) -> Vec<Series> {
+    [1.0, -1.0]
+        .into_iter()
+        .enumerate()
+        .map(|(i, sign)| {
+            let label = if i == 0 { "backlash ±Δ" } else { "" };
+            line(samples, label, BAND, true, move |_| sign * backlash)
+        })
+        .collect()
+}
+
+/// The five rows of panels for one run, or for two runs compared (`other` drawn in orange):
+/// end-effector rates, uncommanded deviations, joint rates, motor torques with their
+/// limits, gear deflections with the backlash band.
 fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &str) -> Vec<Panel> {
     let mut out = Vec::new();
     for c in 0..3 {
@@ -84,7 +112,7 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
         }
         series.push(line(run, run_label, ACTUAL, false, move |s| s.pose_rate[c]));
         series.push(line(run, "commanded", COMMAND, true, move |s| s.pose_rate_ref[c]));
-        out.push(Panel { title: format!("{} rate ({})", COORDS[c], RATE_UNITS[c]), series });
+        out.push(Panel { name: format!("{} rate", COORDS[c]), unit: RATE_UNITS[c], series });
     }
     for c in 0..3 {
         let mut series = Vec::new();
@@ -92,7 +120,7 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
             series.push(line(o, label, OTHER, false, move |s| s.pose[c] - s.pose_ref[c]));
         }
         series.push(line(run, run_label, ACTUAL, false, move |s| s.pose[c] - s.pose_ref[c]));
-        out.push(Panel { title: format!("{} − commanded ({})", COORDS[c], POSE_UNITS[c]), series });
+        out.push(Panel { name: format!("{} − commanded", COORDS[c]), unit: POSE_UNITS[c], series });
     }
     for j in 0..3 {
         let series = match other {
@@ -105,7 +133,7 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
                 line(run, "link", ACTUAL, false, move |s| s.qld[j]),
             ],
         };
-        out.push(Panel { title: format!("joint {} rates (rad/s)", j + 1), series });
+        out.push(Panel { name: format!("joint {} rates", j + 1), unit: "rad/s", series });
     }
     for j in 0..3 {
         let mut series = Vec::new();
@@ -113,8 +141,37 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
             series.push(line(o, label, OTHER, false, move |s| s.tau[j]));
         }
         series.push(line(run, run_label, ACTUAL, false, move |s| s.tau[j]));
-        series.extend(limit_lines(run, j));
-        out.push(Panel { title: format!("motor torque {} (N m)", j + 1), series });
+        let own = limit_lines(run, j, &format!("limit, {run_label}"));
+        let theirs =
+            other.map(|(label, o)| limit_lines(o, j, &format!("limit, {label}"))).unwrap_or_default();
+        match (own.is_empty(), theirs.is_empty()) {
+            // The same limit for both runs: drawn once.
+            (false, false) if own[0].points == theirs[0].points => {
+                series.extend(own.into_iter().enumerate().map(|(i, mut s)| {
+                    s.label = if i == 0 { "limit".into() } else { String::new() };
+                    s
+                }))
+            }
+            _ if other.is_none() => series.extend(own.into_iter().enumerate().map(|(i, mut s)| {
+                s.label = if i == 0 { "limit".into() } else { String::new() };
+                s
+            })),
+            _ => {
+                series.extend(own);
+                series.extend(theirs);
+            }
+        }
+        out.push(Panel { name: format!("motor torque {}", j + 1), unit: "N m", series });
+    }
+    let backlash = Params::default().servo.backlash;
+    for j in 0..3 {
+        let mut series = Vec::new();
+        if let Some((label, o)) = other {
+            series.push(line(o, label, OTHER, false, move |s| s.gear_deflection[j]));
+        }
+        series.push(line(run, run_label, ACTUAL, false, move |s| s.gear_deflection[j]));
+        series.extend(band_lines(run, backlash));
+        out.push(Panel { name: format!("gear deflection {} (motor side)", j + 1), unit: "rad", series });
     }
     out
 }
@@ -132,77 +189,120 @@ fn y_range(panel: &Panel) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The scale and unit a panel's values are drawn in: milli-units where every value is
+/// under 0.5 of the SI unit (and the unit has a milli form).
+fn display_unit(panel: &Panel) -> (f64, String) {
+    let largest = panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1.abs())).fold(0.0, f64::max);
+    match panel.unit {
+        "rad" | "m" | "rad/s" | "m/s" if largest < 0.5 => (1e3, format!("m{}", panel.unit)),
+        unit => (1.0, unit.to_string()),
+    }
+}
+
+/// Height in pixels of a panel's caption and legend strip, above its plot.
+const PANEL_HEAD: u32 = 40;
+
 fn draw_panels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    subtitle: &str,
+    subtitles: &[String],
     panels: &[Panel],
     duration: f64,
-) -> Result<(), String> {
+    segmented: bool,
+) -> Result<Vec<PanelLayout>, String> {
     root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(70);
+    let (head, body) = root.split_vertically(44 + 22 * subtitles.len() as u32);
     head.draw_text(title, &("sans-serif", 26).into_font().color(&BLACK), (20, 10)).map_err(err)?;
-    head.draw_text(subtitle, &("sans-serif", 16).into_font().color(&RGBColor(80, 80, 80)), (20, 44))
-        .map_err(err)?;
-    for (area, panel) in body.split_evenly((4, 3)).iter().zip(panels) {
+    for (i, subtitle) in subtitles.iter().enumerate() {
+        let y = 44 + 22 * i as i32;
+        head.draw_text(subtitle, &("sans-serif", 16).into_font().color(&RGBColor(80, 80, 80)), (20, y))
+            .map_err(err)?;
+    }
+    let rows = panels.len().div_ceil(3);
+    let mut layouts = Vec::new();
+    for (area, panel) in body.split_evenly((rows, 3)).iter().zip(panels) {
+        let (scale, unit) = display_unit(panel);
         let (lo, hi) = y_range(panel);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&panel.title, ("sans-serif", 16))
+        let (lo, hi) = (lo * scale, hi * scale);
+        let (strip, plot_area) = area.split_vertically(PANEL_HEAD);
+        let mut chart = ChartBuilder::on(&plot_area)
             .margin(8)
+            .margin_top(2)
             .x_label_area_size(28)
-            .y_label_area_size(70)
+            .y_label_area_size(62)
             .build_cartesian_2d(0.0..duration, lo..hi)
             .map_err(err)?;
+        // Tick labels with as many decimals as the tick spacing needs, no exponents.
+        let step = (hi - lo) / 8.0;
+        let decimals = if step > 0.0 { (-step.log10().floor()).max(0.0) as usize } else { 0 };
         chart
             .configure_mesh()
             .x_desc("t (s)")
             .label_style(("sans-serif", 12))
             .y_label_formatter(&|v| {
-                if v.abs() < 1e-12 * (hi - lo).abs().max(f64::MIN_POSITIVE) * 1e6 {
+                let text = format!("{v:.decimals$}");
+                if text.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
                     "0".into()
                 } else {
-                    format!("{v:.2e}")
+                    text
                 }
             })
             .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(225, 225, 225))
             .draw()
             .map_err(err)?;
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
         for s in &panel.series {
             let style = ShapeStyle::from(&s.color).stroke_width(if s.dashed { 1 } else { 2 });
-            let drawn = if s.dashed {
+            let points: Vec<(f64, f64)> = s.points.iter().map(|&(t, v)| (t, v * scale)).collect();
+            if s.dashed {
+                chart.draw_series(DashedLineSeries::new(points, 6, 4, style)).map_err(err)?;
+            } else if segmented {
+                // Segment by segment: the bitmap backend's thick polyline mitres its joins
+                // without limit, overshooting sharp turns far beyond the data and the plot.
                 chart
-                    .draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style))
-                    .map_err(err)?
+                    .draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))
+                    .map_err(err)?;
             } else {
-                chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(err)?
-            };
-            if !s.label.is_empty() {
-                let color = s.color;
-                drawn
-                    .label(&s.label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+                // SVG renderers limit the mitre (a polyline is also far smaller).
+                chart.draw_series(LineSeries::new(points, style)).map_err(err)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
+        // Caption and legend above the plot, never over the data.
+        let (sx, sy) = strip.get_pixel_range();
+        let caption = format!("{} ({unit})", panel.name);
+        strip
+            .draw_text(&caption, &("sans-serif", 15).into_font().color(&BLACK), (xs.start - sx.start, 2))
             .map_err(err)?;
+        let mut x = xs.start - sx.start;
+        let legend_y = 24;
+        for s in panel.series.iter().filter(|s| !s.label.is_empty()) {
+            let style = ShapeStyle::from(&s.color).stroke_width(2);
+            strip
+                .draw(&PathElement::new(vec![(x, legend_y + 6), (x + 18, legend_y + 6)], style))
+                .map_err(err)?;
+            let font = ("sans-serif", 12).into_font().color(&BLACK);
+            strip.draw_text(&s.label, &font, (x + 22, legend_y)).map_err(err)?;
+            let width =
+                strip.estimate_text_size(&s.label, &font).map_or(8 * s.label.len() as u32, |(w, _)| w);
+            x += 22 + width as i32 + 14;
+        }
+        layouts.push(PanelLayout {
+            plot: [xs.start, xs.end, ys.start, ys.end],
+            legend: [sx.start, sx.end, sy.start, sy.end],
+        });
     }
-    root.present().map_err(err)
+    root.present().map_err(err)?;
+    Ok(layouts)
 }
 
-const SIZE: (u32, u32) = (1350, 1100);
+const SIZE: (u32, u32) = (1350, 1400);
 
 /// Figure of one run: `DIR/NAME.png` and `.svg`.
 pub fn run_figure(dir: &Path, scenario: &Scenario, samples: &[Telemetry]) -> Result<(), String> {
     register_font();
     let panels = panels(samples, None, "actual");
-    let subtitle = describe(scenario);
+    let subtitle = [describe(scenario)];
     let png = dir.join(format!("{}.png", scenario.name));
     let svg = dir.join(format!("{}.svg", scenario.name));
     draw_panels(
@@ -211,6 +311,7 @@ pub fn run_figure(dir: &Path, scenario: &Scenario, samples: &[Telemetry]) -> Res
         &subtitle,
         &panels,
         scenario.duration,
+        true,
     )?;
     draw_panels(
         &SVGBackend::new(&svg, SIZE).into_drawing_area(),
@@ -218,7 +319,9 @@ pub fn run_figure(dir: &Path, scenario: &Scenario, samples: &[Telemetry]) -> Res
         &subtitle,
         &panels,
         scenario.duration,
+        false,
     )
+    .map(|_| ())
 }
 
 /// Figure comparing two runs on shared axes: `DIR/A_vs_B.png` and `.svg`.
@@ -232,7 +335,10 @@ pub fn pair_figure(
     let label_b = controller_label(b.0);
     let panels = panels(b.1, Some((&label_a, a.1)), &label_b);
     let title = format!("{} against {}", b.0.title, label_a);
-    let subtitle = format!("{} (orange) and {} (blue); {}", a.0.name, b.0.name, describe(b.0));
+    let subtitle = [
+        format!("{} (orange): {}", a.0.name, describe(a.0)),
+        format!("{} (blue): {}", b.0.name, describe(b.0)),
+    ];
     let stem = format!("{}_vs_{}", a.0.name, b.0.name);
     let duration = a.0.duration.max(b.0.duration);
     draw_panels(
@@ -241,6 +347,7 @@ pub fn pair_figure(
         &subtitle,
         &panels,
         duration,
+        true,
     )?;
     draw_panels(
         &SVGBackend::new(&dir.join(format!("{stem}.svg")), SIZE).into_drawing_area(),
@@ -248,7 +355,9 @@ pub fn pair_figure(
         &subtitle,
         &panels,
         duration,
+        false,
     )
+    .map(|_| ())
 }
 
 fn controller_label(s: &Scenario) -> String {
@@ -366,4 +475,84 @@ fn draw_configuration<DB: DrawingBackend>(
     );
     root.draw_text(&text, &("sans-serif", 15).into_font().color(&BLACK), (80, 672)).map_err(err)?;
     root.present().map_err(err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A figure drawn in memory: its RGB pixels and where its panels are.
+    fn rendered(panels: &[Panel], subtitles: &[String], duration: f64) -> (Vec<u8>, Vec<PanelLayout>) {
+        register_font();
+        let mut pixels = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+        let layouts = {
+            let root = BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area();
+            draw_panels(&root, "test", subtitles, panels, duration, true).unwrap()
+        };
+        (pixels, layouts)
+    }
+
+    fn run(text: &str) -> (Scenario, Vec<Telemetry>) {
+        let sc = Scenario::from_json(text).unwrap();
+        let samples = crate::simulate(Params::default(), &sc).unwrap();
+        (sc, samples)
+    }
+
+    /// Pixels of the series' colours outside every plot area and legend strip (a stroke
+    /// of 2 px may reach one pixel beyond the plot's edge).
+    fn strays(pixels: &[u8], layouts: &[PanelLayout]) -> (usize, usize) {
+        let inside = |r: &[i32; 4], x: i32, y: i32, slack: i32| {
+            x >= r[0] - slack && x < r[1] + slack && y >= r[2] - slack && y < r[3] + slack
+        };
+        let (mut series, mut stray) = (0, 0);
+        for (i, rgb) in pixels.chunks(3).enumerate() {
+            let c = RGBColor(rgb[0], rgb[1], rgb[2]);
+            if c != ACTUAL && c != OTHER {
+                continue;
+            }
+            series += 1;
+            let (x, y) = ((i as u32 % SIZE.0) as i32, (i as u32 / SIZE.0) as i32);
+            if !layouts.iter().any(|l| inside(&l.plot, x, y, 1) || inside(&l.legend, x, y, 0)) {
+                stray += 1;
+            }
+        }
+        (series, stray)
+    }
+
+    #[test]
+    fn series_lines_stay_inside_their_plot_areas() {
+        // Runs with sharp spikes: the unloaded ẋ ramp into the singularity, and the
+        // unloaded θ̇ ramps compared (once drawn far over their titles and neighbours).
+        let (sc38, s38) = run(include_str!("../assets/scenarios/fig38.json"));
+        let (_, s36) = run(include_str!("../assets/scenarios/fig36.json"));
+        let (_, s37) = run(include_str!("../assets/scenarios/fig37.json"));
+        for (name, panels) in [
+            ("fig38", panels(&s38, None, "actual")),
+            ("fig36_vs_fig37", panels(&s37, Some(("RMS", &s36)), "modified")),
+        ] {
+            let (pixels, layouts) = rendered(&panels, &[describe(&sc38)], sc38.duration);
+            assert_eq!(layouts.len(), 15);
+            let (series, stray) = strays(&pixels, &layouts);
+            assert!(series > 20_000, "{name}: only {series} series pixels drawn");
+            assert_eq!(stray, 0, "{name}: {stray} series pixels outside the plot areas");
+        }
+    }
+
+    #[test]
+    fn small_values_are_drawn_in_milli_units() {
+        let panel = |v: f64, unit| Panel {
+            name: "p".into(),
+            unit,
+            series: vec![Series {
+                label: String::new(),
+                color: ACTUAL,
+                dashed: false,
+                points: vec![(0.0, v)],
+            }],
+        };
+        assert_eq!(display_unit(&panel(0.0035, "rad/s")), (1e3, "mrad/s".to_string()));
+        assert_eq!(display_unit(&panel(0.02, "m")), (1e3, "mm".to_string()));
+        assert_eq!(display_unit(&panel(3.0, "rad")), (1.0, "rad".to_string()));
+        assert_eq!(display_unit(&panel(0.2, "N m")), (1.0, "N m".to_string()));
+    }
 }
