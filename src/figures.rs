@@ -50,7 +50,7 @@ fn err(e: impl std::fmt::Debug) -> String {
 }
 
 /// Registers the bundled font once, under the family name the figures use.
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");

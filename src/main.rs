@@ -4,7 +4,8 @@
 //! - `rmsim compare SCENARIO…` prints the report's section-5 measures of each run;
 //! - `rmsim bench` prints steps per second and the multiple of real time;
 //! - `rmsim soak` flies every controller for hours with random input;
-//! - `rmsim claims` judges the report's claims on our runs.
+//! - `rmsim claims` judges the report's claims on our runs;
+//! - `rmsim sweep` maps a measure over two gains.
 
 use clap::{Parser, Subcommand};
 use rms_core::{Fidelity, Measurer, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
@@ -17,6 +18,7 @@ use std::time::Instant;
 mod figures;
 mod report;
 mod soak;
+mod sweep;
 
 #[derive(Parser)]
 #[command(name = "rmsim", version, about = "Flexible-joint Shuttle RMS arm simulator (NASA-CR-188176)")]
@@ -56,6 +58,40 @@ enum Command {
         /// Link friction, overriding the scenarios': `sticking` or `discontinuous`.
         #[arg(long)]
         link_friction: Option<String>,
+        /// Also write the measures as CSV: `run`, the measure columns of `sweep`, `stopped`.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+    /// Sweep two of the modified controller's gains over a grid, every cell a full run of
+    /// the scenario, on every core: the measures as CSV, and a heat map.
+    Sweep {
+        /// Scenario file (JSON) with the modified controller; the two gains not swept keep
+        /// its values.
+        scenario: PathBuf,
+        /// Horizontal axis: `GAIN=LO:HI:N`, GAIN one of kp_link, kv_link, kp_motor, kv_motor.
+        #[arg(long)]
+        x: String,
+        /// Vertical axis: `GAIN=LO:HI:N`.
+        #[arg(long)]
+        y: String,
+        /// Space the x values logarithmically.
+        #[arg(long)]
+        log_x: bool,
+        /// Space the y values logarithmically.
+        #[arg(long)]
+        log_y: bool,
+        /// Output CSV: the two gains, the measures, `stopped`.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Heat map (PNG) of `--metric`.
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// The measure of the heat map.
+        #[arg(long, default_value = "peak_uncommanded")]
+        metric: String,
+        /// Parameter file (JSON).
+        #[arg(long)]
+        params: Option<PathBuf>,
     },
     /// Draw every scenario (PNG and SVG), the compared pairs and the configurations, and
     /// optionally write the report beside the report's claims.
@@ -286,6 +322,7 @@ fn compare(
     params: Option<&Path>,
     json: bool,
     link_friction: Option<&str>,
+    csv_out: Option<&Path>,
 ) -> Result<(), String> {
     let params = load_params(params)?;
     let mut rows = Vec::new();
@@ -297,6 +334,17 @@ fn compare(
         println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?);
     } else {
         print_table(&rows);
+    }
+    if let Some(out) = csv_out {
+        let mut text = format!("run,{},stopped\n", sweep::MEASURE_COLUMNS.join(","));
+        for r in &rows {
+            text.push_str(&format!(
+                "{},{}\n",
+                r.measures.name,
+                sweep::measure_fields(&r.measures, r.stopped.as_ref())
+            ));
+        }
+        fs::write(out, text).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     }
     match rows.iter().filter(|r| r.stopped.is_some()).count() {
         0 => Ok(()),
@@ -448,9 +496,20 @@ fn main() -> ExitCode {
         Command::Run { scenario, csv, params, link_friction } => {
             run(scenario, csv, params.as_deref(), link_friction.as_deref())
         }
-        Command::Compare { scenarios, params, json, link_friction } => {
-            compare(scenarios, params.as_deref(), *json, link_friction.as_deref())
+        Command::Compare { scenarios, params, json, link_friction, csv } => {
+            compare(scenarios, params.as_deref(), *json, link_friction.as_deref(), csv.as_deref())
         }
+        Command::Sweep { scenario, x, y, log_x, log_y, csv, png, metric, params } => (|| {
+            sweep::sweep(sweep::Sweep {
+                scenario: load_scenario(scenario)?,
+                params: load_params(params.as_deref())?,
+                x: sweep::GainAxis::parse(x, *log_x)?,
+                y: sweep::GainAxis::parse(y, *log_y)?,
+                metric: metric.clone(),
+                csv,
+                png: png.as_deref(),
+            })
+        })(),
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }

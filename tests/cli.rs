@@ -194,3 +194,78 @@ fn a_short_soak_runs_every_controller_to_its_end_with_flat_memory() {
     assert_eq!(text.matches("ran to the end").count(), 8, "{text}");
     assert!(text.contains("resident memory"), "{text}");
 }
+
+/// The CSV rows of a file, split into fields.
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn a_sweep_cell_is_the_compare_run_of_its_gains_to_the_last_digit() {
+    let csv = tmp("sweep.csv");
+    let png = tmp("sweep.png");
+    let o = rmsim(&[
+        "sweep",
+        "assets/scenarios/fig14.json",
+        "--x",
+        "kp_motor=1:4:2",
+        "--y",
+        "kv_link=1:4.5:2",
+        "--log-x",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = csv_rows(&csv);
+    assert_eq!(
+        rows[0].join(","),
+        "kp_motor,kv_link,peak_uncommanded,final_uncommanded,peak_uncommanded_rate,overshoot,settling_time,\
+         final_rate_error,final_position_error,peak_torque,peak_torque_demand,time_at_torque_limit,stopped"
+    );
+    assert_eq!(rows.len(), 5, "2 × 2 cells");
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // The last cell, kp_motor = 4 and kv_link = 4.5, is fig14's own gains but for kp_link
+    // and kv_motor, which stay fig14's: Gain 2 itself.
+    let last = rows.last().unwrap();
+    assert_eq!((last[0].as_str(), last[1].as_str()), ("4", "4.5"));
+    let compare_csv = tmp("compare.csv");
+    let o = rmsim(&["compare", "assets/scenarios/fig14.json", "--csv", compare_csv.to_str().unwrap()]);
+    assert!(o.status.success());
+    let compared = csv_rows(&compare_csv);
+    assert_eq!(compared[0][0], "run");
+    assert_eq!(compared[0][1..], rows[0][2..], "the same measure columns");
+    assert_eq!(compared[1][1..], last[2..], "the sweep cell and compare agree to the last digit");
+}
+
+#[test]
+fn sweep_refuses_bad_axes_and_the_rms_controller() {
+    let csv = tmp("never-sweep.csv");
+    for (args, needle) in [
+        (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4", "--y", "kv_link=1:2:2"], "GAIN=LO:HI:N"),
+        (vec!["assets/scenarios/fig13.json", "--x", "kp_motr=1:4:2", "--y", "kv_link=1:2:2"], "GAIN=LO:HI:N"),
+        (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4:65", "--y", "kv_link=1:2:2"], "[1, 64]"),
+        (
+            vec!["assets/scenarios/fig13.json", "--x", "kp_motor=0:4:3", "--y", "kv_link=1:2:2", "--log-x"],
+            "LO > 0",
+        ),
+        (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4:2", "--y", "kp_motor=1:2:2"], "same gain"),
+        (
+            vec!["assets/scenarios/fig11.json", "--x", "kp_motor=1:4:2", "--y", "kv_link=1:2:2"],
+            "Rms controller",
+        ),
+    ] {
+        let mut all = vec!["sweep"];
+        all.extend(args);
+        all.extend(["--csv", csv.to_str().unwrap()]);
+        let o = rmsim(&all);
+        assert!(!o.status.success(), "{all:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{all:?}: {err}");
+    }
+}

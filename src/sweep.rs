@@ -1,0 +1,406 @@
+//! `rmsim sweep`: a grid over two of the modified controller's four gains, every cell a
+//! full run of the scenario measured by the core's section-5 measures, on every core; as
+//! CSV and as a heat map with the report's gain sets marked.
+//!
+//! A cell is exactly the run `rmsim compare` makes of the scenario with those gains: the
+//! same core, the same measures, the same digits.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use rayon::prelude::*;
+use rms_core::scenario::GainChoice;
+use rms_core::{
+    ControllerKind, GainSet, Gains, Measurer, Measures, Params, Scenario, Simulation, StopReason,
+};
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// The measure columns of `sweep` and `compare --csv`, in order (the core's names).
+pub const MEASURE_COLUMNS: [&str; 10] = [
+    "peak_uncommanded",
+    "final_uncommanded",
+    "peak_uncommanded_rate",
+    "overshoot",
+    "settling_time",
+    "final_rate_error",
+    "final_position_error",
+    "peak_torque",
+    "peak_torque_demand",
+    "time_at_torque_limit",
+];
+
+/// A measure by its column name; `None` for a run that never settles.
+pub fn measure_value(m: &Measures, name: &str) -> Option<f64> {
+    Some(match name {
+        "peak_uncommanded" => m.peak_uncommanded,
+        "final_uncommanded" => m.final_uncommanded,
+        "peak_uncommanded_rate" => m.peak_uncommanded_rate,
+        "overshoot" => m.overshoot,
+        "settling_time" => return m.settling_time,
+        "final_rate_error" => m.final_rate_error,
+        "final_position_error" => m.final_position_error,
+        "peak_torque" => m.peak_torque,
+        "peak_torque_demand" => m.peak_torque_demand,
+        "time_at_torque_limit" => m.time_at_torque_limit,
+        _ => return None,
+    })
+}
+
+/// The measure columns of one run, then `stopped` (the reason, or empty), as CSV fields:
+/// numbers in the shortest form that reads back to the same bits, an empty field for a run
+/// that never settles.
+pub fn measure_fields(m: &Measures, stopped: Option<&StopReason>) -> String {
+    let mut out = String::new();
+    for name in MEASURE_COLUMNS {
+        if let Some(v) = measure_value(m, name) {
+            let _ = write!(out, "{v}");
+        }
+        out.push(',');
+    }
+    if let Some(reason) = stopped {
+        out.push('"');
+        out.push_str(&reason.to_string().replace('"', "'"));
+        out.push('"');
+    }
+    out
+}
+
+/// One axis of the grid: a gain, its range and spacing.
+#[derive(Debug, Clone)]
+pub struct GainAxis {
+    /// `kp_link`, `kv_link`, `kp_motor` or `kv_motor`.
+    pub gain: String,
+    /// The values swept, in order.
+    pub values: Vec<f64>,
+    /// Logarithmic spacing.
+    pub log: bool,
+}
+
+/// Largest number of values on one axis.
+const MAX_AXIS: usize = 64;
+
+impl GainAxis {
+    /// Parses `GAIN=LO:HI:N`, linearly or logarithmically spaced.
+    pub fn parse(text: &str, log: bool) -> Result<Self, String> {
+        let bad =
+            || format!("`{text}`: expected GAIN=LO:HI:N, GAIN one of kp_link, kv_link, kp_motor, kv_motor");
+        let (gain, range) = text.split_once('=').ok_or_else(bad)?;
+        if gain_of(&Gains::default(), gain).is_none() {
+            return Err(bad());
+        }
+        let parts: Vec<&str> = range.split(':').collect();
+        let [lo, hi, n] = parts.as_slice() else { return Err(bad()) };
+        let lo: f64 = lo.parse().map_err(|_| bad())?;
+        let hi: f64 = hi.parse().map_err(|_| bad())?;
+        let n: usize = n.parse().map_err(|_| bad())?;
+        let range = rms_core::Range::new(0.0, Gains::MAX, "");
+        range.check(format!("{gain} low end"), lo).map_err(|e| format!("{text}: {e}"))?;
+        range.check(format!("{gain} high end"), hi).map_err(|e| format!("{text}: {e}"))?;
+        if !(1..=MAX_AXIS).contains(&n) || hi < lo || (n > 1 && hi == lo) {
+            return Err(format!("`{text}`: need LO < HI and N in [1, {MAX_AXIS}] (LO = HI with N = 1)"));
+        }
+        if log && lo <= 0.0 {
+            return Err(format!("`{text}`: a logarithmic axis needs LO > 0"));
+        }
+        let values = (0..n)
+            .map(|i| {
+                let f = if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
+                if log { lo * (hi / lo).powf(f) } else { lo + (hi - lo) * f }
+            })
+            .collect();
+        Ok(Self { gain: gain.to_string(), values, log })
+    }
+}
+
+/// The value of the gain named `name`.
+fn gain_of(g: &Gains, name: &str) -> Option<f64> {
+    Some(match name {
+        "kp_link" => g.kp_link,
+        "kv_link" => g.kv_link,
+        "kp_motor" => g.kp_motor,
+        "kv_motor" => g.kv_motor,
+        _ => return None,
+    })
+}
+
+fn set_gain(g: &mut Gains, name: &str, v: f64) {
+    match name {
+        "kp_link" => g.kp_link = v,
+        "kv_link" => g.kv_link = v,
+        "kp_motor" => g.kp_motor = v,
+        _ => g.kv_motor = v,
+    }
+}
+
+/// One cell: its two gain values, the measures of its run, and why it stopped, if it did.
+pub struct Cell {
+    x: f64,
+    y: f64,
+    measures: Measures,
+    stopped: Option<StopReason>,
+}
+
+/// Runs `scenario` with `gains` and measures it sample by sample (as `compare` does).
+pub fn measured(params: &Params, scenario: &Scenario) -> Result<(Measures, Option<StopReason>), String> {
+    let mut m = Measurer::new(scenario, params);
+    let mut sim = Simulation::new(params.clone(), scenario).map_err(|e| e.to_string())?;
+    let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
+    Ok((m.finish(), stopped))
+}
+
+/// The sweep's options.
+pub struct Sweep<'a> {
+    /// The scenario, with the modified controller.
+    pub scenario: Scenario,
+    /// The parameters.
+    pub params: Params,
+    /// The horizontal axis.
+    pub x: GainAxis,
+    /// The vertical axis.
+    pub y: GainAxis,
+    /// The measure the heat map shows.
+    pub metric: String,
+    /// CSV output.
+    pub csv: &'a Path,
+    /// Heat map output (PNG).
+    pub png: Option<&'a Path>,
+}
+
+/// Runs the sweep on every core, writes the CSV (and the heat map), prints a summary.
+pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
+    if s.scenario.controller != ControllerKind::Modified {
+        return Err(format!(
+            "{}: the sweep varies the modified controller's gains, and this scenario uses the {:?} controller",
+            s.scenario.name, s.scenario.controller
+        ));
+    }
+    if s.x.gain == s.y.gain {
+        return Err(format!("--x and --y sweep the same gain `{}`", s.x.gain));
+    }
+    if !MEASURE_COLUMNS.contains(&s.metric.as_str()) {
+        return Err(format!("--metric `{}`: one of {}", s.metric, MEASURE_COLUMNS.join(", ")));
+    }
+    let base = s.scenario.gains.gains();
+    let grid: Vec<(f64, f64)> =
+        s.y.values.iter().flat_map(|&y| s.x.values.iter().map(move |&x| (x, y))).collect();
+    let progress = ProgressBar::new(grid.len() as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {eta} left")
+            .unwrap_or(ProgressStyle::default_bar()),
+    );
+    let began = Instant::now();
+    let cells: Vec<Result<Cell, String>> = grid
+        .par_iter()
+        .map(|&(x, y)| {
+            let mut gains = base;
+            set_gain(&mut gains, &s.x.gain, x);
+            set_gain(&mut gains, &s.y.gain, y);
+            let mut sc = s.scenario.clone();
+            sc.gains = GainChoice::Custom(gains);
+            let result = measured(&s.params, &sc).map(|(measures, stopped)| Cell { x, y, measures, stopped });
+            progress.inc(1);
+            result
+        })
+        .collect();
+    progress.finish_and_clear();
+    let seconds = began.elapsed().as_secs_f64();
+    let cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
+    let mut text = format!("{},{},{},stopped\n", s.x.gain, s.y.gain, MEASURE_COLUMNS.join(","));
+    for c in &cells {
+        let _ = writeln!(text, "{},{},{}", c.x, c.y, measure_fields(&c.measures, c.stopped.as_ref()));
+    }
+    std::fs::write(s.csv, text).map_err(|e| format!("cannot write {}: {e}", s.csv.display()))?;
+    if let Some(png) = s.png {
+        heat_map(&s, &cells, base, png)?;
+    }
+    let stopped = cells.iter().filter(|c| c.stopped.is_some()).count();
+    let simulated: f64 = s.scenario.duration * cells.len() as f64;
+    println!(
+        "{} runs of {} ({:.0} s each) in {seconds:.1} s on {} threads ({:.0}× real time in all); {stopped} stopped; {}",
+        cells.len(),
+        s.scenario.name,
+        s.scenario.duration,
+        rayon::current_num_threads(),
+        simulated / seconds,
+        s.csv.display()
+    );
+    Ok(())
+}
+
+/// The heat map: one cell per run coloured by the metric (log scale where it spans more
+/// than a decade), stopped runs crossed out, runs at the torque limit dotted, and the
+/// report's gain sets marked where their two swept gains fall.
+fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(), String> {
+    crate::figures::register_font();
+    let err = |e: &dyn std::fmt::Debug| format!("drawing {} failed: {e:?}", path.display());
+    let values: Vec<Option<f64>> = cells
+        .iter()
+        .map(|c| if c.stopped.is_some() { None } else { measure_value(&c.measures, &s.metric) })
+        .collect();
+    let finite: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let log_scale = lo > 0.0 && hi / lo > 10.0;
+    let scale = |v: f64| -> f64 {
+        if finite.is_empty() || hi <= lo {
+            0.5
+        } else if log_scale {
+            (v.ln() - lo.ln()) / (hi.ln() - lo.ln())
+        } else {
+            (v - lo) / (hi - lo)
+        }
+    };
+    // Cell edges: midway between values, in the axis's spacing.
+    let edges = |axis: &GainAxis| -> Vec<f64> {
+        let v = &axis.values;
+        let t = |x: f64| if axis.log { x.ln() } else { x };
+        let u = |x: f64| if axis.log { x.exp() } else { x };
+        if v.len() == 1 {
+            return if axis.log { vec![v[0] / 1.5, v[0] * 1.5] } else { vec![v[0] - 0.5, v[0] + 0.5] };
+        }
+        let mut e = vec![u(t(v[0]) - (t(v[1]) - t(v[0])) / 2.0)];
+        e.extend(v.windows(2).map(|w| u((t(w[0]) + t(w[1])) / 2.0)));
+        let n = v.len();
+        e.push(u(t(v[n - 1]) + (t(v[n - 1]) - t(v[n - 2])) / 2.0));
+        e
+    };
+    let (ex, ey) = (edges(&s.x), edges(&s.y));
+    let root = BitMapBackend::new(path, (1000, 820)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (main, bar) = root.split_horizontally(860);
+    let others: Vec<String> = ["kp_link", "kv_link", "kp_motor", "kv_motor"]
+        .iter()
+        .filter(|g| **g != s.x.gain && **g != s.y.gain)
+        .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
+        .collect();
+    let caption = format!(
+        "{}: {} over {} and {} ({})",
+        s.scenario.name,
+        s.metric,
+        s.x.gain,
+        s.y.gain,
+        others.join(", ")
+    );
+    let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
+    macro_rules! draw {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc(s.x.gain.as_str())
+                .y_desc(s.y.gain.as_str())
+                .disable_mesh()
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(|e| err(&e))?;
+            let n = s.x.values.len();
+            chart
+                .draw_series(cells.iter().enumerate().map(|(k, _)| {
+                    let (i, j) = (k % n, k / n);
+                    let color = match values[k] {
+                        Some(v) if v.is_finite() => ViridisRGB::get_color(scale(v).clamp(0.0, 1.0)),
+                        _ => RGBColor(60, 60, 60),
+                    };
+                    Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], color.filled())
+                }))
+                .map_err(|e| err(&e))?;
+            // Stopped runs crossed, runs that reached the torque limit dotted.
+            for c in cells {
+                if c.stopped.is_some() {
+                    chart
+                        .draw_series(std::iter::once(Cross::new(
+                            (c.x, c.y),
+                            5,
+                            RGBColor(230, 40, 40).stroke_width(2),
+                        )))
+                        .map_err(|e| err(&e))?;
+                } else if c.measures.time_at_torque_limit > 0.0 {
+                    chart
+                        .draw_series(std::iter::once(Circle::new((c.x, c.y), 2, WHITE.filled())))
+                        .map_err(|e| err(&e))?;
+                }
+            }
+            for set in GainSet::ALL {
+                let g = set.gains();
+                let (gx, gy) = (gain_of(&g, &s.x.gain).unwrap_or(0.0), gain_of(&g, &s.y.gain).unwrap_or(0.0));
+                if gx < x0.min(x1) || gx > x0.max(x1) || gy < y0.min(y1) || gy > y0.max(y1) {
+                    continue;
+                }
+                chart
+                    .draw_series(std::iter::once(TriangleMarker::new(
+                        (gx, gy),
+                        8,
+                        RGBColor(255, 90, 60).filled(),
+                    )))
+                    .map_err(|e| err(&e))?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        set.label().to_string(),
+                        (gx, gy),
+                        ("sans-serif", 15).into_font().color(&WHITE),
+                    )))
+                    .map_err(|e| err(&e))?;
+            }
+        }};
+    }
+    let builder = |area| {
+        let mut b = ChartBuilder::on(area);
+        b.caption(&caption, ("sans-serif", 17))
+            .margin(14)
+            .margin_bottom(24)
+            .x_label_area_size(42)
+            .y_label_area_size(62);
+        b
+    };
+    match (s.x.log, s.y.log) {
+        (false, false) => draw!(builder(&main).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?),
+        (true, false) => {
+            draw!(builder(&main).build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(|e| err(&e))?)
+        }
+        (false, true) => {
+            draw!(builder(&main).build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| err(&e))?)
+        }
+        (true, true) => draw!(
+            builder(&main)
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(|e| err(&e))?
+        ),
+    }
+    main.draw_text(
+        "× stopped (diverged)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)",
+        &("sans-serif", 12).into_font().color(&RGBColor(70, 70, 70)),
+        (76, 800),
+    )
+    .map_err(|e| err(&e))?;
+    // The colour scale.
+    let mut chart = ChartBuilder::on(&bar)
+        .margin_top(50)
+        .margin_bottom(56)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .caption(if log_scale { "log scale" } else { "" }, ("sans-serif", 12))
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+        .map_err(|e| err(&e))?;
+    let label = |f: f64| {
+        let v = if log_scale { (lo.ln() + f * (hi.ln() - lo.ln())).exp() } else { lo + f * (hi - lo) };
+        format!("{v:.3e}")
+    };
+    chart
+        .configure_mesh()
+        .disable_x_axis()
+        .disable_mesh()
+        .y_labels(6)
+        .y_label_formatter(&|f| if finite.is_empty() { String::new() } else { label(*f) })
+        .label_style(("sans-serif", 11))
+        .draw()
+        .map_err(|e| err(&e))?;
+    chart
+        .draw_series((0..100).map(|k| {
+            let f = k as f64 / 100.0;
+            Rectangle::new([(0.0, f), (1.0, f + 0.01)], ViridisRGB::get_color(f).filled())
+        }))
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
