@@ -19,6 +19,7 @@ mod figures;
 mod report;
 mod soak;
 mod sweep;
+mod tune;
 
 #[derive(Parser)]
 #[command(name = "rmsim", version, about = "Flexible-joint Shuttle RMS arm simulator (NASA-CR-188176)")]
@@ -125,6 +126,33 @@ enum Command {
         /// Only the runs whose name contains this, e.g. `full` or `gain 2`.
         #[arg(long)]
         only: Option<String>,
+    },
+    /// Tune the modified controller's four gains automatically (Nelder–Mead on their
+    /// logarithms): minimize each scenario's peak uncommanded deviation and final position
+    /// error, relative to the starting gains', with a penalty for time at the torque limit
+    /// beyond a bound.
+    Tune {
+        /// Scenario files (JSON) with the modified controller.
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Starting gain set: gain1, gain2 or gain3.
+        #[arg(long, default_value = "gain2")]
+        start: String,
+        /// Seconds at the torque limit allowed per scenario before the penalty.
+        #[arg(long, default_value_t = 0.5)]
+        max_limit_time: f64,
+        /// Nelder–Mead iterations at most.
+        #[arg(long, default_value_t = 80)]
+        iterations: u64,
+        /// Seed of the initial simplex's orientation.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Parameter file (JSON).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Print JSON (start, best, the whole path) instead of text.
+        #[arg(long)]
+        json: bool,
     },
     /// Judge each of the report's claims on our runs: its verdict, the one the claims file
     /// expects, and why; fails when a verdict differs from the expected one.
@@ -472,6 +500,44 @@ fn bench(repeat: u32, all: bool, dir: &Path, reference: u32, params: Option<&Pat
     Ok(())
 }
 
+/// Runs the tuner and prints what it found against the starting gains.
+#[allow(clippy::too_many_arguments)]
+fn run_tune(
+    scenarios: &[PathBuf],
+    start: &str,
+    max_limit_time: f64,
+    iterations: u64,
+    seed: u64,
+    params: Option<&Path>,
+    json: bool,
+) -> Result<(), String> {
+    let params = load_params(params)?;
+    let set: rms_core::GainSet = serde_json::from_value(serde_json::Value::String(start.to_string()))
+        .map_err(|_| format!("--start `{start}`: one of gain1, gain2, gain3"))?;
+    let scenarios = scenarios.iter().map(|p| load_scenario(p)).collect::<Result<Vec<_>, _>>()?;
+    let tuned = tune::tune(&params, scenarios, set.gains(), max_limit_time, iterations, seed)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&tuned).map_err(|e| e.to_string())?);
+    } else {
+        let g = |x: &rms_core::Gains| {
+            format!(
+                "kp_link {:.4}, kv_link {:.4}, kp_motor {:.4}, kv_motor {:.4}",
+                x.kp_link, x.kv_link, x.kp_motor, x.kv_motor
+            )
+        };
+        println!("tuned on {} ({} runs of each scenario)", tuned.scenarios.join(", "), tuned.path.len());
+        println!("  start {}: cost {:.4}", g(&tuned.start.gains), tuned.start.cost);
+        println!("  best  {}: cost {:.4}", g(&tuned.best.gains), tuned.best.cost);
+        for o in &tuned.outcomes {
+            println!(
+                "  {}: peak uncommanded {:.3e} → {:.3e}, final position error {:.3e} → {:.3e}, at the torque limit {:.2} s → {:.2} s",
+                o.scenario, o.start.0, o.best.0, o.start.1, o.best.1, o.start.2, o.best.2
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Prints every claim's verdict; an error when any differs from the expected one.
 fn judge_claims(scenarios: &Path, text: &str, json: bool) -> Result<(), String> {
     let judged = report::claims(scenarios, text)?;
@@ -512,6 +578,9 @@ fn main() -> ExitCode {
         })(),
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench(*repeat, *all, scenarios, *reference, params.as_deref())
+        }
+        Command::Tune { scenarios, start, max_limit_time, iterations, seed, params, json } => {
+            run_tune(scenarios, start, *max_limit_time, *iterations, *seed, params.as_deref(), *json)
         }
         Command::Claims { scenarios, claims, json } => {
             read(claims).and_then(|text| judge_claims(scenarios, &text, *json))

@@ -410,10 +410,56 @@ pub fn figures(
     if let Some(report) = report {
         let mut text = write_report(&claims, &runs.measures, &runs.scenarios, out_dir, report)?;
         link_friction_section(&mut text, &runs)?;
+        tuning_section(&mut text, &runs)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
 }
+/// The tuner from Gain 2 on the loaded θ̇ step without and with the torque limit, as
+/// `rmsim tune assets/scenarios/fig13.json assets/scenarios/fig14.json` runs it.
+fn tuning_section(out: &mut String, runs: &Runs) -> Result<(), String> {
+    let (Some(a), Some(b)) = (runs.scenarios.get("fig13"), runs.scenarios.get("fig14")) else {
+        return Ok(());
+    };
+    let t = crate::tune::tune(
+        &Params::default(),
+        vec![a.clone(), b.clone()],
+        rms_core::GainSet::Gain2.gains(),
+        0.5,
+        80,
+        1,
+    )?;
+    let g = |x: &rms_core::Gains| {
+        format!("{:.3}, {:.3}, {:.3}, {:.3}", x.kp_link, x.kv_link, x.kp_motor, x.kv_motor)
+    };
+    let _ = write!(
+        out,
+        "\n## Automatic tuning\n\n`rmsim tune assets/scenarios/fig13.json assets/scenarios/fig14.json` (Nelder–Mead on the \
+         logarithms of the four gains, from Gain 2, seed 1, 80 iterations at most): the cost is, per scenario, the peak \
+         uncommanded deviation and the final position error, each relative to Gain 2's, plus 10 per second at the \
+         torque limit beyond 0.5 s. {} evaluations.\n\n\
+         | gains (K_pℓ, K_vℓ, k_p, k_v) | cost |\n|---|---|\n| Gain 2: {} | {:.3} |\n| tuned: {} | {:.3} |\n\n\
+         | run | peak uncommanded, Gain 2 → tuned | final position error, Gain 2 → tuned | at the torque limit (s), Gain 2 → tuned |\n|---|---|---|---|\n",
+        t.path.len(),
+        g(&t.start.gains),
+        t.start.cost,
+        g(&t.best.gains),
+        t.best.cost
+    );
+    for o in &t.outcomes {
+        let _ = writeln!(
+            out,
+            "| {} | {:.3e} → {:.3e} | {:.3e} → {:.3e} | {:.2} → {:.2} |",
+            o.scenario, o.start.0, o.best.0, o.start.1, o.best.1, o.start.2, o.best.2
+        );
+    }
+    out.push_str(
+        "\nWhat the tuner finds is a local minimum of this cost from this start, not the best gains overall; with the \
+         torque limit on (fig14) the time at the limit weighs most in it.\n",
+    );
+    Ok(())
+}
+
 /// Sub-steps of the finer discontinuous-friction runs of the link-friction section.
 const FINE_SUBSTEPS: u32 = 64;
 

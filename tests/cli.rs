@@ -269,3 +269,21 @@ fn sweep_refuses_bad_axes_and_the_rms_controller() {
         assert!(err.contains(needle), "{all:?}: {err}");
     }
 }
+
+#[test]
+fn tune_is_deterministic_and_never_worse_than_its_start() {
+    let args =
+        ["tune", "assets/scenarios/fig13.json", "assets/scenarios/fig14.json", "--iterations", "4", "--json"];
+    let a = rmsim(&args);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = rmsim(&args);
+    assert_eq!(a.stdout, b.stdout, "the same scenarios, start and seed give the same path");
+    let t: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    let (start, best) = (t["start"]["cost"].as_f64().unwrap(), t["best"]["cost"].as_f64().unwrap());
+    assert!(best <= start, "best {best} against start {start}");
+    assert!(t["path"].as_array().unwrap().len() >= 5, "the initial simplex at least");
+    assert_eq!(t["start"]["gains"]["kp_motor"], 4.0, "from Gain 2");
+    assert_eq!(t["outcomes"].as_array().unwrap().len(), 2);
+    let o = rmsim(&["tune", "assets/scenarios/fig11.json"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("modified controller"));
+}
