@@ -25,6 +25,8 @@ pub enum Quantity {
     Torque(usize),
     /// Gear deflection of a joint.
     Deflection(usize),
+    /// End-effector pose `[θ, x, y]` index (the arm view's trail uses `x`, `y`).
+    Pose(usize),
 }
 
 impl Quantity {
@@ -40,6 +42,7 @@ impl Quantity {
                 Quantity::MotorRateOverN(i),
                 Quantity::Torque(i),
                 Quantity::Deflection(i),
+                Quantity::Pose(i),
             ]);
         }
         v
@@ -54,6 +57,7 @@ impl Quantity {
             Quantity::MotorRateOverN(j) => s.qmd_over_n[j],
             Quantity::Torque(j) => s.tau[j],
             Quantity::Deflection(j) => s.gear_deflection[j],
+            Quantity::Pose(i) => s.pose[i],
         }
     }
 }
@@ -119,6 +123,13 @@ impl History {
         self.series.iter_mut().for_each(|s| {
             s.make_contiguous();
         });
+    }
+
+    /// The end-effector path `(t, [x, y])` from time `from` on, oldest first (after
+    /// [`Self::prepare`]): the arm view's trail, from the same samples as the plots.
+    pub fn trail(&self, from: f64) -> Vec<(f64, [f64; 2])> {
+        let (x, y) = (self.points(Quantity::Pose(1), from), self.points(Quantity::Pose(2), from));
+        x.iter().zip(y).map(|(a, b)| (a.x, [a.y, b.y])).collect()
     }
 
     /// The points of `q` from time `from` on (after [`Self::prepare`]).

@@ -5,6 +5,9 @@ pub mod app;
 pub mod arm_view;
 pub mod history;
 pub mod link;
+pub mod probes;
+pub mod state;
+pub mod views;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 

@@ -118,3 +118,20 @@ fn choosing_the_reports_discontinuous_link_friction_reaches_the_simulation() {
         a.status().unwrap().settings.link_friction == rms_core::LinkFriction::Sticking
     });
 }
+
+#[test]
+fn the_rms_controller_hides_the_gains_and_a_changed_run_says_so() {
+    let mut h = harness();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    assert!(h.query_by_label("gains").is_some(), "the modified controller shows its gains");
+    assert!(!h.state().state().modified());
+    h.get_by_label("RMS").click();
+    wait(&mut h, "the RMS controller", |a| {
+        a.status().unwrap().settings.controller == rms_core::ControllerKind::Rms
+    });
+    h.run_steps(2);
+    assert!(h.query_by_label("gains").is_none(), "the RMS controller has no gain set to choose");
+    assert!(h.state().state().modified());
+    assert!(h.state().status_json().contains("\"modified\":true"));
+    assert!(h.query_by_label_contains("(settings changed)").is_some(), "the title says the run was changed");
+}

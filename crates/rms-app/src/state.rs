@@ -1,0 +1,115 @@
+//! What the UI knows of the run, fed by the link's replies: the status, the latest sample,
+//! the history (plots and the arm view's trail alike), errors, the run's parameters and
+//! its scenario. Views read it; only [`RunState::receive`] and the run's loading change it.
+
+use crate::history::History;
+use rms_core::{ControlSettings, Params, Telemetry};
+use rms_protocol::{Reply, SCENARIOS, Status};
+
+/// Something the UI wants to hand to the user: a file to save.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Download {
+    /// Suggested file name.
+    pub name: String,
+    /// Contents.
+    pub text: String,
+}
+
+/// Most errors kept (oldest dropped).
+const MAX_ERRORS: usize = 20;
+
+/// The run as the UI sees it.
+#[derive(Default)]
+pub struct RunState {
+    /// The latest status received.
+    pub status: Option<Status>,
+    /// The latest telemetry sample received.
+    pub latest: Option<Telemetry>,
+    /// The plotted history, also the arm view's trail.
+    pub history: History,
+    /// Errors reported (most recent last).
+    pub errors: Vec<String>,
+    /// The run's parameters (the report's, or a loaded replay's own).
+    pub params: Params,
+    /// Name of the scenario the run started from.
+    pub scenario: String,
+    /// Its title, `fig13: Step θ Velocity …` (computed once per scenario, not per frame).
+    pub title: String,
+    /// The settings the scenario asks for, where the run is a scenario's (not a replay's).
+    pub scenario_settings: Option<ControlSettings>,
+    /// Files the user asked for, to be saved by the platform layer.
+    pub downloads: Vec<Download>,
+}
+
+/// `fig13: Step θ Velocity with …` for a bundled scenario; the name alone otherwise.
+pub fn scenario_title(name: &str) -> String {
+    SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .and_then(|(_, t)| rms_core::Scenario::from_json(t).ok())
+        .map_or(name.to_string(), |s| format!("{name}: {}", s.title))
+}
+
+impl RunState {
+    /// A new run from scenario `name` with `settings` (or a replay's, `None`), under `params`.
+    pub fn start(&mut self, name: &str, settings: Option<ControlSettings>, params: Params) {
+        self.scenario = name.to_string();
+        self.title = scenario_title(name);
+        self.scenario_settings = settings;
+        self.params = params;
+        self.history.clear();
+    }
+
+    /// Records an error for the user.
+    pub fn error(&mut self, message: String) {
+        self.errors.push(message);
+        if self.errors.len() > MAX_ERRORS {
+            self.errors.remove(0);
+        }
+    }
+
+    /// Whether the settings in force differ from the scenario's own (the run was modified
+    /// by the user after it started).
+    pub fn modified(&self) -> bool {
+        match (&self.status, &self.scenario_settings) {
+            (Some(st), Some(own)) => st.settings != *own,
+            _ => false,
+        }
+    }
+
+    /// Takes the link's replies: batches into the history, exports into downloads, errors.
+    pub fn receive(&mut self, replies: Vec<Reply>) {
+        for reply in replies {
+            match reply {
+                Reply::Batch { samples, status } => {
+                    self.history.extend(&samples);
+                    if let Some(s) = samples.last() {
+                        self.latest = Some(*s);
+                    }
+                    self.status = Some(*status);
+                }
+                Reply::Csv { text } => {
+                    self.downloads.push(Download { name: format!("{}.csv", self.scenario), text })
+                }
+                Reply::Replay { text } => {
+                    self.downloads.push(Download { name: format!("{}-replay.json", self.scenario), text })
+                }
+                Reply::Error { message } => self.error(message),
+            }
+        }
+    }
+
+    /// The latest status and sample as JSON with the probes' rectangles, for tests and
+    /// scripts (`window.rmsStatus()` on the page).
+    pub fn status_json(&self, rects: &crate::probes::Probes) -> String {
+        format!(
+            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"rects\":{}}}",
+            self.status.as_ref().map_or("null".into(), rms_protocol::to_json),
+            self.latest.as_ref().map_or("null".into(), rms_protocol::to_json),
+            rms_protocol::to_json(&self.errors),
+            self.history.len(),
+            self.modified(),
+            rms_protocol::to_json(rects.rects())
+        )
+    }
+}

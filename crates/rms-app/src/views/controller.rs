@@ -1,0 +1,125 @@
+//! The controller and plant settings: controller, gains (for the modified controller,
+//! which alone uses them), filter, fidelity, link friction, torque limit, payload.
+
+use crate::link::SimLink;
+use crate::probes::Probes;
+use eframe::egui;
+use rms_core::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction, TachFilterKind};
+use rms_protocol::{Command, Status};
+
+/// The settings being edited: they follow the run's until the user changes one.
+#[derive(Default)]
+pub struct ControllerView {
+    editing: ControlSettings,
+    seen: Option<ControlSettings>,
+}
+
+impl ControllerView {
+    /// A new run: take its settings as they come.
+    pub fn restart(&mut self, settings: ControlSettings) {
+        self.editing = settings;
+        self.seen = None;
+    }
+
+    /// The panel; sends the settings when the user changed one.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        status: Option<&Status>,
+        link: &mut dyn SimLink,
+        probes: &mut Probes,
+    ) {
+        if let Some(st) = status
+            && self.seen != Some(st.settings)
+        {
+            self.editing = st.settings;
+            self.seen = Some(st.settings);
+        }
+        ui.heading("Controller");
+        let mut s = self.editing;
+        let (rms, modified) = ui
+            .horizontal(|ui| {
+                (
+                    ui.selectable_value(&mut s.controller, ControllerKind::Rms, "RMS"),
+                    ui.selectable_value(&mut s.controller, ControllerKind::Modified, "Modified"),
+                )
+            })
+            .inner;
+        probes.mark("controller_rms", &rms);
+        probes.mark("controller_modified", &modified);
+        if s.controller == ControllerKind::Modified {
+            gains_editor(ui, &mut s);
+        } else {
+            ui.small("The RMS controller has no gains to set here (Table 5 parameters).");
+        }
+        egui::ComboBox::from_label("filter").selected_text(format!("{:?}", s.filter)).show_ui(ui, |ui| {
+            ui.selectable_value(&mut s.filter, TachFilterKind::H, "H (RMS)");
+            ui.selectable_value(&mut s.filter, TachFilterKind::H1, "H1 (high-pass)");
+            ui.selectable_value(&mut s.filter, TachFilterKind::H2, "H2 (band-pass)");
+        });
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut s.fidelity, Fidelity::Simplified, "Simplified");
+            ui.selectable_value(&mut s.fidelity, Fidelity::Full, "Full");
+        });
+        ui.horizontal(|ui| {
+            ui.label("link friction");
+            ui.selectable_value(&mut s.link_friction, LinkFriction::Sticking, "sticking").on_hover_text(
+                "Links stick at rest until the torque on them exceeds the breakaway level (default).",
+            );
+            let r = ui
+                .selectable_value(&mut s.link_friction, LinkFriction::Discontinuous, "discontinuous")
+                .on_hover_text(
+                    "As the report has it: T_of sgn(rate), no stick logic (chatters about zero rate).",
+                );
+            probes.mark("link_friction_discontinuous", &r);
+        });
+        let r = ui.checkbox(&mut s.torque_limit, "torque limit");
+        probes.mark("torque_limit", &r);
+        let r = ui.checkbox(&mut s.payload, "payload");
+        probes.mark("payload", &r);
+        if let Some(st) = status {
+            let l = st.limits;
+            ui.small(format!(
+                "Rate limits in force: ẋ {} m/s, ẏ {} m/s, V {} m/s, θ̇ {} rad/s, joints {} rad/s",
+                l.x_dot, l.y_dot, l.v, l.theta_dot, l.joint
+            ));
+        }
+        if s != self.editing {
+            self.editing = s;
+            link.send(&Command::Settings { settings: s });
+        }
+    }
+}
+
+/// The gain set and the four gains (a typed gain outside its range is not taken).
+fn gains_editor(ui: &mut egui::Ui, s: &mut ControlSettings) {
+    let preset = s.gains.preset();
+    egui::ComboBox::from_label("gains").selected_text(preset.map_or("custom", |g| g.label())).show_ui(
+        ui,
+        |ui| {
+            for g in GainSet::ALL {
+                if ui.selectable_label(preset == Some(g), g.label()).clicked() {
+                    s.gains = g.gains();
+                }
+            }
+        },
+    );
+    let mut gains = s.gains;
+    egui::Grid::new("gains").num_columns(2).show(ui, |ui| {
+        for (label, value, unit) in [
+            ("K_pℓ", &mut gains.kp_link, "1/s²"),
+            ("K_vℓ", &mut gains.kv_link, "1/s"),
+            ("k_p", &mut gains.kp_motor, "V/rad"),
+            ("k_v", &mut gains.kv_motor, "V s/rad"),
+        ] {
+            ui.label(label);
+            ui.add(
+                egui::DragValue::new(value).speed(0.01).range(0.0..=Gains::MAX).suffix(format!(" {unit}")),
+            );
+            ui.end_row();
+        }
+    });
+    if gains.validate().is_ok() {
+        s.gains = gains;
+    }
+}

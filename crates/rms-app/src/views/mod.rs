@@ -1,0 +1,9 @@
+//! One view per panel of the page. Each draws from the [`crate::state::RunState`] and
+//! sends what the user does over the link; the hand controller and the plots keep their
+//! own small state (deflections, the plot window).
+
+pub mod controller;
+pub mod hand;
+pub mod plots;
+pub mod readouts;
+pub mod run;

@@ -1,0 +1,57 @@
+//! The readouts above the plots: time, speed achieved, pose, the limits active, a stopped
+//! run's reason, the latest rejected command.
+
+use crate::link::SimLink;
+use crate::state::RunState;
+use eframe::egui;
+use rms_protocol::Command;
+
+/// The readouts; returns whether the user reset a stopped run.
+pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool {
+    let Some(st) = &state.status else {
+        ui.label("Waiting for the simulation…");
+        return false;
+    };
+    let mut reset = false;
+    ui.horizontal_wrapped(|ui| {
+        ui.label(format!("t = {:.2} s", st.t));
+        ui.separator();
+        ui.label(format!("{:.2}× real time", st.achieved));
+        ui.separator();
+        if let Some(s) = &state.latest {
+            ui.label(format!("θ = {:.4} rad  x = {:.3} m  y = {:.3} m", s.pose[0], s.pose[1], s.pose[2]));
+            ui.separator();
+            let mut active = Vec::new();
+            if s.cartesian_scale > 1.0 || s.joint_scale > 1.0 {
+                active.push(format!("rate scaling (r {:.2}, s {:.2})", s.cartesian_scale, s.joint_scale));
+            }
+            if s.torque_saturated.iter().any(|&b| b) {
+                active.push("torque saturation".into());
+            }
+            if s.trim_limited.iter().any(|&b| b) {
+                active.push("integrator trim limit".into());
+            }
+            if s.near_singular {
+                active.push(format!("near singular (|sin θ2| = {:.3})", s.singularity));
+            }
+            let text = if active.is_empty() { "no limit active".to_string() } else { active.join(", ") };
+            ui.colored_label(
+                if active.is_empty() { ui.visuals().text_color() } else { egui::Color32::ORANGE },
+                text,
+            );
+        }
+    });
+    if let Some(reason) = &st.stopped {
+        ui.horizontal(|ui| {
+            ui.colored_label(egui::Color32::RED, reason.to_string());
+            if ui.button("Reset").clicked() {
+                reset = true;
+                link.send(&Command::Reset);
+            }
+        });
+    }
+    if let Some(e) = state.errors.last() {
+        ui.colored_label(egui::Color32::LIGHT_RED, format!("Rejected: {e}"));
+    }
+    reset
+}
