@@ -214,6 +214,17 @@ fn load_scenario_with(path: &Path, link_friction: Option<&str>) -> Result<Scenar
     Ok(sc)
 }
 
+/// A progress bar of `len` steps on the terminal's standard error; hidden when that is not
+/// a terminal (piped or redirected), so scripts and tests see nothing of it.
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {what}, {{eta}} left");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 /// Runs a scenario to its end, collecting every sample.
 pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, String> {
     let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;

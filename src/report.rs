@@ -337,13 +337,16 @@ fn run_all(scenarios_dir: &Path) -> Result<Runs, String> {
         traces: BTreeMap::new(),
         measures: BTreeMap::new(),
     };
+    let progress = crate::progress(names.len() as u64, "runs");
     for name in &names {
         let sc = load_scenario(scenarios_dir, name)?;
         let samples = crate::simulate(Params::default(), &sc).map_err(|e| format!("{name}: {e}"))?;
         runs.measures.insert(name.clone(), measure(&sc, &Params::default(), &samples));
         runs.traces.insert(name.clone(), samples);
         runs.scenarios.insert(name.clone(), sc);
+        progress.inc(1);
     }
+    progress.finish_and_clear();
     Ok(runs)
 }
 

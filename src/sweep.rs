@@ -5,7 +5,6 @@
 //! A cell is exactly the run `rmsim compare` makes of the scenario with those gains: the
 //! same core, the same measures, the same digits.
 
-use indicatif::{ProgressBar, ProgressStyle};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use rayon::prelude::*;
@@ -185,11 +184,7 @@ pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
     let base = s.scenario.gains.gains();
     let grid: Vec<(f64, f64)> =
         s.y.values.iter().flat_map(|&y| s.x.values.iter().map(move |&x| (x, y))).collect();
-    let progress = ProgressBar::new(grid.len() as u64);
-    progress.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {eta} left")
-            .unwrap_or(ProgressStyle::default_bar()),
-    );
+    let progress = crate::progress(grid.len() as u64, "runs");
     let began = Instant::now();
     let cells: Vec<Result<Cell, String>> = grid
         .par_iter()

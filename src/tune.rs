@@ -62,6 +62,8 @@ struct Problem {
     reference: Vec<(f64, f64)>,
     max_limit_time: f64,
     path: Mutex<Vec<Step>>,
+    /// Evaluations, on the terminal (a bound: Nelder–Mead makes one to four per iteration).
+    progress: indicatif::ProgressBar,
 }
 
 fn gains_of(p: &[f64]) -> Gains {
@@ -106,6 +108,7 @@ impl CostFunction for Problem {
         if let Ok(mut path) = self.path.lock() {
             path.push(Step { gains, cost });
         }
+        self.progress.inc(1);
         Ok(cost)
     }
 }
@@ -156,12 +159,14 @@ pub fn tune(
         v[k] += if rng.bool() { 0.5 } else { -0.5 };
         simplex.push(v);
     }
+    let progress = crate::progress(5 + 4 * iterations, "evaluations at most");
     let problem = Problem {
         params: params.clone(),
         scenarios: scenarios.clone(),
         reference,
         max_limit_time,
         path: Mutex::new(Vec::new()),
+        progress: progress.clone(),
     };
     let start_cost = problem.cost_of(start)?;
     let solver = NelderMead::new(simplex).with_sd_tolerance(1e-3).map_err(|e| e.to_string())?;
@@ -169,6 +174,7 @@ pub fn tune(
         .configure(|state| state.max_iters(iterations))
         .run()
         .map_err(|e| e.to_string())?;
+    progress.finish_and_clear();
     let best = result.state().get_best_param().cloned().unwrap_or(x0);
     let best_cost = result.state().get_best_cost();
     let path = result
