@@ -149,6 +149,7 @@ fn metric(m: &Measures, name: &str) -> Result<(f64, f64), String> {
         "time_demand_above_t_f" => (m.time_demand_above_t_f, 0.0),
         "hf_theta_rate_rms" => (m.hf_theta_rate_rms, 1e-7),
         "hf_theta_rms" => (m.hf_theta_rms, 1e-8),
+        "hf_theta_rate_relative" => (m.hf_theta_rate_relative, 1e-4),
         other => return Err(format!("claims: unknown metric `{other}`")),
     })
 }
@@ -283,7 +284,7 @@ fn fmt_opt(v: Option<f64>) -> String {
 
 fn measures_table(out: &mut String, names: &[String], runs: &BTreeMap<String, Measures>) {
     out.push_str(
-        "| run | peak uncommanded | final uncommanded | peak uncommanded rate | overshoot | settling (s) | final rate error | final position error | θ̇ above 1 Hz (RMS) | peak torque (N m) | peak demand (N m) | at torque limit (s) |\n",
+        "| run | peak uncommanded | final uncommanded | peak uncommanded rate | overshoot | settling (s) | final rate error | final position error | θ̇ above the cut-off (RMS) | peak torque (N m) | peak demand (N m) | at torque limit (s) |\n",
     );
     out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for name in names {
@@ -412,7 +413,12 @@ pub fn figures(
     }
     if let Some(report) = report {
         let mut text = write_report(&claims, &runs.measures, &runs.scenarios, out_dir, report)?;
-        link_friction_section(&mut text, &runs)?;
+        let factor = claims
+            .words
+            .iter()
+            .find(|w| w.word == "exhibits a high frequency oscillation")
+            .map_or(2.0, |w| w.factor);
+        link_friction_section(&mut text, &runs, factor)?;
         tuning_section(&mut text, &runs)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
@@ -424,13 +430,14 @@ fn tuning_section(out: &mut String, runs: &Runs) -> Result<(), String> {
     let (Some(a), Some(b)) = (runs.scenarios.get("fig13"), runs.scenarios.get("fig14")) else {
         return Ok(());
     };
+    let (bound, iterations, seed) = (0.5, 80, 1);
     let t = crate::tune::tune(
         &Params::default(),
         vec![a.clone(), b.clone()],
         rms_core::GainSet::Gain2.gains(),
-        0.5,
-        80,
-        1,
+        bound,
+        iterations,
+        seed,
     )?;
     let g = |x: &rms_core::Gains| {
         format!("{:.3}, {:.3}, {:.3}, {:.3}", x.kp_link, x.kv_link, x.kp_motor, x.kv_motor)
@@ -438,11 +445,12 @@ fn tuning_section(out: &mut String, runs: &Runs) -> Result<(), String> {
     let _ = write!(
         out,
         "\n## Automatic tuning\n\n`rmsim tune assets/scenarios/fig13.json assets/scenarios/fig14.json` (Nelder–Mead on the \
-         logarithms of the four gains, from Gain 2, seed 1, 80 iterations at most): the cost is, per scenario, the peak \
-         uncommanded deviation and the final position error, each relative to Gain 2's, plus 10 per second at the \
-         torque limit beyond 0.5 s. {} evaluations.\n\n\
+         logarithms of the four gains, from Gain 2, seed {seed}, {iterations} iterations at most): the cost is, per \
+         scenario, the peak uncommanded deviation and the final position error, each relative to Gain 2's, plus {} per \
+         second at the torque limit beyond {bound} s. {} evaluations.\n\n\
          | gains (K_pℓ, K_vℓ, k_p, k_v) | cost |\n|---|---|\n| Gain 2: {} | {:.3} |\n| tuned: {} | {:.3} |\n\n\
          | run | peak uncommanded, Gain 2 → tuned | final position error, Gain 2 → tuned | at the torque limit (s), Gain 2 → tuned |\n|---|---|---|---|\n",
+        crate::tune::LIMIT_PENALTY,
         t.path.len(),
         g(&t.start.gains),
         t.start.cost,
@@ -469,14 +477,14 @@ const FINE_SUBSTEPS: u32 = 64;
 /// The unloaded runs again with the report's discontinuous link friction, at the default
 /// sub-steps and at [`FINE_SUBSTEPS`], beside the sticking default: the high-frequency θ̇
 /// measure and the transient.
-fn link_friction_section(out: &mut String, runs: &Runs) -> Result<(), String> {
+fn link_friction_section(out: &mut String, runs: &Runs, oscillation_factor: f64) -> Result<(), String> {
     let unloaded: Vec<&String> = runs.names.iter().filter(|n| !runs.scenarios[*n].payload).collect();
     out.push_str(
         "## The report's link friction\n\nThe report's links have no stick logic (sec. 2.3: \"the friction function without \
          the logic is used for the links\"); ours stick by default. With `link_friction: discontinuous` (scenario field, \
          `--link-friction` in `rmsim run` and `compare`, the page's settings) the links get `T_of sgn(θ̇ℓ)` at every \
          Runge–Kutta stage, with no stick logic and no event location. A discontinuous right-hand side converges only \
-         to first order, so those runs are shown at two step sizes. θ̇ HF is the RMS of θ̇ above 1 Hz (rad/s).\n\n\
+         to first order, so those runs are shown at two step sizes. θ̇ HF is the RMS of θ̇ above the high-frequency cut-off (rad/s).\n\n\
          | run | θ̇ HF, sticking | θ̇ HF, discontinuous | θ̇ HF, discontinuous, 64 sub-steps | overshoot, sticking | overshoot, discontinuous | peak uncommanded, sticking | peak uncommanded, discontinuous |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
@@ -511,21 +519,22 @@ fn link_friction_section(out: &mut String, runs: &Runs) -> Result<(), String> {
     }
     let (Some(rms), Some(modified)) = (hf.get("fig36"), hf.get("fig37")) else { return Ok(()) };
     let ratios: Vec<f64> = (0..3).map(|k| modified[k] / rms[k]).collect();
-    let oscillates = ratios[1].max(ratios[2]) > 2.0;
+    let oscillates = ratios[1].max(ratios[2]) > oscillation_factor;
     let _ = writeln!(
         out,
-        "\nAbove 1 Hz the modified controller's unloaded θ̇ ramp (fig37) has {:.2} times the θ̇ content of the RMS \
+        "\nAbove {} Hz the modified controller's unloaded θ̇ ramp (fig37) has {:.2} times the θ̇ content of the RMS \
          controller's (fig36) with the discontinuous friction at the default step, {:.2} times at {FINE_SUBSTEPS} sub-steps, \
          and {:.2} times with the sticking links (converged). {} Between the two frictions the unloaded runs' overshoots \
          differ by at most {:.1} percentage points and their peak uncommanded deviations by at most {:.0} %.",
+        rms_core::metrics::HF_CUTOFF,
         ratios[1],
         ratios[2],
         ratios[0],
         if oscillates {
-            "The discontinuous friction makes it oscillate (over twice the RMS controller's): the report's \"high frequency \
-             oscillation in θ̇\" is consistent with that friction's numerical oscillation."
+            "The discontinuous friction makes it oscillate (beyond the factor of \"exhibits a high frequency oscillation\"): \
+             the report's \"high frequency oscillation in θ̇\" is consistent with that friction's numerical oscillation."
         } else {
-            "The discontinuous friction does not make it oscillate (under twice the RMS controller's, the factor of \
+            "The discontinuous friction does not make it oscillate (within the factor of \
              \"exhibits a high frequency oscillation\"): the oscillation the report saw is not the numerical oscillation of \
              that friction as integrated here (classical Runge–Kutta, fixed steps); the report's own integrator, which it \
              does not name, remains a candidate."
@@ -631,8 +640,10 @@ fn write_report(
          checks of some of the cases it names (a controller, an axis, a run) hold and those of others do not (the \
          verdict says which), *not reproduced* otherwise. A check compares one measure of a run with another run's, \
          a value or a parameter, times the factor of the report's word it stands for; two values both under the \
-         measure's resolution, or two runs that both never settle, are a tie (\"less\" then holds). The words and \
-         their factors, stated once:\n\n\
+         measure's resolution, or two runs that both never settle, are a tie (\"less\" then holds). A claim that says \
+         several things of one case (\"the uncommanded motion and steady state error\") holds for it only when all \
+         hold. Final values are at the end of the run (40 s), after the command has ended in the step runs, where the \
+         rate errors are zero for both controllers (a tie). The words and their factors, stated once:\n\n\
          | The report's word | Factor | Read as |\n|---|---|---|\n",
     );
     for w in &claims.words {

@@ -364,7 +364,7 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
         ),
     }
     main.draw_text(
-        "× stopped (diverged)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)",
+        "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)",
         &("sans-serif", 12).into_font().color(&RGBColor(70, 70, 70)),
         (76, 800),
     )

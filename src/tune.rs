@@ -12,10 +12,11 @@ use rms_core::scenario::GainChoice;
 use rms_core::{ControllerKind, Gains, Params, Scenario};
 use std::sync::Mutex;
 
-/// Cost of a run that stopped (diverged): far above any run that did not.
+/// Cost of a run that stopped (diverged): above the ratios of any run that did not, short of
+/// one that spends most of its time beyond the torque-limit bound.
 const STOPPED_COST: f64 = 1e3;
 /// Penalty per second at the torque limit beyond the bound, in cost units.
-const LIMIT_PENALTY: f64 = 10.0;
+pub(crate) const LIMIT_PENALTY: f64 = 10.0;
 
 /// One evaluation of the tuner: the gains and their cost.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -45,7 +46,8 @@ pub struct Tuned {
     pub scenarios: Vec<String>,
     /// Each scenario's measures, start against best.
     pub outcomes: Vec<Outcome>,
-    /// The starting gains and their cost (2 per scenario by construction).
+    /// The starting gains and their cost (2 per scenario by construction, plus the torque
+    /// limit's penalty).
     pub start: Step,
     /// The best gains found.
     pub best: Step,

@@ -72,7 +72,8 @@ impl RunState {
     /// by the user after it started).
     pub fn modified(&self) -> bool {
         match (&self.status, &self.scenario_settings) {
-            (Some(st), Some(own)) => st.settings != *own,
+            // A status of the run before (the new scenario not yet loaded) says nothing.
+            (Some(st), Some(own)) => st.scenario == self.scenario && st.settings != *own,
             _ => false,
         }
     }

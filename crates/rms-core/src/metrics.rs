@@ -74,10 +74,15 @@ pub struct Measures {
     pub hf_theta_rate_rms: f64,
     /// RMS of the end-effector orientation `θ` above [`HF_CUTOFF`], over the run (rad).
     pub hf_theta_rms: f64,
+    /// [`Measures::hf_theta_rate_rms`] over the commanded rate level `|commanded_rate|`
+    /// (dimensionless where θ̇ is the commanded coordinate): the oscillation relative to
+    /// the command, comparable between commands of different size.
+    pub hf_theta_rate_relative: f64,
 }
 
 /// Cut-off of the high-frequency measures in Hz: above the commanded motion (a 10 s step or
-/// a ramp, under 0.1 Hz) and below the unloaded arm's first structural mode (about 2 Hz).
+/// a ramp, under 0.1 Hz) and below the unloaded arm's first structural mode (about 2 Hz);
+/// the loaded arm's modes are slower, so for it these measures keep only the faster part.
 pub const HF_CUTOFF: f64 = 1.0;
 
 /// A second-order Butterworth high-pass filter at [`HF_CUTOFF`] (bilinear transform at
@@ -330,6 +335,7 @@ impl Measurer {
             time_demand_above_t_f: self.demand_above_samples as f64 * period,
             hf_theta_rate_rms: self.hf_rate.rms(),
             hf_theta_rms: self.hf_angle.rms(),
+            hf_theta_rate_relative: self.hf_rate.rms() / level,
         }
     }
 }

@@ -47,7 +47,8 @@ pub enum LinkFriction {
     #[default]
     Sticking,
     /// As the report has it: "the friction function without the logic is used for the
-    /// links", `T_of sgn(θ̇ℓ)` (zero at exactly zero rate), evaluated at every Runge–Kutta
+    /// links", the friction function (19) of the rate (`T_of sgn(θ̇ℓ)` at the default
+    /// stiction ratio 1; zero at exactly zero rate), evaluated at every Runge–Kutta
     /// stage, with no stick logic and no event location. A discontinuous right-hand side:
     /// it chatters about zero rate ("only insignificant numerical oscillations can occur")
     /// and converges only to first order, so it is exempt from the 1e-6 rad bar.
@@ -69,8 +70,9 @@ pub enum Fidelity {
 
 /// Controller and plant choices a user may change at any time during a run.
 ///
-/// In JSON (a worker message, a replay, a snapshot) every field is required: a partial
-/// set is rejected, never completed with defaults behind the sender's back.
+/// In JSON (a worker message, a replay, a snapshot) every field is required but
+/// `link_friction`: a partial set is rejected, never completed with defaults behind the
+/// sender's back.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSettings {
@@ -92,7 +94,9 @@ pub struct ControlSettings {
     pub friction_compensation: FrictionCompensation,
     /// Form of the inverse spring in (49) (default as printed).
     pub inverse_spring: InverseSpringForm,
-    /// How the links' friction acts (default sticking).
+    /// How the links' friction acts (default sticking). The one field that may be absent:
+    /// replays recorded before it existed ran with sticking links.
+    #[serde(default)]
     pub link_friction: LinkFriction,
 }
 
