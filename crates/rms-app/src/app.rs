@@ -10,8 +10,9 @@ use crate::views::controller::ControllerView;
 use crate::views::hand::HandController;
 use crate::views::plots::PlotsView;
 use crate::views::run::{RunAction, RunView};
+use crate::whatif::WhatIf;
 use eframe::egui;
-use rms_core::Telemetry;
+use rms_core::{ControlSettings, Telemetry};
 use rms_protocol::{Command, Speed, Status};
 
 pub use crate::state::Download;
@@ -40,6 +41,12 @@ pub struct SimApp {
     plots: PlotsView,
     view: ArmView,
     probes: Probes,
+    /// The latest what-if comparison, once the user changed a setting.
+    whatif: Option<WhatIf>,
+    /// A change waiting for the run's recording, `(before, after)`.
+    pending: Option<(ControlSettings, ControlSettings)>,
+    /// A recording has been asked for.
+    awaiting: bool,
     /// Gamepad axes `[θ̇, ẋ, ẏ]` in `[-1, 1]`, polled by the platform layer.
     pub gamepad: Option<[f64; 3]>,
     /// Files the user asked for, to be saved by the platform layer.
@@ -69,6 +76,9 @@ impl SimApp {
             plots: PlotsView::default(),
             view: ArmView::new(None),
             probes: Probes::default(),
+            whatif: None,
+            pending: None,
+            awaiting: false,
             gamepad: None,
             downloads: Vec::new(),
             wants_upload: false,
@@ -115,13 +125,66 @@ impl SimApp {
         &self.state
     }
 
+    /// The latest what-if comparison, if any.
+    pub fn whatif(&self) -> Option<&WhatIf> {
+        self.whatif.as_ref()
+    }
+
     /// The latest status and sample as JSON, for tests and scripts.
     pub fn status_json(&self) -> String {
-        self.state.status_json(&self.probes)
+        let whatif = self.whatif.as_ref().map_or("null".to_string(), |w| {
+            format!(
+                "{{\"change\":{},\"done\":{},\"progress\":{}}}",
+                rms_protocol::to_json(&w.describe()),
+                w.done,
+                w.progress()
+            )
+        });
+        self.state.status_json(&self.probes, &whatif)
+    }
+
+    /// Forgets any what-if of the run before.
+    fn forget_whatif(&mut self) {
+        self.whatif = None;
+        self.pending = None;
+        self.awaiting = false;
+        self.state.recording = None;
+    }
+
+    /// A setting changed: compare before and after on this run's input, once its
+    /// recording comes.
+    fn what_if(&mut self, (before, after): (ControlSettings, ControlSettings)) {
+        self.pending = Some(match self.pending {
+            Some((first, _)) => (first, after),
+            None => (before, after),
+        });
+        if !self.awaiting {
+            self.link.send(&Command::Recording);
+            self.awaiting = true;
+        }
+    }
+
+    /// Builds the what-if when the recording it waits for has come.
+    fn start_whatif(&mut self) {
+        let Some(recording) = self.state.recording.take() else { return };
+        self.awaiting = false;
+        let Some(change) = self.pending.take() else { return };
+        // A scenario's run re-runs as written and gets the report's measures; a run the
+        // operator flew replays its input, measured against the commanded pose.
+        let scenario = if self.state.scenario_settings.is_some() && !self.hand.moved() {
+            rms_protocol::scenario(&self.state.scenario)
+        } else {
+            None
+        };
+        match WhatIf::new(&recording, change, scenario.as_ref()) {
+            Ok(w) => self.whatif = Some(w),
+            Err(e) => self.state.error(format!("what-if: {e}")),
+        }
     }
 
     fn load_scenario(&mut self, name: &str) {
         if let Some(sc) = rms_protocol::scenario(name) {
+            self.forget_whatif();
             self.state.start(name, Some(sc.settings()), rms_core::Params::default());
             self.controller.restart(sc.settings());
             self.hand.restart();
@@ -137,6 +200,7 @@ impl SimApp {
             .and_then(|replay| replay.validate().map(|()| replay));
         match parsed {
             Ok(replay) => {
+                self.forget_whatif();
                 // The arm view draws the replayed arm (its link lengths and payload).
                 self.state.start(&replay.scenario, None, replay.start.params.clone());
                 self.controller.restart(replay.start.state.settings);
@@ -152,6 +216,10 @@ impl SimApp {
     pub fn receive(&mut self) {
         self.state.receive(self.link.poll());
         self.downloads.append(&mut self.state.downloads);
+        self.start_whatif();
+        if let Some(w) = &mut self.whatif {
+            w.advance();
+        }
     }
 
     fn act(&mut self, actions: Vec<RunAction>) {
@@ -209,19 +277,33 @@ impl SimApp {
         }
         let keys = HandController::keys(ui.ctx());
         let mut actions = Vec::new();
+        let mut change = None;
         egui::Panel::left("controls").resizable(false).default_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 actions = self.run.show(ui, &self.state, self.link.as_mut(), &mut self.probes);
                 ui.separator();
                 self.hand.show(ui, keys, self.gamepad, self.state.status.as_ref(), self.link.as_mut());
                 ui.separator();
-                self.controller.show(ui, self.state.status.as_ref(), self.link.as_mut(), &mut self.probes);
+                change = self.controller.show(
+                    ui,
+                    self.state.status.as_ref(),
+                    self.link.as_mut(),
+                    &mut self.probes,
+                );
             });
         });
         self.act(actions);
+        if let Some(change) = change {
+            self.what_if(change);
+        }
         egui::Panel::top("readouts").show(ui, |ui| {
             if crate::views::readouts::show(ui, &self.state, self.link.as_mut()) {
                 self.state.history.clear();
+            }
+            if let Some(w) = &self.whatif
+                && crate::views::readouts::whatif(ui, w)
+            {
+                self.whatif = None;
             }
         });
         egui::Panel::right("arm").resizable(false).default_size(380.0).show(ui, |ui| {
@@ -230,8 +312,16 @@ impl SimApp {
         });
         egui::CentralPanel::default().show(ui, |ui| {
             self.state.history.prepare();
-            self.plots.show(ui, &self.state)
+            if let Some(w) = &mut self.whatif {
+                w.before.history.prepare();
+                w.after.history.prepare();
+            }
+            let ghosts = self.whatif.as_ref().map(|w| (&w.before.history, &w.after.history));
+            self.plots.show(ui, &self.state, ghosts)
         });
+        if self.whatif.as_ref().is_some_and(|w| !w.done) {
+            ui.ctx().request_repaint();
+        }
         if self.run.speed() == Speed::AsFastAsPossible {
             // Fast forward: fewer frames leave the CPU to the simulation (input still
             // repaints at once).

@@ -10,6 +10,7 @@ pub mod state;
 pub mod views;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod whatif;
 
 pub use app::SimApp;
 

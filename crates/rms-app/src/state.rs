@@ -39,6 +39,8 @@ pub struct RunState {
     pub scenario_settings: Option<ControlSettings>,
     /// Files the user asked for, to be saved by the platform layer.
     pub downloads: Vec<Download>,
+    /// The run's recording, when asked for (for a what-if re-run).
+    pub recording: Option<rms_protocol::Replay>,
 }
 
 /// `fig13: Step θ Velocity with …` for a bundled scenario; the name alone otherwise.
@@ -96,15 +98,16 @@ impl RunState {
                     self.downloads.push(Download { name: format!("{}-replay.json", self.scenario), text })
                 }
                 Reply::Error { message } => self.error(message),
+                Reply::Recording { replay } => self.recording = Some(*replay),
             }
         }
     }
 
     /// The latest status and sample as JSON with the probes' rectangles, for tests and
     /// scripts (`window.rmsStatus()` on the page).
-    pub fn status_json(&self, rects: &crate::probes::Probes) -> String {
+    pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str) -> String {
         format!(
-            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"rects\":{}}}",
+            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},\"rects\":{}}}",
             self.status.as_ref().map_or("null".into(), rms_protocol::to_json),
             self.latest.as_ref().map_or("null".into(), rms_protocol::to_json),
             rms_protocol::to_json(&self.errors),

@@ -135,3 +135,48 @@ fn the_rms_controller_hides_the_gains_and_a_changed_run_says_so() {
     assert!(h.state().status_json().contains("\"modified\":true"));
     assert!(h.query_by_label_contains("(settings changed)").is_some(), "the title says the run was changed");
 }
+
+#[test]
+fn changing_the_gains_reruns_the_case_before_and_after_with_a_measures_table() {
+    let mut h = harness();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13" && s.t > 0.2));
+    assert!(h.state().whatif().is_none());
+    h.get_by_label("gains").click();
+    h.run_steps(3);
+    h.get_by_label("Gain 1").click();
+    wait(&mut h, "the what-if re-runs done", |a| a.whatif().is_some_and(|w| w.done));
+    let w = h.state().whatif().unwrap();
+    assert!(w.describe().contains("K_pℓ 5 → 1"), "{}", w.describe());
+    assert!(!w.hand_flown(), "fig13 re-runs as written");
+    assert!((w.end - 40.0).abs() < 1e-9, "the scenario's whole duration");
+    // Both re-runs cover the case from t = 0, each with its own gains.
+    assert!(w.before.history.len() > 4000 && w.after.history.len() > 4000);
+    let rows = w.rows();
+    let peak = rows.iter().find(|r| r.0 == "peak uncommanded").unwrap();
+    assert!(peak.2 < peak.3, "Gain 2 (before) has less uncommanded motion than Gain 1: {peak:?}");
+    assert!(h.state().status_json().contains("\"done\":true"));
+    h.run_steps(2);
+    h.get_by_label("What-if");
+    h.get_by_label("Close").click();
+    h.run_steps(2);
+    assert!(h.state().whatif().is_none());
+}
+
+#[test]
+fn a_hand_flown_run_replays_its_input_and_is_measured_on_all_three_axes() {
+    let mut h = harness();
+    wait(&mut h, "running", |a| a.status().is_some_and(|s| s.running && s.t > 0.1));
+    h.key_down(eframe::egui::Key::D);
+    wait(&mut h, "measured ẋ", |a| a.latest().is_some_and(|t| t.pose_rate[1] > 1e-4));
+    h.key_up(eframe::egui::Key::D);
+    wait(&mut h, "the command back to zero", |a| a.status().unwrap().command.rates == [0.0; 3]);
+    h.get_by_label("torque limit").click();
+    wait(&mut h, "the what-if re-runs done", |a| a.whatif().is_some_and(|w| w.done));
+    let w = h.state().whatif().unwrap();
+    assert!(w.hand_flown());
+    assert!(w.describe().contains("torque limit false → true"), "{}", w.describe());
+    let rows = w.rows();
+    assert_eq!(rows.len(), 6, "peak and final deviation on θ, x and y");
+    // The recorded ẋ input made both re-runs move in x: the commanded pose moved away.
+    assert!(w.before.history.len() > 10 && w.end > 0.1);
+}

@@ -124,6 +124,8 @@ pub enum Command {
     ExportCsv,
     /// Ask for the run's replay file.
     ExportReplay,
+    /// Ask for the run's recording (the replay, as data: for a what-if re-run, not a file).
+    Recording,
     /// Load a replay file and run it from its start.
     Replay {
         /// The recording.
@@ -177,6 +179,11 @@ pub enum Reply {
     Replay {
         /// The JSON text.
         text: String,
+    },
+    /// The run's recording, as asked for by [`Command::Recording`].
+    Recording {
+        /// The recording.
+        replay: Box<Replay>,
     },
     /// A command was rejected; nothing changed.
     Error {

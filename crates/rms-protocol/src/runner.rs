@@ -230,6 +230,7 @@ impl Runner {
                 Err(e) => err(e),
             }],
             Command::ExportReplay => vec![Reply::Replay { text: crate::message::to_json(&self.replay()) }],
+            Command::Recording => vec![Reply::Recording { replay: Box::new(self.replay()) }],
             Command::Replay { replay } => match self.load_replay(&replay) {
                 Ok(()) => Vec::new(),
                 Err(e) => vec![err(e)],

@@ -44,6 +44,7 @@ fn every_command_round_trips() {
         Command::Speed { speed: Speed::AsFastAsPossible },
         Command::ExportCsv,
         Command::ExportReplay,
+        Command::Recording,
         Command::Replay { replay: Box::new(runner().replay()) },
     ];
     for c in commands {
@@ -62,6 +63,7 @@ fn every_reply_round_trips() {
         Reply::Csv { text: "t\n0\n".into() },
         Reply::Replay { text: "{}".into() },
         Reply::Error { message: "no".into() },
+        Reply::Recording { replay: Box::new(r.replay()) },
     ];
     for reply in replies {
         let text = to_json(&reply);

@@ -21,14 +21,15 @@ impl ControllerView {
         self.seen = None;
     }
 
-    /// The panel; sends the settings when the user changed one.
+    /// The panel; sends the settings when the user changed one, and returns the change
+    /// (before, after).
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
         status: Option<&Status>,
         link: &mut dyn SimLink,
         probes: &mut Probes,
-    ) {
+    ) -> Option<(ControlSettings, ControlSettings)> {
         if let Some(st) = status
             && self.seen != Some(st.settings)
         {
@@ -85,9 +86,12 @@ impl ControllerView {
             ));
         }
         if s != self.editing {
+            let before = self.editing;
             self.editing = s;
             link.send(&Command::Settings { settings: s });
+            return Some((before, s));
         }
+        None
     }
 }
 

@@ -48,6 +48,11 @@ impl Default for HandController {
 }
 
 impl HandController {
+    /// Whether the operator has moved the controller in this run (it is then hand-flown).
+    pub fn moved(&self) -> bool {
+        self.sent.is_some()
+    }
+
     /// A new run: the scenario's own command runs until the operator moves the controller.
     pub fn restart(&mut self) {
         self.acted = [0.0; 3];

@@ -2,10 +2,11 @@
 //! over N per joint, the uncommanded deviations, motor torques against their limits, gear
 //! deflections against the run's backlash band.
 
+use crate::history::History;
 use crate::history::Quantity;
 use crate::state::RunState;
 use eframe::egui;
-use egui_plot::{HLine, Legend, Line, Plot, PlotPoints};
+use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi};
 
 /// The plot window choices in s (`None`: the whole history).
 pub const WINDOWS: [(Option<f64>, &str); 4] =
@@ -30,8 +31,9 @@ impl PlotsView {
         }
     }
 
-    /// The plots (the history must be prepared: [`crate::history::History::prepare`]).
-    pub fn show(&mut self, ui: &mut egui::Ui, state: &RunState) {
+    /// The plots (the histories must be prepared: [`History::prepare`]), with a what-if's
+    /// two re-runs `ghosts` (before, after) overlaid: before faint, after dashed.
+    pub fn show(&mut self, ui: &mut egui::Ui, state: &RunState, ghosts: Option<(&History, &History)>) {
         ui.horizontal(|ui| {
             ui.label("Window");
             for (i, (_, label)) in WINDOWS.iter().enumerate() {
@@ -45,9 +47,7 @@ impl PlotsView {
         // A fixed-width window that fills from the left, then scrolls.
         let x0 = span.map_or(0.0, |w| (now - w).max(0.0));
         let x_end = span.map_or(now, |w| x0 + w);
-        let line = |name: &str, q: Quantity, color: egui::Color32| {
-            Line::new(name.to_string(), PlotPoints::Borrowed(h.points(q, from))).color(color)
-        };
+        let src = Sources { live: h, ghosts, from };
         let blue = egui::Color32::from_rgb(90, 160, 240);
         let orange = egui::Color32::from_rgb(240, 150, 60);
         let gray = egui::Color32::GRAY;
@@ -59,27 +59,27 @@ impl PlotsView {
             let names = ["θ̇ (rad/s)", "ẋ (m/s)", "ẏ (m/s)"];
             for (c, title) in names.iter().enumerate() {
                 plot(ui, &format!("rate{c}"), title, x0, x_end, plot_height, width, |p| {
-                    p.line(line("commanded", Quantity::RateRef(c), gray));
-                    p.line(line("actual", Quantity::Rate(c), blue));
+                    src.add(p, "commanded", Quantity::RateRef(c), gray);
+                    src.add(p, "actual", Quantity::Rate(c), blue);
                 });
             }
             ui.end_row();
             for j in 0..3 {
                 let title = format!("joint {} rates (rad/s)", j + 1);
                 plot(ui, &format!("joint{j}"), &title, x0, x_end, plot_height, width, |p| {
-                    p.line(line("motor / N", Quantity::MotorRateOverN(j), orange));
-                    p.line(line("link", Quantity::LinkRate(j), blue));
+                    src.add(p, "motor / N", Quantity::MotorRateOverN(j), orange);
+                    src.add(p, "link", Quantity::LinkRate(j), blue);
                 });
             }
             ui.end_row();
             plot(ui, "dev", "actual − commanded (rad, m)", x0, x_end, plot_height, width, |p| {
                 for (c, (name, color)) in [("θ", gray), ("x", blue), ("y", orange)].into_iter().enumerate() {
-                    p.line(line(name, Quantity::Deviation(c), color));
+                    src.add(p, name, Quantity::Deviation(c), color);
                 }
             });
             plot(ui, "tau", "motor torques (N m)", x0, x_end, plot_height, width, |p| {
                 for (j, color) in [gray, blue, orange].into_iter().enumerate() {
-                    p.line(line(&format!("joint {}", j + 1), Quantity::Torque(j), color));
+                    src.add(p, &format!("joint {}", j + 1), Quantity::Torque(j), color);
                 }
                 if tau_limit > 0.0 {
                     p.hline(HLine::new("limit", tau_limit).color(egui::Color32::RED));
@@ -88,13 +88,41 @@ impl PlotsView {
             });
             plot(ui, "delta", "gear deflection (rad), band ±Δ", x0, x_end, plot_height, width, |p| {
                 for (j, color) in [gray, blue, orange].into_iter().enumerate() {
-                    p.line(line(&format!("joint {}", j + 1), Quantity::Deflection(j), color));
+                    src.add(p, &format!("joint {}", j + 1), Quantity::Deflection(j), color);
                 }
                 p.hline(HLine::new("±Δ", backlash).color(egui::Color32::DARK_GREEN));
                 p.hline(HLine::new("±Δ", -backlash).color(egui::Color32::DARK_GREEN));
             });
             ui.end_row();
         });
+    }
+}
+
+/// Where a plot's lines come from: the live history and a what-if's two re-runs.
+#[derive(Clone, Copy)]
+struct Sources<'a> {
+    live: &'a History,
+    ghosts: Option<(&'a History, &'a History)>,
+    from: f64,
+}
+
+impl<'a> Sources<'a> {
+    /// The live line of `q`, and the what-if's before (faint) and after (dashed).
+    fn add(self, p: &mut PlotUi<'a>, name: &str, q: Quantity, color: egui::Color32) {
+        p.line(
+            Line::new(name.to_string(), PlotPoints::Borrowed(self.live.points(q, self.from))).color(color),
+        );
+        if let Some((before, after)) = self.ghosts {
+            p.line(
+                Line::new(format!("{name}, before"), PlotPoints::Borrowed(before.points(q, self.from)))
+                    .color(color.gamma_multiply(0.35)),
+            );
+            p.line(
+                Line::new(format!("{name}, after"), PlotPoints::Borrowed(after.points(q, self.from)))
+                    .color(color)
+                    .style(LineStyle::dashed_loose()),
+            );
+        }
     }
 }
 

@@ -55,3 +55,51 @@ pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool
     }
     reset
 }
+
+/// The what-if comparison: the change, its progress, then the measures before → after.
+/// Returns whether the user closed it.
+pub fn whatif(ui: &mut egui::Ui, w: &crate::whatif::WhatIf) -> bool {
+    let mut close = false;
+    ui.horizontal(|ui| {
+        ui.strong("What-if");
+        ui.label(format!(
+            "{} (re-run from t = 0 to {:.1} s; before faint, after dashed in the plots)",
+            w.describe(),
+            w.end
+        ));
+        if !w.done {
+            ui.add(egui::ProgressBar::new(w.progress() as f32).desired_width(120.0).show_percentage());
+        }
+        close = ui.small_button("Close").clicked();
+    });
+    if w.done {
+        if w.hand_flown() {
+            ui.small("A hand-flown run has no single commanded axis: measured against the commanded pose on all three axes.");
+        }
+        egui::Grid::new("whatif").num_columns(4).striped(true).show(ui, |ui| {
+            ui.strong("measure");
+            ui.strong("before");
+            ui.strong("after");
+            ui.strong("change");
+            ui.end_row();
+            for (name, unit, a, b) in w.rows() {
+                ui.label(if unit.is_empty() { name } else { format!("{name} ({unit})") });
+                ui.label(format!("{a:.3e}"));
+                ui.label(format!("{b:.3e}"));
+                let change = if a.is_finite() && b.is_finite() && a != 0.0 {
+                    format!("{:+.1} %", 100.0 * (b - a) / a.abs())
+                } else {
+                    "—".to_string()
+                };
+                ui.label(change);
+                ui.end_row();
+            }
+        });
+        for (which, r) in [("before", &w.before), ("after", &w.after)] {
+            if let Some(reason) = &r.stopped {
+                ui.colored_label(egui::Color32::RED, format!("{which}: {reason}"));
+            }
+        }
+    }
+    close
+}
