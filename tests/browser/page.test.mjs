@@ -155,6 +155,19 @@ test('switching the payload changes the rate limits shown', async () => {
   await until('the loaded limits again', (s) => s.status.limits.x_dot === 0.03048, 10000);
 });
 
+test('a changed setting re-runs the case before and after it in the page (what-if)', async () => {
+  const before = await status();
+  const on = before.status.settings.torque_limit;
+  await click('torque_limit');
+  const s = await until('the what-if done', (s) => s.whatif && s.whatif.done, 60000);
+  assert.ok(s.whatif.change.includes('torque limit'), s.whatif.change);
+  assert.equal(s.whatif.progress, 1);
+  assert.equal(s.modified, true, 'the run says it was changed');
+  await click('torque_limit');
+  await until('the torque limit as before', (s) => s.status.settings.torque_limit === on, 10000);
+  assert.deepEqual(consoleErrors, []);
+});
+
 test('choosing scenario fig13 from the menu runs it', async () => {
   await click('scenario');
   await click('scenario_fig21');
