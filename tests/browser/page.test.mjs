@@ -159,7 +159,8 @@ test('a changed setting re-runs the case before and after it in the page (what-i
   const before = await status();
   const on = before.status.settings.torque_limit;
   await click('torque_limit');
-  const s = await until('the what-if done', (s) => s.whatif && s.whatif.done, 60000);
+  // The what-if of this change (the payload test's toggles left one of their own).
+  const s = await until('the what-if done', (s) => s.whatif && s.whatif.done && s.whatif.change.includes('torque limit'), 60000);
   assert.ok(s.whatif.change.includes('torque limit'), s.whatif.change);
   assert.equal(s.whatif.progress, 1);
   assert.equal(s.modified, true, 'the run says it was changed');
