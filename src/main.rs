@@ -8,7 +8,7 @@
 //! - `rmsim sweep` maps a measure over two gains.
 
 use clap::{Parser, Subcommand};
-use rms_core::{Fidelity, Measurer, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
+use rms_core::{Fidelity, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -348,10 +348,8 @@ struct CompareRow {
 
 /// Measures a run of `scenario` sample by sample, without storing it.
 fn measure_run(params: Params, scenario: &Scenario) -> Result<CompareRow, String> {
-    let mut m = Measurer::new(scenario, &params);
-    let mut sim = Simulation::new(params, scenario).map_err(|e| e.to_string())?;
-    let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
-    Ok(CompareRow { measures: m.finish(), stopped })
+    let (measures, stopped) = sweep::measured(&params, scenario)?;
+    Ok(CompareRow { measures, stopped })
 }
 
 /// Prints the measures of each scenario; a run that stops is reported in its row and the

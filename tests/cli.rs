@@ -77,48 +77,33 @@ fn bad_input_gives_a_one_line_error_and_failure() {
     assert_ne!(typo, fig13);
     std::fs::write(&custom_gains, typo).unwrap();
     let out = tmp("never.csv");
-    let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["run", "no/such/file.json", "--csv", out.to_str().unwrap()], "cannot read"),
-        (vec!["run", bad_scenario.to_str().unwrap(), "--csv", out.to_str().unwrap()], "missing field"),
+    let out = out.to_str().unwrap();
+    // fig13 run with a parameter file.
+    let with_params = |p: &std::path::Path| -> Vec<String> {
+        ["run", "assets/scenarios/fig13.json", "--csv", out, "--params", p.to_str().unwrap()]
+            .map(String::from)
+            .to_vec()
+    };
+    let args = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (args(&["run", "no/such/file.json", "--csv", out]), "cannot read"),
+        (args(&["run", bad_scenario.to_str().unwrap(), "--csv", out]), "missing field"),
+        (with_params(&bad_params), "servo.n"),
         (
-            vec![
-                "run",
-                "assets/scenarios/fig13.json",
-                "--csv",
-                out.to_str().unwrap(),
-                "--params",
-                bad_params.to_str().unwrap(),
-            ],
+            args(&["compare", "assets/scenarios/fig13.json", "--params", bad_params.to_str().unwrap()]),
             "servo.n",
         ),
-        (vec!["compare", "assets/scenarios/fig13.json", "--params", bad_params.to_str().unwrap()], "servo.n"),
-        (vec!["run", "assets/scenarios/fig13.json", "--csv", "/no/such/dir/out.csv"], "cannot create"),
+        (args(&["run", "assets/scenarios/fig13.json", "--csv", "/no/such/dir/out.csv"]), "cannot create"),
+        (with_params(&type_error), "`servo.n`: invalid type"),
         (
-            vec![
-                "run",
-                "assets/scenarios/fig13.json",
-                "--csv",
-                out.to_str().unwrap(),
-                "--params",
-                type_error.to_str().unwrap(),
-            ],
-            "`servo.n`: invalid type",
-        ),
-        (
-            vec![
-                "run",
-                "assets/scenarios/fig13.json",
-                "--csv",
-                out.to_str().unwrap(),
-                "--params",
-                tiny_period.to_str().unwrap(),
-            ],
+            with_params(&tiny_period),
             "`numerics.sample_period` = 1e-300 s is out of range: must be in [0.0001, 0.1] s",
         ),
-        (vec!["run", custom_gains.to_str().unwrap(), "--csv", out.to_str().unwrap()], "kp_lnk"),
+        (args(&["run", custom_gains.to_str().unwrap(), "--csv", out]), "kp_lnk"),
     ];
     for (args, needle) in cases {
-        let o = rmsim(&args);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = rmsim(&refs);
         assert!(!o.status.success(), "{args:?} should fail");
         let err = String::from_utf8(o.stderr).unwrap();
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: one line expected:\n{err}");
