@@ -99,6 +99,8 @@ impl RunState {
                 }
                 Reply::Error { message } => self.error(message),
                 Reply::Recording { replay } => self.recording = Some(*replay),
+                // The link's own business (crate::recovery), not the run's.
+                Reply::Checkpoint { .. } | Reply::Applied { .. } => {}
             }
         }
     }

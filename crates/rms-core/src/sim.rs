@@ -487,6 +487,34 @@ impl Simulation {
         &self.log
     }
 
+    /// Gives a run restored from a snapshot taken mid-run the record of the events applied
+    /// before it (a snapshot holds the state, not its history), so that its recording is
+    /// the whole run's again. The events are checked: valid, finite, in time order, and
+    /// none after the snapshot's time.
+    pub fn set_applied_events(&mut self, events: Vec<Event>) -> Result<(), SimError> {
+        let now = self.time();
+        let mut last = 0.0;
+        for (i, e) in events.iter().enumerate() {
+            let bad = |what: String| SimError::Input(format!("applied event {i}: {what}"));
+            if !(e.at.is_finite() && e.at >= last && e.at <= now) {
+                return Err(bad(format!(
+                    "time {} s is not in [{}, {}] s (in order, not after the snapshot)",
+                    crate::range::short(e.at),
+                    crate::range::short(last),
+                    crate::range::short(now)
+                )));
+            }
+            match &e.action {
+                Action::Operator { command } => command.validate(),
+                Action::Settings { settings } => settings.validate(),
+            }
+            .map_err(bad)?;
+            last = e.at;
+        }
+        self.log = events;
+        Ok(())
+    }
+
     /// Schedules an event; it takes effect at the first sample at or after its time (at the
     /// next sample if that time has passed). Bad commands or settings are rejected.
     pub fn schedule(&mut self, event: Event) -> Result<(), SimError> {

@@ -6,8 +6,8 @@
 mod message;
 mod runner;
 
-pub use message::{Command, Replay, Reply, Speed, Status, parse_command, parse_reply, to_json};
-pub use runner::{MAX_BATCH, MAX_STEP, Runner, decimate};
+pub use message::{Command, Logged, Replay, Reply, Speed, Status, parse_command, parse_reply, to_json};
+pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, Runner, decimate};
 
 /// The report's scenarios, bundled: `(name, JSON text)` in figure order.
 pub const SCENARIOS: [(&str, &str); 30] = [

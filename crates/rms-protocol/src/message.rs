@@ -1,5 +1,6 @@
 //! The messages: commands in (UI → worker), replies out (worker → UI), as JSON text.
 
+use crate::runner::Checkpoint;
 use rms_core::params::RateLimitSet;
 use rms_core::{ControlSettings, Event, OperatorCommand, Params, Scenario, Snapshot, StopReason, Telemetry};
 use serde::{Deserialize, Serialize};
@@ -131,6 +132,40 @@ pub enum Command {
         /// The recording.
         replay: Box<Replay>,
     },
+    /// Ask for a [`Checkpoint`] of the run: what a new worker needs to go on with it if
+    /// this one dies.
+    Checkpoint,
+    /// Go on with a run another worker was serving: restore `checkpoint`, apply each
+    /// logged command at the sample at which the other worker applied it, step to sample
+    /// `until` (the latest the UI received, if it received any after the last command),
+    /// and continue from there. The result has the bits of the uninterrupted run. Refused
+    /// as a whole, changing nothing, if any part does not hold.
+    Restore {
+        /// The run at the last checkpoint.
+        checkpoint: Box<Checkpoint>,
+        /// The commands applied since, in order, each with its sample.
+        log: Vec<Logged>,
+        /// The sample to step to after the log.
+        until: Option<u64>,
+    },
+}
+
+/// A command as a worker applied it: at which controller sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Logged {
+    /// The run's sample index when the command was applied (the acknowledgement's).
+    pub sample: u64,
+    /// The command.
+    pub command: Command,
+}
+
+impl Command {
+    /// Whether the command changes the run (its state, settings, pacing or origin), so that
+    /// a restored run must apply it again; exports, recordings and checkpoints do not.
+    pub fn changes_run(&self) -> bool {
+        !matches!(self, Command::ExportCsv | Command::ExportReplay | Command::Recording | Command::Checkpoint)
+    }
 }
 
 /// The worker's status, sent with every batch.
@@ -138,6 +173,9 @@ pub enum Command {
 pub struct Status {
     /// Simulated time in s.
     pub t: f64,
+    /// Index of the next controller sample (`t` over the sample period).
+    #[serde(default)]
+    pub sample: u64,
     /// Running (not paused).
     pub running: bool,
     /// The speed chosen.
@@ -190,6 +228,20 @@ pub enum Reply {
         /// What was wrong.
         message: String,
     },
+    /// The run's checkpoint, as asked for by [`Command::Checkpoint`].
+    Checkpoint {
+        /// The checkpoint.
+        checkpoint: Box<Checkpoint>,
+    },
+    /// The last reply to every command served by [`crate::Runner::serve_text`]: the
+    /// sample at which it was applied (before it took effect), and whether it was. A UI
+    /// logs the accepted ones to restore the run exactly in a new worker.
+    Applied {
+        /// The run's sample index when the command came.
+        sample: u64,
+        /// Accepted (`false`: rejected, with an error reply before this one).
+        accepted: bool,
+    },
 }
 
 /// Parses a command, with an error a person can act on: it names the field's path
@@ -219,6 +271,7 @@ fn locate(value: &serde_json::Value) -> Option<String> {
         "params" => at::<Params>("params", value),
         "speed" => at::<Speed>("speed", value),
         "replay" => at::<Replay>("replay", value),
+        "restore" => at::<Checkpoint>("checkpoint", value).or_else(|| at::<Vec<Logged>>("log", value)),
         _ => None,
     }
 }

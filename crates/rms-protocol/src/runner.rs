@@ -2,8 +2,9 @@
 //! against the wall clock, batches telemetry, and exports the run. The web worker and the
 //! native app's simulation thread both drive one, so both behave the same.
 
-use crate::message::{Command, Replay, Reply, Speed, Status};
-use rms_core::{Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
+use crate::message::{Command, Logged, Replay, Reply, Speed, Status};
+use rms_core::{Event, Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
 /// Most samples in one batch; more are decimated evenly (the last always kept).
@@ -19,6 +20,10 @@ const PENDING_CAP: usize = 2 * MAX_BATCH;
 const MAX_LAG: f64 = 0.25;
 /// Wall seconds over which the achieved speed is measured.
 const SPEED_WINDOW: f64 = 1.0;
+/// Most samples a [`Command::Restore`] steps (from the checkpoint through the log to its
+/// `until`): an hour of simulated time at the default period, a few seconds of work. A
+/// UI checkpoints every second or so, far more often than this needs.
+pub const MAX_RESTORE: u64 = 411_429;
 
 /// Samples since the last batch, thinned evenly to at most [`PENDING_CAP`], the latest
 /// always kept.
@@ -78,7 +83,8 @@ impl Pending {
 }
 
 /// Where the run started from: what `Reset` and a new parameter set restart.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", content = "from", rename_all = "snake_case", deny_unknown_fields)]
 enum Origin {
     /// A scenario, started afresh.
     Scenario(Box<Scenario>),
@@ -93,6 +99,37 @@ impl Origin {
             Origin::Replay(r) => &r.scenario,
         }
     }
+}
+
+/// Everything a new runner needs to go on with a run another served: the run's origin
+/// and start (for `Reset`, new parameters and exports), its state now with the events
+/// applied so far, and how it was being run. Opaque to the UI, which only keeps the latest
+/// one ([`Command::Checkpoint`]) and hands it back ([`Command::Restore`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    origin: Origin,
+    start: Snapshot,
+    now: Snapshot,
+    applied: Vec<Event>,
+    running: bool,
+    speed: Speed,
+}
+
+impl Checkpoint {
+    /// The run's sample index at the checkpoint.
+    pub fn sample(&self) -> u64 {
+        self.now.state.sample
+    }
+
+    /// The run's simulated time at the checkpoint, s.
+    pub fn time(&self) -> f64 {
+        self.now.state.sample as f64 * self.now.params.numerics.sample_period
+    }
+}
+
+fn too_many() -> String {
+    format!("more than {MAX_RESTORE} samples to step in all")
 }
 
 /// The simulation and how it is being run.
@@ -156,6 +193,18 @@ impl Runner {
             Ok(c) => self.handle(c),
             Err(e) => vec![Reply::Error { message: e }],
         }
+    }
+
+    /// As [`Runner::handle_text`], acknowledged: the replies end with
+    /// [`Reply::Applied`], the sample at which the command came and whether it was
+    /// accepted. Workers serve their UI with this, so that the UI can log what to apply
+    /// again, and where, if the worker dies.
+    pub fn serve_text(&mut self, text: &str) -> Vec<Reply> {
+        let sample = self.sim.state().sample;
+        let mut replies = self.handle_text(text);
+        let accepted = !replies.iter().any(|r| matches!(r, Reply::Error { .. }));
+        replies.push(Reply::Applied { sample, accepted });
+        replies
     }
 
     /// Applies a command; a rejected one gets an error reply and changes nothing.
@@ -235,7 +284,109 @@ impl Runner {
                 Ok(()) => Vec::new(),
                 Err(e) => vec![err(e)],
             },
+            Command::Checkpoint => vec![Reply::Checkpoint { checkpoint: Box::new(self.checkpoint()) }],
+            Command::Restore { checkpoint, log, until } => match Self::restored(&checkpoint, &log, until) {
+                Ok(runner) => {
+                    *self = runner;
+                    Vec::new()
+                }
+                Err(e) => vec![err(format!("cannot restore the run: {e}"))],
+            },
         }
+    }
+
+    /// The run as a new runner would need it to go on (see [`Checkpoint`]).
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            origin: self.origin.clone(),
+            start: self.start.clone(),
+            now: self.sim.snapshot(),
+            applied: self.sim.applied_events().to_vec(),
+            running: self.running,
+            speed: self.speed,
+        }
+    }
+
+    /// A runner at `checkpoint`, every part of it checked as a scenario or replay is.
+    fn from_checkpoint(c: &Checkpoint) -> Result<Self, String> {
+        let start = Simulation::from_snapshot(c.start.clone()).map_err(|e| format!("start: {e}"))?;
+        let params = start.params().clone();
+        match &c.origin {
+            Origin::Scenario(sc) => {
+                Simulation::new(params.clone(), sc).map(|_| ()).map_err(|e| e.to_string())
+            }
+            Origin::Replay(r) => Self::replayed(r).map(|_| ()),
+        }
+        .map_err(|e| format!("origin: {e}"))?;
+        if c.now.params != params {
+            return Err("the state's parameters are not the start's".into());
+        }
+        let mut sim = Simulation::from_snapshot(c.now.clone()).map_err(|e| format!("now: {e}"))?;
+        sim.set_applied_events(c.applied.clone()).map_err(|e| e.to_string())?;
+        c.speed.validate()?;
+        let mut runner = Self {
+            params,
+            origin: c.origin.clone(),
+            start: start.snapshot(),
+            running: c.running && sim.stopped().is_none(),
+            sim,
+            speed: c.speed,
+            anchor: None,
+            history: VecDeque::new(),
+            pending: Pending::default(),
+        };
+        runner.restart();
+        Ok(runner)
+    }
+
+    /// The run restored from `checkpoint`, the `log` applied at its samples, stepped to
+    /// `until` (see [`Command::Restore`]).
+    fn restored(checkpoint: &Checkpoint, log: &[Logged], until: Option<u64>) -> Result<Self, String> {
+        let mut r = Self::from_checkpoint(checkpoint)?;
+        let mut budget = MAX_RESTORE;
+        for (i, entry) in log.iter().enumerate() {
+            let at = |e: String| format!("log entry {i}: {e}");
+            if !entry.command.changes_run() || matches!(entry.command, Command::Restore { .. }) {
+                return Err(at("only commands that change the run are logged".into()));
+            }
+            r.advance_to(entry.sample, &mut budget).map_err(at)?;
+            if let Command::Step { samples } = entry.command {
+                budget = budget.checked_sub(u64::from(samples)).ok_or_else(|| at(too_many()))?;
+            }
+            if let Some(Reply::Error { message }) =
+                r.handle(entry.command.clone()).into_iter().find(|r| matches!(r, Reply::Error { .. }))
+            {
+                return Err(at(message));
+            }
+        }
+        if let Some(until) = until {
+            r.advance_to(until, &mut budget).map_err(|e| format!("until: {e}"))?;
+        }
+        // The UI has the samples up to here: the next batch starts after them.
+        r.pending.clear();
+        r.anchor = None;
+        r.history.clear();
+        Ok(r)
+    }
+
+    /// Steps the run (paused or not) to sample `target`, or until it stops, spending at
+    /// most `budget` samples.
+    fn advance_to(&mut self, target: u64, budget: &mut u64) -> Result<(), String> {
+        let now = self.sim.state().sample;
+        if target < now {
+            return Err(format!("sample {target} is before the run's sample {now}"));
+        }
+        if target - now > *budget {
+            return Err(too_many());
+        }
+        *budget -= target - now;
+        while self.sim.state().sample < target {
+            if self.sim.step_sample().is_err() {
+                self.running = false;
+                break;
+            }
+        }
+        Ok(())
     }
 
     /// The recording of this run: the start, and every event applied or still due.
@@ -379,6 +530,7 @@ impl Runner {
         let settings = *self.sim.settings();
         Status {
             t: self.sim.time(),
+            sample: self.sim.state().sample,
             running: self.running,
             speed: self.speed,
             achieved,

@@ -289,6 +289,15 @@ fn message_corpus() -> Vec<String> {
         Command::Replay { replay: Box::new(replay) },
         Command::Run,
         Command::ExportCsv,
+        Command::Checkpoint,
+        Command::Restore {
+            checkpoint: Box::new(r.checkpoint()),
+            log: vec![
+                rms_protocol::Logged { sample: 20, command: Command::Operator { command } },
+                rms_protocol::Logged { sample: 25, command: Command::Step { samples: 5 } },
+            ],
+            until: Some(40),
+        },
     ]
     .iter()
     .map(to_json)

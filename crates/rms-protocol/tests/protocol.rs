@@ -46,6 +46,12 @@ fn every_command_round_trips() {
         Command::ExportReplay,
         Command::Recording,
         Command::Replay { replay: Box::new(runner().replay()) },
+        Command::Checkpoint,
+        Command::Restore {
+            checkpoint: Box::new(runner().checkpoint()),
+            log: vec![rms_protocol::Logged { sample: 4, command: Command::Run }],
+            until: Some(9),
+        },
     ];
     for c in commands {
         let text = to_json(&c);
@@ -64,6 +70,8 @@ fn every_reply_round_trips() {
         Reply::Replay { text: "{}".into() },
         Reply::Error { message: "no".into() },
         Reply::Recording { replay: Box::new(r.replay()) },
+        Reply::Checkpoint { checkpoint: Box::new(r.checkpoint()) },
+        Reply::Applied { sample: 5, accepted: true },
     ];
     for reply in replies {
         let text = to_json(&reply);
