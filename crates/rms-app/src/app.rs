@@ -5,6 +5,7 @@
 use crate::arm_view::ArmView;
 use crate::link::SimLink;
 use crate::probes::Probes;
+use crate::recovery::Recovering;
 use crate::state::RunState;
 use crate::views::controller::ControllerView;
 use crate::views::hand::HandController;
@@ -33,7 +34,7 @@ pub fn install_fonts(ctx: &egui::Context) {
 
 /// The application: the run's state, the views, the link.
 pub struct SimApp {
-    link: Box<dyn SimLink>,
+    link: Recovering,
     state: RunState,
     hand: HandController,
     controller: ControllerView,
@@ -65,10 +66,12 @@ pub const FRAME_WHILE_FAST: std::time::Duration = std::time::Duration::from_mill
 const TRAIL_SECONDS: f64 = 20.0;
 
 impl SimApp {
-    /// The app over `link`, starting on the first scenario and running at real time.
+    /// The app over `link`, starting on the first scenario and running at real time. The
+    /// link is watched: a runner that dies is replaced and the run restored
+    /// ([`crate::recovery`]).
     pub fn new(link: Box<dyn SimLink>) -> Self {
         let mut app = Self {
-            link,
+            link: Recovering::new(link),
             state: RunState::default(),
             hand: HandController::default(),
             controller: ControllerView::default(),
@@ -130,6 +133,16 @@ impl SimApp {
         self.whatif.as_ref()
     }
 
+    /// The link to the runner (to watch its recoveries).
+    pub fn link(&self) -> &Recovering {
+        &self.link
+    }
+
+    /// Kills the runner, as a test of recovery.
+    pub fn crash_runner(&mut self, how: crate::link::Crash) {
+        self.link.crash(how);
+    }
+
     /// The latest status and sample as JSON, for tests and scripts.
     pub fn status_json(&self) -> String {
         let whatif = self.whatif.as_ref().map_or("null".to_string(), |w| {
@@ -140,7 +153,8 @@ impl SimApp {
                 w.progress()
             )
         });
-        self.state.status_json(&self.probes, &whatif)
+        let recoveries = rms_protocol::to_json(&self.link.recoveries().collect::<Vec<_>>());
+        self.state.status_json(&self.probes, &whatif, &recoveries)
     }
 
     /// Forgets any what-if of the run before.
@@ -215,6 +229,9 @@ impl SimApp {
     /// Receives replies: batches into the history, exports into downloads.
     pub fn receive(&mut self) {
         self.state.receive(self.link.poll());
+        if let Some(r) = self.link.recoveries().last() {
+            self.state.recovered = Some(r.clone());
+        }
         self.downloads.append(&mut self.state.downloads);
         self.start_whatif();
         if let Some(w) = &mut self.whatif {
@@ -262,6 +279,7 @@ impl SimApp {
             install_fonts(ui.ctx());
             self.fonts_installed = true;
         }
+        self.link.tick(crate::recovery::wall_clock());
         self.receive();
         self.probes.clear();
         if let Some(failure) = self.link.failure() {
@@ -280,16 +298,12 @@ impl SimApp {
         let mut change = None;
         egui::Panel::left("controls").resizable(false).default_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
-                actions = self.run.show(ui, &self.state, self.link.as_mut(), &mut self.probes);
+                actions = self.run.show(ui, &self.state, &mut self.link, &mut self.probes);
                 ui.separator();
-                self.hand.show(ui, keys, self.gamepad, self.state.status.as_ref(), self.link.as_mut());
+                self.hand.show(ui, keys, self.gamepad, self.state.status.as_ref(), &mut self.link);
                 ui.separator();
-                change = self.controller.show(
-                    ui,
-                    self.state.status.as_ref(),
-                    self.link.as_mut(),
-                    &mut self.probes,
-                );
+                change =
+                    self.controller.show(ui, self.state.status.as_ref(), &mut self.link, &mut self.probes);
             });
         });
         self.act(actions);
@@ -297,7 +311,7 @@ impl SimApp {
             self.what_if(change);
         }
         egui::Panel::top("readouts").show(ui, |ui| {
-            if crate::views::readouts::show(ui, &self.state, self.link.as_mut()) {
+            if crate::views::readouts::show(ui, &self.state, &mut self.link) {
                 self.state.history.clear();
             }
             if let Some(w) = &self.whatif

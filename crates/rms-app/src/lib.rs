@@ -6,6 +6,7 @@ pub mod arm_view;
 pub mod history;
 pub mod link;
 pub mod probes;
+pub mod recovery;
 pub mod state;
 pub mod views;
 #[cfg(target_arch = "wasm32")]

@@ -13,6 +13,29 @@ pub trait SimLink {
     fn failure(&self) -> Option<String>;
     /// Starts a fresh runner (after a failure).
     fn restart(&mut self);
+    /// Kills the runner, as a test of recovery (see [`crate::recovery`]); a link that
+    /// cannot be killed ignores it.
+    fn crash(&mut self, _how: Crash) {}
+}
+
+/// How [`SimLink::crash`] kills the runner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crash {
+    /// Stops it without a word (a terminated worker fires no event).
+    Terminate,
+    /// Makes it panic (in the browser, a trapped WebAssembly instance).
+    Panic,
+}
+
+impl Crash {
+    /// `"terminate"` or `"panic"`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "terminate" => Some(Crash::Terminate),
+            "panic" => Some(Crash::Panic),
+            _ => None,
+        }
+    }
 }
 
 /// Parses a batch of reply texts; malformed ones become error replies.
@@ -33,6 +56,8 @@ pub struct LockstepLink {
     /// Wall time per poll, s.
     frame: f64,
     replies: Vec<Reply>,
+    /// Killed by [`SimLink::crash`]: silent, or failed with a panic's message.
+    dead: Option<Crash>,
 }
 
 impl LockstepLink {
@@ -41,17 +66,23 @@ impl LockstepLink {
         let scenario = rms_protocol::scenario("fig13").expect("bundled scenario");
         let runner =
             rms_protocol::Runner::new(rms_core::Params::default(), scenario).expect("fig13 is valid");
-        Self { runner, now: 0.0, frame, replies: Vec::new() }
+        Self { runner, now: 0.0, frame, replies: Vec::new(), dead: None }
     }
 }
 
 impl SimLink for LockstepLink {
     fn send(&mut self, command: &Command) {
-        let replies = self.runner.handle_text(&to_json(command));
+        if self.dead.is_some() {
+            return;
+        }
+        let replies = self.runner.serve_text(&to_json(command));
         self.replies.extend(replies);
     }
 
     fn poll(&mut self) -> Vec<Reply> {
+        if self.dead.is_some() {
+            return Vec::new();
+        }
         self.now += self.frame;
         // The budget clock advances a millisecond per reading, so that "as fast as
         // possible" also ends each tick after a fixed amount of work.
@@ -66,11 +97,15 @@ impl SimLink for LockstepLink {
     }
 
     fn failure(&self) -> Option<String> {
-        None
+        (self.dead == Some(Crash::Panic)).then(|| "the runner panicked (a crash for a test)".to_string())
     }
 
     fn restart(&mut self) {
         *self = Self::new(self.frame);
+    }
+
+    fn crash(&mut self, how: Crash) {
+        self.dead = Some(how);
     }
 }
 
@@ -82,7 +117,7 @@ mod native {
     use super::*;
     use rms_protocol::Runner;
     use std::sync::Arc;
-    use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
+    use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError, channel};
     use std::time::{Duration, Instant};
 
     /// The runner on its own thread, behind channels of JSON text.
@@ -91,6 +126,8 @@ mod native {
         from: Receiver<String>,
         wake: Option<Waker>,
         failed: Option<String>,
+        /// The far ends of the channels of a runner killed by [`Crash::Terminate`].
+        parked: Option<(Receiver<String>, Sender<String>)>,
     }
 
     /// Called by the simulation thread after each batch (to request a repaint).
@@ -104,7 +141,7 @@ mod native {
         pub fn spawn(wake: Option<Waker>) -> Self {
             let (to, _) = channel();
             let (_, from) = channel();
-            let mut link = Self { to, from, wake, failed: None };
+            let mut link = Self { to, from, wake, failed: None, parked: None };
             link.respawn();
             link
         }
@@ -117,6 +154,7 @@ mod native {
             self.to = to_thread;
             self.from = from_thread;
             self.failed = None;
+            self.parked = None;
         }
     }
 
@@ -128,7 +166,10 @@ mod native {
         loop {
             match commands.recv_timeout(TICK) {
                 Ok(text) => {
-                    for reply in runner.handle_text(&text) {
+                    if text == rms_protocol::PANIC_FOR_TEST {
+                        panic!("a crash for a test");
+                    }
+                    for reply in runner.serve_text(&text) {
                         if replies.send(to_json(&reply)).is_err() {
                             return;
                         }
@@ -156,7 +197,18 @@ mod native {
         }
 
         fn poll(&mut self) -> Vec<Reply> {
-            parse_all(self.from.try_iter().collect())
+            let mut texts = Vec::new();
+            loop {
+                match self.from.try_recv() {
+                    Ok(text) => texts.push(text),
+                    Err(TryRecvError::Empty) => break,
+                    Err(TryRecvError::Disconnected) => {
+                        self.failed = Some("the simulation thread has stopped".into());
+                        break;
+                    }
+                }
+            }
+            parse_all(texts)
         }
 
         fn failure(&self) -> Option<String> {
@@ -165,6 +217,24 @@ mod native {
 
         fn restart(&mut self) {
             self.respawn();
+        }
+
+        fn crash(&mut self, how: Crash) {
+            match how {
+                // The thread ends when its channels close: a new pair leaves it mute.
+                // The thread ends when its command channel closes; the link is left with a
+                // pair of channels that stay open and carry nothing: a mute runner.
+                Crash::Terminate => {
+                    let (to, commands) = channel();
+                    let (replies, from) = channel();
+                    self.to = to;
+                    self.from = from;
+                    self.parked = Some((commands, replies));
+                }
+                Crash::Panic => {
+                    let _ = self.to.send(rms_protocol::PANIC_FOR_TEST.to_string());
+                }
+            }
         }
     }
 }
@@ -216,6 +286,11 @@ mod web {
             let mut s = s.borrow_mut();
             match e.data().as_string() {
                 Some(text) if text == "ready" => s.ready = true,
+                Some(text) if text.starts_with("panicked:") => {
+                    // The panic's own words: `panicked at FILE:LINE:COL:\nMESSAGE`.
+                    let info = text.trim_start_matches("panicked:").replace('\n', " ");
+                    s.failure = Some(format!("the simulation worker {info}"));
+                }
                 Some(text) => s.inbox.push(text),
                 None => s.failure = Some("the worker sent a message that is not text".into()),
             }
@@ -226,7 +301,12 @@ mod web {
         let s = shared.clone();
         let w = wake.clone();
         let on_error = Closure::<dyn FnMut(web_sys::ErrorEvent)>::new(move |e: web_sys::ErrorEvent| {
-            s.borrow_mut().failure = Some(format!("the simulation worker failed: {}", e.message()));
+            // Handled here (the run is restored): not an uncaught error of the page.
+            e.prevent_default();
+            let mut s = s.borrow_mut();
+            if s.failure.is_none() {
+                s.failure = Some(format!("the simulation worker failed: {}", e.message()));
+            }
             w();
         });
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
@@ -270,6 +350,17 @@ mod web {
 
         fn failure(&self) -> Option<String> {
             self.shared.borrow().failure.clone()
+        }
+
+        fn crash(&mut self, how: Crash) {
+            let Some(worker) = &self.worker else { return };
+            match how {
+                // No error event follows: only the silence tells.
+                Crash::Terminate => worker.terminate(),
+                Crash::Panic => {
+                    let _ = worker.post_message(&JsValue::from_str(rms_protocol::PANIC_FOR_TEST));
+                }
+            }
         }
 
         fn restart(&mut self) {

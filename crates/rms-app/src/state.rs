@@ -41,6 +41,8 @@ pub struct RunState {
     pub downloads: Vec<Download>,
     /// The run's recording, when asked for (for a what-if re-run).
     pub recording: Option<rms_protocol::Replay>,
+    /// The latest time the runner died and a new one took the run over.
+    pub recovered: Option<crate::recovery::Recovery>,
 }
 
 /// `fig13: Step θ Velocity with …` for a bundled scenario; the name alone otherwise.
@@ -107,9 +109,9 @@ impl RunState {
 
     /// The latest status and sample as JSON with the probes' rectangles, for tests and
     /// scripts (`window.rmsStatus()` on the page).
-    pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str) -> String {
+    pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str, recoveries: &str) -> String {
         format!(
-            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},\"rects\":{}}}",
+            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},\"recoveries\":{recoveries},\"rects\":{}}}",
             self.status.as_ref().map_or("null".into(), rms_protocol::to_json),
             self.latest.as_ref().map_or("null".into(), rms_protocol::to_json),
             rms_protocol::to_json(&self.errors),

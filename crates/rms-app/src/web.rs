@@ -1,9 +1,11 @@
 //! The browser side: starts eframe on the page's canvas with the core in a Web Worker,
 //! polls the gamepad, saves downloads, reports failures on the page, and exposes a
-//! read-only status for tests and scripts (`window.rmsStatus()`, JSON text).
+//! read-only status for tests and scripts (`window.rmsStatus()`, JSON text), and a test
+//! hook that kills the worker (`window.rmsCrashWorker("terminate" | "panic")`) to show
+//! that the run survives it.
 
 use crate::SimApp;
-use crate::link::WorkerLink;
+use crate::link::{Crash, WorkerLink};
 use eframe::egui;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -14,6 +16,8 @@ thread_local! {
     static STATUS: RefCell<String> = RefCell::new("null".to_string());
     /// Replay files read by the page's file input, waiting for the app.
     static UPLOADS: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+    /// A crash of the worker asked for by `rmsCrashWorker`, waiting for the app.
+    static CRASH: RefCell<Option<Crash>> = const { RefCell::new(None) };
 }
 
 /// Opens the page's hidden file input; the chosen file's text lands in `UPLOADS`.
@@ -104,6 +108,9 @@ struct WebApp {
 impl eframe::App for WebApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.app.gamepad = gamepad();
+        if let Some(how) = CRASH.with(|c| c.borrow_mut().take()) {
+            self.app.crash_runner(how);
+        }
         for text in UPLOADS.with(|u| std::mem::take(&mut *u.borrow_mut())) {
             self.app.load_replay(&text);
         }
@@ -126,6 +133,15 @@ pub fn start() {
     let status = Closure::<dyn Fn() -> String>::new(|| STATUS.with(|s| s.borrow().clone()));
     let _ = js_sys::Reflect::set(&window, &"rmsStatus".into(), status.as_ref());
     status.forget();
+    let crash = Closure::<dyn Fn(String) -> String>::new(|how: String| match Crash::parse(&how) {
+        Some(c) => {
+            CRASH.with(|slot| *slot.borrow_mut() = Some(c));
+            "ok".to_string()
+        }
+        None => format!("unknown crash `{how}`: `terminate` or `panic`"),
+    });
+    let _ = js_sys::Reflect::set(&window, &"rmsCrashWorker".into(), crash.as_ref());
+    crash.forget();
     let Some(canvas) = window
         .document()
         .and_then(|d| d.get_element_by_id("sim"))

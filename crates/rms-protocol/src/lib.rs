@@ -9,6 +9,10 @@ mod runner;
 pub use message::{Command, Logged, Replay, Reply, Speed, Status, parse_command, parse_reply, to_json};
 pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, Runner, decimate};
 
+/// The text that makes a worker panic on purpose, to test that the UI recovers: a test
+/// hook (the page's `window.rmsCrashWorker("panic")`), not a command.
+pub const PANIC_FOR_TEST: &str = "crash-test:panic";
+
 /// The report's scenarios, bundled: `(name, JSON text)` in figure order.
 pub const SCENARIOS: [(&str, &str); 30] = [
     ("fig11", include_str!("../../../assets/scenarios/fig11.json")),

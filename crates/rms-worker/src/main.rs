@@ -1,6 +1,9 @@
 //! The Web Worker that steps the simulation: it receives `rms-protocol` commands as JSON
 //! text, ticks the runner every few milliseconds against `performance.now()`, and posts
 //! the batches back. It says `"ready"` once it listens (messages sent before are lost).
+//! Every command is acknowledged with the sample at which it was applied
+//! ([`rms_protocol::Runner::serve_text`]). Should it panic, it first posts
+//! `"panicked:"` and the message, so that the page can say why it starts a new one.
 
 #[cfg(target_arch = "wasm32")]
 mod worker {
@@ -17,6 +20,10 @@ mod worker {
     const BUDGET: f64 = 0.012;
 
     pub fn start() {
+        std::panic::set_hook(Box::new(|info| {
+            let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
+            let _ = scope.post_message(&JsValue::from_str(&format!("panicked:{info}")));
+        }));
         let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
         let performance = scope.performance();
         let clock = Rc::new(move || performance.as_ref().map_or(0.0, |p| p.now() / 1000.0));
@@ -34,7 +41,8 @@ mod worker {
             let post = post.clone();
             Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
                 let replies = match e.data().as_string() {
-                    Some(text) => runner.borrow_mut().handle_text(&text),
+                    Some(text) if text == rms_protocol::PANIC_FOR_TEST => panic!("a crash for a test"),
+                    Some(text) => runner.borrow_mut().serve_text(&text),
                     None => {
                         vec![rms_protocol::Reply::Error { message: "a command must be JSON text".into() }]
                     }

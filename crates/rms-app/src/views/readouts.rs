@@ -53,6 +53,15 @@ pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool
     if let Some(e) = state.errors.last() {
         ui.colored_label(egui::Color32::LIGHT_RED, format!("Rejected: {e}"));
     }
+    if let Some(r) = &state.recovered {
+        ui.colored_label(
+            egui::Color32::ORANGE,
+            format!(
+                "The simulation worker stopped ({}). A new one took over from the checkpoint at t = {:.2} s: {} logged command(s) applied again at their samples, {} re-sent; the run goes on with the same numbers.",
+                r.reason, r.checkpoint_t, r.replayed, r.resent
+            ),
+        );
+    }
     reset
 }
 

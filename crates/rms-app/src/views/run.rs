@@ -81,7 +81,9 @@ impl RunView {
         }
         ui.horizontal(|ui| {
             let running = state.status.as_ref().is_some_and(|s| s.running);
-            if ui.button(if running { "Pause" } else { "Run" }).clicked() {
+            let run_pause = ui.button(if running { "Pause" } else { "Run" });
+            probes.mark("run_pause", &run_pause);
+            if run_pause.clicked() {
                 link.send(if running { &Command::Pause } else { &Command::Run });
             }
             if ui.button("Step").clicked() {
