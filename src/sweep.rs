@@ -8,146 +8,13 @@
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use rayon::prelude::*;
-use rms_core::scenario::GainChoice;
-use rms_core::{
-    ControllerKind, GainSet, Gains, Measurer, Measures, Params, Scenario, Simulation, StopReason,
-};
+use rms_core::{GainSet, Gains, Params, Scenario};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-/// The measure columns of `sweep` and `compare --csv`, in order (the core's names).
-pub const MEASURE_COLUMNS: [&str; 10] = [
-    "peak_uncommanded",
-    "final_uncommanded",
-    "peak_uncommanded_rate",
-    "overshoot",
-    "settling_time",
-    "final_rate_error",
-    "final_position_error",
-    "peak_torque",
-    "peak_torque_demand",
-    "time_at_torque_limit",
-];
-
-/// A measure by its column name; `None` for a run that never settles.
-pub fn measure_value(m: &Measures, name: &str) -> Option<f64> {
-    Some(match name {
-        "peak_uncommanded" => m.peak_uncommanded,
-        "final_uncommanded" => m.final_uncommanded,
-        "peak_uncommanded_rate" => m.peak_uncommanded_rate,
-        "overshoot" => m.overshoot,
-        "settling_time" => return m.settling_time,
-        "final_rate_error" => m.final_rate_error,
-        "final_position_error" => m.final_position_error,
-        "peak_torque" => m.peak_torque,
-        "peak_torque_demand" => m.peak_torque_demand,
-        "time_at_torque_limit" => m.time_at_torque_limit,
-        _ => return None,
-    })
-}
-
-/// The measure columns of one run, then `stopped` (the reason, or empty), as CSV fields:
-/// numbers in the shortest form that reads back to the same bits, an empty field for a run
-/// that never settles.
-pub fn measure_fields(m: &Measures, stopped: Option<&StopReason>) -> String {
-    let mut out = String::new();
-    for name in MEASURE_COLUMNS {
-        if let Some(v) = measure_value(m, name) {
-            let _ = write!(out, "{v}");
-        }
-        out.push(',');
-    }
-    if let Some(reason) = stopped {
-        out.push('"');
-        out.push_str(&reason.to_string().replace('"', "'"));
-        out.push('"');
-    }
-    out
-}
-
-/// One axis of the grid: a gain, its range and spacing.
-#[derive(Debug, Clone)]
-pub struct GainAxis {
-    /// `kp_link`, `kv_link`, `kp_motor` or `kv_motor`.
-    pub gain: String,
-    /// The values swept, in order.
-    pub values: Vec<f64>,
-    /// Logarithmic spacing.
-    pub log: bool,
-}
-
-/// Largest number of values on one axis.
-const MAX_AXIS: usize = 64;
-
-impl GainAxis {
-    /// Parses `GAIN=LO:HI:N`, linearly or logarithmically spaced.
-    pub fn parse(text: &str, log: bool) -> Result<Self, String> {
-        let bad =
-            || format!("`{text}`: expected GAIN=LO:HI:N, GAIN one of kp_link, kv_link, kp_motor, kv_motor");
-        let (gain, range) = text.split_once('=').ok_or_else(bad)?;
-        if gain_of(&Gains::default(), gain).is_none() {
-            return Err(bad());
-        }
-        let parts: Vec<&str> = range.split(':').collect();
-        let [lo, hi, n] = parts.as_slice() else { return Err(bad()) };
-        let lo: f64 = lo.parse().map_err(|_| bad())?;
-        let hi: f64 = hi.parse().map_err(|_| bad())?;
-        let n: usize = n.parse().map_err(|_| bad())?;
-        let range = rms_core::Range::new(0.0, Gains::MAX, "");
-        range.check(format!("{gain} low end"), lo).map_err(|e| format!("{text}: {e}"))?;
-        range.check(format!("{gain} high end"), hi).map_err(|e| format!("{text}: {e}"))?;
-        if !(1..=MAX_AXIS).contains(&n) || hi < lo || (n > 1 && hi == lo) {
-            return Err(format!("`{text}`: need LO < HI and N in [1, {MAX_AXIS}] (LO = HI with N = 1)"));
-        }
-        if log && lo <= 0.0 {
-            return Err(format!("`{text}`: a logarithmic axis needs LO > 0"));
-        }
-        let values = (0..n)
-            .map(|i| {
-                let f = if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
-                if log { lo * (hi / lo).powf(f) } else { lo + (hi - lo) * f }
-            })
-            .collect();
-        Ok(Self { gain: gain.to_string(), values, log })
-    }
-}
-
-/// The value of the gain named `name`.
-fn gain_of(g: &Gains, name: &str) -> Option<f64> {
-    Some(match name {
-        "kp_link" => g.kp_link,
-        "kv_link" => g.kv_link,
-        "kp_motor" => g.kp_motor,
-        "kv_motor" => g.kv_motor,
-        _ => return None,
-    })
-}
-
-fn set_gain(g: &mut Gains, name: &str, v: f64) {
-    match name {
-        "kp_link" => g.kp_link = v,
-        "kv_link" => g.kv_link = v,
-        "kp_motor" => g.kp_motor = v,
-        _ => g.kv_motor = v,
-    }
-}
-
-/// One cell: its two gain values, the measures of its run, and why it stopped, if it did.
-pub struct Cell {
-    x: f64,
-    y: f64,
-    measures: Measures,
-    stopped: Option<StopReason>,
-}
-
-/// Runs `scenario` with `gains` and measures it sample by sample (as `compare` does).
-pub fn measured(params: &Params, scenario: &Scenario) -> Result<(Measures, Option<StopReason>), String> {
-    let mut m = Measurer::new(scenario, params);
-    let mut sim = Simulation::new(params.clone(), scenario).map_err(|e| e.to_string())?;
-    let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
-    Ok((m.finish(), stopped))
-}
+use rms_core::sweep::{Cell, Grid, gain_of};
+pub use rms_core::sweep::{GainAxis, MEASURE_COLUMNS, measure_fields, measure_value, measured};
 
 /// The sweep's options.
 pub struct Sweep<'a> {
@@ -169,32 +36,18 @@ pub struct Sweep<'a> {
 
 /// Runs the sweep on every core, writes the CSV (and the heat map), prints a summary.
 pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
-    if s.scenario.controller != ControllerKind::Modified {
-        return Err(format!(
-            "{}: the sweep varies the modified controller's gains, and this scenario uses the {:?} controller",
-            s.scenario.name, s.scenario.controller
-        ));
-    }
-    if s.x.gain == s.y.gain {
-        return Err(format!("--x and --y sweep the same gain `{}`", s.x.gain));
-    }
+    let grid = Grid::new(s.scenario.clone(), s.params.clone(), s.x.clone(), s.y.clone())
+        .map_err(|e| e.replace("x and y sweep", "--x and --y sweep"))?;
     if !MEASURE_COLUMNS.contains(&s.metric.as_str()) {
         return Err(format!("--metric `{}`: one of {}", s.metric, MEASURE_COLUMNS.join(", ")));
     }
-    let base = s.scenario.gains.gains();
-    let grid: Vec<(f64, f64)> =
-        s.y.values.iter().flat_map(|&y| s.x.values.iter().map(move |&x| (x, y))).collect();
+    let base = grid.base_gains();
     let progress = crate::progress(grid.len() as u64, "runs");
     let began = Instant::now();
-    let cells: Vec<Result<Cell, String>> = grid
-        .par_iter()
-        .map(|&(x, y)| {
-            let mut gains = base;
-            set_gain(&mut gains, &s.x.gain, x);
-            set_gain(&mut gains, &s.y.gain, y);
-            let mut sc = s.scenario.clone();
-            sc.gains = GainChoice::Custom(gains);
-            let result = measured(&s.params, &sc).map(|(measures, stopped)| Cell { x, y, measures, stopped });
+    let cells: Vec<Result<Cell, String>> = (0..grid.len())
+        .into_par_iter()
+        .map(|k| {
+            let result = grid.run(k);
             progress.inc(1);
             result
         })

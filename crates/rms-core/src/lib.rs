@@ -39,6 +39,7 @@ pub mod rate_limit;
 pub mod scenario;
 pub mod sim;
 pub mod spring;
+pub mod sweep;
 
 pub use command::{CommandMode, OperatorCommand, Profile};
 pub use controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction};

@@ -1,0 +1,246 @@
+//! A grid over two of the modified controller's four gains: every cell a full run of the
+//! scenario with those gains, measured by the section-5 measures ([`crate::metrics`]).
+//! The CLI's `rmsim sweep` runs the cells on every core, the page on a pool of workers,
+//! the Python package on Ray; each cell is the same run with the same digits everywhere.
+
+use crate::scenario::GainChoice;
+use crate::{ControllerKind, Gains, Measurer, Measures, Params, Scenario, Simulation, StopReason};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// The measure columns of a sweep and of `rmsim compare --csv`, in order (the core's
+/// names).
+pub const MEASURE_COLUMNS: [&str; 10] = [
+    "peak_uncommanded",
+    "final_uncommanded",
+    "peak_uncommanded_rate",
+    "overshoot",
+    "settling_time",
+    "final_rate_error",
+    "final_position_error",
+    "peak_torque",
+    "peak_torque_demand",
+    "time_at_torque_limit",
+];
+
+/// The four gains' names, in [`Gains`]' order.
+pub const GAIN_NAMES: [&str; 4] = ["kp_link", "kv_link", "kp_motor", "kv_motor"];
+
+/// A measure by its column name; `None` for a run that never settles or an unknown name.
+pub fn measure_value(m: &Measures, name: &str) -> Option<f64> {
+    Some(match name {
+        "peak_uncommanded" => m.peak_uncommanded,
+        "final_uncommanded" => m.final_uncommanded,
+        "peak_uncommanded_rate" => m.peak_uncommanded_rate,
+        "overshoot" => m.overshoot,
+        "settling_time" => return m.settling_time,
+        "final_rate_error" => m.final_rate_error,
+        "final_position_error" => m.final_position_error,
+        "peak_torque" => m.peak_torque,
+        "peak_torque_demand" => m.peak_torque_demand,
+        "time_at_torque_limit" => m.time_at_torque_limit,
+        _ => return None,
+    })
+}
+
+/// The measure columns of one run, then `stopped` (the reason, or empty), as CSV fields:
+/// numbers in the shortest form that reads back to the same bits, an empty field for a run
+/// that never settles.
+pub fn measure_fields(m: &Measures, stopped: Option<&StopReason>) -> String {
+    let mut out = String::new();
+    for name in MEASURE_COLUMNS {
+        if let Some(v) = measure_value(m, name) {
+            let _ = write!(out, "{v}");
+        }
+        out.push(',');
+    }
+    if let Some(reason) = stopped {
+        out.push('"');
+        out.push_str(&reason.to_string().replace('"', "'"));
+        out.push('"');
+    }
+    out
+}
+
+/// The value of the gain named `name` (one of [`GAIN_NAMES`]).
+pub fn gain_of(g: &Gains, name: &str) -> Option<f64> {
+    Some(match name {
+        "kp_link" => g.kp_link,
+        "kv_link" => g.kv_link,
+        "kp_motor" => g.kp_motor,
+        "kv_motor" => g.kv_motor,
+        _ => return None,
+    })
+}
+
+/// Sets the gain named `name`; an unknown name changes nothing and returns `false`.
+pub fn set_gain(g: &mut Gains, name: &str, v: f64) -> bool {
+    match name {
+        "kp_link" => g.kp_link = v,
+        "kv_link" => g.kv_link = v,
+        "kp_motor" => g.kp_motor = v,
+        "kv_motor" => g.kv_motor = v,
+        _ => return false,
+    }
+    true
+}
+
+/// One axis of the grid: a gain, its range and spacing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainAxis {
+    /// `kp_link`, `kv_link`, `kp_motor` or `kv_motor`.
+    pub gain: String,
+    /// The values swept, in order (in the gain's unit, see [`Gains`]).
+    pub values: Vec<f64>,
+    /// Logarithmic spacing.
+    pub log: bool,
+}
+
+/// Largest number of values on one axis.
+pub const MAX_AXIS: usize = 64;
+
+impl GainAxis {
+    /// `n` values of `gain` from `lo` to `hi`, linearly or logarithmically spaced, checked:
+    /// a known gain, both ends in the gains' range, `lo < hi` (or equal with `n` = 1),
+    /// `n` in `[1, 64]`, `lo > 0` on a logarithmic axis.
+    pub fn new(gain: &str, lo: f64, hi: f64, n: usize, log: bool) -> Result<Self, String> {
+        if gain_of(&Gains::default(), gain).is_none() {
+            return Err(format!("gain `{gain}`: one of {}", GAIN_NAMES.join(", ")));
+        }
+        let range = crate::Range::new(0.0, Gains::MAX, "");
+        range.check(format!("{gain} low end"), lo).map_err(|e| e.to_string())?;
+        range.check(format!("{gain} high end"), hi).map_err(|e| e.to_string())?;
+        if !(1..=MAX_AXIS).contains(&n) || hi < lo || (n > 1 && hi == lo) {
+            return Err(format!("{gain}: need LO < HI and N in [1, {MAX_AXIS}] (LO = HI with N = 1)"));
+        }
+        if log && lo <= 0.0 {
+            return Err(format!("{gain}: a logarithmic axis needs LO > 0"));
+        }
+        let values = (0..n)
+            .map(|i| {
+                let f = if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
+                if log { lo * (hi / lo).powf(f) } else { lo + (hi - lo) * f }
+            })
+            .collect();
+        Ok(Self { gain: gain.to_string(), values, log })
+    }
+
+    /// Parses `GAIN=LO:HI:N` (the CLI's form).
+    pub fn parse(text: &str, log: bool) -> Result<Self, String> {
+        let bad =
+            || format!("`{text}`: expected GAIN=LO:HI:N, GAIN one of kp_link, kv_link, kp_motor, kv_motor");
+        let (gain, range) = text.split_once('=').ok_or_else(bad)?;
+        let parts: Vec<&str> = range.split(':').collect();
+        let [lo, hi, n] = parts.as_slice() else { return Err(bad()) };
+        let lo: f64 = lo.parse().map_err(|_| bad())?;
+        let hi: f64 = hi.parse().map_err(|_| bad())?;
+        let n: usize = n.parse().map_err(|_| bad())?;
+        if gain_of(&Gains::default(), gain).is_none() {
+            return Err(bad());
+        }
+        Self::new(gain, lo, hi, n, log).map_err(|e| format!("`{text}`: {e}"))
+    }
+}
+
+/// One cell's result: its two gain values, the measures of its run, and why it stopped,
+/// if it did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    /// The x gain's value.
+    pub x: f64,
+    /// The y gain's value.
+    pub y: f64,
+    /// The run's measures (up to the stop, for a stopped run).
+    pub measures: Measures,
+    /// Why the run stopped, if it did.
+    pub stopped: Option<StopReason>,
+}
+
+/// Runs `scenario` under `params` to its duration and measures it sample by sample (as
+/// `rmsim compare` does).
+pub fn measured(params: &Params, scenario: &Scenario) -> Result<(Measures, Option<StopReason>), String> {
+    let mut m = Measurer::new(scenario, params);
+    let mut sim = Simulation::new(params.clone(), scenario).map_err(|e| e.to_string())?;
+    let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
+    Ok((m.finish(), stopped))
+}
+
+/// A sweep: the scenario, its parameters and the two axes. Cells are numbered row by row,
+/// `k = j · nx + i` for x value `i` and y value `j`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grid {
+    /// The scenario, with the modified controller.
+    pub scenario: Scenario,
+    /// The parameters.
+    pub params: Params,
+    /// The horizontal axis.
+    pub x: GainAxis,
+    /// The vertical axis.
+    pub y: GainAxis,
+}
+
+impl Grid {
+    /// A grid, checked: the modified controller, two different gains, valid inputs.
+    pub fn new(scenario: Scenario, params: Params, x: GainAxis, y: GainAxis) -> Result<Self, String> {
+        let grid = Self { scenario, params, x, y };
+        grid.validate()?;
+        Ok(grid)
+    }
+
+    /// Checks what [`Grid::new`] checks (for a grid that came as JSON).
+    pub fn validate(&self) -> Result<(), String> {
+        if self.scenario.controller != ControllerKind::Modified {
+            return Err(format!(
+                "{}: the sweep varies the modified controller's gains, and this scenario uses the {:?} controller",
+                self.scenario.name, self.scenario.controller
+            ));
+        }
+        if self.x.gain == self.y.gain {
+            return Err(format!("x and y sweep the same gain `{}`", self.x.gain));
+        }
+        for axis in [&self.x, &self.y] {
+            let (lo, hi) = (axis.values.first().copied().unwrap_or(f64::NAN), axis.values.last().copied());
+            let again = GainAxis::new(&axis.gain, lo, hi.unwrap_or(f64::NAN), axis.values.len(), axis.log)?;
+            if again.values != axis.values {
+                return Err(format!("{}: the values are not evenly spaced from LO to HI", axis.gain));
+            }
+        }
+        self.params.validate().map_err(|e| e.to_string())?;
+        self.scenario.validate()
+    }
+
+    /// The number of cells.
+    pub fn len(&self) -> usize {
+        self.x.values.len() * self.y.values.len()
+    }
+
+    /// Whether the grid has no cell (never, once checked).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The scenario's own gains: the two not swept keep these.
+    pub fn base_gains(&self) -> Gains {
+        self.scenario.gains.gains()
+    }
+
+    /// The gains of cell `k`.
+    pub fn gains(&self, k: usize) -> Gains {
+        let n = self.x.values.len();
+        let mut g = self.base_gains();
+        set_gain(&mut g, &self.x.gain, self.x.values[k % n]);
+        set_gain(&mut g, &self.y.gain, self.y.values[k / n]);
+        g
+    }
+
+    /// Runs cell `k` (`k < len()`).
+    pub fn run(&self, k: usize) -> Result<Cell, String> {
+        let n = self.x.values.len();
+        let mut sc = self.scenario.clone();
+        sc.gains = GainChoice::Custom(self.gains(k));
+        let (measures, stopped) = measured(&self.params, &sc)?;
+        Ok(Cell { x: self.x.values[k % n], y: self.y.values[k / n], measures, stopped })
+    }
+}
