@@ -12,11 +12,8 @@ use rms_core::scenario::GainChoice;
 use rms_core::{ControllerKind, Gains, Params, Scenario};
 use std::sync::Mutex;
 
-/// Cost of a run that stopped (diverged): above the ratios of any run that did not, short of
-/// one that spends most of its time beyond the torque-limit bound.
-const STOPPED_COST: f64 = 1e3;
-/// Penalty per second at the torque limit beyond the bound, in cost units.
-pub(crate) const LIMIT_PENALTY: f64 = 10.0;
+pub(crate) use rms_core::sweep::LIMIT_PENALTY;
+use rms_core::sweep::{STOPPED_COST, cost};
 
 /// One evaluation of the tuner: the gains and their cost.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -59,9 +56,8 @@ pub struct Tuned {
 struct Problem {
     params: Params,
     scenarios: Vec<Scenario>,
-    /// Per scenario: the starting gains' peak uncommanded deviation and final position
-    /// error (floored, so that a measure already near zero does not dominate).
-    reference: Vec<(f64, f64)>,
+    /// Per scenario: the starting gains' measures.
+    reference: Vec<rms_core::Measures>,
     max_limit_time: f64,
     path: Mutex<Vec<Step>>,
     /// Evaluations, on the terminal (a bound: Nelder–Mead makes one to four per iteration).
@@ -83,17 +79,11 @@ impl Problem {
             .scenarios
             .par_iter()
             .zip(&self.reference)
-            .map(|(sc, &(peak, last))| {
+            .map(|(sc, reference)| {
                 let mut sc = sc.clone();
                 sc.gains = GainChoice::Custom(gains);
                 let (m, stopped) = measured(&self.params, &sc)?;
-                Ok(if stopped.is_some() {
-                    STOPPED_COST
-                } else {
-                    m.peak_uncommanded / peak
-                        + m.final_position_error / last
-                        + LIMIT_PENALTY * (m.time_at_torque_limit - self.max_limit_time).max(0.0)
-                })
+                Ok(cost(&m, stopped.is_some(), reference, self.max_limit_time))
             })
             .collect();
         terms.into_iter().try_fold(0.0, |sum, t| t.map(|t| sum + t))
@@ -149,7 +139,7 @@ pub fn tune(
         if let Some(reason) = stopped {
             return Err(format!("{}: the starting gains stop the run: {reason}", sc.name));
         }
-        reference.push((m.peak_uncommanded.max(1e-6), m.final_position_error.max(1e-6)));
+        reference.push(m);
     }
     let x0: Vec<f64> = positive.iter().map(|g| g.ln()).collect();
     // The initial simplex: the start and one vertex per gain, half a unit of ln (×1.65)

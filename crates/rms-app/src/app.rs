@@ -7,10 +7,12 @@ use crate::link::SimLink;
 use crate::probes::Probes;
 use crate::recovery::Recovering;
 use crate::state::RunState;
+use crate::sweep::{Spawner, SweepJob};
 use crate::views::controller::ControllerView;
 use crate::views::hand::HandController;
 use crate::views::plots::PlotsView;
 use crate::views::run::{RunAction, RunView};
+use crate::views::sweep::{SweepAction, SweepView};
 use crate::whatif::WhatIf;
 use eframe::egui;
 use rms_core::{ControlSettings, Telemetry};
@@ -56,6 +58,22 @@ pub struct SimApp {
     /// and hands the text to [`SimApp::load_replay`].
     pub wants_upload: bool,
     fonts_installed: bool,
+    /// Which panel the centre shows.
+    tab: Tab,
+    sweep_view: SweepView,
+    /// The latest sweep.
+    sweep: Option<SweepJob>,
+    /// Makes the sweep's pool workers, and how many; none: the sweep panel says so.
+    pool: Option<(Spawner, usize)>,
+}
+
+/// The centre's panels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tab {
+    /// The live plots.
+    Plots,
+    /// The gain sweep's heat map.
+    Sweep,
 }
 
 /// Time between frames while the simulation runs as fast as possible: the platform
@@ -86,9 +104,34 @@ impl SimApp {
             downloads: Vec::new(),
             wants_upload: false,
             fonts_installed: false,
+            tab: Tab::Plots,
+            sweep_view: SweepView::default(),
+            sweep: None,
+            pool: None,
         };
         app.load_scenario("fig13");
         app
+    }
+
+    /// Gives the sweep a pool of `size` workers, each made by `spawn`.
+    pub fn with_pool(mut self, spawn: Spawner, size: usize) -> Self {
+        self.pool = Some((spawn, size.max(1)));
+        self
+    }
+
+    /// Shows a centre panel.
+    pub fn set_tab(&mut self, tab: Tab) {
+        self.tab = tab;
+    }
+
+    /// The sweep panel's form (to set its axes from a test or script).
+    pub fn sweep_form(&mut self) -> &mut SweepView {
+        &mut self.sweep_view
+    }
+
+    /// The latest sweep, if any.
+    pub fn sweep(&self) -> Option<&SweepJob> {
+        self.sweep.as_ref()
     }
 
     /// Draws the arm view with wgpu on `render_state` (eframe's, from its creation context);
@@ -154,7 +197,10 @@ impl SimApp {
             )
         });
         let recoveries = rms_protocol::to_json(&self.link.recoveries().collect::<Vec<_>>());
-        self.state.status_json(&self.probes, &whatif, &recoveries)
+        let sweep =
+            self.sweep.as_ref().map_or("null".into(), |j| j.status_json(crate::recovery::wall_clock()));
+        let extra = format!("\"recoveries\":{recoveries},\"sweep\":{sweep}");
+        self.state.status_json(&self.probes, &whatif, &extra)
     }
 
     /// Forgets any what-if of the run before.
@@ -198,12 +244,43 @@ impl SimApp {
 
     fn load_scenario(&mut self, name: &str) {
         if let Some(sc) = rms_protocol::scenario(name) {
-            self.forget_whatif();
-            self.state.start(name, Some(sc.settings()), rms_core::Params::default());
-            self.controller.restart(sc.settings());
-            self.hand.restart();
-            self.link.send(&Command::Scenario { scenario: Box::new(sc) });
-            self.link.send(&Command::Run);
+            self.run_scenario(sc);
+        }
+    }
+
+    /// Runs `sc` from its start (a bundled scenario, or one with a sweep cell's gains).
+    fn run_scenario(&mut self, sc: rms_core::Scenario) {
+        self.forget_whatif();
+        self.state.start(&sc.name, Some(sc.settings()), rms_core::Params::default());
+        self.controller.restart(sc.settings());
+        self.hand.restart();
+        self.link.send(&Command::Scenario { scenario: Box::new(sc) });
+        self.link.send(&Command::Run);
+    }
+
+    fn sweep_action(&mut self, action: SweepAction) {
+        let now = crate::recovery::wall_clock();
+        match action {
+            SweepAction::Start(grid, metric) => {
+                let Some((spawn, size)) = &self.pool else {
+                    self.state.error("sweep: this build has no pool of workers".into());
+                    return;
+                };
+                if let Some(j) = &mut self.sweep {
+                    j.cancel(now);
+                }
+                match SweepJob::start(*grid, &metric, spawn, *size, now) {
+                    Ok(job) => self.sweep = Some(job),
+                    Err(e) => self.state.error(format!("sweep: {e}")),
+                }
+            }
+            SweepAction::Cancel => {
+                if let Some(j) = &mut self.sweep {
+                    j.cancel(now);
+                }
+            }
+            SweepAction::Load(sc) => self.run_scenario(*sc),
+            SweepAction::Error(e) => self.state.error(e),
         }
     }
 
@@ -236,6 +313,9 @@ impl SimApp {
         self.start_whatif();
         if let Some(w) = &mut self.whatif {
             w.advance();
+        }
+        if let Some(j) = &mut self.sweep {
+            j.advance(crate::recovery::wall_clock());
         }
     }
 
@@ -324,19 +404,50 @@ impl SimApp {
             self.state.history.prepare();
             self.arm_view(ui)
         });
+        let mut sweep_action = None;
         egui::CentralPanel::default().show(ui, |ui| {
-            self.state.history.prepare();
-            if let Some(w) = &mut self.whatif {
-                w.before.history.prepare();
-                w.after.history.prepare();
+            ui.horizontal(|ui| {
+                for (tab, label, probe) in
+                    [(Tab::Plots, "Plots", "tab_plots"), (Tab::Sweep, "Gain sweep", "tab_sweep")]
+                {
+                    let r = ui.selectable_value(&mut self.tab, tab, label);
+                    self.probes.mark(probe, &r);
+                }
+            });
+            ui.separator();
+            match self.tab {
+                Tab::Plots => {
+                    self.state.history.prepare();
+                    if let Some(w) = &mut self.whatif {
+                        w.before.history.prepare();
+                        w.after.history.prepare();
+                    }
+                    let ghosts = self.whatif.as_ref().map(|w| (&w.before.history, &w.after.history));
+                    self.plots.show(ui, &self.state, ghosts)
+                }
+                Tab::Sweep => {
+                    sweep_action = self.sweep_view.show(
+                        ui,
+                        self.sweep.as_ref(),
+                        &self.state.scenario,
+                        None,
+                        crate::recovery::wall_clock(),
+                        &mut self.probes,
+                    );
+                }
             }
-            let ghosts = self.whatif.as_ref().map(|w| (&w.before.history, &w.after.history));
-            self.plots.show(ui, &self.state, ghosts)
         });
+        if let Some(a) = sweep_action {
+            self.sweep_action(a);
+        }
         if self.whatif.as_ref().is_some_and(|w| !w.done) {
             ui.ctx().request_repaint();
         }
-        if self.run.speed() == Speed::AsFastAsPossible {
+        if self.sweep.as_ref().is_some_and(|j| !j.is_over()) {
+            // The pool needs the cores more than the page needs frames: the progress and
+            // the map are redrawn four times a second (and on input).
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
+        } else if self.run.speed() == Speed::AsFastAsPossible {
             // Fast forward: fewer frames leave the CPU to the simulation (input still
             // repaints at once).
             ui.ctx().request_repaint_after(FRAME_WHILE_FAST);

@@ -8,6 +8,7 @@ pub mod link;
 pub mod probes;
 pub mod recovery;
 pub mod state;
+pub mod sweep;
 pub mod views;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

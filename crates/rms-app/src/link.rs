@@ -263,6 +263,16 @@ mod web {
         shared: Rc<RefCell<Shared>>,
         outbox: Vec<String>,
         wake: Rc<dyn Fn()>,
+        /// A pool worker (sweep cells only, no run of its own ticking).
+        pool: bool,
+    }
+
+    impl Drop for WorkerLink {
+        fn drop(&mut self) {
+            if let Some(w) = self.worker.take() {
+                w.terminate();
+            }
+        }
     }
 
     fn spawn_worker(shared: &Rc<RefCell<Shared>>, wake: &Rc<dyn Fn()>) -> Result<web_sys::Worker, String> {
@@ -317,7 +327,15 @@ mod web {
     impl WorkerLink {
         /// Starts the worker; `wake` requests a repaint when a message arrives.
         pub fn spawn(wake: Rc<dyn Fn()>) -> Self {
-            let mut link = Self { worker: None, shared: Rc::default(), outbox: Vec::new(), wake };
+            let mut link =
+                Self { worker: None, shared: Rc::default(), outbox: Vec::new(), wake, pool: false };
+            link.restart();
+            link
+        }
+
+        /// Starts a pool worker for the sweep: it runs no live run of its own.
+        pub fn spawn_pool(wake: Rc<dyn Fn()>) -> Self {
+            let mut link = Self { worker: None, shared: Rc::default(), outbox: Vec::new(), wake, pool: true };
             link.restart();
             link
         }
@@ -368,6 +386,9 @@ mod web {
                 w.terminate();
             }
             self.shared = Rc::default();
+            if self.pool {
+                self.outbox.insert(0, rms_protocol::POOL_MODE.to_string());
+            }
             match spawn_worker(&self.shared, &self.wake) {
                 Ok(w) => self.worker = Some(w),
                 Err(e) => self.shared.borrow_mut().failure = Some(e),

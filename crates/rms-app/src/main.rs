@@ -15,7 +15,13 @@ fn main() -> eframe::Result {
             let link = rms_app::link::ThreadLink::spawn(Some(Arc::new(move || {
                 ctx.request_repaint_after(rms_app::app::FRAME_WHILE_FAST)
             })));
-            let app = rms_app::SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref());
+            // The sweep's pool: a thread per core but one (for the live run), at least two.
+            let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+            let app =
+                rms_app::SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref()).with_pool(
+                    Box::new(|| Box::new(rms_app::link::ThreadLink::spawn(None))),
+                    cores.saturating_sub(1).max(2),
+                );
             Ok(Box::new(rms_app::NativeApp::new(app)))
         }),
     )

@@ -103,15 +103,19 @@ impl RunState {
                 Reply::Recording { replay } => self.recording = Some(*replay),
                 // The link's own business (crate::recovery), not the run's.
                 Reply::Checkpoint { .. } | Reply::Applied { .. } => {}
+                // A pool worker's (crate::sweep), not the live run's.
+                Reply::Cells { .. } => {}
             }
         }
     }
 
     /// The latest status and sample as JSON with the probes' rectangles, for tests and
     /// scripts (`window.rmsStatus()` on the page).
-    pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str, recoveries: &str) -> String {
+    /// `extra` is more fields, as JSON members (`"name":value,…`), from the app's other
+    /// parts.
+    pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str, extra: &str) -> String {
         format!(
-            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},\"recoveries\":{recoveries},\"rects\":{}}}",
+            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},{extra},\"rects\":{}}}",
             self.status.as_ref().map_or("null".into(), rms_protocol::to_json),
             self.latest.as_ref().map_or("null".into(), rms_protocol::to_json),
             rms_protocol::to_json(&self.errors),

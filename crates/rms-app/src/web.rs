@@ -157,11 +157,19 @@ pub fn start() {
                 eframe::WebOptions::default(),
                 Box::new(|cc| {
                     let ctx = cc.egui_ctx.clone();
-                    let link = WorkerLink::spawn(Rc::new(move || {
-                        ctx.request_repaint_after(crate::app::FRAME_WHILE_FAST)
-                    }));
+                    let wake: Rc<dyn Fn()> =
+                        Rc::new(move || ctx.request_repaint_after(crate::app::FRAME_WHILE_FAST));
+                    let link = WorkerLink::spawn(wake.clone());
+                    // The sweep's pool: the browser's hardware concurrency minus one (the live
+                    // run's worker), at least two.
+                    let cores = web_sys::window().map_or(2.0, |w| w.navigator().hardware_concurrency());
+                    let size = (cores as usize).saturating_sub(1).max(2);
+                    let spawn: crate::sweep::Spawner =
+                        Box::new(move || Box::new(WorkerLink::spawn_pool(wake.clone())));
                     Ok(Box::new(WebApp {
-                        app: SimApp::new(Box::new(link)).with_wgpu(cc.wgpu_render_state.as_ref()),
+                        app: SimApp::new(Box::new(link))
+                            .with_wgpu(cc.wgpu_render_state.as_ref())
+                            .with_pool(spawn, size),
                     }))
                 }),
             )

@@ -180,3 +180,46 @@ fn a_hand_flown_run_replays_its_input_and_is_measured_on_all_three_axes() {
     // The recorded ẋ input made both re-runs move in x: the commanded pose moved away.
     assert!(w.before.history.len() > 10 && w.end > 0.1);
 }
+
+#[test]
+fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)))
+        .with_pool(Box::new(|| Box::new(ThreadLink::spawn(None))), 2);
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
+    h.state_mut().sweep_form().set_axes(("kp_motor", 1.0, 4.0, 3, false), ("kp_link", 1.0, 9.0, 2, true));
+    h.run_steps(2);
+    h.get_by_label("Run sweep").click();
+    wait(&mut h, "the sweep done", |a| a.sweep().is_some_and(|j| j.is_over()));
+    let job = h.state().sweep().unwrap();
+    assert_eq!((job.done(), job.pool, job.cancelled), (6, 2, false), "{:?}", job.errors);
+    // Each cell is the run the CLI makes of those gains (the same core function).
+    let cell = job.cells[4].clone().unwrap();
+    assert_eq!(cell, job.grid.run(4).unwrap());
+    assert_eq!((cell.x, cell.y), (2.5, 9.0));
+    let json = h.state().status_json();
+    assert!(json.contains("\"sweep\":{\"done\":6,\"total\":6,\"workers\":2,\"over\":true"), "{json}");
+    // Click cell (1, 1): x = 2.5, y = 9 (rows count up from the bottom).
+    let status: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let r: Vec<f32> = serde_json::from_value(status["rects"]["sweep_map"].clone()).unwrap();
+    let at = eframe::egui::pos2(r[0] + r[2] * 0.5, r[1] + r[3] * 0.25);
+    h.event(eframe::egui::Event::PointerMoved(at));
+    h.run_steps(2);
+    for pressed in [true, false] {
+        h.event(eframe::egui::Event::PointerButton {
+            pos: at,
+            button: eframe::egui::PointerButton::Primary,
+            pressed,
+            modifiers: Default::default(),
+        });
+        h.step();
+    }
+    let want = h.state().sweep().unwrap().grid.gains(4);
+    wait(&mut h, "the cell's gains running", |a| {
+        a.status().is_some_and(|s| s.settings.gains == want && s.t < 5.0)
+    });
+    assert_eq!((want.kp_motor, want.kp_link), (2.5, 9.0));
+}

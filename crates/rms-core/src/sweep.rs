@@ -244,3 +244,26 @@ impl Grid {
         Ok(Cell { x: self.x.values[k % n], y: self.y.values[k / n], measures, stopped })
     }
 }
+
+/// Cost of a run that stopped (diverged), per scenario: above the ratios of any run that
+/// did not, short of one that spends most of its time beyond the torque-limit bound.
+pub const STOPPED_COST: f64 = 1e3;
+/// Penalty per second at the torque limit beyond the bound, in cost units.
+pub const LIMIT_PENALTY: f64 = 10.0;
+/// Least reference value of a measure in [`cost`] (so that a measure already near zero
+/// does not dominate), in the measure's unit.
+pub const COST_FLOOR: f64 = 1e-6;
+
+/// The weighted cost of a run, as `rmsim tune` minimizes it and the sweep's `cost` metric
+/// maps it: the peak uncommanded deviation and the final position error, each over the
+/// same measure of a reference run (floored at [`COST_FLOOR`]), plus [`LIMIT_PENALTY`] per
+/// second at the torque limit beyond `max_limit_time` s; [`STOPPED_COST`] for a stopped
+/// run. Dimensionless.
+pub fn cost(m: &Measures, stopped: bool, reference: &Measures, max_limit_time: f64) -> f64 {
+    if stopped {
+        return STOPPED_COST;
+    }
+    m.peak_uncommanded / reference.peak_uncommanded.max(COST_FLOOR)
+        + m.final_position_error / reference.final_position_error.max(COST_FLOOR)
+        + LIMIT_PENALTY * (m.time_at_torque_limit - max_limit_time).max(0.0)
+}

@@ -7,11 +7,15 @@ mod message;
 mod runner;
 
 pub use message::{Command, Logged, Replay, Reply, Speed, Status, parse_command, parse_reply, to_json};
-pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, Runner, decimate};
+pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate};
 
 /// The text that makes a worker panic on purpose, to test that the UI recovers: a test
 /// hook (the page's `window.rmsCrashWorker("panic")`), not a command.
 pub const PANIC_FOR_TEST: &str = "crash-test:panic";
+
+/// The text that turns a worker into a pool worker: it stops stepping its own run and
+/// only serves commands ([`Command::Sweep`] cells), so it costs nothing while idle.
+pub const POOL_MODE: &str = "pool";
 
 /// The report's scenarios, bundled: `(name, JSON text)` in figure order.
 pub const SCENARIOS: [(&str, &str); 30] = [

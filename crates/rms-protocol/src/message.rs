@@ -2,6 +2,7 @@
 
 use crate::runner::Checkpoint;
 use rms_core::params::RateLimitSet;
+use rms_core::sweep::{Cell, Grid};
 use rms_core::{ControlSettings, Event, OperatorCommand, Params, Scenario, Snapshot, StopReason, Telemetry};
 use serde::{Deserialize, Serialize};
 
@@ -148,6 +149,14 @@ pub enum Command {
         /// The sample to step to after the log.
         until: Option<u64>,
     },
+    /// Run cells of a gain sweep (a pool worker's work; the run is not touched): each cell
+    /// is the grid's scenario with its gains, run to its duration and measured.
+    Sweep {
+        /// The grid.
+        grid: Box<Grid>,
+        /// The cells to run, by index (at most [`crate::MAX_SWEEP_CELLS`]).
+        cells: Vec<u32>,
+    },
 }
 
 /// A command as a worker applied it: at which controller sample.
@@ -233,6 +242,11 @@ pub enum Reply {
         /// The checkpoint.
         checkpoint: Box<Checkpoint>,
     },
+    /// The cells of a [`Command::Sweep`], in the order asked.
+    Cells {
+        /// `(index, result)` per cell.
+        cells: Vec<(u32, Cell)>,
+    },
     /// The last reply to every command served by [`crate::Runner::serve_text`]: the
     /// sample at which it was applied (before it took effect), and whether it was. A UI
     /// logs the accepted ones to restore the run exactly in a new worker.
@@ -272,6 +286,7 @@ fn locate(value: &serde_json::Value) -> Option<String> {
         "speed" => at::<Speed>("speed", value),
         "replay" => at::<Replay>("replay", value),
         "restore" => at::<Checkpoint>("checkpoint", value).or_else(|| at::<Vec<Logged>>("log", value)),
+        "sweep" => at::<Grid>("grid", value),
         _ => None,
     }
 }

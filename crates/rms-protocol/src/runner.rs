@@ -24,6 +24,9 @@ const SPEED_WINDOW: f64 = 1.0;
 /// `until`): an hour of simulated time at the default period, a few seconds of work. A
 /// UI checkpoints every second or so, far more often than this needs.
 pub const MAX_RESTORE: u64 = 411_429;
+/// Most cells one [`Command::Sweep`] may ask for: a pool worker answers within a second
+/// or so, so that progress shows and a cancel takes effect soon.
+pub const MAX_SWEEP_CELLS: usize = 64;
 
 /// Samples since the last batch, thinned evenly to at most [`PENDING_CAP`], the latest
 /// always kept.
@@ -284,6 +287,10 @@ impl Runner {
                 Ok(()) => Vec::new(),
                 Err(e) => vec![err(e)],
             },
+            Command::Sweep { grid, cells } => vec![match Self::sweep(&grid, &cells) {
+                Ok(cells) => Reply::Cells { cells },
+                Err(e) => err(e),
+            }],
             Command::Checkpoint => vec![Reply::Checkpoint { checkpoint: Box::new(self.checkpoint()) }],
             Command::Restore { checkpoint, log, until } => match Self::restored(&checkpoint, &log, until) {
                 Ok(runner) => {
@@ -293,6 +300,24 @@ impl Runner {
                 Err(e) => vec![err(format!("cannot restore the run: {e}"))],
             },
         }
+    }
+
+    /// Runs the sweep cells asked for, after checking the grid and every index.
+    fn sweep(
+        grid: &rms_core::sweep::Grid,
+        cells: &[u32],
+    ) -> Result<Vec<(u32, rms_core::sweep::Cell)>, String> {
+        grid.validate().map_err(|e| format!("sweep: {e}"))?;
+        if cells.len() > MAX_SWEEP_CELLS {
+            return Err(format!(
+                "sweep: {} cells asked for, at most {MAX_SWEEP_CELLS} at a time",
+                cells.len()
+            ));
+        }
+        if let Some(k) = cells.iter().find(|&&k| k as usize >= grid.len()) {
+            return Err(format!("sweep: cell {k} is not in the {}-cell grid", grid.len()));
+        }
+        cells.iter().map(|&k| grid.run(k as usize).map(|c| (k, c))).collect()
     }
 
     /// The run as a new runner would need it to go on (see [`Checkpoint`]).

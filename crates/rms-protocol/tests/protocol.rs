@@ -323,3 +323,41 @@ fn a_replay_gets_the_checks_a_scenario_gets() {
     }
     assert_eq!(r.simulation().snapshot(), before);
 }
+
+#[test]
+fn sweep_cells_are_the_grid_runs_and_bad_asks_are_refused() {
+    use rms_core::sweep::{GainAxis, Grid};
+    let grid = Grid::new(
+        scenario("fig13").unwrap(),
+        Params::default(),
+        GainAxis::new("kp_link", 0.1, 50.0, 4, true).unwrap(),
+        GainAxis::new("kv_motor", 0.1, 200.0, 3, true).unwrap(),
+    )
+    .unwrap();
+    let mut r = runner();
+    let before = r.simulation().snapshot();
+    let text = to_json(&Command::Sweep { grid: Box::new(grid.clone()), cells: vec![11, 0] });
+    let replies = r.serve_text(&text);
+    let [Reply::Cells { cells }, Reply::Applied { accepted: true, .. }] = replies.as_slice() else {
+        panic!("{replies:?}")
+    };
+    assert_eq!(cells.iter().map(|(k, _)| *k).collect::<Vec<_>>(), [11, 0]);
+    assert_eq!(cells[0].1, grid.run(11).unwrap());
+    assert_eq!(cells[1].1.x, 0.1);
+    // Through JSON and back, a stopped cell included (the largest gains diverge).
+    assert!(cells[0].1.stopped.is_some(), "kp_link 50, kv_motor 200 diverge: {:?}", cells[0].1.measures);
+    assert_eq!(&parse_reply(&to_json(&replies[0])).unwrap(), &replies[0]);
+    assert_eq!(r.simulation().snapshot(), before, "a sweep leaves the run alone");
+    for (cells, needle) in [(vec![12], "cell 12 is not in the 12-cell grid"), (vec![0; 65], "at most 64")] {
+        let replies = r.handle(Command::Sweep { grid: Box::new(grid.clone()), cells });
+        let [Reply::Error { message }] = replies.as_slice() else { panic!("{replies:?}") };
+        assert!(message.contains(needle), "{message}");
+    }
+    let mut rms = grid.clone();
+    rms.scenario = scenario("fig11").unwrap();
+    let replies = r.handle(Command::Sweep { grid: Box::new(rms), cells: vec![0] });
+    assert!(
+        matches!(replies.as_slice(), [Reply::Error { message }] if message.contains("controller")),
+        "{replies:?}"
+    );
+}

@@ -4,6 +4,8 @@
 //! Every command is acknowledged with the sample at which it was applied
 //! ([`rms_protocol::Runner::serve_text`]). Should it panic, it first posts
 //! `"panicked:"` and the message, so that the page can say why it starts a new one.
+//! Told [`rms_protocol::POOL_MODE`], it stops ticking and only serves commands: a pool
+//! worker of the page's gain sweeps.
 
 #[cfg(target_arch = "wasm32")]
 mod worker {
@@ -36,12 +38,22 @@ mod worker {
                 let _ = scope.post_message(&JsValue::from_str(&text));
             }
         };
+        // The ticking interval's handle, cleared for a pool worker (it runs sweep cells only).
+        let interval = Rc::new(std::cell::Cell::new(None::<i32>));
         let on_message = {
             let runner = runner.clone();
             let post = post.clone();
+            let scope = scope.clone();
+            let interval = interval.clone();
             Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
                 let replies = match e.data().as_string() {
                     Some(text) if text == rms_protocol::PANIC_FOR_TEST => panic!("a crash for a test"),
+                    Some(text) if text == rms_protocol::POOL_MODE => {
+                        if let Some(handle) = interval.take() {
+                            scope.clear_interval_with_handle(handle);
+                        }
+                        return;
+                    }
                     Some(text) => runner.borrow_mut().serve_text(&text),
                     None => {
                         vec![rms_protocol::Reply::Error { message: "a command must be JSON text".into() }]
@@ -62,8 +74,14 @@ mod worker {
                 post(to_json(&batch));
             })
         };
-        let _ = scope
-            .set_interval_with_callback_and_timeout_and_arguments_0(tick.as_ref().unchecked_ref(), TICK_MS);
+        interval.set(
+            scope
+                .set_interval_with_callback_and_timeout_and_arguments_0(
+                    tick.as_ref().unchecked_ref(),
+                    TICK_MS,
+                )
+                .ok(),
+        );
         tick.forget();
         let _ = scope.post_message(&JsValue::from_str("ready"));
     }

@@ -7,3 +7,4 @@ pub mod hand;
 pub mod plots;
 pub mod readouts;
 pub mod run;
+pub mod sweep;

@@ -1,0 +1,210 @@
+//! A gain sweep in the page: the cells of a [`Grid`] handed out in chunks to a pool of
+//! workers (each a [`SimLink`] to a runner of its own: Web Workers in the browser, threads
+//! natively), two chunks in flight per worker so that none waits for the UI's next frame;
+//! the heat map fills as the cells come. The live run is not touched.
+
+use crate::link::SimLink;
+use rms_core::Measures;
+use rms_core::sweep::{Cell, Grid, MEASURE_COLUMNS, measure_value};
+use rms_protocol::{Command, Reply};
+
+/// Makes one pool worker.
+pub type Spawner = Box<dyn Fn() -> Box<dyn SimLink>>;
+
+/// Cells per chunk: a chunk of fig13 takes a pool worker a fraction of a second.
+const CHUNK: usize = 8;
+/// Chunks in flight per worker.
+const IN_FLIGHT: usize = 2;
+
+/// The metric name of the weighted cost ([`rms_core::sweep::cost`], as `rmsim tune`
+/// minimizes it, against the scenario's own gains, no torque-limit time allowed).
+pub const COST: &str = "cost";
+
+/// The metrics a heat map can show: every section-5 measure, then the weighted cost.
+pub fn metrics() -> Vec<&'static str> {
+    MEASURE_COLUMNS.iter().copied().chain([COST]).collect()
+}
+
+/// A pool worker and the chunks it has been given.
+struct Worker {
+    link: Box<dyn SimLink>,
+    chunks: Vec<Vec<u32>>,
+}
+
+/// A sweep under way or done.
+pub struct SweepJob {
+    /// The grid.
+    pub grid: Grid,
+    /// The metric the map shows (one of [`metrics`]).
+    pub metric: String,
+    /// The scenario's own gains' measures (the cost's reference).
+    pub reference: Measures,
+    /// Each cell's result, once it came.
+    pub cells: Vec<Option<Cell>>,
+    /// Cells not yet handed out (a failed worker's come back here).
+    queue: Vec<u32>,
+    workers: Vec<Worker>,
+    /// Wall time the sweep started and ended, s.
+    pub started: f64,
+    /// See [`SweepJob::started`].
+    pub finished: Option<f64>,
+    /// Cancelled by the user.
+    pub cancelled: bool,
+    /// Pool workers the sweep started with.
+    pub pool: usize,
+    /// Errors from the workers.
+    pub errors: Vec<String>,
+}
+
+impl SweepJob {
+    /// Starts `grid` on `workers` pool workers made by `spawn`, at wall time `now` s.
+    pub fn start(
+        grid: Grid,
+        metric: &str,
+        spawn: &Spawner,
+        workers: usize,
+        now: f64,
+    ) -> Result<Self, String> {
+        grid.validate()?;
+        if !metrics().contains(&metric) {
+            return Err(format!("metric `{metric}`: one of {}", metrics().join(", ")));
+        }
+        let (reference, stopped) = rms_core::sweep::measured(&grid.params, &grid.scenario)?;
+        if let Some(reason) = stopped {
+            return Err(format!("{}: the scenario's own gains stop the run: {reason}", grid.scenario.name));
+        }
+        let n = grid.len();
+        let pool = workers.max(1);
+        let workers = (0..pool).map(|_| Worker { link: spawn(), chunks: Vec::new() }).collect();
+        let mut job = Self {
+            grid,
+            metric: metric.to_string(),
+            reference,
+            cells: vec![None; n],
+            queue: (0..n as u32).rev().collect(),
+            workers,
+            started: now,
+            finished: None,
+            cancelled: false,
+            pool,
+            errors: Vec::new(),
+        };
+        job.hand_out();
+        Ok(job)
+    }
+
+    /// Cells done.
+    pub fn done(&self) -> usize {
+        self.cells.iter().filter(|c| c.is_some()).count()
+    }
+
+    /// Whether every cell came (or the sweep was cancelled).
+    pub fn is_over(&self) -> bool {
+        self.finished.is_some()
+    }
+
+    /// Wall seconds the sweep has taken so far (or took).
+    pub fn seconds(&self, now: f64) -> f64 {
+        self.finished.unwrap_or(now) - self.started
+    }
+
+    /// Stops: the pool workers are dropped (a Web Worker is terminated at once).
+    pub fn cancel(&mut self, now: f64) {
+        if self.finished.is_none() {
+            self.cancelled = true;
+            self.finished = Some(now);
+        }
+        self.workers.clear();
+        self.queue.clear();
+    }
+
+    /// The value cell `k` shows, `None` for a cell not done, stopped, or without a value
+    /// (a run that never settles).
+    pub fn value(&self, k: usize) -> Option<f64> {
+        let c = self.cells.get(k)?.as_ref()?;
+        if c.stopped.is_some() {
+            return None;
+        }
+        if self.metric == COST {
+            return Some(rms_core::sweep::cost(&c.measures, false, &self.reference, 0.0));
+        }
+        measure_value(&c.measures, &self.metric)
+    }
+
+    fn hand_out(&mut self) {
+        let grid = &self.grid;
+        for w in &mut self.workers {
+            while w.chunks.len() < IN_FLIGHT && !self.queue.is_empty() {
+                let take = self.queue.len().min(CHUNK);
+                let chunk: Vec<u32> =
+                    self.queue.split_off(self.queue.len() - take).into_iter().rev().collect();
+                w.link.send(&Command::Sweep { grid: Box::new(grid.clone()), cells: chunk.clone() });
+                w.chunks.push(chunk);
+            }
+        }
+    }
+
+    /// Takes in what the workers sent and hands out more; at wall time `now` s.
+    pub fn advance(&mut self, now: f64) {
+        if self.finished.is_some() {
+            return;
+        }
+        for w in &mut self.workers {
+            if let Some(failure) = w.link.failure() {
+                self.errors.push(format!("a sweep worker failed: {failure}; its cells go to another"));
+                for chunk in w.chunks.drain(..) {
+                    self.queue.extend(chunk.into_iter().rev());
+                }
+                w.link.restart();
+                continue;
+            }
+            for reply in w.link.poll() {
+                match reply {
+                    Reply::Cells { cells } => {
+                        if !w.chunks.is_empty() {
+                            w.chunks.remove(0);
+                        }
+                        for (k, cell) in cells {
+                            if let Some(slot) = self.cells.get_mut(k as usize) {
+                                *slot = Some(cell);
+                            }
+                        }
+                    }
+                    Reply::Error { message } => {
+                        // A chunk the worker refused will not come: the sweep ends short.
+                        if !w.chunks.is_empty() {
+                            w.chunks.remove(0);
+                        }
+                        self.errors.push(message);
+                    }
+                    _ => {}
+                }
+            }
+        }
+        self.hand_out();
+        let pending = self.queue.is_empty() && self.workers.iter().all(|w| w.chunks.is_empty());
+        if pending {
+            self.finished = Some(now);
+            // The pool idles until the next sweep: drop it (Web Workers are terminated).
+            self.workers.clear();
+        }
+    }
+
+    /// The sweep's state as JSON for `rmsStatus()`: cells done of all, workers, whether
+    /// it is over or was cancelled, seconds, errors.
+    pub fn status_json(&self, now: f64) -> String {
+        format!(
+            "{{\"done\":{},\"total\":{},\"workers\":{},\"over\":{},\"cancelled\":{},\"seconds\":{},\"metric\":{},\"x\":{},\"y\":{},\"errors\":{}}}",
+            self.done(),
+            self.cells.len(),
+            self.pool,
+            self.is_over(),
+            self.cancelled,
+            self.seconds(now),
+            rms_protocol::to_json(&self.metric),
+            rms_protocol::to_json(&self.grid.x.gain),
+            rms_protocol::to_json(&self.grid.y.gain),
+            rms_protocol::to_json(&self.errors),
+        )
+    }
+}

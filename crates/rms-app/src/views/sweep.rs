@@ -1,0 +1,409 @@
+//! The sweep panel: two of the modified controller's gains with their ranges, a scenario
+//! and a metric; a heat map that fills as the pool's cells come, with stopped runs
+//! crossed, runs at the torque limit dotted, the report's gain sets (and a tuner's path)
+//! projected onto the two swept gains; hovering shows a cell's numbers, clicking loads its
+//! gains.
+
+use crate::probes::Probes;
+use crate::sweep::{SweepJob, metrics};
+use eframe::egui;
+use rms_core::sweep::{GAIN_NAMES, GainAxis, Grid, gain_of};
+use rms_core::{ControllerKind, GainSet, Gains};
+
+/// What the user asked of the sweep panel.
+pub enum SweepAction {
+    /// Start this grid with this metric.
+    Start(Box<Grid>, String),
+    /// Cancel the sweep under way.
+    Cancel,
+    /// Load the scenario with these gains and run it.
+    Load(Box<rms_core::Scenario>),
+    /// The inputs do not make a grid.
+    Error(String),
+}
+
+/// One axis as the form holds it.
+#[derive(Clone)]
+struct AxisForm {
+    gain: usize,
+    lo: f64,
+    hi: f64,
+    n: usize,
+    log: bool,
+}
+
+impl AxisForm {
+    fn axis(&self) -> Result<GainAxis, String> {
+        GainAxis::new(GAIN_NAMES[self.gain], self.lo, self.hi, self.n, self.log)
+    }
+
+    fn show(&mut self, ui: &mut egui::Ui, label: &str) {
+        ui.horizontal(|ui| {
+            ui.label(label);
+            egui::ComboBox::from_id_salt(format!("sweep_{label}_gain"))
+                .selected_text(GAIN_NAMES[self.gain])
+                .show_ui(ui, |ui| {
+                    for (i, name) in GAIN_NAMES.iter().enumerate() {
+                        ui.selectable_value(&mut self.gain, i, *name);
+                    }
+                });
+            let speed = |v: f64| (v.abs() * 0.01).max(1e-3);
+            let (slo, shi) = (speed(self.lo), speed(self.hi));
+            ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(0.0..=Gains::MAX).prefix("from "));
+            ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(0.0..=Gains::MAX).prefix("to "));
+            ui.add(egui::DragValue::new(&mut self.n).range(1..=rms_core::sweep::MAX_AXIS).prefix("n "));
+            ui.checkbox(&mut self.log, "log");
+        });
+    }
+}
+
+/// The panel's own state: the form.
+pub struct SweepView {
+    x: AxisForm,
+    y: AxisForm,
+    scenario: Option<String>,
+    metric: usize,
+}
+
+impl Default for SweepView {
+    fn default() -> Self {
+        Self {
+            // kp_motor across, kp_link up: the plane of the report's Gains 1, 2 and 3.
+            x: AxisForm { gain: 2, lo: 0.5, hi: 8.0, n: 16, log: false },
+            y: AxisForm { gain: 0, lo: 0.5, hi: 10.0, n: 16, log: false },
+            scenario: None,
+            metric: 0,
+        }
+    }
+}
+
+/// The bundled scenarios of the modified controller (the ones a sweep can vary).
+fn sweepable() -> Vec<&'static str> {
+    rms_protocol::SCENARIOS
+        .iter()
+        .filter(|(_, text)| {
+            rms_core::Scenario::from_json(text).is_ok_and(|s| s.controller == ControllerKind::Modified)
+        })
+        .map(|(n, _)| *n)
+        .collect()
+}
+
+impl SweepView {
+    /// Sets the axes (for tests and scripts): gain names, ranges, counts, spacing.
+    pub fn set_axes(&mut self, x: (&str, f64, f64, usize, bool), y: (&str, f64, f64, usize, bool)) {
+        for (form, (gain, lo, hi, n, log)) in [(&mut self.x, x), (&mut self.y, y)] {
+            if let Some(g) = GAIN_NAMES.iter().position(|n| *n == gain) {
+                *form = AxisForm { gain: g, lo, hi, n, log };
+            }
+        }
+    }
+
+    /// The panel; `current` is the live run's scenario (the default), `path` a tuner's path
+    /// to draw, `now` the wall time in s.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        job: Option<&SweepJob>,
+        current: &str,
+        path: Option<&[Gains]>,
+        now: f64,
+        probes: &mut Probes,
+    ) -> Option<SweepAction> {
+        let mut action = None;
+        let choices = sweepable();
+        let scenario =
+            self.scenario.clone().filter(|s| choices.contains(&s.as_str())).unwrap_or_else(|| {
+                if choices.contains(&current) { current.to_string() } else { "fig13".into() }
+            });
+        let all = metrics();
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Scenario");
+            egui::ComboBox::from_id_salt("sweep_scenario").selected_text(&scenario).show_ui(ui, |ui| {
+                for name in &choices {
+                    if ui.selectable_label(*name == scenario, *name).clicked() {
+                        self.scenario = Some(name.to_string());
+                    }
+                }
+            });
+            ui.label("Metric");
+            egui::ComboBox::from_id_salt("sweep_metric").selected_text(all[self.metric]).show_ui(ui, |ui| {
+                for (i, name) in all.iter().enumerate() {
+                    ui.selectable_value(&mut self.metric, i, *name);
+                }
+            });
+        });
+        self.x.show(ui, "x");
+        self.y.show(ui, "y");
+        ui.horizontal(|ui| {
+            let running = job.is_some_and(|j| !j.is_over());
+            let run = ui.add_enabled(!running, egui::Button::new("Run sweep"));
+            probes.mark("sweep_run", &run);
+            if run.clicked() {
+                action = Some(match self.grid(&scenario) {
+                    Ok(grid) => SweepAction::Start(Box::new(grid), all[self.metric].to_string()),
+                    Err(e) => SweepAction::Error(format!("sweep: {e}")),
+                });
+            }
+            let cancel = ui.add_enabled(running, egui::Button::new("Cancel"));
+            probes.mark("sweep_cancel", &cancel);
+            if cancel.clicked() {
+                action = Some(SweepAction::Cancel);
+            }
+            if let Some(j) = job {
+                let done = j.done();
+                let total = j.cells.len();
+                ui.add(
+                    egui::ProgressBar::new(done as f32 / total.max(1) as f32)
+                        .desired_width(200.0)
+                        .text(format!("{done}/{total}")),
+                );
+                let state = if j.cancelled {
+                    "cancelled"
+                } else if j.is_over() {
+                    "done"
+                } else {
+                    "running"
+                };
+                ui.label(format!("{state}, {:.1} s on {} workers", j.seconds(now), j.pool));
+            }
+        });
+        if let Some(e) = job.and_then(|j| j.errors.last()) {
+            ui.colored_label(egui::Color32::LIGHT_RED, e);
+        }
+        if let Some(j) = job {
+            if let Some(a) = heat_map(ui, j, path, probes) {
+                action = Some(a);
+            }
+        } else {
+            ui.label(
+                "Pick two gains, their ranges, a scenario and a metric, then run the sweep: each cell is a full run of the scenario with those gains (the other two as in the scenario), run by a pool of workers beside the live run.",
+            );
+        }
+        action
+    }
+
+    fn grid(&self, scenario: &str) -> Result<Grid, String> {
+        let sc = rms_protocol::scenario(scenario).ok_or_else(|| format!("no scenario `{scenario}`"))?;
+        Grid::new(sc, rms_core::Params::default(), self.x.axis()?, self.y.axis()?)
+    }
+}
+
+/// Where value `v` falls on `axis`, as a fraction of the map's width (cell centres at
+/// `(i + 0.5) / n`); `None` outside the swept range.
+fn fraction(axis: &GainAxis, v: f64) -> Option<f32> {
+    let n = axis.values.len();
+    let (lo, hi) = (axis.values[0], axis.values[n - 1]);
+    if n == 1 {
+        return (v == lo).then_some(0.5);
+    }
+    let t = |x: f64| if axis.log { x.ln() } else { x };
+    let f = (t(v) - t(lo)) / (t(hi) - t(lo));
+    (0.0..=1.0).contains(&f).then(|| ((0.5 + f * (n - 1) as f64) / n as f64) as f32)
+}
+
+fn viridis(f: f64) -> egui::Color32 {
+    let c = colorous::VIRIDIS.eval_continuous(f.clamp(0.0, 1.0));
+    egui::Color32::from_rgb(c.r, c.g, c.b)
+}
+
+/// The heat map with its colour scale; returns a click's action.
+fn heat_map(
+    ui: &mut egui::Ui,
+    job: &SweepJob,
+    path: Option<&[Gains]>,
+    probes: &mut Probes,
+) -> Option<SweepAction> {
+    let grid = &job.grid;
+    let (nx, ny) = (grid.x.values.len(), grid.y.values.len());
+    let values: Vec<Option<f64>> = (0..grid.len()).map(|k| job.value(k)).collect();
+    let finite: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let log_scale = lo > 0.0 && hi / lo > 10.0;
+    let scale = |v: f64| {
+        if hi <= lo {
+            0.5
+        } else if log_scale {
+            (v.ln() - lo.ln()) / (hi.ln() - lo.ln())
+        } else {
+            (v - lo) / (hi - lo)
+        }
+    };
+    let side = (ui.available_width() - 150.0).min(ui.available_height() - 60.0).max(120.0);
+    let (outer, response) =
+        ui.allocate_exact_size(egui::vec2(side + 150.0, side + 50.0), egui::Sense::click());
+    let map = egui::Rect::from_min_size(outer.min + egui::vec2(60.0, 6.0), egui::vec2(side, side));
+    probes.insert("sweep_map".into(), [map.min.x, map.min.y, map.width(), map.height()]);
+    let painter = ui.painter_at(outer);
+    let (cw, ch) = (map.width() / nx as f32, map.height() / ny as f32);
+    let cell_rect = |i: usize, j: usize| {
+        egui::Rect::from_min_size(
+            egui::pos2(map.min.x + i as f32 * cw, map.max.y - (j + 1) as f32 * ch),
+            egui::vec2(cw, ch),
+        )
+    };
+    let text = ui.visuals().text_color();
+    for (k, (cell, value)) in job.cells.iter().zip(&values).enumerate() {
+        let (i, j) = (k % nx, k / nx);
+        let r = cell_rect(i, j);
+        let fill = match (cell, *value) {
+            (None, _) => egui::Color32::from_gray(35),
+            (Some(_), Some(v)) if v.is_finite() => viridis(scale(v)),
+            _ => egui::Color32::from_gray(70),
+        };
+        painter.rect_filled(r, 0.0, fill);
+        if let Some(c) = cell {
+            if c.stopped.is_some() {
+                let s = egui::Stroke::new(1.5, egui::Color32::from_rgb(230, 40, 40));
+                let m = r.shrink(r.width().min(r.height()) * 0.2);
+                painter.line_segment([m.left_top(), m.right_bottom()], s);
+                painter.line_segment([m.right_top(), m.left_bottom()], s);
+            } else if c.measures.time_at_torque_limit > 0.0 {
+                painter.circle_filled(r.center(), (cw.min(ch) * 0.12).max(1.5), egui::Color32::WHITE);
+            }
+        }
+    }
+    let at = |g: &Gains| -> Option<egui::Pos2> {
+        let fx = fraction(&grid.x, gain_of(g, &grid.x.gain)?)?;
+        let fy = fraction(&grid.y, gain_of(g, &grid.y.gain)?)?;
+        Some(egui::pos2(map.min.x + fx * map.width(), map.max.y - fy * map.height()))
+    };
+    if let Some(path) = path {
+        let points: Vec<egui::Pos2> = path.iter().filter_map(at).collect();
+        painter.add(egui::Shape::line(
+            points.clone(),
+            egui::Stroke::new(1.5, egui::Color32::from_rgb(255, 120, 200)),
+        ));
+        if let Some(last) = points.last() {
+            painter.circle_stroke(*last, 5.0, egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 120, 200)));
+        }
+    }
+    for set in GainSet::ALL {
+        if let Some(p) = at(&set.gains()) {
+            let tri = vec![p + egui::vec2(0.0, -7.0), p + egui::vec2(6.0, 5.0), p + egui::vec2(-6.0, 5.0)];
+            painter.add(egui::Shape::convex_polygon(
+                tri,
+                egui::Color32::from_rgb(255, 90, 60),
+                egui::Stroke::NONE,
+            ));
+            painter.text(
+                p + egui::vec2(8.0, 0.0),
+                egui::Align2::LEFT_CENTER,
+                set.label(),
+                egui::FontId::proportional(12.0),
+                egui::Color32::WHITE,
+            );
+        }
+    }
+    // Axes: the swept values at the ends, the gain names.
+    let small = egui::FontId::proportional(11.0);
+    let (x0, x1) = (grid.x.values[0], grid.x.values[nx - 1]);
+    let (y0, y1) = (grid.y.values[0], grid.y.values[ny - 1]);
+    painter.text(
+        map.left_bottom() + egui::vec2(0.0, 4.0),
+        egui::Align2::LEFT_TOP,
+        format!("{x0:.3}"),
+        small.clone(),
+        text,
+    );
+    painter.text(
+        map.right_bottom() + egui::vec2(0.0, 4.0),
+        egui::Align2::RIGHT_TOP,
+        format!("{x1:.3}"),
+        small.clone(),
+        text,
+    );
+    let log = |l: bool| if l { " (log)" } else { "" };
+    painter.text(
+        map.center_bottom() + egui::vec2(0.0, 18.0),
+        egui::Align2::CENTER_TOP,
+        format!("{}{}", grid.x.gain, log(grid.x.log)),
+        small.clone(),
+        text,
+    );
+    painter.text(
+        map.left_bottom() - egui::vec2(4.0, 0.0),
+        egui::Align2::RIGHT_BOTTOM,
+        format!("{y0:.3}"),
+        small.clone(),
+        text,
+    );
+    painter.text(
+        map.left_top() - egui::vec2(4.0, 0.0),
+        egui::Align2::RIGHT_TOP,
+        format!("{y1:.3}"),
+        small.clone(),
+        text,
+    );
+    painter.text(
+        map.left_center() - egui::vec2(4.0, 0.0),
+        egui::Align2::RIGHT_CENTER,
+        format!("{}{}", grid.y.gain, log(grid.y.log)),
+        small.clone(),
+        text,
+    );
+    // The colour scale.
+    let bar =
+        egui::Rect::from_min_size(map.right_top() + egui::vec2(14.0, 0.0), egui::vec2(14.0, map.height()));
+    for s in 0..50 {
+        let f = s as f64 / 50.0;
+        let r = egui::Rect::from_min_max(
+            egui::pos2(bar.min.x, bar.max.y - (s + 1) as f32 * bar.height() / 50.0),
+            egui::pos2(bar.max.x, bar.max.y - s as f32 * bar.height() / 50.0),
+        );
+        painter.rect_filled(r, 0.0, viridis(f));
+    }
+    if !finite.is_empty() {
+        painter.text(
+            bar.right_top() + egui::vec2(4.0, 0.0),
+            egui::Align2::LEFT_TOP,
+            format!("{hi:.3e}"),
+            small.clone(),
+            text,
+        );
+        painter.text(
+            bar.right_bottom() + egui::vec2(4.0, 0.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("{lo:.3e}"),
+            small.clone(),
+            text,
+        );
+    }
+    painter.text(
+        bar.right_center() + egui::vec2(4.0, 0.0),
+        egui::Align2::LEFT_CENTER,
+        format!("{}{}", job.metric, if log_scale { "\n(log)" } else { "" }),
+        small,
+        text,
+    );
+    // Hover and click.
+    let pointer = response.hover_pos().filter(|p| map.contains(*p))?;
+    let i = (((pointer.x - map.min.x) / cw) as usize).min(nx - 1);
+    let j = (((map.max.y - pointer.y) / ch) as usize).min(ny - 1);
+    let k = j * nx + i;
+    painter.rect_stroke(
+        cell_rect(i, j),
+        0.0,
+        egui::Stroke::new(1.5, egui::Color32::WHITE),
+        egui::StrokeKind::Inside,
+    );
+    let gains = grid.gains(k);
+    let value = match (&job.cells[k], values[k]) {
+        (None, _) => "not run yet".to_string(),
+        (Some(c), _) if c.stopped.is_some() => {
+            format!("stopped: {}", c.stopped.as_ref().map(|r| r.to_string()).unwrap_or_default())
+        }
+        (Some(_), Some(v)) => format!("{} = {v:.4e}", job.metric),
+        (Some(_), None) => format!("{}: no value (never settles)", job.metric),
+    };
+    let limit = job.cells[k].as_ref().map_or(0.0, |c| c.measures.time_at_torque_limit);
+    response.clone().on_hover_text(format!(
+        "{} = {:.4}, {} = {:.4}\n{value}\ntime at the torque limit {limit:.2} s\n(kp_link {:.3}, kv_link {:.3}, kp_motor {:.3}, kv_motor {:.3})\nclick: load these gains and run",
+        grid.x.gain, grid.x.values[i], grid.y.gain, grid.y.values[j], gains.kp_link, gains.kv_link, gains.kp_motor, gains.kv_motor
+    ));
+    response.clicked().then(|| {
+        let mut sc = grid.scenario.clone();
+        sc.gains = rms_core::scenario::GainChoice::Custom(gains);
+        SweepAction::Load(Box::new(sc))
+    })
+}
