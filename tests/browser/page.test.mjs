@@ -331,6 +331,49 @@ for (const how of ['terminate', 'panic']) {
   });
 }
 
+// Types a number into an egui DragValue: a click opens its text edit.
+async function typeInto(name, value) {
+  await click(name);
+  await sleep(400);
+  await page.keyboard.press('Control+A');
+  await page.keyboard.type(String(value));
+  await page.keyboard.press('Enter');
+  await sleep(400);
+}
+
+test('a gain sweep runs in the page on a pool of workers; a click on a cell loads its gains', async () => {
+  await click('tab_sweep');
+  await typeInto('sweep_x_n', 4);
+  await typeInto('sweep_y_n', 3);
+  await click('sweep_run');
+  const s = await until('the sweep done', (s) => s.sweep && s.sweep.over, 120000);
+  assert.equal(s.sweep.total, 12, 'a 4 × 3 grid');
+  assert.equal(s.sweep.done, 12);
+  assert.ok(s.sweep.workers >= 2, `a pool of ${s.sweep.workers} workers`);
+  assert.deepEqual(s.sweep.errors, []);
+  assert.equal(s.sweep.x, 'kp_motor');
+  // The top right cell: kp_motor and kp_link at the top of their ranges (8 and 10).
+  const [x, y, w, h] = s.rects.sweep_map;
+  await page.mouse.click(x + w * (3.5 / 4), y + h * (0.5 / 3));
+  const loaded = await until("the cell's gains running",
+    (s) => s.status.settings.gains.kp_motor === 8 && s.status.settings.gains.kp_link === 10, 20000);
+  assert.equal(loaded.status.scenario, 'fig13');
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', async () => {
+  await typeInto('sweep_x_n', 32);
+  await typeInto('sweep_y_n', 32);
+  await click('sweep_run');
+  const s = await until('the 32 × 32 sweep done', (s) => s.sweep && s.sweep.over && s.sweep.total === 1024, 300000);
+  console.log(`page sweep: 32 × 32 cells of fig13 (1024 runs of 40 s) in ${s.sweep.seconds.toFixed(1)} s on ` +
+    `${s.sweep.workers} pool workers, the live run going at 1× beside them (headless Chromium, 2 cores)`);
+  assert.equal(s.sweep.done, 1024);
+  assert.deepEqual(s.sweep.errors, []);
+  await click('tab_plots');
+  assert.deepEqual(consoleErrors, []);
+});
+
 // The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
 // --all` (fig34): printed for the README's table, never asserted beyond > 0.
 for (const [name, what, atFoot] of [['fig11', 'loaded θ̇ step', false], ['fig34', 'unloaded ẏ step', true]]) {

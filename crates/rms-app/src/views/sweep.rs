@@ -37,7 +37,7 @@ impl AxisForm {
         GainAxis::new(GAIN_NAMES[self.gain], self.lo, self.hi, self.n, self.log)
     }
 
-    fn show(&mut self, ui: &mut egui::Ui, label: &str) {
+    fn show(&mut self, ui: &mut egui::Ui, label: &str, probes: &mut Probes) {
         ui.horizontal(|ui| {
             ui.label(label);
             egui::ComboBox::from_id_salt(format!("sweep_{label}_gain"))
@@ -49,10 +49,13 @@ impl AxisForm {
                 });
             let speed = |v: f64| (v.abs() * 0.01).max(1e-3);
             let (slo, shi) = (speed(self.lo), speed(self.hi));
-            ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(0.0..=Gains::MAX).prefix("from "));
-            ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(0.0..=Gains::MAX).prefix("to "));
-            ui.add(egui::DragValue::new(&mut self.n).range(1..=rms_core::sweep::MAX_AXIS).prefix("n "));
-            ui.checkbox(&mut self.log, "log");
+            let lo = ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(0.0..=Gains::MAX).prefix("from "));
+            let hi = ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(0.0..=Gains::MAX).prefix("to "));
+            let n = ui.add(egui::DragValue::new(&mut self.n).range(1..=rms_core::sweep::MAX_AXIS).prefix("n "));
+            let log = ui.checkbox(&mut self.log, "log");
+            for (name, r) in [("lo", lo), ("hi", hi), ("n", n), ("log", log)] {
+                probes.mark(&format!("sweep_{label}_{name}"), &r);
+            }
         });
     }
 }
@@ -132,8 +135,8 @@ impl SweepView {
                 }
             });
         });
-        self.x.show(ui, "x");
-        self.y.show(ui, "y");
+        self.x.show(ui, "x", probes);
+        self.y.show(ui, "y", probes);
         ui.horizontal(|ui| {
             let running = job.is_some_and(|j| !j.is_over());
             let run = ui.add_enabled(!running, egui::Button::new("Run sweep"));
