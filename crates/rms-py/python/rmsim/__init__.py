@@ -1,0 +1,107 @@
+"""The flexible-joint Shuttle RMS arm simulator (NASA-CR-188176) from Python.
+
+The simulation core is the Rust crate the command-line tool ``rmsim`` uses; these
+functions give its numbers to the bit::
+
+    import rmsim
+    t = rmsim.run("assets/scenarios/fig13.json")          # {column: numpy.ndarray}
+    m = rmsim.measures("assets/scenarios/fig13.json")     # the section-5 measures
+    g = rmsim.sweep("assets/scenarios/fig13.json", x="kp_motor=0.5:8:8", y="kp_link=0.5:10:8")
+    sim = rmsim.Simulation("assets/scenarios/fig13.json", params={"payload": {"mass": 1000.0}})
+    sim.step(100); sim.set_operator_command([0.0, 0.01, 0.0]); sim.run_for(2.0)
+
+Scenarios and parameter sets are paths to JSON files or dicts of the same JSON (a
+parameter set may give any subset of fields; the rest keep the report's values). Bad
+input raises ``ValueError`` with the message ``rmsim`` prints; a run that stops on a
+non-finite or runaway value raises :class:`RunStopped`. All quantities are SI; angles
+are in radians.
+
+``python -m rmsim.montecarlo`` runs parameter spreads and gain sweeps on Ray.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+from rmsim import _core
+from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, RunStopped, Simulation
+
+__all__ = [
+    "CSV_COLUMNS",
+    "GAIN_NAMES",
+    "MEASURE_COLUMNS",
+    "Grid",
+    "RunStopped",
+    "Simulation",
+    "measures",
+    "run",
+    "sweep",
+    "sweep_columns",
+]
+
+Source = Union[str, "os.PathLike[str]", Dict[str, Any]]
+
+
+def run(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, np.ndarray]:
+    """Runs a scenario to its end and returns its telemetry, one float64 array per column
+    of ``rmsim run``'s CSV (``t`` in s, then poses, rates, angles, torques, flags as 0/1,
+    scale factors, singularity, energy; see :data:`CSV_COLUMNS`), one element per 8.75 ms
+    controller sample, bit for bit the numbers of that CSV.
+
+    ``link_friction`` (``"sticking"`` or ``"discontinuous"``) overrides the scenario's, as
+    ``rmsim run --link-friction`` does. Raises ``ValueError`` on bad input and
+    :class:`RunStopped` (with ``.reason`` and ``.columns``, the samples so far) when the
+    run stops before its end.
+    """
+    return _core.run(scenario, params, link_friction)
+
+
+def measures(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, Any]:
+    """The section-5 measures of a run by the core's names (those of
+    ``rmsim compare --json`` and ``assets/report_claims.json``): ``peak_uncommanded``,
+    ``final_uncommanded`` (rad or m), ``peak_uncommanded_rate`` (rad/s or m/s),
+    ``overshoot`` (fraction), ``settling_time`` (s, ``None`` if it never settles),
+    ``final_rate_error``, ``final_position_error``, ``peak_torque``,
+    ``peak_torque_demand`` (N m), ``time_at_torque_limit`` (s), the high-frequency
+    measures, per-coordinate ``uncommanded`` deviations, and ``stopped`` (``None`` or the
+    stop reason: a stopped run is measured up to its stop).
+    """
+    return _core.measures(scenario, params, link_friction)
+
+
+def sweep_columns(grid: Grid, rows: List[str]) -> Dict[str, Any]:
+    """The CSV rows of a sweep (as :meth:`Grid.rows` gives them) as columns: the two gains
+    and each measure as float64 arrays (``nan`` for a run that never settles), ``stopped``
+    as a list of the stop reasons (``None`` for a run that reached its end)."""
+    names = grid.header.split(",")
+    table = list(csv.reader(rows))
+    out: Dict[str, Any] = {}
+    for i, name in enumerate(names[:-1]):
+        out[name] = np.array([float(r[i]) if r[i] else np.nan for r in table], dtype=np.float64)
+    out["stopped"] = [r[-1] or None for r in table]
+    return out
+
+
+def sweep(
+    scenario: Source,
+    x: str,
+    y: str,
+    log_x: bool = False,
+    log_y: bool = False,
+    params: Optional[Source] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The gain grid of ``rmsim sweep``: every cell a full run of ``scenario`` with two of
+    the modified controller's gains set (axes ``"GAIN=LO:HI:N"``, GAIN one of kp_link,
+    kv_link, kp_motor, kv_motor; ``log_x``/``log_y`` for logarithmic spacing), run here on
+    ``threads`` threads (default: every core). Returns :func:`sweep_columns` of the cells
+    in the CSV's order (x fastest): the same numbers as ``rmsim sweep``'s CSV to the last
+    digit. Raises ``ValueError`` with ``rmsim sweep``'s messages.
+    """
+    grid = Grid(scenario, x, y, log_x, log_y, params)
+    threads = threads or os.cpu_count() or 1
+    return sweep_columns(grid, grid.rows(list(range(len(grid))), threads))

@@ -1,0 +1,127 @@
+"""Ray, safe by default: a local instance reachable from this machine only, or a cluster
+named explicitly.
+
+An unauthenticated Ray node runs whatever is submitted to it, so the local instance
+started here
+
+- binds every server to loopback. ``ray.init(_node_ip_address="127.0.0.1")`` alone does
+  not do it: Ray replaces a loopback address by the machine's own (its
+  ``resolve_ip_for_localhost``) and its gRPC servers then listen on every interface
+  (``::``), unless ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0`` is set before Ray is imported,
+  which keeps the node on 127.0.0.1 (measured with Ray 2.61; see the package README);
+- starts no dashboard, hence no job submission API (``include_dashboard=False``);
+- uses token authentication (``RAY_AUTH_MODE=token`` unless the caller set a mode);
+- sends no usage statistics (``RAY_USAGE_STATS_ENABLED=0``);
+
+and it is checked after start: if any of its processes listens on an address other than
+loopback, it is shut down and :class:`NotLoopbackError` raised.
+"""
+
+from __future__ import annotations
+
+import ipaddress
+import logging
+import os
+import socket
+import sys
+from typing import List, Tuple
+
+#: Environment for a local instance; set before Ray is imported (Ray reads some of it
+#: when it is imported).
+LOCAL_ENVIRONMENT = {
+    "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0",
+    "RAY_USAGE_STATS_ENABLED": "0",
+}
+
+
+class NotLoopbackError(RuntimeError):
+    """A local Ray instance listens beyond loopback (it has been shut down)."""
+
+
+def is_loopback(ip: str) -> bool:
+    """Whether ``ip`` is a loopback address (127.0.0.0/8, ::1, or IPv4-mapped 127.x)."""
+    try:
+        address = ipaddress.ip_address(ip.split("%")[0])
+    except ValueError:
+        return False
+    mapped = getattr(address, "ipv4_mapped", None)
+    return address.is_loopback or bool(mapped and mapped.is_loopback)
+
+
+def listening_sockets(processes) -> List[Tuple[str, str, int, str]]:
+    """The listening sockets of ``processes`` (``psutil.Process`` objects): TCP sockets in
+    LISTEN and unconnected UDP sockets, as ``(process name, ip, port, kind)``. Processes
+    that exit meanwhile are skipped."""
+    import psutil
+
+    found = []
+    for p in processes:
+        try:
+            name = p.name()
+            connections = p.net_connections(kind="inet")
+        except (psutil.NoSuchProcess, psutil.AccessDenied, psutil.ZombieProcess):
+            continue
+        for c in connections:
+            tcp_listen = c.type == socket.SOCK_STREAM and c.status == psutil.CONN_LISTEN
+            udp_bound = c.type == socket.SOCK_DGRAM and not c.raddr
+            if tcp_listen or udp_bound:
+                found.append((name, c.laddr.ip, c.laddr.port, "tcp" if tcp_listen else "udp"))
+    return found
+
+
+def own_processes():
+    """This process and every process it started, recursively (a local Ray instance's
+    GCS, raylet, agents and workers among them)."""
+    import psutil
+
+    me = psutil.Process()
+    return [me] + me.children(recursive=True)
+
+
+def beyond_loopback(processes=None) -> List[Tuple[str, str, int, str]]:
+    """The listening sockets of ``processes`` (default: :func:`own_processes`) bound to
+    anything but loopback."""
+    return [s for s in listening_sockets(processes or own_processes()) if not is_loopback(s[1])]
+
+
+def start_local(num_cpus: int) -> None:
+    """Starts a local Ray instance with ``num_cpus`` CPUs on loopback only (see the module
+    docs) and checks it; raises :class:`NotLoopbackError` (after shutting it down) if it
+    listens anywhere else, or if Ray was imported before the environment could be set."""
+    for key, value in LOCAL_ENVIRONMENT.items():
+        os.environ[key] = value
+    os.environ.setdefault("RAY_AUTH_MODE", "token")
+    import ray
+
+    ray.init(
+        num_cpus=num_cpus,
+        _node_ip_address="127.0.0.1",
+        include_dashboard=False,
+        logging_level=logging.WARNING,
+        log_to_driver=True,
+    )
+    node_ip = ray.util.get_node_ip_address()
+    exposed = beyond_loopback()
+    if not is_loopback(node_ip) or exposed:
+        ray.shutdown()
+        listed = ", ".join(f"{name} on {ip}:{port}/{kind}" for name, ip, port, kind in exposed)
+        raise NotLoopbackError(
+            f"the local Ray instance is not confined to loopback (node address {node_ip}; {listed or 'no socket'}"
+            " beyond loopback): it has been shut down. Import rmsim's Monte Carlo before Ray, or set"
+            " RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 before Ray is imported."
+        )
+
+
+def connect(address: str) -> None:
+    """Joins the Ray cluster at ``address`` (``HOST:PORT`` of its head node, or ``auto``),
+    with the caller's environment (``RAY_AUTH_MODE=token`` and the cluster's token for an
+    authenticated cluster)."""
+    import ray
+
+    ray.init(address=address, logging_level=logging.WARNING)
+    if "RAY_AUTH_MODE" not in os.environ:
+        print(
+            "rmsim: note: RAY_AUTH_MODE is not set; a cluster without token authentication runs whatever"
+            " anyone who reaches it submits (see the README's cluster recipe)",
+            file=sys.stderr,
+        )

@@ -1,0 +1,245 @@
+//! `rmsim._core`: the simulator core for Python (PyO3, NumPy arrays out).
+//!
+//! The Python package `rmsim` (in `python/rmsim/`) re-exports what is here and adds the
+//! Monte Carlo and sweep commands on Ray. Every entry point takes a scenario and a
+//! parameter set as a path or a dict, and gives the numbers `rmsim` gives for the same
+//! input, to the bit:
+//!
+//! - [`run`]: the telemetry of a run, one array per column of `rmsim run`'s CSV;
+//! - [`measures`]: the section-5 measures of a run, as `rmsim compare --json` has them;
+//! - [`sweep::Grid`]: the gain grid of `rmsim sweep`, cell by cell, as its CSV rows;
+//! - [`simulation::PySimulation`]: a run stepped from Python with operator commands,
+//!   settings, snapshots.
+//!
+//! Bad input raises `ValueError` with the CLI's message; a run that stops (a non-finite
+//! or runaway value) raises `RunStopped` with the reason and the samples so far. No panic
+//! crosses into Python: every entry point runs behind [`no_panic`], which turns one into
+//! a `RuntimeError` naming it a bug.
+//!
+//! All quantities are SI; angles are in radians.
+
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rms_core::{Simulation, StopReason, sweep::MEASURE_COLUMNS};
+
+mod columns;
+mod histogram;
+mod input;
+mod simulation;
+mod sweep;
+
+use columns::Columns;
+use input::{Input, inputs, load_params, load_scenario, load_scenario_with, value_error};
+
+pyo3::create_exception!(
+    _core,
+    RunStopped,
+    PyRuntimeError,
+    "A run stopped before its end: a non-finite or runaway value (the message names the \
+     quantity, joint and time). `reason` holds the core's stop reason as a dict (`t` in s, \
+     `quantity`, `value`, `limit`); `columns` the telemetry up to the stop, as `run` returns it."
+);
+
+/// Runs `f`, turning a panic into a `RuntimeError` (a panic is a bug of the simulator,
+/// never the answer to bad input).
+pub fn no_panic<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        Err(internal(format!("panic: {message}")))
+    })
+}
+
+/// An error that no input should cause: a `RuntimeError` that says so.
+pub fn internal(e: impl std::fmt::Display) -> PyErr {
+    PyRuntimeError::new_err(format!("internal error in the simulator (a bug, please report it): {e}"))
+}
+
+/// `json.loads(text)`.
+fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Serializes to JSON text (for values whose serialization cannot fail).
+fn to_json<T: serde::Serialize>(value: &T) -> PyResult<String> {
+    serde_json::to_string(value).map_err(internal)
+}
+
+/// The `RunStopped` error of a run that stopped: its message, `reason` and `columns`.
+fn run_stopped(py: Python<'_>, reason: &StopReason, columns: Columns) -> PyResult<PyErr> {
+    let err = RunStopped::new_err(reason.to_string());
+    let value = err.value(py);
+    value.setattr("reason", from_json(py, &to_json(reason)?)?)?;
+    value.setattr("columns", columns.into_dict(py)?)?;
+    Ok(err)
+}
+
+/// Runs a scenario to its end and returns its telemetry: `{column: numpy.ndarray}` with
+/// the columns of `rmsim run`'s CSV (time `t` in s, poses in rad and m, rates in rad/s
+/// and m/s, torques in N m, flags as 0.0 or 1.0), one element per 8.75 ms sample,
+/// bit for bit the numbers of the CSV.
+///
+/// `scenario` and `params` are paths or dicts (`params=None`: the report's values);
+/// `link_friction` overrides the scenario's (`"sticking"` or `"discontinuous"`), as
+/// `rmsim run --link-friction` does. Raises `ValueError` on bad input (the CLI's message)
+/// and `RunStopped` for a run that stops before its end.
+#[pyfunction]
+#[pyo3(signature = (scenario, params=None, link_friction=None))]
+fn run<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    params: Option<&Bound<'py, PyAny>>,
+    link_friction: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (scenario, params) = inputs(scenario, params)?;
+    no_panic(|| {
+        let (sim, duration) = (|| {
+            let params = load_params(params.as_ref())?;
+            let scenario = load_scenario_with(&scenario, link_friction.as_deref())?;
+            let sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
+            Ok((sim, scenario.duration))
+        })()
+        .map_err(value_error)?;
+        let (columns, stopped) = py.detach(|| no_panic(|| run_collecting(sim, duration)))?;
+        match stopped {
+            None => columns.into_dict(py),
+            Some(reason) => Err(run_stopped(py, &reason, columns)?),
+        }
+    })
+}
+
+/// Steps `sim` to `duration` (s), collecting every sample; the stop reason of a run that
+/// stopped.
+fn run_collecting(mut sim: Simulation, duration: f64) -> PyResult<(Columns, Option<StopReason>)> {
+    let expected = duration / sim.params().numerics.sample_period;
+    let mut columns = Columns::with_capacity((expected as usize).min(1 << 20) + 2);
+    let mut failed = Ok(());
+    let stopped = sim.run_until(duration, |s| {
+        if failed.is_ok() {
+            failed = columns.push(s);
+        }
+    });
+    failed.map_err(internal)?;
+    Ok((columns, stopped.err()))
+}
+
+/// The measures of a run and its stop reason, as `rmsim compare` computes them (its
+/// error messages too: a scenario the simulation refuses is prefixed with its path).
+fn measured_run(
+    scenario: &Input,
+    params: Option<&Input>,
+    link_friction: Option<&str>,
+) -> Result<(rms_core::Measures, Option<StopReason>), String> {
+    let params = load_params(params)?;
+    let sc = load_scenario_with(scenario, link_friction)?;
+    rms_core::sweep::measured(&params, &sc).map_err(|e| match scenario {
+        Input::File(path) => format!("{}: {e}", path.display()),
+        Input::Json(_) => e,
+    })
+}
+
+/// The section-5 measures of a run, by the core's names (as `rmsim compare --json`
+/// prints them and `assets/report_claims.json` names them): `peak_uncommanded` (rad or
+/// m), `final_uncommanded`, `peak_uncommanded_rate` (rad/s or m/s), `overshoot` (a
+/// fraction of the level), `settling_time` (s, `None` if it never settles),
+/// `final_rate_error`, `final_position_error`, `peak_torque` and `peak_torque_demand`
+/// (N m), `time_at_torque_limit` (s), the high-frequency measures, the per-coordinate
+/// `uncommanded` deviations, and `stopped`: `None`, or the reason (a dict) for a run
+/// that stopped, whose measures then cover the samples before the stop.
+///
+/// Raises `ValueError` on bad input, with the message of `rmsim compare`.
+#[pyfunction]
+#[pyo3(signature = (scenario, params=None, link_friction=None))]
+fn measures<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    params: Option<&Bound<'py, PyAny>>,
+    link_friction: Option<String>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (scenario, params) = inputs(scenario, params)?;
+    no_panic(|| {
+        let (m, stopped) = py
+            .detach(|| no_panic(|| Ok(measured_run(&scenario, params.as_ref(), link_friction.as_deref()))))?
+            .map_err(value_error)?;
+        let mut value = serde_json::to_value(&m).map_err(internal)?;
+        let stopped = serde_json::to_value(&stopped).map_err(internal)?;
+        if let Some(object) = value.as_object_mut() {
+            object.insert("stopped".to_string(), stopped);
+        }
+        from_json(py, &to_json(&value)?)
+    })
+}
+
+/// The measures of a run as the CSV fields of `rmsim compare --csv` (after its `run`
+/// column): the measure columns in [`MEASURE_COLUMNS`]' order, then `stopped`, every
+/// number in the shortest text that reads back to the same bits. What a Monte Carlo row
+/// holds.
+#[pyfunction]
+#[pyo3(signature = (scenario, params=None))]
+fn measure_fields(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    params: Option<&Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    let (scenario, params) = inputs(scenario, params)?;
+    no_panic(|| {
+        let (m, stopped) = py
+            .detach(|| no_panic(|| Ok(measured_run(&scenario, params.as_ref(), None))))?
+            .map_err(value_error)?;
+        Ok(rms_core::sweep::measure_fields(&m, stopped.as_ref()))
+    })
+}
+
+/// The whole parameter set, every field, as JSON text: `params` (a path or dict, missing
+/// fields the report's values) checked, or the report's values for `None`.
+#[pyfunction]
+#[pyo3(signature = (params=None))]
+fn params_json(params: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    let params = match params {
+        Some(p) if !p.is_none() => Some(Input::from_py(p, "params")?),
+        _ => None,
+    };
+    no_panic(|| to_json(&load_params(params.as_ref()).map_err(value_error)?))
+}
+
+/// The scenario, checked, as JSON text with every field.
+#[pyfunction]
+fn scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
+    let scenario = Input::from_py(scenario, "scenario")?;
+    no_panic(|| to_json(&load_scenario(&scenario).map_err(value_error)?))
+}
+
+/// The scenario's four gains of the modified controller (a named set resolved), as a
+/// dict `{kp_link: 1/s², kv_link: 1/s, kp_motor: 1/s², kv_motor: 1/s}`.
+#[pyfunction]
+fn scenario_gains<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let scenario = Input::from_py(scenario, "scenario")?;
+    no_panic(|| {
+        let sc = load_scenario(&scenario).map_err(value_error)?;
+        from_json(py, &to_json(&sc.gains.gains())?)
+    })
+}
+
+/// The Python module `rmsim._core`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("RunStopped", py.get_type::<RunStopped>())?;
+    m.add("CSV_COLUMNS", PyList::new(py, columns::names())?)?;
+    m.add("MEASURE_COLUMNS", PyList::new(py, MEASURE_COLUMNS)?)?;
+    m.add("GAIN_NAMES", PyList::new(py, rms_core::sweep::GAIN_NAMES)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(measures, m)?)?;
+    m.add_function(wrap_pyfunction!(measure_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(params_json, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(histogram::histogram_png, m)?)?;
+    m.add_class::<sweep::Grid>()?;
+    m.add_class::<simulation::PySimulation>()?;
+    Ok(())
+}

@@ -1,0 +1,179 @@
+"""The bindings give the CLI's numbers to the bit: `run` against `rmsim run`'s CSV,
+`measures` against `rmsim compare --json`, `sweep` against `rmsim sweep`'s CSV; and a
+stepped `Simulation` against a whole run."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rmsim
+from conftest import assert_same_bits, cli, read_csv_columns
+
+FIG13 = "assets/scenarios/fig13.json"
+
+
+def gain2_with(**changes) -> dict:
+    """fig13 as a dict with custom gains: Gain 2 with `changes`."""
+    scenario = json.loads(Path(FIG13).read_text())
+    scenario["gains"] = {**rmsim._core.scenario_gains(FIG13), **changes}
+    return scenario
+
+
+@pytest.mark.parametrize(
+    "scenario, params",
+    [
+        (FIG13, None),  # modified controller, Gain 2, loaded
+        ("assets/scenarios/fig11.json", None),  # RMS controller
+        ("assets/scenarios/fig23.json", None),  # the loaded ẏ step saturated the whole run
+        (FIG13, {"payload": {"mass": 18000.0}, "servo": {"backlash": 1.5}}),
+    ],
+)
+def test_run_equals_rmsim_run_csv_to_the_bit(tmp_path, scenario, params):
+    args = []
+    if params is not None:
+        (tmp_path / "params.json").write_text(json.dumps(params))
+        args = ["--params", str(tmp_path / "params.json")]
+    done = cli("run", scenario, "--csv", str(tmp_path / "run.csv"), *args)
+    assert done.returncode == 0, done.stderr
+    theirs = read_csv_columns(tmp_path / "run.csv")
+    ours = rmsim.run(scenario, params)
+    assert list(ours) == rmsim.CSV_COLUMNS
+    assert len(ours["t"]) > 1000
+    assert_same_bits(ours, theirs)
+
+
+def test_a_scenario_as_a_dict_runs_as_its_file():
+    as_dict = json.loads(Path(FIG13).read_text())
+    assert_same_bits(rmsim.run(as_dict), rmsim.run(FIG13))
+    assert_same_bits(rmsim.run(FIG13, {"payload": {"mass": 1.0}}), rmsim.run(FIG13, {"payload": {"mass": 1.0}}))
+    # A different parameter set does change the numbers (the comparison can fail).
+    assert not np.array_equal(rmsim.run(FIG13, {"payload": {"mass": 1.0}})["theta"], rmsim.run(FIG13)["theta"])
+
+
+def test_discontinuous_link_friction_as_rmsim_run_has_it(tmp_path):
+    done = cli("run", "assets/scenarios/fig14.json", "--link-friction", "discontinuous", "--csv", str(tmp_path / "d.csv"))
+    assert done.returncode == 0, done.stderr
+    assert_same_bits(rmsim.run("assets/scenarios/fig14.json", link_friction="discontinuous"), read_csv_columns(tmp_path / "d.csv"))
+
+
+def test_measures_equal_rmsim_compare_json():
+    scenarios = [FIG13, "assets/scenarios/fig11.json", "assets/scenarios/fig31.json"]
+    done = cli("compare", *scenarios, "--json")
+    assert done.returncode == 0, done.stderr
+    for theirs, scenario in zip(json.loads(done.stdout), scenarios):
+        ours = rmsim.measures(scenario)
+        assert ours == theirs
+        assert set(rmsim.MEASURE_COLUMNS) <= set(ours)
+
+
+def test_measure_fields_equal_rmsim_compare_csv(tmp_path):
+    done = cli("compare", FIG13, "--csv", str(tmp_path / "m.csv"))
+    assert done.returncode == 0, done.stderr
+    header, row = (tmp_path / "m.csv").read_text().splitlines()
+    assert header == "run," + ",".join(rmsim.MEASURE_COLUMNS) + ",stopped"
+    assert row == "fig13," + rmsim._core.measure_fields(FIG13)
+
+
+def test_sweep_equals_rmsim_sweep_csv_to_the_last_digit(tmp_path):
+    # 3 × 2 cells of fig13, one of which stops (kp_motor 0.5, kp_link 10 runs away).
+    x, y = "kp_motor=0.5:8:3", "kp_link=0.5:10:2"
+    done = cli("sweep", FIG13, "--x", x, "--y", y, "--csv", str(tmp_path / "s.csv"))
+    assert done.returncode == 0, done.stderr
+    text = (tmp_path / "s.csv").read_text()
+    grid = rmsim.Grid(FIG13, x, y)
+    rows = grid.rows(list(range(len(grid))), 2)
+    assert text == grid.header + "\n" + "".join(r + "\n" for r in rows)
+    columns = rmsim.sweep(FIG13, x, y, threads=2)
+    assert sum(s is not None for s in columns["stopped"]) == 1
+    lines = [line.split(",") for line in text.splitlines()[1:]]
+    for i, name in enumerate(grid.header.split(",")[:-1]):
+        expected = np.array([float(r[i]) if r[i] else np.nan for r in lines])
+        np.testing.assert_array_equal(columns[name], expected, err_msg=name)
+
+
+def test_logarithmic_axes_as_rmsim_sweep_spaces_them(tmp_path):
+    x, y = "kv_link=0.1:10:3", "kp_link=0.5:10:2"
+    done = cli("sweep", FIG13, "--x", x, "--y", y, "--log-x", "--csv", str(tmp_path / "s.csv"))
+    assert done.returncode == 0, done.stderr
+    grid = rmsim.Grid(FIG13, x, y, log_x=True)
+    assert (tmp_path / "s.csv").read_text().splitlines()[1:] == grid.rows(list(range(len(grid))))
+
+
+def test_a_grid_travels_as_json_and_runs_the_same_cells():
+    grid = rmsim.Grid(FIG13, "kp_motor=0.5:8:2", "kp_link=0.5:10:2")
+    again = rmsim.Grid.from_json(grid.to_json())
+    assert again.rows([3, 0]) == grid.rows([3, 0])
+    with pytest.raises(ValueError, match="beyond the grid"):
+        grid.rows([4])
+
+
+def test_a_stopped_run_raises_run_stopped_with_the_rows_rmsim_keeps(tmp_path):
+    scenario = gain2_with(kp_link=10.0, kp_motor=0.5)
+    (tmp_path / "stops.json").write_text(json.dumps(scenario))
+    path = str(tmp_path / "stops.json")
+    done = cli("run", path, "--csv", str(tmp_path / "out.csv"))
+    assert done.returncode != 0
+    with pytest.raises(rmsim.RunStopped) as caught:
+        rmsim.run(path)
+    message = done.stderr.strip().removeprefix("rmsim: ")
+    assert message == f"{caught.value}; the rows so far are in {tmp_path / 'out.csv.partial'}"
+    assert caught.value.reason["quantity"] == "motor rate of joint 1"
+    assert_same_bits(caught.value.columns, read_csv_columns(tmp_path / "out.csv.partial"))
+    assert rmsim.measures(scenario)["stopped"] == caught.value.reason
+
+
+def test_stepping_a_simulation_gives_the_whole_run():
+    whole = rmsim.run(FIG13)
+    sim = rmsim.Simulation(FIG13)
+    parts = [sim.step(1000), sim.step(2000), sim.run_for(40.0 - sim.time + 0.00875)]
+    stepped = {k: np.concatenate([p[k] for p in parts]) for k in whole}
+    assert_same_bits(stepped, whole)
+    assert sim.sample == len(whole["t"])
+    assert sim.telemetry["t"] == whole["t"][-1]
+
+
+def test_a_snapshot_resumes_with_the_same_bits():
+    sim = rmsim.Simulation(FIG13)
+    sim.step(500)
+    sim.set_operator_command([0.0, 0.0, 0.01], profile={"kind": "ramp", "time": 2.0})
+    saved = sim.snapshot()
+    later = sim.step(800)
+    restored = rmsim.Simulation.restore(saved)
+    assert restored.time == pytest.approx(500 * 0.00875)
+    assert_same_bits(restored.step(800), later)
+    assert_same_bits(rmsim.Simulation.restore(json.loads(saved)).step(800), later)
+
+
+def test_operator_commands_and_settings_take_effect_from_the_next_sample():
+    sim = rmsim.Simulation(FIG13)
+    sim.step(10)
+    sim.set_operator_command([0.0, 0.0, 0.02])
+    after = sim.step(5)
+    assert np.all(after["y_dot_ref"] > 0.0) and np.all(np.abs(after["theta_dot_ref"]) < 1e-12)
+    settings = sim.settings
+    assert settings["torque_limit"] is False
+    settings["torque_limit"] = True
+    sim.set_settings(settings)
+    sim.step(1)
+    assert sim.settings["torque_limit"] is True
+    assert sim.telemetry_fields["tau_limit"][0] > 0.0
+
+
+def test_bad_commands_settings_and_snapshots_raise_value_error():
+    sim = rmsim.Simulation(FIG13)
+    with pytest.raises(ValueError, match=r"operator command `rates\[1\]` = 1000 m/s is out of range"):
+        sim.set_operator_command([0.0, 1000.0, 0.0])
+    with pytest.raises(ValueError, match="operator command: .*unknown variant `sideways`"):
+        sim.set_operator_command([0.0, 0.0, 0.0], mode="sideways")
+    bad = sim.settings
+    bad["gains"]["kp_link"] = -1.0
+    with pytest.raises(ValueError, match="setting `gains.kp_link` = -1"):
+        sim.set_settings(bad)
+    with pytest.raises(ValueError, match="snapshot"):
+        rmsim.Simulation.restore('{"params": {}}')
+    with pytest.raises(TypeError, match="scenario: expected a path or a dict, got int"):
+        rmsim.run(13)
