@@ -40,6 +40,7 @@ pub mod scenario;
 pub mod sim;
 pub mod spring;
 pub mod sweep;
+pub mod tune;
 
 pub use command::{CommandMode, OperatorCommand, Profile};
 pub use controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction};

@@ -29,6 +29,18 @@ pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
 
+/// Natural logarithm, bit-identical on every target.
+#[inline]
+pub fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+
+/// `x` to the power `y`, bit-identical on every target.
+#[inline]
+pub fn pow(x: f64, y: f64) -> f64 {
+    libm::pow(x, y)
+}
+
 /// Sign with `sgn(0) = 0`, as the report's `sgn` (a friction or spring torque at exactly
 /// zero velocity or deflection is zero).
 #[inline]

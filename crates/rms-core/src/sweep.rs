@@ -120,7 +120,7 @@ impl GainAxis {
         let values = (0..n)
             .map(|i| {
                 let f = if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
-                if log { lo * (hi / lo).powf(f) } else { lo + (hi - lo) * f }
+                if log { lo * crate::math::pow(hi / lo, f) } else { lo + (hi - lo) * f }
             })
             .collect();
         Ok(Self { gain: gain.to_string(), values, log })

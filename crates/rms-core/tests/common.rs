@@ -84,3 +84,28 @@ pub fn every_run_digest() -> std::collections::BTreeMap<String, String> {
     }
     out
 }
+
+/// The bits of a short tuning's path (fig13 from Gain 2, 6 iterations, seed 1) and of a
+/// logarithmic sweep axis: the tuner and the page's sweep give the CLI's numbers only if
+/// these agree between the targets.
+pub fn tune_and_axis_bits() -> Vec<String> {
+    let fig13 = Scenario::from_json(include_str!("../../../assets/scenarios/fig13.json")).unwrap();
+    let spec = rms_core::tune::Spec {
+        params: Params::default(),
+        scenarios: vec![fig13],
+        start: rms_core::GainSet::Gain2.gains(),
+        max_limit_time: 0.5,
+        iterations: 6,
+        seed: 1,
+    };
+    let tuned = rms_core::tune::tune(&spec).unwrap();
+    let axis = rms_core::sweep::GainAxis::new("kv_motor", 0.3, 70.0, 17, true).unwrap();
+    let gains = |g: &rms_core::Gains| [g.kp_link, g.kv_link, g.kp_motor, g.kv_motor];
+    tuned
+        .path
+        .iter()
+        .flat_map(|s| gains(&s.gains).into_iter().chain([s.cost]))
+        .chain(axis.values)
+        .map(|x| format!("{:016x}", x.to_bits()))
+        .collect()
+}

@@ -46,3 +46,15 @@ fn native_runs_of_every_scenario_in_both_models_match_their_digests() {
     let changed: Vec<&String> = digests.keys().filter(|k| golden.get(*k) != digests.get(*k)).collect();
     assert!(changed.is_empty(), "runs changed: {changed:?}; if on purpose, UPDATE_GOLDEN=1");
 }
+
+#[test]
+fn native_tuning_and_log_axis_give_the_recorded_bits() {
+    let path = golden("tune_bits.json");
+    let bits = common::tune_and_axis_bits();
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(&path, serde_json::to_string_pretty(&bits).unwrap() + "\n").unwrap();
+    }
+    let golden: Vec<String> = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert!(golden.len() > 40, "a path of several evaluations and the axis");
+    assert_eq!(bits, golden, "the tuner's path changed; if on purpose, UPDATE_GOLDEN=1");
+}

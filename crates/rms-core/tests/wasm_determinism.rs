@@ -1,6 +1,7 @@
 //! The core's determinism in WebAssembly: inside a dedicated worker in headless Chromium,
 //! Fig. 14 ends in the native bits, and every scenario in both models gives the native
-//! digest of its telemetry and final state (`golden_bits.rs` records them).
+//! digest of its telemetry and final state (`golden_bits.rs` records them), and the tuner's
+//! path and a logarithmic sweep axis are the native bits.
 //! Run: `./scripts/test-wasm.sh`.
 
 #![cfg(target_arch = "wasm32")]
@@ -29,4 +30,10 @@ fn every_scenario_in_both_models_gives_the_native_digest_in_wasm() {
     assert_eq!(golden.len(), 60);
     let changed: Vec<&String> = digests.keys().filter(|k| golden.get(*k) != digests.get(*k)).collect();
     assert!(changed.is_empty(), "runs that differ in WebAssembly: {changed:?}");
+}
+
+#[wasm_bindgen_test]
+fn the_tuner_and_a_log_sweep_axis_give_the_native_bits_in_wasm() {
+    let golden: Vec<String> = serde_json::from_str(include_str!("golden/tune_bits.json")).unwrap();
+    assert_eq!(common::tune_and_axis_bits(), golden);
 }
