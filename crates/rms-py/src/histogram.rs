@@ -58,7 +58,7 @@ pub fn histogram_png(path: &str, values: Vec<f64>, title: &str, x_label: &str, b
         let (lo, hi) =
             if hi > lo { (lo, hi) } else { (lo - 0.5 * lo.abs().max(1e-12), hi + 0.5 * hi.abs().max(1e-12)) };
         let counts = counts(&finite, lo, hi, bins);
-        let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+        let top = (counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1).ceil() as u32;
         let marks = [5.0, 50.0, 95.0].map(|q| (q, percentile(&finite, q)));
         let left_out = values.len() - finite.len();
         draw(path, title, x_label, lo, hi, top, &counts, &marks, finite.len(), left_out)
@@ -74,7 +74,7 @@ fn draw(
     x_label: &str,
     lo: f64,
     hi: f64,
-    top: f64,
+    top: u32,
     counts: &[usize],
     marks: &[(f64, f64); 3],
     n: usize,
@@ -94,15 +94,16 @@ fn draw(
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(64)
-        .build_cartesian_2d(lo..hi, 0.0..top)
+        .build_cartesian_2d(lo..hi, 0u32..top)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc("samples")
         .x_label_formatter(&|v| format!("{v:.3e}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
+        .y_labels((top as usize + 1).min(11))
         .disable_x_mesh()
+        .light_line_style(WHITE)
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| err(&e))?;
@@ -110,13 +111,13 @@ fn draw(
     chart
         .draw_series(counts.iter().enumerate().map(|(i, &c)| {
             let x0 = lo + i as f64 * width;
-            Rectangle::new([(x0, 0.0), (x0 + width, c as f64)], RGBColor(70, 110, 180).filled())
+            Rectangle::new([(x0, 0), (x0 + width, c as u32)], RGBColor(70, 110, 180).filled())
         }))
         .map_err(|e| err(&e))?;
     for (q, v) in marks {
         let color = RGBColor(220, 70, 40);
         chart
-            .draw_series(std::iter::once(PathElement::new(vec![(*v, 0.0), (*v, top)], color.stroke_width(2))))
+            .draw_series(std::iter::once(PathElement::new(vec![(*v, 0), (*v, top)], color.stroke_width(2))))
             .map_err(|e| err(&e))?
             .label(format!("p{q:.0} = {v:.4e}"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));

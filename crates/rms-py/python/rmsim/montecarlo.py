@@ -96,6 +96,10 @@ def check_args(a: argparse.Namespace) -> None:
         raise ValueError(f"--batch {a.batch}: must be at least 1")
     if a.num_cpus is not None and a.num_cpus < 1:
         raise ValueError(f"--num-cpus {a.num_cpus}: must be at least 1")
+    for option, path in (("--out", a.out), ("--hist", a.hist)):
+        folder = os.path.dirname(os.path.abspath(path)) if path else None
+        if folder and not os.path.isdir(folder):
+            raise ValueError(f"{option} {path}: no directory {folder}")
 
 
 def inputs_path(out: str) -> str:
@@ -191,7 +195,7 @@ def run_monte_carlo(a: argparse.Namespace, mc: MonteCarlo, cpus: int) -> Tuple[L
     results = sorted(gather(futures, len(mc.values), "runs"))
     seconds = time.perf_counter() - began
     rows = [
-        ",".join([str(k), *(repr(v) for v in mc.values[k]), fields + quoted(error)]) for k, fields, error in results
+        ",".join([str(k), *(repr(v) for v in mc.values[k]), fields, quoted(error)]) for k, fields, error in results
     ]
     return rows, seconds, len(futures)
 
