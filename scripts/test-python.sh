@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The Python package's checks (crates/rms-py): rustfmt and clippy -D warnings on the
+# extension, then pytest: the bindings against `rmsim`'s CSV to the bit, the error
+# messages against the CLI's, and Monte Carlo and the sweep on a real local Ray instance
+# (loopback only, two CPUs).
+#
+# Needs target/release/rmsim: scripts/test.sh runs `cargo build --release` of the root
+# package before it calls this script. This script does not build it and fails when it is
+# missing. It sets up a virtual environment in target/py-venv (pip: maturin, numpy, ray,
+# tqdm, psutil, pytest) and builds the extension in target/py.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+rmsim=$root/target/release/rmsim
+if [ ! -x "$rmsim" ]; then
+    echo "test-python.sh: $rmsim is missing: run \`cargo build --release\` first (scripts/test.sh does)" >&2
+    exit 1
+fi
+export CARGO_TARGET_DIR=$root/target/py
+venv=$root/target/py-venv
+
+# A Python with venv and ensurepip (Debian splits them into python3-venv).
+python=${PYTHON:-python3}
+if ! "$python" -c 'import ensurepip, venv' 2>/dev/null; then
+    echo "test-python.sh: installing python3-venv" >&2
+    apt-get update -qq && apt-get install -y -qq python3 python3-venv >/dev/null
+    python=python3
+fi
+if [ ! -x "$venv/bin/python" ]; then
+    "$python" -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install -q --disable-pip-version-check \
+    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7"
+
+cargo fmt --manifest-path crates/rms-py/Cargo.toml --check
+cargo clippy --manifest-path crates/rms-py/Cargo.toml --all-targets -- -D warnings
+
+# Build the wheel in place with the environment's maturin (on the PATH for pip's build
+# hook) and install it.
+PATH=$venv/bin:$PATH "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
+    --force-reinstall ./crates/rms-py
+
+RMSIM_BIN=$rmsim "$venv/bin/python" -m pytest -p no:cacheprovider crates/rms-py/tests
