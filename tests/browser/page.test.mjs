@@ -358,6 +358,19 @@ test('a gain sweep runs in the page on a pool of workers; a click on a cell load
   const loaded = await until("the cell's gains running",
     (s) => s.status.settings.gains.kp_motor === 8 && s.status.settings.gains.kp_link === 10, 20000);
   assert.equal(loaded.status.scenario, 'fig13');
+  // The tuner, from Gain 2 on fig13, in a worker of its own; its path goes on the map.
+  await click('tune_run');
+  const tuned = await until('the tuning done', (s) => s.tune && s.tune.over, 120000);
+  assert.equal(tuned.tune.error, null);
+  assert.ok(tuned.tune.evaluations > 5 && tuned.tune.best_cost <= tuned.tune.start_cost,
+    `cost ${tuned.tune.start_cost} -> ${tuned.tune.best_cost} in ${tuned.tune.evaluations} evaluations`);
+  console.log(`page tune: 40 iterations from Gain 2 on fig13, ${tuned.tune.evaluations} evaluations in ` +
+    `${tuned.tune.seconds.toFixed(1)} s, cost ${tuned.tune.start_cost.toFixed(3)} -> ${tuned.tune.best_cost.toFixed(3)}`);
+  await click('tune_load');
+  const g = tuned.tune.best;
+  await until('the tuned gains running', (s) => s.status.settings.gains.kp_link === g.kp_link &&
+    s.status.settings.gains.kv_motor === g.kv_motor, 20000);
+  await page.screenshot({ path: path.join(artifacts, 'sweep.png') });
   assert.deepEqual(consoleErrors, []);
 });
 

@@ -7,7 +7,7 @@ use crate::link::SimLink;
 use crate::probes::Probes;
 use crate::recovery::Recovering;
 use crate::state::RunState;
-use crate::sweep::{Spawner, SweepJob};
+use crate::sweep::{Spawner, SweepJob, TuneJob};
 use crate::views::controller::ControllerView;
 use crate::views::hand::HandController;
 use crate::views::plots::PlotsView;
@@ -63,6 +63,8 @@ pub struct SimApp {
     sweep_view: SweepView,
     /// The latest sweep.
     sweep: Option<SweepJob>,
+    /// The latest tuning.
+    tune: Option<TuneJob>,
     /// Makes the sweep's pool workers, and how many; none: the sweep panel says so.
     pool: Option<(Spawner, usize)>,
 }
@@ -107,6 +109,7 @@ impl SimApp {
             tab: Tab::Plots,
             sweep_view: SweepView::default(),
             sweep: None,
+            tune: None,
             pool: None,
         };
         app.load_scenario("fig13");
@@ -132,6 +135,11 @@ impl SimApp {
     /// The latest sweep, if any.
     pub fn sweep(&self) -> Option<&SweepJob> {
         self.sweep.as_ref()
+    }
+
+    /// The latest tuning, if any.
+    pub fn tune(&self) -> Option<&TuneJob> {
+        self.tune.as_ref()
     }
 
     /// Draws the arm view with wgpu on `render_state` (eframe's, from its creation context);
@@ -199,7 +207,8 @@ impl SimApp {
         let recoveries = rms_protocol::to_json(&self.link.recoveries().collect::<Vec<_>>());
         let sweep =
             self.sweep.as_ref().map_or("null".into(), |j| j.status_json(crate::recovery::wall_clock()));
-        let extra = format!("\"recoveries\":{recoveries},\"sweep\":{sweep}");
+        let tune = self.tune.as_ref().map_or("null".into(), |t| t.status_json(crate::recovery::wall_clock()));
+        let extra = format!("\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune}");
         self.state.status_json(&self.probes, &whatif, &extra)
     }
 
@@ -280,6 +289,24 @@ impl SimApp {
                 }
             }
             SweepAction::Load(sc) => self.run_scenario(*sc),
+            SweepAction::Tune(spec) => {
+                let Some((spawn, _)) = &self.pool else {
+                    self.state.error("tune: this build has no pool of workers".into());
+                    return;
+                };
+                if let Some(t) = &mut self.tune {
+                    t.cancel(now);
+                }
+                match TuneJob::start(*spec, spawn, now) {
+                    Ok(t) => self.tune = Some(t),
+                    Err(e) => self.state.error(format!("tune: {e}")),
+                }
+            }
+            SweepAction::CancelTune => {
+                if let Some(t) = &mut self.tune {
+                    t.cancel(now);
+                }
+            }
             SweepAction::Error(e) => self.state.error(e),
         }
     }
@@ -316,6 +343,9 @@ impl SimApp {
         }
         if let Some(j) = &mut self.sweep {
             j.advance(crate::recovery::wall_clock());
+        }
+        if let Some(t) = &mut self.tune {
+            t.advance(crate::recovery::wall_clock());
         }
     }
 
@@ -429,8 +459,8 @@ impl SimApp {
                     sweep_action = self.sweep_view.show(
                         ui,
                         self.sweep.as_ref(),
+                        self.tune.as_ref(),
                         &self.state.scenario,
-                        None,
                         crate::recovery::wall_clock(),
                         &mut self.probes,
                     );
@@ -443,7 +473,9 @@ impl SimApp {
         if self.whatif.as_ref().is_some_and(|w| !w.done) {
             ui.ctx().request_repaint();
         }
-        if self.sweep.as_ref().is_some_and(|j| !j.is_over()) {
+        if self.sweep.as_ref().is_some_and(|j| !j.is_over())
+            || self.tune.as_ref().is_some_and(|t| !t.is_over())
+        {
             // The pool needs the cores more than the page needs frames: the progress and
             // the map are redrawn four times a second (and on input).
             ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));

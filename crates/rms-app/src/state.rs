@@ -104,7 +104,7 @@ impl RunState {
                 // The link's own business (crate::recovery), not the run's.
                 Reply::Checkpoint { .. } | Reply::Applied { .. } => {}
                 // A pool worker's (crate::sweep), not the live run's.
-                Reply::Cells { .. } => {}
+                Reply::Cells { .. } | Reply::Tuned { .. } => {}
             }
         }
     }

@@ -208,3 +208,97 @@ impl SweepJob {
         )
     }
 }
+
+/// A tuning under way or done, in a pool worker of its own.
+pub struct TuneJob {
+    link: Option<Box<dyn SimLink>>,
+    /// What it tunes on.
+    pub spec: rms_core::tune::Spec,
+    /// What it found.
+    pub result: Option<rms_core::tune::Tuned>,
+    /// Why it failed, if it did.
+    pub error: Option<String>,
+    /// Wall time it started and ended, s.
+    pub started: f64,
+    /// See [`TuneJob::started`].
+    pub finished: Option<f64>,
+}
+
+impl TuneJob {
+    /// Starts tuning `spec` in a worker made by `spawn` at wall time `now` s.
+    pub fn start(spec: rms_core::tune::Spec, spawn: &Spawner, now: f64) -> Result<Self, String> {
+        spec.validate()?;
+        let mut link = spawn();
+        link.send(&Command::Tune { spec: Box::new(spec.clone()) });
+        Ok(Self { link: Some(link), spec, result: None, error: None, started: now, finished: None })
+    }
+
+    /// Takes in the worker's answer, at wall time `now` s.
+    pub fn advance(&mut self, now: f64) {
+        let Some(link) = &mut self.link else { return };
+        if let Some(failure) = link.failure() {
+            self.error = Some(format!("the tuning worker failed: {failure}"));
+        }
+        for reply in link.poll() {
+            match reply {
+                Reply::Tuned { tuned } => self.result = Some(*tuned),
+                Reply::Error { message } => self.error = Some(message),
+                _ => {}
+            }
+        }
+        if self.result.is_some() || self.error.is_some() {
+            self.finished = Some(now);
+            self.link = None;
+        }
+    }
+
+    /// Whether it is over (found, failed or cancelled).
+    pub fn is_over(&self) -> bool {
+        self.finished.is_some()
+    }
+
+    /// Stops the worker.
+    pub fn cancel(&mut self, now: f64) {
+        if self.finished.is_none() {
+            self.error = Some("cancelled".into());
+            self.finished = Some(now);
+        }
+        self.link = None;
+    }
+
+    /// The best gains so far along the path, each where the cost improved: what the heat
+    /// map draws.
+    pub fn best_path(&self) -> Vec<rms_core::Gains> {
+        let Some(t) = &self.result else { return Vec::new() };
+        let mut best = f64::INFINITY;
+        let mut out = vec![t.start.gains];
+        for s in &t.path {
+            if s.cost < best {
+                best = s.cost;
+                out.push(s.gains);
+            }
+        }
+        out
+    }
+
+    /// The tuning's state as JSON for `rmsStatus()`.
+    pub fn status_json(&self, now: f64) -> String {
+        let (evaluations, start, best, gains) = self.result.as_ref().map_or(
+            (0, "null".to_string(), "null".to_string(), "null".to_string()),
+            |t| {
+                (
+                    t.path.len(),
+                    rms_protocol::to_json(&t.start.cost),
+                    rms_protocol::to_json(&t.best.cost),
+                    rms_protocol::to_json(&t.best.gains),
+                )
+            },
+        );
+        format!(
+            "{{\"over\":{},\"seconds\":{},\"evaluations\":{evaluations},\"start_cost\":{start},\"best_cost\":{best},\"best\":{gains},\"error\":{}}}",
+            self.is_over(),
+            self.finished.unwrap_or(now) - self.started,
+            rms_protocol::to_json(&self.error),
+        )
+    }
+}

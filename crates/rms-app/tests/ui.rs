@@ -223,3 +223,33 @@ fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
     });
     assert_eq!((want.kp_motor, want.kp_link), (2.5, 9.0));
 }
+
+#[test]
+fn tuning_in_the_page_finds_the_cores_gains_and_loads_them() {
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)))
+        .with_pool(Box::new(|| Box::new(ThreadLink::spawn(None))), 2);
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
+    h.state_mut().sweep_form().set_tune_iterations(4);
+    h.run_steps(2);
+    h.get_by_label("Tune").click();
+    wait(&mut h, "the tuning done", |a| a.tune().is_some_and(|t| t.is_over()));
+    let t = h.state().tune().unwrap();
+    assert_eq!(t.error, None);
+    let found = t.result.clone().unwrap();
+    assert_eq!(
+        found,
+        rms_core::tune::tune(&t.spec).unwrap(),
+        "the worker's result is the core's, bit for bit"
+    );
+    assert!(found.best.cost <= found.start.cost && found.path.len() > 5);
+    assert!(t.best_path().len() >= 2, "the map draws the best so far");
+    assert!(h.state().status_json().contains("\"tune\":{\"over\":true"));
+    h.run_steps(2);
+    h.get_by_label("Load the tuned gains").click();
+    let want = found.best.gains;
+    wait(&mut h, "the tuned gains running", |a| a.status().is_some_and(|s| s.settings.gains == want));
+}

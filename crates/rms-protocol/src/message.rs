@@ -157,6 +157,12 @@ pub enum Command {
         /// The cells to run, by index (at most [`crate::MAX_SWEEP_CELLS`]).
         cells: Vec<u32>,
     },
+    /// Tune the modified controller's gains (a pool worker's work; the run is not
+    /// touched): [`rms_core::tune`], the scenarios one after another.
+    Tune {
+        /// What to tune on.
+        spec: Box<rms_core::tune::Spec>,
+    },
 }
 
 /// A command as a worker applied it: at which controller sample.
@@ -247,6 +253,11 @@ pub enum Reply {
         /// `(index, result)` per cell.
         cells: Vec<(u32, Cell)>,
     },
+    /// What a [`Command::Tune`] found.
+    Tuned {
+        /// The result, with the path of every evaluation.
+        tuned: Box<rms_core::tune::Tuned>,
+    },
     /// The last reply to every command served by [`crate::Runner::serve_text`]: the
     /// sample at which it was applied (before it took effect), and whether it was. A UI
     /// logs the accepted ones to restore the run exactly in a new worker.
@@ -287,6 +298,7 @@ fn locate(value: &serde_json::Value) -> Option<String> {
         "replay" => at::<Replay>("replay", value),
         "restore" => at::<Checkpoint>("checkpoint", value).or_else(|| at::<Vec<Logged>>("log", value)),
         "sweep" => at::<Grid>("grid", value),
+        "tune" => at::<rms_core::tune::Spec>("spec", value),
         _ => None,
     }
 }

@@ -291,6 +291,10 @@ impl Runner {
                 Ok(cells) => Reply::Cells { cells },
                 Err(e) => err(e),
             }],
+            Command::Tune { spec } => vec![match rms_core::tune::tune(&spec) {
+                Ok(tuned) => Reply::Tuned { tuned: Box::new(tuned) },
+                Err(e) => err(format!("tune: {e}")),
+            }],
             Command::Checkpoint => vec![Reply::Checkpoint { checkpoint: Box::new(self.checkpoint()) }],
             Command::Restore { checkpoint, log, until } => match Self::restored(&checkpoint, &log, until) {
                 Ok(runner) => {

@@ -5,7 +5,7 @@
 //! gains.
 
 use crate::probes::Probes;
-use crate::sweep::{SweepJob, metrics};
+use crate::sweep::{SweepJob, TuneJob, metrics};
 use eframe::egui;
 use rms_core::sweep::{GAIN_NAMES, GainAxis, Grid, gain_of};
 use rms_core::{ControllerKind, GainSet, Gains};
@@ -18,6 +18,10 @@ pub enum SweepAction {
     Cancel,
     /// Load the scenario with these gains and run it.
     Load(Box<rms_core::Scenario>),
+    /// Tune the gains as this asks.
+    Tune(Box<rms_core::tune::Spec>),
+    /// Cancel the tuning under way.
+    CancelTune,
     /// The inputs do not make a grid.
     Error(String),
 }
@@ -49,9 +53,12 @@ impl AxisForm {
                 });
             let speed = |v: f64| (v.abs() * 0.01).max(1e-3);
             let (slo, shi) = (speed(self.lo), speed(self.hi));
-            let lo = ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(0.0..=Gains::MAX).prefix("from "));
-            let hi = ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(0.0..=Gains::MAX).prefix("to "));
-            let n = ui.add(egui::DragValue::new(&mut self.n).range(1..=rms_core::sweep::MAX_AXIS).prefix("n "));
+            let lo =
+                ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(0.0..=Gains::MAX).prefix("from "));
+            let hi =
+                ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(0.0..=Gains::MAX).prefix("to "));
+            let n =
+                ui.add(egui::DragValue::new(&mut self.n).range(1..=rms_core::sweep::MAX_AXIS).prefix("n "));
             let log = ui.checkbox(&mut self.log, "log");
             for (name, r) in [("lo", lo), ("hi", hi), ("n", n), ("log", log)] {
                 probes.mark(&format!("sweep_{label}_{name}"), &r);
@@ -66,6 +73,10 @@ pub struct SweepView {
     y: AxisForm,
     scenario: Option<String>,
     metric: usize,
+    /// The tuner's start, bound (s at the torque limit) and iterations.
+    tune_start: GainSet,
+    tune_bound: f64,
+    tune_iterations: u64,
 }
 
 impl Default for SweepView {
@@ -76,6 +87,9 @@ impl Default for SweepView {
             y: AxisForm { gain: 0, lo: 0.5, hi: 10.0, n: 16, log: false },
             scenario: None,
             metric: 0,
+            tune_start: GainSet::Gain2,
+            tune_bound: 0.5,
+            tune_iterations: 40,
         }
     }
 }
@@ -101,14 +115,19 @@ impl SweepView {
         }
     }
 
-    /// The panel; `current` is the live run's scenario (the default), `path` a tuner's path
-    /// to draw, `now` the wall time in s.
+    /// Sets the tuner's iterations (for tests and scripts).
+    pub fn set_tune_iterations(&mut self, iterations: u64) {
+        self.tune_iterations = iterations;
+    }
+
+    /// The panel; `current` is the live run's scenario (the default), `tune` the latest
+    /// tuning (its best path is drawn on the map), `now` the wall time in s.
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
         job: Option<&SweepJob>,
+        tune: Option<&TuneJob>,
         current: &str,
-        path: Option<&[Gains]>,
         now: f64,
         probes: &mut Probes,
     ) -> Option<SweepAction> {
@@ -173,14 +192,103 @@ impl SweepView {
         if let Some(e) = job.and_then(|j| j.errors.last()) {
             ui.colored_label(egui::Color32::LIGHT_RED, e);
         }
+        if let Some(a) = self.tune_row(ui, &scenario, tune, now, probes) {
+            action = Some(a);
+        }
+        let path = tune.map(|t| t.best_path());
         if let Some(j) = job {
-            if let Some(a) = heat_map(ui, j, path, probes) {
+            if let Some(a) = heat_map(ui, j, path.as_deref(), probes) {
                 action = Some(a);
             }
         } else {
             ui.label(
                 "Pick two gains, their ranges, a scenario and a metric, then run the sweep: each cell is a full run of the scenario with those gains (the other two as in the scenario), run by a pool of workers beside the live run.",
             );
+        }
+        action
+    }
+
+    /// The tuner's row: its settings, the button, and what it found.
+    fn tune_row(
+        &mut self,
+        ui: &mut egui::Ui,
+        scenario: &str,
+        tune: Option<&TuneJob>,
+        now: f64,
+        probes: &mut Probes,
+    ) -> Option<SweepAction> {
+        let mut action = None;
+        let running = tune.is_some_and(|t| !t.is_over());
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Tune from");
+            egui::ComboBox::from_id_salt("tune_start").selected_text(self.tune_start.label()).show_ui(
+                ui,
+                |ui| {
+                    for set in GainSet::ALL {
+                        ui.selectable_value(&mut self.tune_start, set, set.label());
+                    }
+                },
+            );
+            ui.label(format!("on {scenario}, at most"));
+            ui.add(egui::DragValue::new(&mut self.tune_bound).speed(0.05).range(0.0..=100.0).suffix(" s"));
+            ui.label("at the torque limit,");
+            ui.add(
+                egui::DragValue::new(&mut self.tune_iterations)
+                    .range(1..=rms_core::tune::MAX_ITERATIONS)
+                    .suffix(" iterations"),
+            );
+            let go = ui.add_enabled(!running, egui::Button::new("Tune"));
+            probes.mark("tune_run", &go);
+            if go.clicked() {
+                action = Some(match rms_protocol::scenario(scenario) {
+                    Some(sc) => SweepAction::Tune(Box::new(rms_core::tune::Spec {
+                        params: rms_core::Params::default(),
+                        scenarios: vec![sc],
+                        start: self.tune_start.gains(),
+                        max_limit_time: self.tune_bound,
+                        iterations: self.tune_iterations,
+                        seed: 1,
+                    })),
+                    None => SweepAction::Error(format!("tune: no scenario `{scenario}`")),
+                });
+            }
+            if running && ui.button("Cancel tuning").clicked() {
+                action = Some(SweepAction::CancelTune);
+            }
+        });
+        let Some(t) = tune else { return action };
+        let g = |x: &Gains| {
+            format!(
+                "K_pℓ {:.3}, K_vℓ {:.3}, k_p {:.3}, k_v {:.3}",
+                x.kp_link, x.kv_link, x.kp_motor, x.kv_motor
+            )
+        };
+        let seconds = t.finished.unwrap_or(now) - t.started;
+        match (&t.result, &t.error) {
+            (Some(r), _) => {
+                ui.horizontal_wrapped(|ui| {
+                    ui.label(format!(
+                        "Tuned on {} in {} evaluations ({seconds:.1} s): cost {:.3} → {:.3}, {} (the pink line on the map: the best so far)",
+                        r.scenarios.join(", "),
+                        r.path.len(),
+                        r.start.cost,
+                        r.best.cost,
+                        g(&r.best.gains)
+                    ));
+                    let load = ui.button("Load the tuned gains");
+                    probes.mark("tune_load", &load);
+                    if load.clicked() && let Some(mut sc) = t.spec.scenarios.first().cloned() {
+                        sc.gains = rms_core::scenario::GainChoice::Custom(r.best.gains);
+                        action = Some(SweepAction::Load(Box::new(sc)));
+                    }
+                });
+            }
+            (None, Some(e)) => {
+                ui.colored_label(egui::Color32::LIGHT_RED, format!("tune: {e}"));
+            }
+            (None, None) => {
+                ui.label(format!("Tuning… {seconds:.1} s (Nelder–Mead in a worker of its own)"));
+            }
         }
         action
     }
