@@ -6,7 +6,10 @@
 mod message;
 mod runner;
 
-pub use message::{Command, Logged, Replay, Reply, Speed, Status, parse_command, parse_reply, to_json};
+pub use message::{
+    Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, TwinStatus, parse_command, parse_reply,
+    to_json,
+};
 pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate};
 
 /// The text that makes a worker panic on purpose, to test that the UI recovers: a test

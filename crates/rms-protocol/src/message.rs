@@ -157,12 +157,65 @@ pub enum Command {
         /// The cells to run, by index (at most [`crate::MAX_SWEEP_CELLS`]).
         cells: Vec<u32>,
     },
+    /// Compare the run, side by side, with a second controller setting: both restart from
+    /// the run's start and step in lockstep on the same operator input, the second with
+    /// its own controller and gains (its other settings follow the run's). `None` ends the
+    /// comparison (the run goes on).
+    Compare {
+        /// The second controller and its gains.
+        with: Option<ControllerChoice>,
+    },
     /// Tune the modified controller's gains (a pool worker's work; the run is not
     /// touched): [`rms_core::tune`], the scenarios one after another.
     Tune {
         /// What to tune on.
         spec: Box<rms_core::tune::Spec>,
     },
+}
+
+/// A controller and its gains: the second of a side-by-side comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerChoice {
+    /// The joint controller.
+    pub controller: rms_core::ControllerKind,
+    /// Its gains (used by the modified controller).
+    pub gains: rms_core::Gains,
+}
+
+impl ControllerChoice {
+    /// `settings` with this controller and these gains.
+    pub fn applied_to(&self, settings: ControlSettings) -> ControlSettings {
+        ControlSettings { controller: self.controller, gains: self.gains, ..settings }
+    }
+
+    /// `RMS` or `modified (K_pℓ 5, K_vℓ 4.5, k_p 4, k_v 0.1)`, or the gain set's name.
+    pub fn label(&self) -> String {
+        match self.controller {
+            rms_core::ControllerKind::Rms => "RMS".into(),
+            rms_core::ControllerKind::Off => "off".into(),
+            rms_core::ControllerKind::Modified => {
+                match rms_core::GainSet::ALL.iter().find(|s| s.gains() == self.gains) {
+                    Some(set) => format!("modified, {}", set.label()),
+                    None => format!(
+                        "modified (K_pℓ {}, K_vℓ {}, k_p {}, k_v {})",
+                        self.gains.kp_link, self.gains.kv_link, self.gains.kp_motor, self.gains.kv_motor
+                    ),
+                }
+            }
+        }
+    }
+}
+
+/// The second run of a side-by-side comparison, as the status reports it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TwinStatus {
+    /// Its controller and gains.
+    pub with: ControllerChoice,
+    /// Its settings in force.
+    pub settings: ControlSettings,
+    /// Set once it has stopped (the first run goes on).
+    pub stopped: Option<StopReason>,
 }
 
 /// A command as a worker applied it: at which controller sample.
@@ -209,6 +262,9 @@ pub struct Status {
     pub limits: RateLimitSet,
     /// Set once the run has stopped, with the reason.
     pub stopped: Option<StopReason>,
+    /// The second run, when the run is compared side by side ([`Command::Compare`]).
+    #[serde(default)]
+    pub twin: Option<TwinStatus>,
 }
 
 /// A reply from the worker.
@@ -220,6 +276,10 @@ pub enum Reply {
     Batch {
         /// Samples in time order.
         samples: Vec<Telemetry>,
+        /// The side-by-side second run's samples at the same times (empty when not
+        /// comparing).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        twin: Vec<Telemetry>,
         /// Status after the last sample.
         status: Box<Status>,
     },

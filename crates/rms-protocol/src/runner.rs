@@ -2,8 +2,8 @@
 //! against the wall clock, batches telemetry, and exports the run. The web worker and the
 //! native app's simulation thread both drive one, so both behave the same.
 
-use crate::message::{Command, Logged, Replay, Reply, Speed, Status};
-use rms_core::{Event, Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
+use crate::message::{Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, TwinStatus};
+use rms_core::{Action, Event, Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -104,6 +104,47 @@ impl Origin {
     }
 }
 
+/// The second run of a side-by-side comparison: the same start and operator input, its
+/// own controller and gains. It steps with the first, sample for sample; its samples are
+/// kept in a buffer of their own that thins in the same pattern, so the batches line up.
+#[derive(Debug)]
+struct Twin {
+    with: ControllerChoice,
+    sim: Simulation,
+    pending: Pending,
+}
+
+/// A twin as a checkpoint holds it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TwinCheckpoint {
+    with: ControllerChoice,
+    now: Snapshot,
+}
+
+impl Twin {
+    /// The twin of a run at `state`: the same state under its own controller and gains
+    /// (in any settings event still pending too).
+    fn at(state: &Snapshot, with: ControllerChoice) -> Result<Self, String> {
+        with.gains.validate().map_err(|e| e.to_string())?;
+        let mut s = state.clone();
+        s.state.settings = with.applied_to(s.state.settings);
+        for e in &mut s.state.pending {
+            if let Action::Settings { settings } = &mut e.action {
+                *settings = with.applied_to(*settings);
+            }
+        }
+        let sim = Simulation::from_snapshot(s).map_err(|e| e.to_string())?;
+        let mut pending = Pending::default();
+        pending.push(*sim.telemetry());
+        Ok(Self { with, sim, pending })
+    }
+
+    fn status(&self) -> TwinStatus {
+        TwinStatus { with: self.with, settings: *self.sim.settings(), stopped: self.sim.stopped().cloned() }
+    }
+}
+
 /// Everything a new runner needs to go on with a run another served: the run's origin
 /// and start (for `Reset`, new parameters and exports), its state now with the events
 /// applied so far, and how it was being run. Opaque to the UI, which only keeps the latest
@@ -117,6 +158,8 @@ pub struct Checkpoint {
     applied: Vec<Event>,
     running: bool,
     speed: Speed,
+    #[serde(default)]
+    twin: Option<TwinCheckpoint>,
 }
 
 impl Checkpoint {
@@ -148,6 +191,8 @@ pub struct Runner {
     /// `(wall, simulated time, samples)` at recent ticks.
     history: VecDeque<(f64, f64, u64)>,
     pending: Pending,
+    /// The side-by-side second run, when comparing.
+    twin: Option<Twin>,
 }
 
 fn err(e: impl std::fmt::Display) -> Reply {
@@ -169,6 +214,7 @@ impl Runner {
             anchor: None,
             history: VecDeque::new(),
             pending: Pending::default(),
+            twin: None,
         })
     }
 
@@ -182,11 +228,32 @@ impl Runner {
         self.running
     }
 
+    /// The run restarted (from its start): pacing, buffers, and the twin from the start too.
     fn restart(&mut self) {
         self.anchor = None;
         self.history.clear();
         self.pending.clear();
         self.pending.push(*self.sim.telemetry());
+        if let Some(t) = &self.twin {
+            // The start passed the checks the run's did; only the twin's gains are its own,
+            // and those were checked when the comparison began.
+            self.twin = Twin::at(&self.start, t.with).ok();
+        }
+    }
+
+    /// Steps one sample, the twin with it; `false` once the run has stopped.
+    fn step_one(&mut self) -> bool {
+        match self.sim.step_sample() {
+            Ok(s) => self.pending.push(*s),
+            Err(_) => return false,
+        }
+        if let Some(t) = &mut self.twin {
+            // A stopped twin stays where it stopped; its last sample keeps the batches
+            // lined up.
+            let _ = t.sim.step_sample();
+            t.pending.push(*t.sim.telemetry());
+        }
+        true
     }
 
     /// Parses and applies a command given as JSON text; a malformed one gets an error
@@ -213,11 +280,39 @@ impl Runner {
     /// Applies a command; a rejected one gets an error reply and changes nothing.
     pub fn handle(&mut self, command: Command) -> Vec<Reply> {
         match command {
-            Command::Operator { command } => {
-                self.sim.set_operator_command(command).err().map(err).into_iter().collect()
+            Command::Operator { command } => match self.sim.set_operator_command(command) {
+                Ok(()) => {
+                    if let Some(t) = &mut self.twin {
+                        let _ = t.sim.set_operator_command(command);
+                    }
+                    Vec::new()
+                }
+                Err(e) => vec![err(e)],
+            },
+            Command::Settings { settings } => match self.sim.set_settings(settings) {
+                Ok(()) => {
+                    if let Some(t) = &mut self.twin {
+                        let _ = t.sim.set_settings(t.with.applied_to(settings));
+                    }
+                    Vec::new()
+                }
+                Err(e) => vec![err(e)],
+            },
+            Command::Compare { with: None } => {
+                self.twin = None;
+                Vec::new()
             }
-            Command::Settings { settings } => {
-                self.sim.set_settings(settings).err().map(err).into_iter().collect()
+            Command::Compare { with: Some(with) } => {
+                match (Twin::at(&self.start, with), Simulation::from_snapshot(self.start.clone())) {
+                    (Ok(twin), Ok(sim)) => {
+                        self.twin = Some(twin);
+                        self.sim = sim;
+                        self.restart();
+                        Vec::new()
+                    }
+                    (Err(e), _) => vec![err(format!("compare: {e}"))],
+                    (_, Err(e)) => vec![err(e)],
+                }
             }
             Command::Scenario { scenario } => match Simulation::new(self.params.clone(), &scenario) {
                 Ok(sim) => {
@@ -254,9 +349,8 @@ impl Runner {
             Command::Step { samples } => {
                 self.running = false;
                 for _ in 0..samples {
-                    match self.sim.step_sample() {
-                        Ok(s) => self.pending.push(*s),
-                        Err(_) => break,
+                    if !self.step_one() {
+                        break;
                     }
                 }
                 Vec::new()
@@ -333,6 +427,7 @@ impl Runner {
             applied: self.sim.applied_events().to_vec(),
             running: self.running,
             speed: self.speed,
+            twin: self.twin.as_ref().map(|t| TwinCheckpoint { with: t.with, now: t.sim.snapshot() }),
         }
     }
 
@@ -363,8 +458,15 @@ impl Runner {
             anchor: None,
             history: VecDeque::new(),
             pending: Pending::default(),
+            twin: None,
         };
         runner.restart();
+        if let Some(t) = &c.twin {
+            if t.now.state.sample != c.now.state.sample {
+                return Err("the twin's sample is not the run's".into());
+            }
+            runner.twin = Some(Twin::at(&t.now, t.with).map_err(|e| format!("twin: {e}"))?);
+        }
         Ok(runner)
     }
 
@@ -393,6 +495,9 @@ impl Runner {
         }
         // The UI has the samples up to here: the next batch starts after them.
         r.pending.clear();
+        if let Some(t) = &mut r.twin {
+            t.pending.clear();
+        }
         r.anchor = None;
         r.history.clear();
         Ok(r)
@@ -410,7 +515,7 @@ impl Runner {
         }
         *budget -= target - now;
         while self.sim.state().sample < target {
-            if self.sim.step_sample().is_err() {
+            if !self.step_one() {
                 self.running = false;
                 break;
             }
@@ -524,12 +629,9 @@ impl Runner {
             };
             let mut stepped = 0u32;
             while self.sim.time() + 0.5 * period <= target {
-                match self.sim.step_sample() {
-                    Ok(s) => self.pending.push(*s),
-                    Err(_) => {
-                        self.running = false;
-                        break;
-                    }
+                if !self.step_one() {
+                    self.running = false;
+                    break;
                 }
                 stepped += 1;
                 if stepped.is_multiple_of(32) && clock() - began > budget {
@@ -547,7 +649,8 @@ impl Runner {
     /// The samples since the last batch (decimated to [`MAX_BATCH`]) and the status.
     pub fn batch(&mut self) -> Reply {
         let samples = self.pending.take(MAX_BATCH);
-        Reply::Batch { samples, status: Box::new(self.status()) }
+        let twin = self.twin.as_mut().map_or(Vec::new(), |t| t.pending.take(MAX_BATCH));
+        Reply::Batch { samples, twin, status: Box::new(self.status()) }
     }
 
     /// The status now.
@@ -569,6 +672,7 @@ impl Runner {
             command: self.sim.state().shaper.command,
             limits: self.params.rate_limits_for(settings.payload),
             stopped: self.sim.stopped().cloned(),
+            twin: self.twin.as_ref().map(Twin::status),
         }
     }
 }

@@ -290,6 +290,12 @@ fn message_corpus() -> Vec<String> {
         Command::Run,
         Command::ExportCsv,
         Command::Checkpoint,
+        Command::Compare {
+            with: Some(rms_protocol::ControllerChoice {
+                controller: rms_core::ControllerKind::Rms,
+                gains: rms_core::GainSet::Gain1.gains(),
+            }),
+        },
         Command::Restore {
             checkpoint: Box::new(r.checkpoint()),
             log: vec![

@@ -47,6 +47,13 @@ fn every_command_round_trips() {
         Command::Recording,
         Command::Replay { replay: Box::new(runner().replay()) },
         Command::Checkpoint,
+        Command::Compare { with: None },
+        Command::Compare {
+            with: Some(rms_protocol::ControllerChoice {
+                controller: rms_core::ControllerKind::Modified,
+                gains: GainSet::Gain3.gains(),
+            }),
+        },
         Command::Restore {
             checkpoint: Box::new(runner().checkpoint()),
             log: vec![rms_protocol::Logged { sample: 4, command: Command::Run }],
@@ -146,7 +153,7 @@ fn batches_are_decimated_and_end_with_the_latest_sample() {
     r.handle(Command::Speed { speed: Speed::Times { multiple: 10.0 } });
     r.handle(Command::Run);
     r.tick(0.0, 1.0, &|| 0.0);
-    let Reply::Batch { samples, status } = r.tick(0.2, 1.0, &|| 0.0) else { panic!() };
+    let Reply::Batch { samples, status, .. } = r.tick(0.2, 1.0, &|| 0.0) else { panic!() };
     assert!(samples.len() <= rms_protocol::MAX_BATCH);
     assert_eq!(samples.last().unwrap().t, status.t - Params::default().numerics.sample_period);
     assert!(samples.windows(2).all(|w| w[0].t < w[1].t));
@@ -256,7 +263,7 @@ fn partial_settings_and_oversized_steps_are_rejected() {
 fn a_batch_holds_few_samples_however_many_were_stepped() {
     let mut r = runner();
     r.handle(Command::Step { samples: rms_protocol::MAX_STEP });
-    let Reply::Batch { samples, status } = r.batch() else { panic!() };
+    let Reply::Batch { samples, status, .. } = r.batch() else { panic!() };
     assert!(samples.len() <= rms_protocol::MAX_BATCH);
     let period = Params::default().numerics.sample_period;
     assert!((samples.last().unwrap().t - (status.t - period)).abs() < 1e-9);
@@ -360,4 +367,53 @@ fn sweep_cells_are_the_grid_runs_and_bad_asks_are_refused() {
         matches!(replies.as_slice(), [Reply::Error { message }] if message.contains("controller")),
         "{replies:?}"
     );
+}
+
+#[test]
+fn a_compared_run_steps_a_twin_with_the_other_controller_on_the_same_input() {
+    use rms_protocol::ControllerChoice;
+    let with = ControllerChoice { controller: rms_core::ControllerKind::Rms, gains: GainSet::Gain2.gains() };
+    let mut r = runner();
+    r.handle(Command::Step { samples: 50 });
+    assert!(r.handle(Command::Compare { with: Some(with) }).is_empty());
+    assert_eq!(r.simulation().state().sample, 0, "both restart from the run's start");
+    r.handle(Command::Step { samples: 300 });
+    r.handle(Command::Operator { command: push() });
+    r.handle(Command::Step { samples: 400 });
+    let Reply::Batch { samples, twin, status } = r.batch() else { panic!() };
+    assert_eq!(samples.len(), twin.len());
+    assert!(samples.iter().zip(&twin).all(|(a, b)| a.t == b.t), "the batches line up");
+    let st = status.twin.expect("the twin's status");
+    assert_eq!(st.settings.controller, rms_core::ControllerKind::Rms);
+    assert_eq!(st.settings.payload, status.settings.payload);
+    // The twin is the run of the scenario with the RMS controller and the same input.
+    let mut sc = scenario("fig13").unwrap();
+    sc.controller = rms_core::ControllerKind::Rms;
+    let mut alone = rms_core::Simulation::new(Params::default(), &sc).unwrap();
+    for _ in 0..300 {
+        alone.step_sample().unwrap();
+    }
+    alone.set_operator_command(push()).unwrap();
+    for _ in 0..400 {
+        alone.step_sample().unwrap();
+    }
+    assert_eq!(twin.last().unwrap(), alone.telemetry());
+    assert_ne!(samples.last().unwrap().ql, twin.last().unwrap().ql, "two controllers, two runs");
+    // A checkpoint carries the twin; the restored run goes on with both.
+    let checkpoint = r.checkpoint();
+    let mut restored = runner();
+    restored.handle(Command::Restore { checkpoint: Box::new(checkpoint), log: vec![], until: None });
+    for x in [&mut r, &mut restored] {
+        x.handle(Command::Step { samples: 100 });
+    }
+    let (Reply::Batch { twin: a, .. }, Reply::Batch { twin: b, .. }) = (r.batch(), restored.batch()) else {
+        panic!()
+    };
+    assert_eq!(a.last(), b.last());
+    // Bad gains are refused; `None` ends the comparison.
+    let bad = ControllerChoice { gains: rms_core::Gains { kp_link: -1.0, ..GainSet::Gain2.gains() }, ..with };
+    assert!(matches!(r.handle(Command::Compare { with: Some(bad) }).as_slice(), [Reply::Error { .. }]));
+    r.handle(Command::Compare { with: None });
+    let Reply::Batch { twin, status, .. } = r.batch() else { panic!() };
+    assert!(twin.is_empty() && status.twin.is_none());
 }
