@@ -331,6 +331,32 @@ for (const how of ['terminate', 'panic']) {
   });
 }
 
+test('compared side by side with the RMS controller: both arms drawn, both runs reported', async () => {
+  await click('compare');
+  await click('compare_rms');
+  const s = await until('the second run going', (s) => s.status.twin && s.twin_telemetry && s.status.t > 3 &&
+    s.rects.arm_twin_link2, 30000);
+  assert.equal(s.status.twin.settings.controller, 'rms');
+  assert.equal(s.status.settings.controller, 'modified');
+  assert.equal(s.twin_telemetry.t, s.telemetry.t, 'the two runs step in lockstep');
+  assert.notDeepEqual(s.twin_telemetry.ql, s.telemetry.ql);
+  const shot = PNG.sync.read(await page.screenshot({ path: path.join(artifacts, 'compare.png') }));
+  const dpr = await page.evaluate(() => window.devicePixelRatio);
+  const [x, y] = s.rects.arm_twin_link2;
+  const i = (Math.floor(y * dpr) * shot.width + Math.floor(x * dpr)) * 4;
+  const c = [shot.data[i], shot.data[i + 1], shot.data[i + 2]];
+  const TWIN = [245, 125, 60];
+  // Where B's link 2 lies, B's colour, unless A's link covers it there.
+  const off = Math.max(...c.map((v, k) => Math.abs(v - TWIN[k])));
+  const a = s.rects.arm_link2;
+  const apart = Math.hypot(a[0] - x, a[1] - y) > 6;
+  assert.ok(!apart || off <= 30, `B's link 2 at ${x}, ${y} has B's colour: ${c}`);
+  await click('compare');
+  await click('compare_off');
+  await until('the comparison ended', (s) => !s.status.twin, 10000);
+  assert.deepEqual(consoleErrors, []);
+});
+
 // Types a number into an egui DragValue: a click opens its text edit.
 async function typeInto(name, value) {
   await click(name);

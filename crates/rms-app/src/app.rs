@@ -355,7 +355,7 @@ impl SimApp {
                 RunAction::LoadScenario(name) => self.load_scenario(name),
                 RunAction::LoadReplay(text) => self.load_replay(&text),
                 RunAction::PickReplay => self.wants_upload = true,
-                RunAction::Restarted => self.state.history.clear(),
+                RunAction::Restarted => self.state.clear_history(),
                 RunAction::Error(e) => self.state.error(e),
             }
         }
@@ -372,6 +372,10 @@ impl SimApp {
             payload,
             trail: &trail,
             trail_seconds: TRAIL_SECONDS,
+            twin: state
+                .twin_latest
+                .as_ref()
+                .filter(|_| state.status.as_ref().is_some_and(|s| s.twin.is_some())),
         });
         let probes = self.view.show(ui, &state.params, &state.scenario, input);
         if let Some(r) = probes.rect {
@@ -422,7 +426,7 @@ impl SimApp {
         }
         egui::Panel::top("readouts").show(ui, |ui| {
             if crate::views::readouts::show(ui, &self.state, &mut self.link) {
-                self.state.history.clear();
+                self.state.clear_history();
             }
             if let Some(w) = &self.whatif
                 && crate::views::readouts::whatif(ui, w)
@@ -448,6 +452,7 @@ impl SimApp {
             match self.tab {
                 Tab::Plots => {
                     self.state.history.prepare();
+                    self.state.twin_history.prepare();
                     if let Some(w) = &mut self.whatif {
                         w.before.history.prepare();
                         w.after.history.prepare();

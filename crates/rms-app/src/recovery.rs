@@ -178,9 +178,9 @@ impl Recovering {
                     self.log.clear();
                     self.until = None;
                 }
-                Reply::Batch { samples, status } => {
+                Reply::Batch { samples, twin, status } => {
                     self.until = Some(status.sample);
-                    out.push(Reply::Batch { samples, status });
+                    out.push(Reply::Batch { samples, twin, status });
                 }
                 Reply::Error { message } => {
                     last_error = Some(message.clone());

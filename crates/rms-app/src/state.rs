@@ -41,6 +41,10 @@ pub struct RunState {
     pub downloads: Vec<Download>,
     /// The run's recording, when asked for (for a what-if re-run).
     pub recording: Option<rms_protocol::Replay>,
+    /// The side-by-side second run's history (empty when not comparing).
+    pub twin_history: History,
+    /// Its latest sample.
+    pub twin_latest: Option<Telemetry>,
     /// The latest time the runner died and a new one took the run over.
     pub recovered: Option<crate::recovery::Recovery>,
 }
@@ -62,6 +66,13 @@ impl RunState {
         self.scenario_settings = settings;
         self.params = params;
         self.history.clear();
+        self.twin_history.clear();
+    }
+
+    /// Forgets the plotted histories (the run restarted).
+    pub fn clear_history(&mut self) {
+        self.history.clear();
+        self.twin_history.clear();
     }
 
     /// Records an error for the user.
@@ -86,10 +97,25 @@ impl RunState {
     pub fn receive(&mut self, replies: Vec<Reply>) {
         for reply in replies {
             match reply {
-                Reply::Batch { samples, status } => {
+                Reply::Batch { samples, twin, status } => {
+                    // A comparison that began (or changed) restarted the run: the plots
+                    // start afresh with it.
+                    let with = |s: Option<&Status>| s.and_then(|s| s.twin.as_ref()).map(|t| t.with);
+                    let now = with(Some(&status));
+                    if now != with(self.status.as_ref()) {
+                        if now.is_some() {
+                            self.history.clear();
+                        }
+                        self.twin_history.clear();
+                        self.twin_latest = None;
+                    }
                     self.history.extend(&samples);
                     if let Some(s) = samples.last() {
                         self.latest = Some(*s);
+                    }
+                    self.twin_history.extend(&twin);
+                    if let Some(s) = twin.last() {
+                        self.twin_latest = Some(*s);
                     }
                     self.status = Some(*status);
                 }
@@ -115,9 +141,10 @@ impl RunState {
     /// parts.
     pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str, extra: &str) -> String {
         format!(
-            "{{\"status\":{},\"telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},{extra},\"rects\":{}}}",
+            "{{\"status\":{},\"telemetry\":{},\"twin_telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},{extra},\"rects\":{}}}",
             self.status.as_ref().map_or("null".into(), rms_protocol::to_json),
             self.latest.as_ref().map_or("null".into(), rms_protocol::to_json),
+            self.twin_latest.as_ref().map_or("null".into(), rms_protocol::to_json),
             rms_protocol::to_json(&self.errors),
             self.history.len(),
             self.modified(),

@@ -33,11 +33,22 @@ impl Picture {
     /// Renders the view of `t` and writes it to `target/arm_render/{name}.png` (an artifact
     /// to look at when a check fails).
     fn render(name: &str, t: &Telemetry, payload: bool, format: wgpu::TextureFormat) -> (Self, Pose) {
+        Self::render_with(name, t, None, payload, format)
+    }
+
+    /// The same with a compared second arm `twin`.
+    fn render_with(
+        name: &str,
+        t: &Telemetry,
+        twin: Option<&Telemetry>,
+        payload: bool,
+        format: wgpu::TextureFormat,
+    ) -> (Self, Pose) {
         let params = Params::default();
         let pose = Pose::new(&params, t.ql);
         let (min, max) = pose.bounds(payload);
         let camera = Camera::fit(min, max, SIZE_F);
-        let input = Input { telemetry: t, payload, trail: &[], trail_seconds: 20.0 };
+        let input = Input { telemetry: t, payload, trail: &[], trail_seconds: 20.0, twin };
         let scene = Scene::build(&params, &input, &camera, SIZE_F);
         let mut off = Offscreen::new(SIZE, format).expect("an off-screen wgpu device");
         let pixels = off.render(&scene, &camera).expect("rendered");
@@ -221,4 +232,22 @@ fn the_ghost_shows_the_commanded_configuration_apart_from_the_actual() {
         [0.5 * (pose.joints[1][0] + pose.joints[2][0]), 0.5 * (pose.joints[1][1] + pose.joints[2][1])],
         scene::LINK,
     );
+}
+
+#[test]
+fn a_compared_second_arm_is_drawn_in_its_own_colour_under_the_first() {
+    let params = Params::default();
+    let a = sample(common53(), common53(), [0.0; 3], [false; 3]);
+    // B: the elbow bent 0.15 rad more, so that its links lie apart from A's.
+    let q = common53();
+    let b = sample([q[0], q[1] + 0.15, q[2]], q, [0.0; 3], [false; 3]);
+    let (pic, pose) = Picture::render_with("compared", &a, Some(&b), false, wgpu::TextureFormat::Rgba8Unorm);
+    check_links(&pic, &pose);
+    let twin = Pose::new(&params, b.ql);
+    let (j2, j3) = (twin.joints[2], twin.joints[3]);
+    pic.assert_is("B's link 3 middle", [0.5 * (j2[0] + j3[0]), 0.5 * (j2[1] + j3[1])], scene::TWIN);
+}
+
+fn common53() -> [f64; 3] {
+    [-0.6242, 1.3002, -0.6260]
 }

@@ -253,3 +253,32 @@ fn tuning_in_the_page_finds_the_cores_gains_and_loads_them() {
     let want = found.best.gains;
     wait(&mut h, "the tuned gains running", |a| a.status().is_some_and(|s| s.settings.gains == want));
 }
+
+#[test]
+fn comparing_with_the_rms_controller_runs_both_side_by_side_on_the_same_input() {
+    let mut h = harness();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13" && s.t > 0.2));
+    h.get_by_label("compare with").click();
+    h.run_steps(3);
+    h.get_by_label("RMS controller").click();
+    wait(&mut h, "the twin running", |a| {
+        a.status().is_some_and(|s| s.twin.is_some() && s.t > 1.0) && a.state().twin_latest.is_some()
+    });
+    let st = h.state().status().unwrap().clone();
+    let twin = st.twin.clone().unwrap();
+    assert_eq!(twin.settings.controller, rms_core::ControllerKind::Rms);
+    assert_eq!(st.settings.controller, rms_core::ControllerKind::Modified, "the run keeps its own");
+    // The twin's latest sample is the RMS controller's run of fig13 at that time.
+    let b = h.state().state().twin_latest.unwrap();
+    let mut sc = rms_protocol::scenario("fig13").unwrap();
+    sc.controller = rms_core::ControllerKind::Rms;
+    let mut alone = rms_core::Simulation::new(rms_core::Params::default(), &sc).unwrap();
+    while alone.telemetry().t < b.t {
+        alone.step_sample().unwrap();
+    }
+    assert_eq!(*alone.telemetry(), b);
+    assert!(h.state().state().twin_history.len() > 10 && h.state().history_len() > 10);
+    assert!(h.state().status_json().contains("\"twin_telemetry\":{"));
+    // The plots' legends name the second run's lines.
+    assert!(!h.query_all_by_label_contains("actual (B)").collect::<Vec<_>>().is_empty());
+}

@@ -172,13 +172,21 @@ impl ArmView {
             let p = at([pose.payload_centre[0] - h * s, pose.payload_centre[1] + h * c]);
             probes.points.push(("payload".into(), [p.x, p.y]));
         }
-        legend(ui);
+        if let Some(b) = input.twin {
+            let twin = Pose::new(params, b.ql);
+            for i in 0..3 {
+                let (a, b) = (twin.joints[i], twin.joints[i + 1]);
+                let mid = at([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]);
+                probes.points.push((format!("twin_link{}", i + 1), [mid.x, mid.y]));
+            }
+        }
+        legend(ui, input.twin.is_some());
         probes
     }
 }
 
-/// The key to the view's colours.
-fn legend(ui: &mut egui::Ui) {
+/// The key to the view's colours (with the second arm's when comparing).
+fn legend(ui: &mut egui::Ui, twin: bool) {
     let swatch = |ui: &mut egui::Ui, color: egui::Color32, text: &str| {
         ui.label(egui::RichText::new("●").color(color));
         ui.small(text);
@@ -192,7 +200,10 @@ fn legend(ui: &mut egui::Ui) {
     });
     ui.horizontal_wrapped(|ui| {
         ui.spacing_mut().item_spacing.x = 3.0;
-        swatch(ui, scene::LINK, "links");
+        swatch(ui, scene::LINK, if twin { "links (A: this run)" } else { "links" });
+        if twin {
+            swatch(ui, scene::TWIN, "links (B: compared with)");
+        }
         swatch(ui, egui::Color32::from_gray(150), "commanded (ghost)");
         swatch(ui, scene::PAYLOAD, "payload");
         swatch(ui, scene::TRAIL, "end-effector trail");

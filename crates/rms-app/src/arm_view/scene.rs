@@ -36,6 +36,10 @@ pub const EE_X: Color32 = Color32::from_rgb(230, 100, 230);
 pub const EE_Y: Color32 = Color32::from_rgb(90, 220, 235);
 /// End-effector trail (newest end; it fades with age).
 pub const TRAIL: Color32 = Color32::from_rgb(225, 225, 255);
+/// The links of a side-by-side comparison's second arm (B).
+pub const TWIN: Color32 = Color32::from_rgb(245, 125, 60);
+/// Its outline and payload edge.
+pub const TWIN_EDGE: Color32 = Color32::from_rgb(120, 50, 20);
 /// Scale bar.
 pub const SCALE_BAR: Color32 = Color32::from_rgb(230, 230, 230);
 
@@ -231,6 +235,8 @@ pub struct Input<'a> {
     pub trail: &'a [(f64, [f64; 2])],
     /// How long the trail is, s (older points are not drawn).
     pub trail_seconds: f64,
+    /// A side-by-side comparison's second arm (B), drawn under the first in its own colour.
+    pub twin: Option<&'a Telemetry>,
 }
 
 /// The shapes of one frame, by kind, in drawing order: the grid (with the background),
@@ -326,6 +332,32 @@ impl Scene {
                     faded(TRAIL, 0.15 + 0.7 * a),
                     [0.0; 4],
                 ));
+            }
+        }
+        if let Some(b) = frame.twin {
+            let twin = Pose::new(params, b.ql);
+            if frame.payload {
+                scene.boxes.push(rect(
+                    twin.payload_centre,
+                    twin.phi3,
+                    twin.payload_half,
+                    faded(TWIN, 0.25),
+                    rgba(TWIN),
+                    1.5,
+                ));
+            }
+            for (ends, half) in twin.joints.windows(2).zip(LINK_HALF_WIDTH) {
+                scene.capsules.push(capsule(
+                    ends[0],
+                    ends[1],
+                    half,
+                    MIN_LINK_PX,
+                    rgba(TWIN),
+                    rgba(TWIN_EDGE),
+                ));
+            }
+            for j in &twin.joints[1..] {
+                scene.discs.push(disc(*j, 0.5 * JOINT_RADIUS, 2.0, rgba(TWIN), rgba(TWIN_EDGE)));
             }
         }
         for (pose, fill, stroke) in [(&ghost, GHOST, Color32::TRANSPARENT), (&actual, LINK, OUTLINE)] {

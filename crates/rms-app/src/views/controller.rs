@@ -85,6 +85,7 @@ impl ControllerView {
                 l.x_dot, l.y_dot, l.v, l.theta_dot, l.joint
             ));
         }
+        compare_with(ui, status, link, probes);
         if s != self.editing {
             let before = self.editing;
             self.editing = s;
@@ -93,6 +94,52 @@ impl ControllerView {
         }
         None
     }
+}
+
+/// The choices of a side-by-side second controller: off, the RMS controller, the
+/// modified one with each of the report's gain sets.
+fn compare_choices() -> Vec<(String, &'static str, Option<rms_protocol::ControllerChoice>)> {
+    use rms_protocol::ControllerChoice;
+    let mut out = vec![
+        ("off".to_string(), "compare_off", None),
+        (
+            "RMS controller".to_string(),
+            "compare_rms",
+            Some(ControllerChoice { controller: ControllerKind::Rms, gains: GainSet::Gain2.gains() }),
+        ),
+    ];
+    for (set, probe) in GainSet::ALL.into_iter().zip(["compare_gain1", "compare_gain2", "compare_gain3"]) {
+        out.push((
+            format!("modified, {}", set.label()),
+            probe,
+            Some(ControllerChoice { controller: ControllerKind::Modified, gains: set.gains() }),
+        ));
+    }
+    out
+}
+
+/// "Compare with": a second controller run side by side (it restarts the run, both from
+/// its start, on the same operator input).
+fn compare_with(ui: &mut egui::Ui, status: Option<&Status>, link: &mut dyn SimLink, probes: &mut Probes) {
+    let current = status.and_then(|s| s.twin.as_ref()).map(|t| t.with);
+    let label = current.map_or("off".to_string(), |w| w.label());
+    ui.horizontal(|ui| {
+        let combo = egui::ComboBox::from_label("compare with").selected_text(label).show_ui(ui, |ui| {
+            for (name, probe, with) in compare_choices() {
+                let r = ui.selectable_label(current == with, name);
+                probes.mark(probe, &r);
+                if r.clicked() && current != with {
+                    link.send(&Command::Compare { with });
+                }
+            }
+        });
+        probes.mark("compare", &combo.response);
+    })
+    .response
+    .on_hover_text(
+        "Runs a second controller beside this one, from the same start, on the same hand-controller input: \
+         the arm view draws both, every plot shows both (B dotted). Choosing one restarts the run.",
+    );
 }
 
 /// The gain set and the four gains (a typed gain outside its range is not taken).

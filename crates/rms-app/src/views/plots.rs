@@ -32,7 +32,8 @@ impl PlotsView {
     }
 
     /// The plots (the histories must be prepared: [`History::prepare`]), with a what-if's
-    /// two re-runs `ghosts` (before, after) overlaid: before faint, after dashed.
+    /// two re-runs `ghosts` (before, after) overlaid: before faint, after dashed; and a
+    /// side-by-side comparison's second run (`state.twin_history`) dotted, named "(B)".
     pub fn show(&mut self, ui: &mut egui::Ui, state: &RunState, ghosts: Option<(&History, &History)>) {
         ui.horizontal(|ui| {
             ui.label("Window");
@@ -47,7 +48,8 @@ impl PlotsView {
         // A fixed-width window that fills from the left, then scrolls.
         let x0 = span.map_or(0.0, |w| (now - w).max(0.0));
         let x_end = span.map_or(now, |w| x0 + w);
-        let src = Sources { live: h, ghosts, from };
+        let twin = (!state.twin_history.is_empty()).then_some(&state.twin_history);
+        let src = Sources { live: h, ghosts, twin, from };
         let blue = egui::Color32::from_rgb(90, 160, 240);
         let orange = egui::Color32::from_rgb(240, 150, 60);
         let gray = egui::Color32::GRAY;
@@ -103,15 +105,25 @@ impl PlotsView {
 struct Sources<'a> {
     live: &'a History,
     ghosts: Option<(&'a History, &'a History)>,
+    twin: Option<&'a History>,
     from: f64,
 }
 
 impl<'a> Sources<'a> {
-    /// The live line of `q`, and the what-if's before (faint) and after (dashed).
+    /// The live line of `q`, the what-if's before (faint) and after (dashed), and the
+    /// compared second run's (dotted, "(B)").
     fn add(self, p: &mut PlotUi<'a>, name: &str, q: Quantity, color: egui::Color32) {
         p.line(
             Line::new(name.to_string(), PlotPoints::Borrowed(self.live.points(q, self.from))).color(color),
         );
+        if let Some(twin) = self.twin {
+            p.line(
+                Line::new(format!("{name} (B)"), PlotPoints::Borrowed(twin.points(q, self.from)))
+                    .color(color)
+                    .width(2.0)
+                    .style(LineStyle::dotted_dense()),
+            );
+        }
         if let Some((before, after)) = self.ghosts {
             p.line(
                 Line::new(format!("{name}, before"), PlotPoints::Borrowed(before.points(q, self.from)))

@@ -41,6 +41,20 @@ pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool
             );
         }
     });
+    if let Some(twin) = &st.twin {
+        let a =
+            rms_protocol::ControllerChoice { controller: st.settings.controller, gains: st.settings.gains };
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!(
+                "Side by side: A (blue, solid) {} · B (orange arm, dotted lines) {}",
+                a.label(),
+                twin.with.label()
+            ));
+            if let Some(reason) = &twin.stopped {
+                ui.colored_label(egui::Color32::RED, format!("B stopped: {reason}"));
+            }
+        });
+    }
     if let Some(reason) = &st.stopped {
         ui.horizontal(|ui| {
             ui.colored_label(egui::Color32::RED, reason.to_string());

@@ -43,14 +43,14 @@ impl AxisForm {
 
     fn show(&mut self, ui: &mut egui::Ui, label: &str, probes: &mut Probes) {
         ui.horizontal(|ui| {
-            ui.label(label);
-            egui::ComboBox::from_id_salt(format!("sweep_{label}_gain"))
-                .selected_text(GAIN_NAMES[self.gain])
-                .show_ui(ui, |ui| {
+            egui::ComboBox::from_label(format!("{label} gain")).selected_text(GAIN_NAMES[self.gain]).show_ui(
+                ui,
+                |ui| {
                     for (i, name) in GAIN_NAMES.iter().enumerate() {
                         ui.selectable_value(&mut self.gain, i, *name);
                     }
-                });
+                },
+            );
             let speed = |v: f64| (v.abs() * 0.01).max(1e-3);
             let (slo, shi) = (speed(self.lo), speed(self.hi));
             let lo =
@@ -139,16 +139,14 @@ impl SweepView {
             });
         let all = metrics();
         ui.horizontal_wrapped(|ui| {
-            ui.label("Scenario");
-            egui::ComboBox::from_id_salt("sweep_scenario").selected_text(&scenario).show_ui(ui, |ui| {
+            egui::ComboBox::from_label("scenario swept").selected_text(&scenario).show_ui(ui, |ui| {
                 for name in &choices {
                     if ui.selectable_label(*name == scenario, *name).clicked() {
                         self.scenario = Some(name.to_string());
                     }
                 }
             });
-            ui.label("Metric");
-            egui::ComboBox::from_id_salt("sweep_metric").selected_text(all[self.metric]).show_ui(ui, |ui| {
+            egui::ComboBox::from_label("metric").selected_text(all[self.metric]).show_ui(ui, |ui| {
                 for (i, name) in all.iter().enumerate() {
                     ui.selectable_value(&mut self.metric, i, *name);
                 }
@@ -220,8 +218,7 @@ impl SweepView {
         let mut action = None;
         let running = tune.is_some_and(|t| !t.is_over());
         ui.horizontal_wrapped(|ui| {
-            ui.label("Tune from");
-            egui::ComboBox::from_id_salt("tune_start").selected_text(self.tune_start.label()).show_ui(
+            egui::ComboBox::from_label("tune from").selected_text(self.tune_start.label()).show_ui(
                 ui,
                 |ui| {
                     for set in GainSet::ALL {
