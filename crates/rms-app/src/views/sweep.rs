@@ -484,6 +484,18 @@ fn heat_map(
         small,
         text,
     );
+    // What the map holds fixed, and the key to its marks.
+    let base = grid.base_gains();
+    let others: Vec<String> = GAIN_NAMES
+        .iter()
+        .filter(|g| **g != grid.x.gain && **g != grid.y.gain)
+        .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
+        .collect();
+    ui.small(format!(
+        "{} with {} (the scenario's). Grey ×: stopped; •: reached the torque limit; ▲ the report's gain sets, projected (their other two gains are their own); pink: the tuner's best so far.",
+        grid.scenario.name,
+        others.join(", ")
+    ));
     // Hover and click.
     let pointer = response.hover_pos().filter(|p| map.contains(*p))?;
     let i = (((pointer.x - map.min.x) / cw) as usize).min(nx - 1);
