@@ -9,7 +9,8 @@ Run from the repository root, after ``cargo build --release`` and installing the
     python crates/rms-py/bench/sweep_ray.py [--repeat 3] [--num-cpus 2] [--batch N]
 
 Prints each wall time, the best of each and their ratio (target: Ray within 1.5× of
-``rmsim sweep``). A report, not a test: timings on a shared machine vary.
+``rmsim sweep``), and the ratio of each back-to-back pair (steadier on a busy machine). A
+report, not a test: timings on a shared machine vary.
 """
 
 from __future__ import annotations
@@ -89,6 +90,8 @@ def main() -> int:
     ratio = best_ray / best_cli
     verdict = "met" if ratio <= TARGET else "NOT met"
     print(f"best: {best_cli:.2f} s against {best_ray:.2f} s: Ray takes {ratio:.2f}× (target ≤ {TARGET}×: {verdict})")
+    pairs = sorted(r / c for r, c in zip(ray_times, cli_times))
+    print(f"each pair run back to back, Ray over rmsim: {', '.join(f'{q:.2f}' for q in pairs)}× (median {pairs[len(pairs) // 2]:.2f}×)")
     print(f"CSVs {'identical' if same else 'DIFFER'}")
     return 0 if same else 1
 
