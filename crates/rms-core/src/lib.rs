@@ -26,6 +26,7 @@ pub mod controller;
 pub mod csv;
 pub mod digest;
 pub mod dynamics;
+pub mod fault;
 pub mod filters;
 pub mod friction;
 pub mod json;
@@ -44,6 +45,7 @@ pub mod tune;
 
 pub use command::{CommandMode, OperatorCommand, Profile};
 pub use controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction};
+pub use fault::Fault;
 pub use filters::TachFilterKind;
 pub use metrics::{Measurer, Measures, measure};
 pub use params::{ParamError, Params};

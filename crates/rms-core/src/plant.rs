@@ -99,6 +99,8 @@ pub struct PlantContext<'a> {
     pub filter: &'a TachFilter,
     /// Held digital voltage per joint, amplifier-output volts.
     pub u_digital: Vector3<f64>,
+    /// What the faults in force do to the drives and tachometers ([`crate::fault`]).
+    pub faults: crate::fault::Effect,
 }
 
 /// What the servo produces at one instant, for telemetry.
@@ -272,7 +274,9 @@ impl<'a> PlantContext<'a> {
             (0.0, [0.0; 4])
         } else {
             let limit_i = full.then_some(self.params.rms.l_i);
-            let (y, dx, limited) = self.filter.evaluate(&x.filter[j], rate, limit_i);
+            // A failed tachometer feeds the rate loop zero.
+            let tach = if self.faults.tach_failed[j] { 0.0 } else { rate };
+            let (y, dx, limited) = self.filter.evaluate(&x.filter[j], tach, limit_i);
             out.tach_limited[j] = limited;
             let mut u = self.u_digital[j] - y;
             if full && u.abs() > s.l_a {
@@ -281,6 +285,8 @@ impl<'a> PlantContext<'a> {
             }
             ((u - s.kb * rate) * s.kt_over_rl, dx)
         };
+        // A lost drive gives no torque.
+        let tau_demand = if self.faults.drive_lost[j] { 0.0 } else { tau_demand };
         let delta = gear_deflection(x.qm[j], x.ql[j], s.n);
         let limit_switch = sgn(tau_demand) * rate - s.torque_mode_speed;
         let forward_limit = held.map_or(limit_switch > 0.0, |m| m.forward_limit);
@@ -291,6 +297,10 @@ impl<'a> PlantContext<'a> {
         } else {
             s.t_f
         };
+        // A reduced torque limit holds whether or not the run's limit is switched on.
+        let fraction = self.faults.torque_fraction[j];
+        let limit =
+            if fraction < 1.0 { fraction * if limit.is_finite() { limit } else { s.t_f } } else { limit };
         let saturation = held.map_or(
             if tau_demand > limit {
                 Sign::Plus

@@ -12,6 +12,7 @@
 use crate::command::{CommandShaper, OperatorCommand};
 use crate::controller::{self, ControlOutput, ControlSettings, Desired, LoopState, Sensors};
 use crate::dynamics::ArmInertia;
+use crate::fault::{Effect, Fault, Faults};
 use crate::filters::TachFilter;
 use crate::kinematics::forward;
 use crate::math::flush_negligible;
@@ -37,6 +38,25 @@ pub enum Action {
         /// The new settings.
         settings: ControlSettings,
     },
+    /// A fault or training condition starts ([`crate::fault`]).
+    Fault {
+        /// The fault.
+        fault: Fault,
+    },
+    /// Every fault is cleared.
+    ClearFaults,
+}
+
+impl Action {
+    /// Checks the action's numbers.
+    pub fn validate(&self) -> Result<(), String> {
+        match self {
+            Action::Operator { command } => command.validate(),
+            Action::Settings { settings } => settings.validate(),
+            Action::Fault { fault } => fault.validate(),
+            Action::ClearFaults => Ok(()),
+        }
+    }
 }
 
 /// An action at a time: it takes effect at the first controller sample at or after `at`.
@@ -176,6 +196,9 @@ pub struct SimState {
     pub pending: Vec<Event>,
     /// Set once the run has stopped.
     pub stopped: Option<StopReason>,
+    /// The faults in force (none in a snapshot of before they existed).
+    #[serde(default)]
+    pub faults: Faults,
 }
 
 impl SimState {
@@ -319,15 +342,32 @@ impl Telemetry {
 /// Quantities derived from parameters and settings, rebuilt whenever those change.
 #[derive(Debug, Clone)]
 struct Derived {
+    /// The controller's model of the arm (nominal).
     inertia: ArmInertia,
     filter: TachFilter,
+    /// The plant's parameters: the nominal ones changed by the faults in force (backlash,
+    /// payload mass).
+    plant_params: Params,
+    /// The plant's arm inertia.
+    plant_inertia: ArmInertia,
+    /// What the faults do.
+    faults: Effect,
 }
 
 impl Derived {
-    fn new(params: &Params, settings: &ControlSettings) -> Self {
+    fn new(params: &Params, settings: &ControlSettings, faults: &Faults) -> Self {
+        let effect = faults.effect();
+        let mut plant_params = params.clone();
+        plant_params.servo.backlash *= effect.backlash;
+        // The same payload, denser: its mass and its inertia scale together.
+        plant_params.payload.mass *= effect.payload_mass;
+        plant_params.payload.inertia *= effect.payload_mass;
         Self {
             inertia: ArmInertia::new(params, settings.payload),
             filter: TachFilter::new(settings.filter, &params.rms, &params.band_pass),
+            plant_inertia: ArmInertia::new(&plant_params, settings.payload),
+            plant_params,
+            faults: effect,
         }
     }
 }
@@ -381,6 +421,7 @@ impl Simulation {
             shaper: CommandShaper::default(),
             pending,
             stopped: None,
+            faults: Faults::default(),
         };
         Self::from_parts(params, state)
     }
@@ -409,6 +450,7 @@ impl Simulation {
         if !loop_finite {
             return Err(input("loop state or desired angles not finite".into()));
         }
+        state.faults.validate().map_err(input)?;
         let shaper = &state.shaper;
         shaper.command.validate().map_err(input)?;
         let rate = crate::range::Range::new(-OperatorCommand::MAX_RATE, OperatorCommand::MAX_RATE, "");
@@ -436,7 +478,7 @@ impl Simulation {
     }
 
     fn from_parts(params: Params, state: SimState) -> Result<Self, SimError> {
-        let derived = Derived::new(&params, &state.settings);
+        let derived = Derived::new(&params, &state.settings, &state.faults);
         let mut sim = Self { params, state, derived, latest: Telemetry::default(), log: Vec::new() };
         sim.latest = sim.preview();
         Ok(sim)
@@ -504,11 +546,7 @@ impl Simulation {
                     crate::range::short(now)
                 )));
             }
-            match &e.action {
-                Action::Operator { command } => command.validate(),
-                Action::Settings { settings } => settings.validate(),
-            }
-            .map_err(bad)?;
+            e.action.validate().map_err(bad)?;
             last = e.at;
         }
         self.log = events;
@@ -521,20 +559,28 @@ impl Simulation {
         if !event.at.is_finite() {
             return Err(SimError::Input(format!("event time {} is not finite", event.at)));
         }
-        match &event.action {
-            Action::Operator { command } => command.validate(),
-            Action::Settings { settings } => settings.validate(),
-        }
-        .map_err(SimError::Input)?;
+        event.action.validate().map_err(SimError::Input)?;
         let at = event.at.max(self.time());
         let pos = self.state.pending.partition_point(|e| e.at <= at);
         self.state.pending.insert(pos, Event { at, ..event });
         Ok(())
     }
 
-    /// Sets the hand-controller command from the next sample on.
+    /// Sets the hand-controller command from the next sample on (or, under a command
+    /// latency, that much later).
     pub fn set_operator_command(&mut self, command: OperatorCommand) -> Result<(), SimError> {
-        self.schedule(Event { at: self.time(), action: Action::Operator { command } })
+        let at = self.time() + self.derived.faults.latency;
+        self.schedule(Event { at, action: Action::Operator { command } })
+    }
+
+    /// Starts a fault from the next sample on.
+    pub fn inject(&mut self, fault: Fault) -> Result<(), SimError> {
+        self.schedule(Event { at: self.time(), action: Action::Fault { fault } })
+    }
+
+    /// The faults in force.
+    pub fn faults(&self) -> &Faults {
+        &self.state.faults
     }
 
     /// Changes the settings from the next sample on.
@@ -560,7 +606,15 @@ impl Simulation {
                     self.state.loop_state = LoopState::at_rest(self.state.plant.qm);
                     self.state.loop_state.trim = self.state.plant.qm - self.state.q_des * self.params.servo.n;
                 }
-                self.derived = Derived::new(&self.params, &self.state.settings);
+                self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
+            }
+            Action::Fault { fault } => {
+                self.state.faults.active.push(*fault);
+                self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
+            }
+            Action::ClearFaults => {
+                self.state.faults.active.clear();
+                self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
             }
         }
     }
@@ -582,7 +636,19 @@ impl Simulation {
     /// The command path at time `t` from desired angles `q_des`.
     fn resolved(&self, t: f64, q_des: &Vector3<f64>) -> ResolvedRate {
         let limits = self.params.rate_limits_for(self.state.settings.payload);
-        let rates = Vector3::from(self.state.shaper.rates(t));
+        let mut rates = self.state.shaper.rates(t);
+        // A stuck or noisy hand-controller axis (the noise drawn per sample).
+        let f = &self.derived.faults;
+        let sample = (t / self.params.numerics.sample_period).round() as u64;
+        for (i, rate) in rates.iter_mut().enumerate() {
+            if let Some(stuck) = f.stuck[i] {
+                *rate = stuck;
+            }
+            if f.noise[i] > 0.0 {
+                *rate += f.noise[i] * crate::fault::noise(sample, i);
+            }
+        }
+        let rates = Vector3::from(rates);
         resolve(
             self.state.shaper.command.mode,
             &rates,
@@ -608,18 +674,24 @@ impl Simulation {
         (desired, now)
     }
 
+    /// What the controller reads: the state, through a biased encoder or a failed
+    /// tachometer where a fault has them.
     fn sensors(&self) -> Sensors {
         let p = &self.state.plant;
-        Sensors { ql: p.ql, qld: p.qld, qm: p.qm, qmd: p.qmd }
+        let f = &self.derived.faults;
+        let qm = p.qm + Vector3::from(f.encoder_bias);
+        let qmd = Vector3::from(std::array::from_fn(|j| if f.tach_failed[j] { 0.0 } else { p.qmd[j] }));
+        Sensors { ql: p.ql, qld: p.qld, qm, qmd }
     }
 
     fn context(&self, u_digital: Vector3<f64>) -> PlantContext<'_> {
         PlantContext {
-            params: &self.params,
+            params: &self.derived.plant_params,
             settings: &self.state.settings,
-            inertia: &self.derived.inertia,
+            inertia: &self.derived.plant_inertia,
             filter: &self.derived.filter,
             u_digital,
+            faults: self.derived.faults,
         }
     }
 

@@ -62,7 +62,8 @@ impl Default for Speed {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Replay {
-    /// Format tag, `rms-replay-1`.
+    /// Format tag, `rms-replay-2` (version 2 added fault events; a version 1 file, which
+    /// has none, reads as it did).
     pub format: String,
     /// Scenario name the run started from.
     pub scenario: String,
@@ -76,7 +77,9 @@ pub struct Replay {
 
 impl Replay {
     /// The format tag of this version.
-    pub const FORMAT: &'static str = "rms-replay-1";
+    pub const FORMAT: &'static str = "rms-replay-2";
+    /// The earlier format tags still read.
+    pub const READS: [&'static str; 2] = ["rms-replay-1", "rms-replay-2"];
 }
 
 /// A command to the worker.
@@ -156,6 +159,12 @@ pub enum Command {
         grid: Box<Grid>,
         /// The cells to run, by index (at most [`crate::MAX_SWEEP_CELLS`]).
         cells: Vec<u32>,
+    },
+    /// Inject a fault or training condition from the next sample on (`None`: clear every
+    /// fault); the twin of a comparison gets it too.
+    Fault {
+        /// The fault.
+        fault: Option<rms_core::Fault>,
     },
     /// Compare the run, side by side, with a second controller setting: both restart from
     /// the run's start and step in lockstep on the same operator input, the second with
@@ -262,6 +271,9 @@ pub struct Status {
     pub limits: RateLimitSet,
     /// Set once the run has stopped, with the reason.
     pub stopped: Option<StopReason>,
+    /// The faults in force.
+    #[serde(default)]
+    pub faults: Vec<rms_core::Fault>,
     /// The second run, when the run is compared side by side ([`Command::Compare`]).
     #[serde(default)]
     pub twin: Option<TwinStatus>,
@@ -359,6 +371,7 @@ fn locate(value: &serde_json::Value) -> Option<String> {
         "restore" => at::<Checkpoint>("checkpoint", value).or_else(|| at::<Vec<Logged>>("log", value)),
         "sweep" => at::<Grid>("grid", value),
         "tune" => at::<rms_core::tune::Spec>("spec", value),
+        "fault" => at::<Option<rms_core::Fault>>("fault", value),
         _ => None,
     }
 }

@@ -298,6 +298,19 @@ impl Runner {
                 }
                 Err(e) => vec![err(e)],
             },
+            Command::Fault { fault } => {
+                let action = fault.map_or(Action::ClearFaults, |fault| Action::Fault { fault });
+                let at = self.sim.time();
+                match self.sim.schedule(Event { at, action }) {
+                    Ok(()) => {
+                        if let Some(t) = &mut self.twin {
+                            let _ = t.sim.schedule(Event { at, action });
+                        }
+                        Vec::new()
+                    }
+                    Err(e) => vec![err(e)],
+                }
+            }
             Command::Compare { with: None } => {
                 self.twin = None;
                 Vec::new()
@@ -541,7 +554,7 @@ impl Runner {
     /// The simulation at the start of `replay`, its events scheduled: the replay gets the
     /// checks a scenario gets (parameters, state, settings, commands, times).
     fn replayed(replay: &Replay) -> Result<Simulation, String> {
-        if replay.format != Replay::FORMAT {
+        if !Replay::READS.contains(&replay.format.as_str()) {
             return Err(format!("replay format `{}` is not `{}`", replay.format, Replay::FORMAT));
         }
         let longest = rms_core::sim::MAX_SAMPLES as f64 * replay.start.params.numerics.sample_period;
@@ -672,6 +685,7 @@ impl Runner {
             command: self.sim.state().shaper.command,
             limits: self.params.rate_limits_for(settings.payload),
             stopped: self.sim.stopped().cloned(),
+            faults: self.sim.faults().active.clone(),
             twin: self.twin.as_ref().map(Twin::status),
         }
     }

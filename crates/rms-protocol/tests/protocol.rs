@@ -417,3 +417,29 @@ fn a_compared_run_steps_a_twin_with_the_other_controller_on_the_same_input() {
     let Reply::Batch { twin, status, .. } = r.batch() else { panic!() };
     assert!(twin.is_empty() && status.twin.is_none());
 }
+
+#[test]
+fn a_fault_is_in_the_status_the_recording_and_its_replay() {
+    let mut r = runner();
+    r.handle(Command::Step { samples: 200 });
+    assert!(r.handle(Command::Fault { fault: Some(rms_core::Fault::DriveLost { joint: 0 }) }).is_empty());
+    r.handle(Command::Step { samples: 300 });
+    assert_eq!(r.status().faults, [rms_core::Fault::DriveLost { joint: 0 }]);
+    assert!(r.simulation().telemetry().tau[0] == 0.0);
+    r.handle(Command::Fault { fault: None });
+    r.handle(Command::Step { samples: 100 });
+    assert!(r.status().faults.is_empty());
+    let replay = r.replay();
+    assert_eq!(replay.format, "rms-replay-2");
+    assert!(replay.events.iter().any(|e| matches!(e.action, rms_core::Action::Fault { .. })));
+    let csv = r.csv().unwrap();
+    let mut again = runner();
+    again.handle(Command::Replay { replay: Box::new(replay.clone()) });
+    again.handle(Command::Step { samples: 600 });
+    assert_eq!(again.csv().unwrap(), csv, "the replay reproduces the faulted run");
+    // A version-1 file (no fault events) still reads.
+    let old = Replay { format: "rms-replay-1".into(), events: vec![], ..replay };
+    assert!(old.validate().is_ok());
+    let bad = r.handle(Command::Fault { fault: Some(rms_core::Fault::Latency { seconds: 99.0 }) });
+    assert!(matches!(bad.as_slice(), [Reply::Error { message }] if message.contains("seconds")), "{bad:?}");
+}
