@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The npm package of the core (crates/rms-js), built by wasm-pack and tested: clippy -D
+# warnings for wasm32 and rustfmt; the package built for Node (pkg/) and for web pages
+# (pkg-web/) with its .d.ts; its Node tests (fig13 against `rmsim run`'s CSV to the bit,
+# snapshots, commands, errors); and the core's WebAssembly tests through `wasm-pack test`
+# in Debian's headless Chromium.
+#
+# Needs what scripts/test.sh sets up and builds before it calls this: scripts/setup-web.sh
+# (the wasm32 target and the wasm-bindgen CLI of Cargo.lock's version; called again here,
+# a no-op once done), scripts/setup-browser.sh (Chromium and ChromeDriver), and
+# `cargo build --release` (target/release/rmsim, or RMSIM=path). Installs wasm-pack with
+# cargo when missing. Nothing is downloaded at build or test time: `--mode no-install`
+# makes wasm-pack fail rather than fetch a tool, the wasm-bindgen CLI on the PATH is
+# Cargo.lock's version, wasm-opt is off (crates/rms-js/Cargo.toml) and ChromeDriver is
+# Debian's.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+WASM_PACK_VERSION=0.15.1
+CHROMEDRIVER=/usr/bin/chromedriver
+export RMSIM="$(realpath -m "${RMSIM:-target/release/rmsim}")"
+
+if [ ! -x "$RMSIM" ]; then
+  echo "test-npm: no rmsim at $RMSIM: build it first with cargo build --release (scripts/test.sh does)" >&2
+  exit 1
+fi
+if [ ! -x "$CHROMEDRIVER" ] || [ ! -x /usr/bin/chromium ]; then
+  echo "test-npm: no Chromium or ChromeDriver in /usr/bin: run scripts/setup-browser.sh first" >&2
+  exit 1
+fi
+./scripts/setup-web.sh
+if ! wasm-pack --version 2>/dev/null | grep -qx "wasm-pack $WASM_PACK_VERSION"; then
+  echo "== installing wasm-pack $WASM_PACK_VERSION (a few minutes, once)"
+  cargo install wasm-pack --version "$WASM_PACK_VERSION" --locked
+fi
+
+echo "== rms-js: rustfmt, clippy -D warnings for wasm32"
+cargo fmt -p rms-js -- --check
+cargo clippy -p rms-js --no-deps --all-targets --target wasm32-unknown-unknown -- -D warnings
+
+echo "== rms-js: wasm-pack build (nodejs, web)"
+wasm-pack build crates/rms-js --release --target nodejs --out-dir pkg --mode no-install
+wasm-pack build crates/rms-js --release --target web --out-dir pkg-web --mode no-install
+for dts in crates/rms-js/pkg/rms_js.d.ts crates/rms-js/pkg-web/rms_js.d.ts; do
+  for declaration in "export class Simulation" "export type Telemetry" "export type Column" "export function columnNames"; do
+    grep -q "$declaration" "$dts" || { echo "test-npm: $dts lacks \`$declaration\`" >&2; exit 1; }
+  done
+done
+
+echo "== rms-js: Node tests"
+node --test crates/rms-js/tests/*.test.mjs
+
+echo "== the core's WebAssembly tests through wasm-pack test, headless Chromium"
+# wasm-pack test builds every test target of the crate it is given for wasm32, and some of
+# the core's native tests need dev-dependencies that exist only natively: the core's
+# WebAssembly tests are compiled into rms-js (tests/core_wasm_determinism.rs) and run there.
+WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/crates/rms-core/webdriver.json" \
+  wasm-pack test --release --headless --chrome --chromedriver "$CHROMEDRIVER" --mode no-install crates/rms-js
+
+echo "== rms-js: all checks passed"
