@@ -116,6 +116,11 @@ def connect(address: str) -> None:
     """Joins the Ray cluster at ``address`` (``HOST:PORT`` of its head node, or ``auto``),
     with the caller's environment (``RAY_AUTH_MODE=token`` and the cluster's token for an
     authenticated cluster)."""
+    host = address.rsplit(":", 1)[0].strip("[]")
+    if host == "localhost" or is_loopback(host):
+        # A head node on this machine's loopback: keep Ray from swapping 127.0.0.1 for the
+        # machine's address (as for the local instance).
+        os.environ.update(LOCAL_ENVIRONMENT)
     import ray
 
     ray.init(address=address, logging_level=logging.WARNING)

@@ -271,7 +271,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if a.seed is None:
                 print(f"seed {work.seed} (pass --seed {work.seed} to draw the same samples)")
         started, cpus = start_ray(a)
-    except (ValueError, _ray.NotLoopbackError) as e:
+    except (ValueError, ConnectionError, _ray.NotLoopbackError) as e:
         print(f"rmsim.montecarlo: {e}", file=sys.stderr)
         return 1
     import ray
