@@ -5,7 +5,8 @@
 //! - `rmsim bench` prints steps per second and the multiple of real time;
 //! - `rmsim soak` flies every controller for hours with random input;
 //! - `rmsim claims` judges the report's claims on our runs;
-//! - `rmsim sweep` maps a measure over two gains.
+//! - `rmsim sweep` maps a measure over two gains;
+//! - `rmsim task` scores a flight of a training task (or flies its reference pilot).
 
 use clap::{Parser, Subcommand};
 use rms_core::{Fidelity, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
@@ -19,6 +20,7 @@ mod figures;
 mod report;
 mod soak;
 mod sweep;
+mod task;
 mod tune;
 
 #[derive(Parser)]
@@ -164,6 +166,21 @@ enum Command {
         #[arg(long, default_value = "assets/report_claims.json")]
         claims: PathBuf,
         /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Score a recorded flight of a training task (`assets/tasks/NAME.json`) as the page
+    /// does, or fly the task's reference pilot and write its flight.
+    Task {
+        /// The task file.
+        task: PathBuf,
+        /// A flight of it (a replay file from the page, or a reference flight) to score.
+        #[arg(long)]
+        replay: Option<PathBuf>,
+        /// Fly the reference pilot and write its flight here.
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Print JSON: `name`, `state`, `elapsed_s`, `score`, `grade` and every measure.
         #[arg(long)]
         json: bool,
     },
@@ -593,6 +610,9 @@ fn main() -> ExitCode {
         }
         Command::Claims { scenarios, claims, json } => {
             read(claims).and_then(|text| judge_claims(scenarios, &text, *json))
+        }
+        Command::Task { task, replay, reference, json } => {
+            task::task(task, replay.as_deref(), reference.as_deref(), *json)
         }
         Command::Soak { hours, seed, params, only } => {
             load_params(params.as_deref()).and_then(|p| soak::soak(&p, *hours, *seed, only.as_deref()))

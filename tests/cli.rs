@@ -272,3 +272,31 @@ fn tune_is_deterministic_and_never_worse_than_its_start() {
     let o = rmsim(&["tune", "assets/scenarios/fig11.json"]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("modified controller"));
 }
+
+#[test]
+fn task_scores_every_shipped_reference_flight_as_passed_and_the_flights_are_current() {
+    for name in ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost"] {
+        let task = format!("assets/tasks/{name}.json");
+        let shipped = format!("assets/tasks/{name}.flight.json");
+        let o = rmsim(&["task", &task, "--replay", &shipped, "--json"]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["name"], name);
+        assert_eq!(v["state"], "passed", "{name}: {v}");
+        assert!(v["elapsed_s"].as_f64().unwrap() > 1.0 && v["score"].as_f64().unwrap() > 50.0, "{name}: {v}");
+        // The reference pilot flies the same flight today (regenerate with `--reference`).
+        let fresh = tmp(&format!("{name}.flight.json"));
+        let o = rmsim(&["task", &task, "--reference", fresh.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        assert_eq!(
+            std::fs::read_to_string(&fresh).unwrap(),
+            std::fs::read_to_string(root.join(&shipped)).unwrap(),
+            "{shipped} is stale: rmsim task {task} --reference {shipped}"
+        );
+    }
+    // A flight of another task is refused, with a non-zero exit.
+    let o = rmsim(&["task", "assets/tasks/fast.json", "--replay", "assets/tasks/berth.flight.json"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("does not start where task `fast` does"));
+}

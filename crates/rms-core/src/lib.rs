@@ -41,6 +41,7 @@ pub mod scenario;
 pub mod sim;
 pub mod spring;
 pub mod sweep;
+pub mod task;
 pub mod tune;
 
 pub use command::{CommandMode, OperatorCommand, Profile};

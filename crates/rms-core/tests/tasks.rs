@@ -1,0 +1,96 @@
+//! The training tasks of `assets/tasks/`: each validates, and the reference pilot flies
+//! each to a pass; a flight is scored the same from its recorded events as live; bad task
+//! files are refused with the field's path.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use rms_core::Params;
+use rms_core::task::{Goal, Monitor, State, Task, pilot, score_flight};
+
+const NAMES: [&str; 6] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost"];
+
+fn task(name: &str) -> Task {
+    let path = format!("{}/../../assets/tasks/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    Task::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+#[test]
+fn the_reference_pilot_passes_every_task_and_the_recorded_flight_scores_the_same() {
+    let params = Params::default();
+    for name in NAMES {
+        let t = task(name);
+        let (events, sheet) = pilot(&t, &params).unwrap();
+        println!(
+            "{name}: {} in {:.1} s, score {:.1} {}, path {:.2} m of {:.2} m, {} inputs, peak uncommanded {:.4} m",
+            sheet.state.name(),
+            sheet.elapsed_s,
+            sheet.score,
+            sheet.grade,
+            sheet.path_m,
+            sheet.straight_m,
+            sheet.inputs,
+            sheet.peak_uncommanded_m
+        );
+        assert_eq!(sheet.state, State::Passed, "{name}: {sheet:?}");
+        assert!(sheet.score > 0.0 && sheet.grade != "F", "{name}: {sheet:?}");
+        let again = score_flight(&t, &params, t.start(&params).unwrap(), &events).unwrap();
+        assert_eq!(again, sheet, "{name}: scored from its events as it was flown");
+    }
+}
+
+#[test]
+fn keep_out_flown_straight_fails_and_a_timed_out_flight_says_so() {
+    let params = Params::default();
+    let t = task("keep_out");
+    let Goal::Pose { target, .. } = t.goal else { panic!() };
+    // Straight at the target, both axes at once.
+    let sim = t.start(&params).unwrap();
+    let s = *sim.telemetry();
+    let limits = params.rate_limits_for(true);
+    let (dx, dy) = (target[1] - s.pose[1], target[2] - s.pose[2]);
+    let k = limits.x_dot * 0.9 / dx.abs().max(dy.abs());
+    let go = rms_core::OperatorCommand {
+        mode: rms_core::CommandMode::Cartesian,
+        rates: [0.0, k * dx, k * dy],
+        profile: rms_core::Profile::Step,
+    };
+    let events = [rms_core::Event { at: 0.0, action: rms_core::Action::Operator { command: go } }];
+    let sheet = score_flight(&t, &params, sim, &events).unwrap();
+    assert!(
+        matches!(&sheet.state, State::Failed { reason } if reason.contains("keep-out zone 1")),
+        "{sheet:?}"
+    );
+    assert_eq!(sheet.grade, "F");
+    // Nothing flown: the time runs out.
+    let idle = score_flight(&t, &params, t.start(&params).unwrap(), &[]).unwrap();
+    assert_eq!(idle.state, State::TimedOut);
+    assert!((idle.elapsed_s - t.time_limit()).abs() < 0.01);
+    let _ = Monitor::new(&t, &params);
+}
+
+#[test]
+fn the_drive_lost_task_loses_the_drive_at_its_time() {
+    let params = Params::default();
+    let t = task("drive_lost");
+    let (_, sheet) = pilot(&t, &params).unwrap();
+    assert_eq!(sheet.faults.len(), 1);
+    assert!((sheet.faults[0].0 - 4.0).abs() < 0.01, "{:?}", sheet.faults);
+}
+
+#[test]
+fn bad_task_files_are_refused_with_the_field() {
+    let good =
+        std::fs::read_to_string(format!("{}/../../assets/tasks/berth.json", env!("CARGO_MANIFEST_DIR")))
+            .unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    v["goal"]["tolerance"][1] = (-1.0).into();
+    let e = Task::from_json(&v.to_string()).unwrap_err();
+    assert!(e.contains("goal.tolerance[1]"), "{e}");
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    v["setup"]["command"]["level"] = 0.01.into();
+    assert!(Task::from_json(&v.to_string()).unwrap_err().contains("the trainee flies"));
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    v["scoring"]["weights"]["time"] = "1".into();
+    let e = Task::from_json(&v.to_string()).unwrap_err();
+    assert!(e.contains("scoring.weights.time"), "{e}");
+}
