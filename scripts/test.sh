@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up what the tests need and runs every check: formatting, clippy, the native tests
 # (core, protocol, rmsim, report, UI, the arm view rendered off-screen on lavapipe), the
-# WebAssembly build, and the page in Chromium.
+# WebAssembly build, the page in Chromium, and the Python package with Ray.
 # CI runs exactly this (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,4 +26,8 @@ echo "== the page in Chromium"
 ./scripts/setup-browser.sh
 ./scripts/test-wasm.sh
 (cd tests/browser && npm test)
+echo "== the core from Python (PyO3, Ray on loopback)"
+# The Python tests compare the bindings with the release CLI.
+cargo build --release --bin rmsim
+./scripts/test-python.sh
 echo "== all checks passed"
