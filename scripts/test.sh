@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up what the tests need and runs every check: formatting, clippy, the native tests
 # (core, protocol, rmsim, report, UI, the arm view rendered off-screen on lavapipe), the
-# WebAssembly build, the page in Chromium, and the Python package with Ray.
+# WebAssembly build, the page in Chromium, the Python package with Ray, and the npm package.
 # CI runs exactly this (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,4 +30,6 @@ echo "== the core from Python (PyO3, Ray on loopback)"
 # The Python tests compare the bindings with the release CLI.
 cargo build --release --bin rmsim
 ./scripts/test-python.sh
+echo "== the core for JavaScript (wasm-pack, Node, wasm-pack test in Chromium)"
+./scripts/test-npm.sh
 echo "== all checks passed"

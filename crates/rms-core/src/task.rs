@@ -327,8 +327,8 @@ pub struct Sheet {
     pub faults: Vec<(f64, Fault)>,
 }
 
-/// Watches a flight sample by sample.
-#[derive(Debug, Clone)]
+/// Watches a flight sample by sample (serializable: a checkpoint of the run carries it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Monitor {
     task: Task,
     params: Params,
@@ -383,6 +383,11 @@ impl Monitor {
             change: 0.0,
             due: Vec::new(),
         }
+    }
+
+    /// The task watched.
+    pub fn task(&self) -> &Task {
+        &self.task
     }
 
     /// The sheet so far (the score as if the flight ended now).

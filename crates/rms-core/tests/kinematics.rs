@@ -1,5 +1,8 @@
 //! Kinematics: the report's (53)→(54) pose, and the Jacobian (28) against finite differences.
 
+// Native only: proptest and approx are native dev-dependencies.
+#![cfg(not(target_arch = "wasm32"))]
+
 use approx::assert_abs_diff_eq;
 use nalgebra::Vector3;
 use proptest::prelude::*;

@@ -1,5 +1,8 @@
 //! The mass matrix (2), (4)-(12): symmetric positive definite over configurations, loaded or not.
 
+// Native only: proptest and approx are native dev-dependencies.
+#![cfg(not(target_arch = "wasm32"))]
+
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use rms_core::Params;

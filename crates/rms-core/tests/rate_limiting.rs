@@ -1,6 +1,9 @@
 //! The rate limiting algorithm of section 2.2.2: Cartesian and joint limits, the same path
 //! at a lower rate, and limits that follow the payload.
 
+// Native only: proptest and approx are native dev-dependencies.
+#![cfg(not(target_arch = "wasm32"))]
+
 mod common;
 use approx::assert_relative_eq;
 use common::{CONFIG_53, scenario};

@@ -1,5 +1,8 @@
 //! The gearbox spring (25) and its inverse (Fig. 9): inverses of each other, continuous at Δ.
 
+// Native only: proptest and approx are native dev-dependencies.
+#![cfg(not(target_arch = "wasm32"))]
+
 use proptest::prelude::*;
 use rms_core::params::ServoParams;
 use rms_core::spring::{inverse_spring, spring_energy, spring_torque};

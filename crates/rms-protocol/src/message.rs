@@ -102,6 +102,12 @@ pub enum Command {
         /// The scenario.
         scenario: Box<Scenario>,
     },
+    /// Load a training task: its setup, its faults, and a monitor that scores the flight
+    /// on every sample (the status's `task`); the run pauses when the task ends.
+    Task {
+        /// The task.
+        task: Box<rms_core::task::Task>,
+    },
     /// Replace the parameter set and restart the current scenario.
     Params {
         /// The parameter set.
@@ -274,6 +280,9 @@ pub struct Status {
     /// The faults in force.
     #[serde(default)]
     pub faults: Vec<rms_core::Fault>,
+    /// A task's score sheet so far, when the run is a task's ([`Command::Task`]).
+    #[serde(default)]
+    pub task: Option<rms_core::task::Sheet>,
     /// The second run, when the run is compared side by side ([`Command::Compare`]).
     #[serde(default)]
     pub twin: Option<TwinStatus>,
@@ -372,6 +381,7 @@ fn locate(value: &serde_json::Value) -> Option<String> {
         "sweep" => at::<Grid>("grid", value),
         "tune" => at::<rms_core::tune::Spec>("spec", value),
         "fault" => at::<Option<rms_core::Fault>>("fault", value),
+        "task" => at::<rms_core::task::Task>("task", value),
         _ => None,
     }
 }

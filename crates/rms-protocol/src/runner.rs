@@ -93,6 +93,8 @@ enum Origin {
     Scenario(Box<Scenario>),
     /// A replay: its start state and its events.
     Replay(Box<Replay>),
+    /// A training task.
+    Task(Box<rms_core::task::Task>),
 }
 
 impl Origin {
@@ -100,6 +102,7 @@ impl Origin {
         match self {
             Origin::Scenario(s) => &s.name,
             Origin::Replay(r) => &r.scenario,
+            Origin::Task(t) => &t.name,
         }
     }
 }
@@ -160,6 +163,8 @@ pub struct Checkpoint {
     speed: Speed,
     #[serde(default)]
     twin: Option<TwinCheckpoint>,
+    #[serde(default)]
+    monitor: Option<rms_core::task::Monitor>,
 }
 
 impl Checkpoint {
@@ -193,6 +198,8 @@ pub struct Runner {
     pending: Pending,
     /// The side-by-side second run, when comparing.
     twin: Option<Twin>,
+    /// A task's monitor, when the run is a task's.
+    monitor: Option<rms_core::task::Monitor>,
 }
 
 fn err(e: impl std::fmt::Display) -> Reply {
@@ -215,6 +222,7 @@ impl Runner {
             history: VecDeque::new(),
             pending: Pending::default(),
             twin: None,
+            monitor: None,
         })
     }
 
@@ -239,13 +247,36 @@ impl Runner {
             // and those were checked when the comparison began.
             self.twin = Twin::at(&self.start, t.with).ok();
         }
+        self.monitor = match &self.origin {
+            Origin::Task(t) => Some(rms_core::task::Monitor::new(t, &self.params)),
+            _ => None,
+        };
     }
 
-    /// Steps one sample, the twin with it; `false` once the run has stopped.
+    /// Steps one sample, the twin with it; `false` once the run has stopped or its task
+    /// has ended (passed, failed, timed out: the run pauses there).
     fn step_one(&mut self) -> bool {
         match self.sim.step_sample() {
-            Ok(s) => self.pending.push(*s),
-            Err(_) => return false,
+            Ok(s) => {
+                let s = *s;
+                self.pending.push(s);
+                if let Some(m) = &mut self.monitor {
+                    m.observe(&s, self.sim.applied_events());
+                    for f in m.take_due() {
+                        let _ = self.sim.inject(f);
+                    }
+                }
+            }
+            Err(reason) => {
+                if let Some(m) = &mut self.monitor {
+                    m.stopped(&reason.to_string());
+                }
+                return false;
+            }
+        }
+        if self.monitor.as_ref().is_some_and(|m| m.sheet().state != rms_core::task::State::Flying) {
+            self.running = false;
+            return false;
         }
         if let Some(t) = &mut self.twin {
             // A stopped twin stays where it stopped; its last sample keeps the batches
@@ -327,6 +358,16 @@ impl Runner {
                     (_, Err(e)) => vec![err(e)],
                 }
             }
+            Command::Task { task } => match task.validate().and_then(|()| task.start(&self.params)) {
+                Ok(sim) => {
+                    self.start = sim.snapshot();
+                    self.sim = sim;
+                    self.origin = Origin::Task(task);
+                    self.restart();
+                    Vec::new()
+                }
+                Err(e) => vec![err(format!("task: {e}"))],
+            },
             Command::Scenario { scenario } => match Simulation::new(self.params.clone(), &scenario) {
                 Ok(sim) => {
                     self.start = sim.snapshot();
@@ -441,6 +482,7 @@ impl Runner {
             running: self.running,
             speed: self.speed,
             twin: self.twin.as_ref().map(|t| TwinCheckpoint { with: t.with, now: t.sim.snapshot() }),
+            monitor: self.monitor.clone(),
         }
     }
 
@@ -453,6 +495,7 @@ impl Runner {
                 Simulation::new(params.clone(), sc).map(|_| ()).map_err(|e| e.to_string())
             }
             Origin::Replay(r) => Self::replayed(r).map(|_| ()),
+            Origin::Task(t) => t.validate(),
         }
         .map_err(|e| format!("origin: {e}"))?;
         if c.now.params != params {
@@ -472,8 +515,10 @@ impl Runner {
             history: VecDeque::new(),
             pending: Pending::default(),
             twin: None,
+            monitor: None,
         };
         runner.restart();
+        runner.monitor = c.monitor.clone();
         if let Some(t) = &c.twin {
             if t.now.state.sample != c.now.state.sample {
                 return Err("the twin's sample is not the run's".into());
@@ -572,6 +617,7 @@ impl Runner {
     fn restarted_with(&self, params: &Params) -> Result<Simulation, String> {
         match &self.origin {
             Origin::Scenario(sc) => Simulation::new(params.clone(), sc).map_err(|e| e.to_string()),
+            Origin::Task(t) => t.start(params),
             Origin::Replay(r) => {
                 // The start state's motor angles are `N θℓ` plus the deflection and its
                 // filter states belong to the tachometer filters: under another gear ratio
@@ -686,6 +732,7 @@ impl Runner {
             limits: self.params.rate_limits_for(settings.payload),
             stopped: self.sim.stopped().cloned(),
             faults: self.sim.faults().active.clone(),
+            task: self.monitor.as_ref().map(|m| m.sheet().clone()),
             twin: self.twin.as_ref().map(Twin::status),
         }
     }

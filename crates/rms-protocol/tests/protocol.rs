@@ -443,3 +443,44 @@ fn a_fault_is_in_the_status_the_recording_and_its_replay() {
     let bad = r.handle(Command::Fault { fault: Some(rms_core::Fault::Latency { seconds: 99.0 }) });
     assert!(matches!(bad.as_slice(), [Reply::Error { message }] if message.contains("seconds")), "{bad:?}");
 }
+
+#[test]
+fn a_task_is_scored_on_every_sample_as_rmsim_task_scores_its_flight_and_pauses_at_its_end() {
+    let text = include_str!("../../../assets/tasks/fast.json");
+    let task = rms_core::task::Task::from_json(text).unwrap();
+    let mut r = runner();
+    assert!(r.handle(Command::Task { task: Box::new(task.clone()) }).is_empty());
+    assert_eq!(r.status().scenario, "fast");
+    r.handle(Command::Run);
+    let go =
+        OperatorCommand { mode: CommandMode::Cartesian, rates: [0.0, -0.3, 0.0], profile: Profile::Step };
+    r.handle(Command::Operator { command: go });
+    let mut wall = 0.0;
+    // Fly at 1× on the fake clock; stop the stick at 9 s of simulated time.
+    while r.status().t < 9.0 {
+        wall += 1.0 / 60.0;
+        r.tick(wall, 1.0, &|| 0.0);
+    }
+    r.handle(Command::Operator { command: OperatorCommand { rates: [0.0; 3], ..go } });
+    while r.running() {
+        wall += 1.0 / 60.0;
+        r.tick(wall, 1.0, &|| 0.0);
+        assert!(wall < 100.0);
+    }
+    let sheet = r.status().task.expect("the task's sheet");
+    assert_ne!(sheet.state, rms_core::task::State::Flying, "the run paused at the task's end");
+    // The same flight scored headlessly gives the same sheet.
+    let events: Vec<rms_core::Event> = r
+        .replay()
+        .events
+        .into_iter()
+        .filter(|e| matches!(e.action, rms_core::Action::Operator { .. }))
+        .collect();
+    let params = Params::default();
+    let again = rms_core::task::score_flight(&task, &params, task.start(&params).unwrap(), &events).unwrap();
+    assert_eq!(again, sheet);
+    // A checkpoint carries the monitor.
+    let mut restored = runner();
+    restored.handle(Command::Restore { checkpoint: Box::new(r.checkpoint()), log: vec![], until: None });
+    assert_eq!(restored.status().task, Some(sheet));
+}
