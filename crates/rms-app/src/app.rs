@@ -9,6 +9,7 @@ use crate::recovery::Recovering;
 use crate::state::RunState;
 use crate::sweep::{Spawner, SweepJob, TuneJob};
 use crate::views::controller::ControllerView;
+use crate::views::debrief::{Debrief, DebriefAction};
 use crate::views::hand::HandController;
 use crate::views::plots::PlotsView;
 use crate::views::run::{RunAction, RunView};
@@ -67,6 +68,8 @@ pub struct SimApp {
     tune: Option<TuneJob>,
     /// Makes the sweep's pool workers, and how many; none: the sweep panel says so.
     pool: Option<(Spawner, usize)>,
+    /// The training task's heads-up line and debrief.
+    debrief: Debrief,
 }
 
 /// The centre's panels.
@@ -111,6 +114,7 @@ impl SimApp {
             sweep: None,
             tune: None,
             pool: None,
+            debrief: Debrief::default(),
         };
         app.load_scenario("fig13");
         app
@@ -135,6 +139,11 @@ impl SimApp {
     /// The latest sweep, if any.
     pub fn sweep(&self) -> Option<&SweepJob> {
         self.sweep.as_ref()
+    }
+
+    /// The training debrief (its best attempts per task: the platform layer keeps them).
+    pub fn debrief(&mut self) -> &mut Debrief {
+        &mut self.debrief
     }
 
     /// The latest tuning, if any.
@@ -208,7 +217,25 @@ impl SimApp {
         let sweep =
             self.sweep.as_ref().map_or("null".into(), |j| j.status_json(crate::recovery::wall_clock()));
         let tune = self.tune.as_ref().map_or("null".into(), |t| t.status_json(crate::recovery::wall_clock()));
-        let extra = format!("\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune}");
+        let task = self.state.sheet().map_or("null".to_string(), |s| {
+            let reason = match &s.state {
+                rms_core::task::State::Failed { reason } => rms_protocol::to_json(reason),
+                _ => "null".into(),
+            };
+            format!(
+                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{}}}",
+                rms_protocol::to_json(&s.name),
+                s.state.name(),
+                s.elapsed_s,
+                s.score,
+                s.grade,
+                self.debrief.is_open()
+            )
+        });
+        let extra = format!(
+            "\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{}",
+            self.debrief.attempts.len()
+        );
         self.state.status_json(&self.probes, &whatif, &extra)
     }
 
@@ -235,6 +262,9 @@ impl SimApp {
 
     /// Builds the what-if when the recording it waits for has come.
     fn start_whatif(&mut self) {
+        if !self.awaiting {
+            return;
+        }
         let Some(recording) = self.state.recording.take() else { return };
         self.awaiting = false;
         let Some(change) = self.pending.take() else { return };
@@ -257,9 +287,32 @@ impl SimApp {
         }
     }
 
+    /// The run becomes no task's.
+    fn leave_task(&mut self) {
+        self.debrief.stop();
+    }
+
+    /// Loads a bundled training task and flies it from its start.
+    pub fn load_task(&mut self, name: &str) {
+        let Some(task) = rms_protocol::task(name) else {
+            self.state.error(format!("no task `{name}`"));
+            return;
+        };
+        self.forget_whatif();
+        self.state.start(&task.name, Some(task.setup.settings()), rms_core::Params::default());
+        self.state.title = task.title.clone();
+        self.controller.restart(task.setup.settings());
+        self.hand.restart();
+        self.link.send(&Command::Task { task: Box::new(task.clone()) });
+        self.link.send(&Command::Run);
+        self.state.task = Some(task);
+        self.debrief.start(name);
+    }
+
     /// Runs `sc` from its start (a bundled scenario, or one with a sweep cell's gains).
     fn run_scenario(&mut self, sc: rms_core::Scenario) {
         self.forget_whatif();
+        self.leave_task();
         self.state.start(&sc.name, Some(sc.settings()), rms_core::Params::default());
         self.controller.restart(sc.settings());
         self.hand.restart();
@@ -319,6 +372,7 @@ impl SimApp {
         match parsed {
             Ok(replay) => {
                 self.forget_whatif();
+                self.leave_task();
                 // The arm view draws the replayed arm (its link lengths and payload).
                 self.state.start(&replay.scenario, None, replay.start.params.clone());
                 self.controller.restart(replay.start.state.settings);
@@ -338,6 +392,11 @@ impl SimApp {
         }
         self.downloads.append(&mut self.state.downloads);
         self.start_whatif();
+        if self.debrief.wants_recording()
+            && let Some(r) = self.state.recording.take()
+        {
+            self.debrief.recorded(&r);
+        }
         if let Some(w) = &mut self.whatif {
             w.advance();
         }
@@ -353,6 +412,7 @@ impl SimApp {
         for a in actions {
             match a {
                 RunAction::LoadScenario(name) => self.load_scenario(name),
+                RunAction::LoadTask(name) => self.load_task(name),
                 RunAction::LoadReplay(text) => self.load_replay(&text),
                 RunAction::PickReplay => self.wants_upload = true,
                 RunAction::Restarted => self.state.clear_history(),
@@ -376,6 +436,7 @@ impl SimApp {
                 .twin_latest
                 .as_ref()
                 .filter(|_| state.status.as_ref().is_some_and(|s| s.twin.is_some())),
+            task: state.task.as_ref().map(|t| (t, state.sheet().map_or(0, |s| s.waypoints))),
         });
         let probes = self.view.show(ui, &state.params, &state.scenario, input);
         if let Some(r) = probes.rect {
@@ -433,6 +494,7 @@ impl SimApp {
             {
                 self.whatif = None;
             }
+            Debrief::heads_up(ui, &self.state);
         });
         egui::Panel::right("arm").resizable(false).default_size(380.0).show(ui, |ui| {
             self.state.history.prepare();
@@ -474,6 +536,12 @@ impl SimApp {
         });
         if let Some(a) = sweep_action {
             self.sweep_action(a);
+        }
+        self.debrief.update(&self.state, &mut self.link);
+        let (action, download) = self.debrief.show(ui.ctx(), &self.state, &mut self.probes);
+        self.downloads.extend(download);
+        if let Some(DebriefAction::FlyAgain(name)) = action {
+            self.load_task(&name);
         }
         if self.whatif.as_ref().is_some_and(|w| !w.done) {
             ui.ctx().request_repaint();

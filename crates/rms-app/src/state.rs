@@ -45,6 +45,8 @@ pub struct RunState {
     pub twin_history: History,
     /// Its latest sample.
     pub twin_latest: Option<Telemetry>,
+    /// The training task the run is, if it is one.
+    pub task: Option<rms_core::task::Task>,
     /// The latest time the runner died and a new one took the run over.
     pub recovered: Option<crate::recovery::Recovery>,
 }
@@ -67,6 +69,14 @@ impl RunState {
         self.params = params;
         self.history.clear();
         self.twin_history.clear();
+        self.task = None;
+    }
+
+    /// The task's sheet, when the run is a task's (and the status is of it).
+    pub fn sheet(&self) -> Option<&rms_core::task::Sheet> {
+        let st = self.status.as_ref()?;
+        let task = self.task.as_ref()?;
+        (st.scenario == task.name).then_some(st.task.as_ref()).flatten()
     }
 
     /// Forgets the plotted histories (the run restarted).

@@ -48,7 +48,7 @@ impl Picture {
         let pose = Pose::new(&params, t.ql);
         let (min, max) = pose.bounds(payload);
         let camera = Camera::fit(min, max, SIZE_F);
-        let input = Input { telemetry: t, payload, trail: &[], trail_seconds: 20.0, twin };
+        let input = Input { telemetry: t, payload, trail: &[], trail_seconds: 20.0, twin, task: None };
         let scene = Scene::build(&params, &input, &camera, SIZE_F);
         let mut off = Offscreen::new(SIZE, format).expect("an off-screen wgpu device");
         let pixels = off.render(&scene, &camera).expect("rendered");

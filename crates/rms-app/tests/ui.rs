@@ -282,3 +282,34 @@ fn comparing_with_the_rms_controller_runs_both_side_by_side_on_the_same_input() 
     // The plots' legends name the second run's lines.
     assert!(!h.query_all_by_label_contains("actual (B)").collect::<Vec<_>>().is_empty());
 }
+
+#[test]
+fn a_task_from_the_menu_flown_with_the_keys_passes_and_opens_its_debrief() {
+    let mut h = harness();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    h.get_by_label("training task").click();
+    h.run_steps(3);
+    h.get_by_label("task: A fast unloaded move under the rate limits").click();
+    wait(&mut h, "the task loaded", |a| a.status().is_some_and(|s| s.scenario == "fast" && s.task.is_some()));
+    assert!(!h.state().status().unwrap().settings.payload, "the task's setup: unloaded");
+    h.get_by_label("5×").click();
+    h.run_steps(2);
+    // Full stick in −x (A) until close to the target at x = 10.469 m.
+    h.key_down(eframe::egui::Key::A);
+    wait(&mut h, "close to the target", |a| a.latest().is_some_and(|t| t.pose[1] < 10.56));
+    h.key_up(eframe::egui::Key::A);
+    wait(&mut h, "the task's end", |a| {
+        a.status().and_then(|s| s.task.as_ref()).is_some_and(|t| t.state != rms_core::task::State::Flying)
+    });
+    let sheet = h.state().status().unwrap().task.clone().unwrap();
+    assert_eq!(sheet.state, rms_core::task::State::Passed, "{sheet:?}");
+    assert!(sheet.inputs >= 2 && sheet.score > 0.0);
+    h.run_steps(3);
+    let json = h.state().status_json();
+    assert!(json.contains("\"task\":{\"name\":\"fast\",\"state\":\"passed\""), "{json}");
+    assert!(json.contains("\"debrief\":true") && json.contains("\"attempts\":1"), "{json}");
+    assert!(h.query_by_label("Fly again").is_some(), "the debrief is open");
+    assert!(h.query_by_label_contains("reference flight").is_some());
+    // The best attempt is kept for the platform layer to save.
+    assert!(h.state_mut().debrief().best_changed);
+}

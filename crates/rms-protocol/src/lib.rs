@@ -54,6 +54,59 @@ pub const SCENARIOS: [(&str, &str); 30] = [
     ("fig41", include_str!("../../../assets/scenarios/fig41.json")),
 ];
 
+/// The training tasks, bundled: `(name, task JSON, reference flight JSON)`.
+pub const TASKS: [(&str, &str, &str); 6] = [
+    (
+        "joints",
+        include_str!("../../../assets/tasks/joints.json"),
+        include_str!("../../../assets/tasks/joints.flight.json"),
+    ),
+    (
+        "berth",
+        include_str!("../../../assets/tasks/berth.json"),
+        include_str!("../../../assets/tasks/berth.flight.json"),
+    ),
+    (
+        "waypoints",
+        include_str!("../../../assets/tasks/waypoints.json"),
+        include_str!("../../../assets/tasks/waypoints.flight.json"),
+    ),
+    (
+        "keep_out",
+        include_str!("../../../assets/tasks/keep_out.json"),
+        include_str!("../../../assets/tasks/keep_out.flight.json"),
+    ),
+    (
+        "fast",
+        include_str!("../../../assets/tasks/fast.json"),
+        include_str!("../../../assets/tasks/fast.flight.json"),
+    ),
+    (
+        "drive_lost",
+        include_str!("../../../assets/tasks/drive_lost.json"),
+        include_str!("../../../assets/tasks/drive_lost.flight.json"),
+    ),
+];
+
+/// A bundled task by name.
+pub fn task(name: &str) -> Option<rms_core::task::Task> {
+    TASKS
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .and_then(|(_, text, _)| rms_core::task::Task::from_json(text).ok())
+}
+
+/// A bundled task's reference flight, scored: the sheet the reference pilot's flight gets.
+pub fn reference_sheet(name: &str) -> Option<rms_core::task::Sheet> {
+    let task = task(name)?;
+    let (_, _, flight) = TASKS.iter().find(|(n, _, _)| *n == name)?;
+    let flight: Replay = rms_core::json::from_str(flight).ok()?;
+    let params = rms_core::Params::default();
+    let events: Vec<rms_core::Event> =
+        flight.events.into_iter().filter(|e| matches!(e.action, rms_core::Action::Operator { .. })).collect();
+    rms_core::task::score_flight(&task, &params, task.start(&params).ok()?, &events).ok()
+}
+
 /// A bundled scenario by name.
 pub fn scenario(name: &str) -> Option<rms_core::Scenario> {
     SCENARIOS.iter().find(|(n, _)| *n == name).and_then(|(_, text)| rms_core::Scenario::from_json(text).ok())

@@ -484,3 +484,13 @@ fn a_task_is_scored_on_every_sample_as_rmsim_task_scores_its_flight_and_pauses_a
     restored.handle(Command::Restore { checkpoint: Box::new(r.checkpoint()), log: vec![], until: None });
     assert_eq!(restored.status().task, Some(sheet));
 }
+
+#[test]
+fn every_bundled_task_reads_and_its_reference_flight_passes() {
+    for (name, _, _) in rms_protocol::TASKS {
+        let t = rms_protocol::task(name).unwrap_or_else(|| panic!("{name} reads"));
+        assert_eq!(t.name, name);
+        let sheet = rms_protocol::reference_sheet(name).unwrap();
+        assert_eq!(sheet.state, rms_core::task::State::Passed, "{name}");
+    }
+}

@@ -180,6 +180,39 @@ impl ArmView {
                 probes.points.push((format!("twin_link{}", i + 1), [mid.x, mid.y]));
             }
         }
+        if let Some((task, _)) = input.task {
+            match &task.goal {
+                rms_core::task::Goal::Waypoints { points, radius } => {
+                    for (i, p) in points.iter().enumerate() {
+                        let at = at([p[0], p[1] + radius + 0.2]);
+                        painter.text(
+                            at,
+                            egui::Align2::CENTER_BOTTOM,
+                            format!("{}", i + 1),
+                            egui::FontId::proportional(13.0),
+                            scene::GOAL,
+                        );
+                        probes.points.push((format!("task_waypoint{}", i + 1), [at.x, at.y]));
+                    }
+                }
+                rms_core::task::Goal::Pose { target, .. } => {
+                    let p = at([target[1], target[2]]);
+                    probes.points.push(("task_target".into(), [p.x, p.y]));
+                }
+                rms_core::task::Goal::Joints { .. } => {}
+            }
+            for (i, z) in task.keep_out.iter().enumerate() {
+                let p = at([0.5 * (z.min[0] + z.max[0]), 0.5 * (z.min[1] + z.max[1])]);
+                probes.points.push((format!("task_zone{}", i + 1), [p.x, p.y]));
+                painter.text(
+                    p,
+                    egui::Align2::CENTER_CENTER,
+                    "keep out",
+                    egui::FontId::proportional(11.0),
+                    egui::Color32::WHITE,
+                );
+            }
+        }
         legend(ui, input.twin.is_some());
         probes
     }

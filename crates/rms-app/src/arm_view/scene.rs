@@ -36,6 +36,10 @@ pub const EE_X: Color32 = Color32::from_rgb(230, 100, 230);
 pub const EE_Y: Color32 = Color32::from_rgb(90, 220, 235);
 /// End-effector trail (newest end; it fades with age).
 pub const TRAIL: Color32 = Color32::from_rgb(225, 225, 255);
+/// A training task's goal: its tolerance box, waypoints, target configuration.
+pub const GOAL: Color32 = Color32::from_rgb(110, 230, 130);
+/// A training task's keep-out zones.
+pub const KEEP_OUT: Color32 = Color32::from_rgb(235, 70, 60);
 /// The links of a side-by-side comparison's second arm (B).
 pub const TWIN: Color32 = Color32::from_rgb(245, 125, 60);
 /// Its outline and payload edge.
@@ -237,6 +241,8 @@ pub struct Input<'a> {
     pub trail_seconds: f64,
     /// A side-by-side comparison's second arm (B), drawn under the first in its own colour.
     pub twin: Option<&'a Telemetry>,
+    /// A training task's goal and keep-out zones, and the waypoints passed so far.
+    pub task: Option<(&'a rms_core::task::Task, usize)>,
 }
 
 /// The shapes of one frame, by kind, in drawing order: the grid (with the background),
@@ -298,6 +304,46 @@ impl Scene {
             }],
             ..Default::default()
         };
+        if let Some((task, passed)) = frame.task {
+            for z in &task.keep_out {
+                let c = [0.5 * (z.min[0] + z.max[0]), 0.5 * (z.min[1] + z.max[1])];
+                let half = [0.5 * (z.max[0] - z.min[0]), 0.5 * (z.max[1] - z.min[1])];
+                scene.boxes.push(rect(c, 0.0, half, faded(KEEP_OUT, 0.35), rgba(KEEP_OUT), 1.5));
+            }
+            match &task.goal {
+                rms_core::task::Goal::Pose { target, tolerance, .. } => {
+                    let half = [tolerance[1].max(0.05), tolerance[2].max(0.05)];
+                    scene.boxes.push(rect(
+                        [target[1], target[2]],
+                        0.0,
+                        half,
+                        faded(GOAL, 0.2),
+                        rgba(GOAL),
+                        2.0,
+                    ));
+                }
+                rms_core::task::Goal::Waypoints { points, radius } => {
+                    for (i, p) in points.iter().enumerate() {
+                        let fill = if i < passed { faded(GOAL, 0.6) } else { faded(GOAL, 0.15) };
+                        scene.discs.push(disc(*p, *radius, 4.0, fill, rgba(GOAL)));
+                    }
+                }
+                rms_core::task::Goal::Joints { target, .. } => {
+                    let q = std::array::from_fn(|j| target[j].unwrap_or(t.ql[j]));
+                    let goal = Pose::new(params, q);
+                    for (ends, half) in goal.joints.windows(2).zip(LINK_HALF_WIDTH) {
+                        scene.capsules.push(capsule(
+                            ends[0],
+                            ends[1],
+                            half,
+                            MIN_LINK_PX,
+                            faded(GOAL, 0.25),
+                            rgba(GOAL),
+                        ));
+                    }
+                }
+            }
+        }
         // The base: a plate under the shoulder.
         scene.boxes.push(rect([0.0, -0.9], 0.0, [1.2, 0.35], rgba(BASE), rgba(OUTLINE), 1.0));
         if frame.payload {

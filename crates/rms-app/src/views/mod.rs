@@ -3,6 +3,7 @@
 //! own small state (deflections, the plot window).
 
 pub mod controller;
+pub mod debrief;
 pub mod hand;
 pub mod plots;
 pub mod readouts;

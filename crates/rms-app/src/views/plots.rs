@@ -6,7 +6,7 @@ use crate::history::History;
 use crate::history::Quantity;
 use crate::state::RunState;
 use eframe::egui;
-use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi};
+use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi, VLine};
 
 /// The plot window choices in s (`None`: the whole history).
 pub const WINDOWS: [(Option<f64>, &str); 4] =
@@ -56,11 +56,15 @@ impl PlotsView {
         let plot_height = ((ui.available_height() - 20.0) / 3.0).max(80.0);
         let width = (ui.available_width() / 3.0 - 8.0).max(120.0);
         let tau_limit = state.latest.map_or(0.0, |s| s.tau_limit[0]);
+        // A task's faults, marked in every plot at their times.
+        let marks: Vec<f64> =
+            state.sheet().map(|s| s.faults.iter().map(|(t, _)| *t).collect()).unwrap_or_default();
+        let marks = &marks;
         let backlash = state.params.servo.backlash;
         egui::Grid::new("plots").num_columns(3).show(ui, |ui| {
             let names = ["θ̇ (rad/s)", "ẋ (m/s)", "ẏ (m/s)"];
             for (c, title) in names.iter().enumerate() {
-                plot(ui, &format!("rate{c}"), title, x0, x_end, plot_height, width, |p| {
+                plot(ui, &format!("rate{c}"), title, x0, x_end, plot_height, width, marks, |p| {
                     src.add(p, "commanded", Quantity::RateRef(c), gray);
                     src.add(p, "actual", Quantity::Rate(c), blue);
                 });
@@ -68,18 +72,18 @@ impl PlotsView {
             ui.end_row();
             for j in 0..3 {
                 let title = format!("joint {} rates (rad/s)", j + 1);
-                plot(ui, &format!("joint{j}"), &title, x0, x_end, plot_height, width, |p| {
+                plot(ui, &format!("joint{j}"), &title, x0, x_end, plot_height, width, marks, |p| {
                     src.add(p, "motor / N", Quantity::MotorRateOverN(j), orange);
                     src.add(p, "link", Quantity::LinkRate(j), blue);
                 });
             }
             ui.end_row();
-            plot(ui, "dev", "actual − commanded (rad, m)", x0, x_end, plot_height, width, |p| {
+            plot(ui, "dev", "actual − commanded (rad, m)", x0, x_end, plot_height, width, marks, |p| {
                 for (c, (name, color)) in [("θ", gray), ("x", blue), ("y", orange)].into_iter().enumerate() {
                     src.add(p, name, Quantity::Deviation(c), color);
                 }
             });
-            plot(ui, "tau", "motor torques (N m)", x0, x_end, plot_height, width, |p| {
+            plot(ui, "tau", "motor torques (N m)", x0, x_end, plot_height, width, marks, |p| {
                 for (j, color) in [gray, blue, orange].into_iter().enumerate() {
                     src.add(p, &format!("joint {}", j + 1), Quantity::Torque(j), color);
                 }
@@ -88,13 +92,23 @@ impl PlotsView {
                     p.hline(HLine::new("limit", -tau_limit).color(egui::Color32::RED));
                 }
             });
-            plot(ui, "delta", "gear deflection (rad), band ±Δ", x0, x_end, plot_height, width, |p| {
-                for (j, color) in [gray, blue, orange].into_iter().enumerate() {
-                    src.add(p, &format!("joint {}", j + 1), Quantity::Deflection(j), color);
-                }
-                p.hline(HLine::new("±Δ", backlash).color(egui::Color32::DARK_GREEN));
-                p.hline(HLine::new("±Δ", -backlash).color(egui::Color32::DARK_GREEN));
-            });
+            plot(
+                ui,
+                "delta",
+                "gear deflection (rad), band ±Δ",
+                x0,
+                x_end,
+                plot_height,
+                width,
+                marks,
+                |p| {
+                    for (j, color) in [gray, blue, orange].into_iter().enumerate() {
+                        src.add(p, &format!("joint {}", j + 1), Quantity::Deflection(j), color);
+                    }
+                    p.hline(HLine::new("±Δ", backlash).color(egui::Color32::DARK_GREEN));
+                    p.hline(HLine::new("±Δ", -backlash).color(egui::Color32::DARK_GREEN));
+                },
+            );
             ui.end_row();
         });
     }
@@ -147,6 +161,7 @@ fn plot<'a>(
     x1: f64,
     height: f32,
     width: f32,
+    marks: &'a [f64],
     build: impl FnOnce(&mut egui_plot::PlotUi<'a>) + 'a,
 ) {
     ui.vertical(|ui| {
@@ -161,6 +176,9 @@ fn plot<'a>(
             .show(ui, move |p| {
                 p.set_auto_bounds([false, true]);
                 p.set_plot_bounds_x(x0..=x1.max(x0 + 1.0));
+                for t in marks {
+                    p.vline(VLine::new("fault", *t).color(egui::Color32::from_rgb(235, 70, 60)));
+                }
                 build(p);
             });
     });

@@ -12,6 +12,8 @@ use std::sync::OnceLock;
 pub enum RunAction {
     /// Load a bundled scenario by name.
     LoadScenario(&'static str),
+    /// Load a bundled training task by name.
+    LoadTask(&'static str),
     /// Load this replay file's text.
     LoadReplay(String),
     /// Open the platform's file picker for a replay (the page).
@@ -26,6 +28,19 @@ pub enum RunAction {
 fn titles() -> &'static [(&'static str, String)] {
     static TITLES: OnceLock<Vec<(&'static str, String)>> = OnceLock::new();
     TITLES.get_or_init(|| SCENARIOS.iter().map(|(name, _)| (*name, scenario_title(name))).collect())
+}
+
+/// Every bundled task's menu entry, computed once.
+fn task_titles() -> &'static [(&'static str, String)] {
+    static TITLES: OnceLock<Vec<(&'static str, String)>> = OnceLock::new();
+    TITLES.get_or_init(|| {
+        rms_protocol::TASKS
+            .iter()
+            .filter_map(|(name, _, _)| {
+                rms_protocol::task(name).map(|t| (*name, format!("task: {}", t.title)))
+            })
+            .collect()
+    })
 }
 
 /// The run panel's own state.
@@ -76,6 +91,24 @@ impl RunView {
             });
         combo.response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::ComboBox, true, &label));
         probes.mark("scenario", &combo.response);
+        for (name, r) in items {
+            probes.mark(&name, &r);
+        }
+        // The training tasks, beside the scenarios.
+        let mut items = Vec::new();
+        let current = state.task.as_ref().map_or("none: fly the scenario".to_string(), |t| t.title.clone());
+        let combo =
+            egui::ComboBox::from_id_salt("task").width(260.0).selected_text(current).show_ui(ui, |ui| {
+                for (name, title) in task_titles() {
+                    let r = ui.selectable_label(state.task.as_ref().is_some_and(|t| t.name == *name), title);
+                    if r.clicked() {
+                        actions.push(RunAction::LoadTask(name));
+                    }
+                    items.push((format!("task_{name}"), r));
+                }
+            });
+        combo.response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::ComboBox, true, "training task"));
+        probes.mark("task", &combo.response);
         for (name, r) in items {
             probes.mark(&name, &r);
         }
