@@ -70,6 +70,12 @@ pub struct SimApp {
     pool: Option<(Spawner, usize)>,
     /// The training task's heads-up line and debrief.
     debrief: Debrief,
+    /// Every fault sent to this run (by its link or the instructor), with its time: what a
+    /// shared link carries.
+    faults_sent: Vec<crate::share::LinkFault>,
+    /// Set when the user asked for a link to this setup: its query, for the platform layer
+    /// (the page copies the URL).
+    pub wants_link: Option<String>,
 }
 
 /// The centre's panels.
@@ -115,6 +121,8 @@ impl SimApp {
             tune: None,
             pool: None,
             debrief: Debrief::default(),
+            faults_sent: Vec::new(),
+            wants_link: None,
         };
         app.load_scenario("fig13");
         app
@@ -233,8 +241,10 @@ impl SimApp {
             )
         });
         let extra = format!(
-            "\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{}",
-            self.debrief.attempts.len()
+            "\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{},\"link\":{},\"link_error\":{}",
+            self.debrief.attempts.len(),
+            rms_protocol::to_json(&self.state.shared),
+            rms_protocol::to_json(&self.state.link_error),
         );
         self.state.status_json(&self.probes, &whatif, &extra)
     }
@@ -290,6 +300,62 @@ impl SimApp {
     /// The run becomes no task's.
     fn leave_task(&mut self) {
         self.debrief.stop();
+        self.faults_sent.clear();
+    }
+
+    /// Opens the setup a link's query names (see [`crate::share`]); a bad link is
+    /// reported in the page and changes nothing.
+    pub fn open_link(&mut self, query: &str) {
+        let link = match crate::share::parse(query) {
+            Ok(l) => l,
+            Err(e) => {
+                self.state.link_error = Some(e);
+                return;
+            }
+        };
+        let settings = if let Some(t) = &link.task {
+            self.load_task(t);
+            self.state.task.as_ref().map(|t| t.setup.settings())
+        } else if let Some(name) = &link.scenario {
+            self.load_scenario(name);
+            rms_protocol::scenario(name).map(|s| s.settings())
+        } else {
+            rms_protocol::scenario(&self.state.scenario).map(|s| s.settings())
+        };
+        if let Some(base) = settings {
+            let mut s = base;
+            s.controller = link.controller.unwrap_or(s.controller);
+            s.gains = link.gains.unwrap_or(s.gains);
+            if s != base {
+                self.link.send(&Command::Settings { settings: s });
+                self.controller.restart(s);
+            }
+        }
+        for f in link.faults {
+            self.send_fault(f);
+        }
+    }
+
+    /// Sends a fault to the run (now, or at its time) and notes it for shared links.
+    pub fn send_fault(&mut self, f: crate::share::LinkFault) {
+        let now = self.state.status.as_ref().map_or(0.0, |s| s.t);
+        self.link.send(&Command::Fault { fault: Some(f.fault), at: f.at });
+        self.faults_sent.push(crate::share::LinkFault { at: Some(f.at.unwrap_or(now)), fault: f.fault });
+    }
+
+    /// The query of a link that opens this setup: the task or the scenario, the
+    /// controller, the gains and the faults sent.
+    pub fn share_query(&self) -> String {
+        let settings = self.state.status.as_ref().map(|s| s.settings);
+        let link = crate::share::Link {
+            task: self.state.task.as_ref().map(|t| t.name.clone()),
+            scenario: (self.state.task.is_none() && rms_protocol::scenario(&self.state.scenario).is_some())
+                .then(|| self.state.scenario.clone()),
+            controller: settings.map(|s| s.controller),
+            gains: settings.map(|s| s.gains),
+            faults: self.faults_sent.clone(),
+        };
+        crate::share::query(&link)
     }
 
     /// Loads a bundled training task and flies it from its start.
@@ -307,6 +373,7 @@ impl SimApp {
         self.link.send(&Command::Run);
         self.state.task = Some(task);
         self.debrief.start(name);
+        self.faults_sent.clear();
     }
 
     /// Runs `sc` from its start (a bundled scenario, or one with a sweep cell's gains).
@@ -413,6 +480,11 @@ impl SimApp {
             match a {
                 RunAction::LoadScenario(name) => self.load_scenario(name),
                 RunAction::LoadTask(name) => self.load_task(name),
+                RunAction::CopyLink => {
+                    let q = self.share_query();
+                    self.state.shared = Some(q.clone());
+                    self.wants_link = Some(q);
+                }
                 RunAction::LoadReplay(text) => self.load_replay(&text),
                 RunAction::PickReplay => self.wants_upload = true,
                 RunAction::Restarted => self.state.clear_history(),

@@ -7,6 +7,7 @@ pub mod history;
 pub mod link;
 pub mod probes;
 pub mod recovery;
+pub mod share;
 pub mod state;
 pub mod sweep;
 pub mod views;

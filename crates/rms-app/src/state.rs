@@ -45,6 +45,10 @@ pub struct RunState {
     pub twin_history: History,
     /// Its latest sample.
     pub twin_latest: Option<Telemetry>,
+    /// Why the link the page was opened with could not be followed.
+    pub link_error: Option<String>,
+    /// The query of the latest link the user asked for.
+    pub shared: Option<String>,
     /// The training task the run is, if it is one.
     pub task: Option<rms_core::task::Task>,
     /// The latest time the runner died and a new one took the run over.

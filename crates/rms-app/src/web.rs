@@ -100,6 +100,29 @@ fn download(name: &str, text: &str) {
     let _ = web_sys::Url::revoke_object_url(&url);
 }
 
+/// Where the best attempt per task is kept in the browser's local storage.
+const BEST_KEY: &str = "rms-training-best";
+
+fn local_storage() -> Option<web_sys::Storage> {
+    web_sys::window()?.local_storage().ok().flatten()
+}
+
+/// Writes `query`'s link into the address bar and the clipboard.
+fn share(query: &str) {
+    let Some(window) = web_sys::window() else { return };
+    let location = window.location();
+    let url = format!(
+        "{}{}?{query}",
+        location.origin().unwrap_or_default(),
+        location.pathname().unwrap_or_default()
+    );
+    if let Ok(history) = window.history() {
+        let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(&url));
+    }
+    // The clipboard may be refused (no permission, no focus): the address bar has it.
+    let _ = window.navigator().clipboard().write_text(&url);
+}
+
 /// The app as the page runs it.
 struct WebApp {
     app: SimApp,
@@ -120,6 +143,15 @@ impl eframe::App for WebApp {
         }
         for d in self.app.downloads.drain(..) {
             download(&d.name, &d.text);
+        }
+        if let Some(q) = self.app.wants_link.take() {
+            share(&q);
+        }
+        let debrief = self.app.debrief();
+        if std::mem::take(&mut debrief.best_changed)
+            && let Some(storage) = local_storage()
+        {
+            let _ = storage.set_item(BEST_KEY, &rms_protocol::to_json(&debrief.best));
         }
         let json = self.app.status_json();
         STATUS.with(|s| *s.borrow_mut() = json);
@@ -166,11 +198,22 @@ pub fn start() {
                     let size = (cores as usize).saturating_sub(1).max(2);
                     let spawn: crate::sweep::Spawner =
                         Box::new(move || Box::new(WorkerLink::spawn_pool(wake.clone())));
-                    Ok(Box::new(WebApp {
-                        app: SimApp::new(Box::new(link))
-                            .with_wgpu(cc.wgpu_render_state.as_ref())
-                            .with_pool(spawn, size),
-                    }))
+                    let mut app = SimApp::new(Box::new(link))
+                        .with_wgpu(cc.wgpu_render_state.as_ref())
+                        .with_pool(spawn, size);
+                    // The trainee's best attempts, kept in this browser.
+                    if let Some(text) = local_storage().and_then(|s| s.get_item(BEST_KEY).ok().flatten())
+                        && let Ok(best) = serde_json::from_str(&text)
+                    {
+                        app.debrief().best = best;
+                    }
+                    // A link opens its setup (`?task=berth`, `?scenario=fig13&controller=rms`, …).
+                    let query =
+                        web_sys::window().and_then(|w| w.location().search().ok()).unwrap_or_default();
+                    if !query.trim_start_matches('?').is_empty() {
+                        app.open_link(&query);
+                    }
+                    Ok(Box::new(WebApp { app }))
                 }),
             )
             .await;

@@ -171,6 +171,9 @@ pub enum Command {
     Fault {
         /// The fault.
         fault: Option<rms_core::Fault>,
+        /// When, s of simulated time (default: now; a time past comes at the next sample).
+        #[serde(default)]
+        at: Option<f64>,
     },
     /// Compare the run, side by side, with a second controller setting: both restart from
     /// the run's start and step in lockstep on the same operator input, the second with

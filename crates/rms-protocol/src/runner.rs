@@ -329,9 +329,9 @@ impl Runner {
                 }
                 Err(e) => vec![err(e)],
             },
-            Command::Fault { fault } => {
+            Command::Fault { fault, at } => {
                 let action = fault.map_or(Action::ClearFaults, |fault| Action::Fault { fault });
-                let at = self.sim.time();
+                let at = at.unwrap_or(self.sim.time());
                 match self.sim.schedule(Event { at, action }) {
                     Ok(()) => {
                         if let Some(t) = &mut self.twin {

@@ -422,11 +422,14 @@ fn a_compared_run_steps_a_twin_with_the_other_controller_on_the_same_input() {
 fn a_fault_is_in_the_status_the_recording_and_its_replay() {
     let mut r = runner();
     r.handle(Command::Step { samples: 200 });
-    assert!(r.handle(Command::Fault { fault: Some(rms_core::Fault::DriveLost { joint: 0 }) }).is_empty());
+    assert!(
+        r.handle(Command::Fault { fault: Some(rms_core::Fault::DriveLost { joint: 0 }), at: None })
+            .is_empty()
+    );
     r.handle(Command::Step { samples: 300 });
     assert_eq!(r.status().faults, [rms_core::Fault::DriveLost { joint: 0 }]);
     assert!(r.simulation().telemetry().tau[0] == 0.0);
-    r.handle(Command::Fault { fault: None });
+    r.handle(Command::Fault { fault: None, at: None });
     r.handle(Command::Step { samples: 100 });
     assert!(r.status().faults.is_empty());
     let replay = r.replay();
@@ -440,7 +443,7 @@ fn a_fault_is_in_the_status_the_recording_and_its_replay() {
     // A version-1 file (no fault events) still reads.
     let old = Replay { format: "rms-replay-1".into(), events: vec![], ..replay };
     assert!(old.validate().is_ok());
-    let bad = r.handle(Command::Fault { fault: Some(rms_core::Fault::Latency { seconds: 99.0 }) });
+    let bad = r.handle(Command::Fault { fault: Some(rms_core::Fault::Latency { seconds: 99.0 }), at: None });
     assert!(matches!(bad.as_slice(), [Reply::Error { message }] if message.contains("seconds")), "{bad:?}");
 }
 

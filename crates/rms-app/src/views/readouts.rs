@@ -8,6 +8,12 @@ use rms_protocol::Command;
 
 /// The readouts; returns whether the user reset a stopped run.
 pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool {
+    if let Some(e) = &state.link_error {
+        ui.colored_label(
+            egui::Color32::LIGHT_RED,
+            format!("This link could not be opened: {e}. Showing the default run instead."),
+        );
+    }
     let Some(st) = &state.status else {
         ui.label("Waiting for the simulation…");
         return false;

@@ -14,6 +14,8 @@ pub enum RunAction {
     LoadScenario(&'static str),
     /// Load a bundled training task by name.
     LoadTask(&'static str),
+    /// Make a link to this setup (the page copies it).
+    CopyLink,
     /// Load this replay file's text.
     LoadReplay(String),
     /// Open the platform's file picker for a replay (the page).
@@ -96,7 +98,7 @@ impl RunView {
         }
         // The training tasks, beside the scenarios.
         let mut items = Vec::new();
-        let current = state.task.as_ref().map_or("none: fly the scenario".to_string(), |t| t.title.clone());
+        let current = state.task.as_ref().map_or("training task: none".to_string(), |t| t.title.clone());
         let combo =
             egui::ComboBox::from_id_salt("task").width(260.0).selected_text(current).show_ui(ui, |ui| {
                 for (name, title) in task_titles() {
@@ -142,7 +144,21 @@ impl RunView {
             self.speed = speed;
             link.send(&Command::Speed { speed });
         }
-        let (csv, replay) = ui.horizontal(|ui| (ui.button("Export CSV"), ui.button("Export replay"))).inner;
+        let (csv, replay, share) = ui
+            .horizontal(|ui| {
+                let share = ui.button("Copy link").on_hover_text(
+                    "A link that opens this setup: the scenario or task, the controller, the gains and the faults",
+                );
+                (ui.button("Export CSV"), ui.button("Export replay"), share)
+            })
+            .inner;
+        probes.mark("copy_link", &share);
+        if share.clicked() {
+            actions.push(RunAction::CopyLink);
+        }
+        if let Some(q) = &state.shared {
+            ui.small(format!("Link: ?{q}"));
+        }
         if csv.clicked() {
             link.send(&Command::ExportCsv);
         }

@@ -1,0 +1,133 @@
+//! Links that open the same setup: the page's URL query carries the scenario or the task
+//! (`?scenario=fig13`, `?task=berth`, the file's stem), the controller
+//! (`controller=rms|modified`), the gains (`gains=gain1|gain2|gain3`, or four numbers
+//! `kp_link,kv_link,kp_motor,kv_motor`) and the faults (`faults=`, a JSON array of
+//! `{"at": s, "fault": {…}}`, `at` optional: from the start). Every value is checked; an
+//! unknown or malformed one is an error naming it, and the page then says so.
+
+use rms_core::{ControllerKind, Fault, GainSet, Gains};
+use serde::{Deserialize, Serialize};
+
+/// A fault a link schedules.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkFault {
+    /// When, s of simulated time (none: from the start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+    /// The fault.
+    pub fault: Fault,
+}
+
+/// What a link sets up.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Link {
+    /// A bundled task's name.
+    pub task: Option<String>,
+    /// A bundled scenario's name.
+    pub scenario: Option<String>,
+    /// The controller.
+    pub controller: Option<ControllerKind>,
+    /// The modified controller's gains.
+    pub gains: Option<Gains>,
+    /// Faults.
+    pub faults: Vec<LinkFault>,
+}
+
+/// Parses a URL query (with or without its leading `?`).
+pub fn parse(query: &str) -> Result<Link, String> {
+    let mut link = Link::default();
+    for (key, value) in form_urlencoded::parse(query.trim_start_matches('?').as_bytes()) {
+        let bad = |what: &str| format!("link: `{key}={value}`: {what}");
+        match key.as_ref() {
+            "task" => {
+                if rms_protocol::task(&value).is_none() {
+                    let names: Vec<&str> = rms_protocol::TASKS.iter().map(|(n, _, _)| *n).collect();
+                    return Err(bad(&format!("no such task (one of {})", names.join(", "))));
+                }
+                link.task = Some(value.to_string());
+            }
+            "scenario" => {
+                if rms_protocol::scenario(&value).is_none() {
+                    return Err(bad("no such scenario (fig11 … fig41, as in the menu)"));
+                }
+                link.scenario = Some(value.to_string());
+            }
+            "controller" => {
+                link.controller = Some(match value.as_ref() {
+                    "rms" => ControllerKind::Rms,
+                    "modified" => ControllerKind::Modified,
+                    _ => return Err(bad("`rms` or `modified`")),
+                })
+            }
+            "gains" => {
+                let set = GainSet::ALL.into_iter().find(|s| {
+                    serde_json::to_value(s).ok().and_then(|v| v.as_str().map(|n| n == value)).unwrap_or(false)
+                });
+                let gains = match set {
+                    Some(s) => s.gains(),
+                    None => {
+                        let v: Vec<f64> = value
+                            .split(',')
+                            .map(|x| x.trim().parse::<f64>())
+                            .collect::<Result<_, _>>()
+                            .map_err(|_| {
+                                bad("gain1, gain2, gain3, or four numbers kp_link,kv_link,kp_motor,kv_motor")
+                            })?;
+                        let [kp_link, kv_link, kp_motor, kv_motor] = v[..] else {
+                            return Err(bad("four numbers kp_link,kv_link,kp_motor,kv_motor"));
+                        };
+                        Gains { kp_link, kv_link, kp_motor, kv_motor }
+                    }
+                };
+                gains.validate().map_err(|e| bad(&e.to_string()))?;
+                link.gains = Some(gains);
+            }
+            "faults" => {
+                let faults: Vec<LinkFault> = rms_core::json::from_str(&value).map_err(|e| bad(&e))?;
+                for f in &faults {
+                    f.fault.validate().map_err(|e| bad(&e))?;
+                    if let Some(at) = f.at
+                        && !(at.is_finite() && (0.0..=rms_core::Scenario::MAX_DURATION).contains(&at))
+                    {
+                        return Err(bad(&format!("fault time {at} s is not in [0, 100000] s")));
+                    }
+                }
+                link.faults = faults;
+            }
+            _ => return Err(bad("unknown (task, scenario, controller, gains, faults)")),
+        }
+    }
+    if link.task.is_some() && link.scenario.is_some() {
+        return Err("link: give `task` or `scenario`, not both".into());
+    }
+    Ok(link)
+}
+
+/// The query of `link` (without `?`), which [`parse`] reads back.
+pub fn query(link: &Link) -> String {
+    let mut q = form_urlencoded::Serializer::new(String::new());
+    if let Some(t) = &link.task {
+        q.append_pair("task", t);
+    }
+    if let Some(s) = &link.scenario {
+        q.append_pair("scenario", s);
+    }
+    if let Some(c) = link.controller {
+        q.append_pair("controller", if c == ControllerKind::Rms { "rms" } else { "modified" });
+    }
+    if let Some(g) = link.gains {
+        let named = GainSet::ALL.into_iter().find(|s| s.gains() == g);
+        let text =
+            match named.and_then(|s| serde_json::to_value(s).ok()).and_then(|v| v.as_str().map(String::from))
+            {
+                Some(name) => name,
+                None => format!("{},{},{},{}", g.kp_link, g.kv_link, g.kp_motor, g.kv_motor),
+            };
+        q.append_pair("gains", &text);
+    }
+    if !link.faults.is_empty() {
+        q.append_pair("faults", &rms_protocol::to_json(&link.faults));
+    }
+    q.finish()
+}

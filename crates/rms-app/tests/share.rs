@@ -1,0 +1,80 @@
+//! Links: a query names the task or scenario, the controller, the gains and the faults;
+//! it reads back what it wrote; bad values are refused with the key and value; and a link
+//! with faults opens a run that has them at their times.
+
+use egui_kittest::Harness;
+use rms_app::SimApp;
+use rms_app::link::ThreadLink;
+use rms_app::share::{Link, LinkFault, parse, query};
+use rms_core::{ControllerKind, Fault, GainSet, Gains};
+use std::time::{Duration, Instant};
+
+#[test]
+fn a_query_reads_back_what_it_wrote() {
+    let link = Link {
+        task: Some("berth".into()),
+        scenario: None,
+        controller: Some(ControllerKind::Modified),
+        gains: Some(Gains { kp_link: 2.5, ..GainSet::Gain2.gains() }),
+        faults: vec![
+            LinkFault { at: Some(12.5), fault: Fault::DriveLost { joint: 2 } },
+            LinkFault { at: None, fault: Fault::AxisNoise { axis: 1, amplitude: 0.002 } },
+        ],
+    };
+    let q = query(&link);
+    assert_eq!(parse(&q).unwrap(), link, "{q}");
+    assert_eq!(parse("?scenario=fig13&gains=gain1").unwrap().gains, Some(GainSet::Gain1.gains()));
+}
+
+#[test]
+fn bad_links_name_the_key_and_value() {
+    for (q, needle) in [
+        ("task=nope", "no such task"),
+        ("scenario=fig99", "no such scenario"),
+        ("controller=pid", "`rms` or `modified`"),
+        ("gains=1,2,3", "four numbers"),
+        ("gains=1,2,3,-4", "kv_motor"),
+        ("faults=[{\"fault\":{\"kind\":\"drive_lost\",\"joint\":7}}]", "joint"),
+        ("faults=nonsense", "faults=nonsense"),
+        ("speed=9", "unknown"),
+        ("task=berth&scenario=fig13", "not both"),
+    ] {
+        let e = parse(q).unwrap_err();
+        assert!(e.contains(needle), "{q}: {e}");
+    }
+}
+
+#[test]
+fn a_link_with_faults_opens_a_run_that_has_them() {
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)));
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    let faults =
+        r#"[{"at":0.5,"fault":{"kind":"drive_lost","joint":1}},{"fault":{"kind":"latency","seconds":1.5}}]"#;
+    let q = format!("scenario=fig23&controller=rms&faults={}", faults.replace('"', "%22"));
+    h.state_mut().open_link(&q);
+    let start = Instant::now();
+    loop {
+        h.step();
+        let done = h.state().status().is_some_and(|s| s.scenario == "fig23" && s.t > 1.0);
+        if done {
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "{}", h.state().status_json());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let st = h.state().status().unwrap();
+    assert_eq!(st.settings.controller, ControllerKind::Rms);
+    assert_eq!(st.faults, [Fault::Latency { seconds: 1.5 }, Fault::DriveLost { joint: 1 }]);
+    assert_eq!(h.state().latest().unwrap().tau[1], 0.0, "joint 2's drive is lost");
+    // The page's own link carries them on.
+    let again = parse(&h.state().share_query()).unwrap();
+    assert_eq!(again.scenario.as_deref(), Some("fig23"));
+    assert_eq!(again.faults.len(), 2);
+    // A bad link changes nothing and says why.
+    h.state_mut().open_link("task=nope");
+    h.step();
+    assert!(h.state().status_json().contains("no such task"));
+    assert_eq!(h.state().status().unwrap().scenario, "fig23");
+}
