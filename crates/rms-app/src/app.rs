@@ -11,6 +11,7 @@ use crate::sweep::{Spawner, SweepJob, TuneJob};
 use crate::views::controller::ControllerView;
 use crate::views::debrief::{Debrief, DebriefAction};
 use crate::views::hand::HandController;
+use crate::views::instructor::{InstructorAction, InstructorView};
 use crate::views::plots::PlotsView;
 use crate::views::run::{RunAction, RunView};
 use crate::views::sweep::{SweepAction, SweepView};
@@ -70,6 +71,7 @@ pub struct SimApp {
     pool: Option<(Spawner, usize)>,
     /// The training task's heads-up line and debrief.
     debrief: Debrief,
+    instructor: InstructorView,
     /// Every fault sent to this run (by its link or the instructor), with its time: what a
     /// shared link carries.
     faults_sent: Vec<crate::share::LinkFault>,
@@ -121,6 +123,7 @@ impl SimApp {
             tune: None,
             pool: None,
             debrief: Debrief::default(),
+            instructor: InstructorView::default(),
             faults_sent: Vec::new(),
             wants_link: None,
         };
@@ -543,6 +546,7 @@ impl SimApp {
         let keys = HandController::keys(ui.ctx());
         let mut actions = Vec::new();
         let mut change = None;
+        let mut instructed = None;
         egui::Panel::left("controls").resizable(false).default_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 actions = self.run.show(ui, &self.state, &mut self.link, &mut self.probes);
@@ -551,11 +555,22 @@ impl SimApp {
                 ui.separator();
                 change =
                     self.controller.show(ui, self.state.status.as_ref(), &mut self.link, &mut self.probes);
+                ui.separator();
+                instructed = self.instructor.show(ui, self.state.status.as_ref(), &mut self.probes);
             });
         });
         self.act(actions);
         if let Some(change) = change {
             self.what_if(change);
+        }
+        match instructed {
+            Some(InstructorAction::Inject(f)) => self.send_fault(f),
+            Some(InstructorAction::Arm(when, fault)) => self.link.send(&Command::FaultWhen { when, fault }),
+            Some(InstructorAction::Clear) => {
+                self.link.send(&Command::Fault { fault: None, at: None });
+                self.faults_sent.clear();
+            }
+            None => {}
         }
         egui::Panel::top("readouts").show(ui, |ui| {
             if crate::views::readouts::show(ui, &self.state, &mut self.link) {

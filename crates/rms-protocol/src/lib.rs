@@ -7,8 +7,8 @@ mod message;
 mod runner;
 
 pub use message::{
-    Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, TwinStatus, parse_command, parse_reply,
-    to_json,
+    Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, Trigger, TwinStatus, parse_command,
+    parse_reply, to_json,
 };
 pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate};
 

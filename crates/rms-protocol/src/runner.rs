@@ -2,7 +2,7 @@
 //! against the wall clock, batches telemetry, and exports the run. The web worker and the
 //! native app's simulation thread both drive one, so both behave the same.
 
-use crate::message::{Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, TwinStatus};
+use crate::message::{Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, Trigger, TwinStatus};
 use rms_core::{Action, Event, Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -165,6 +165,8 @@ pub struct Checkpoint {
     twin: Option<TwinCheckpoint>,
     #[serde(default)]
     monitor: Option<rms_core::task::Monitor>,
+    #[serde(default)]
+    armed: Vec<(Trigger, rms_core::Fault)>,
 }
 
 impl Checkpoint {
@@ -200,6 +202,8 @@ pub struct Runner {
     twin: Option<Twin>,
     /// A task's monitor, when the run is a task's.
     monitor: Option<rms_core::task::Monitor>,
+    /// Faults armed to come when their conditions are first met.
+    armed: Vec<(Trigger, rms_core::Fault)>,
 }
 
 fn err(e: impl std::fmt::Display) -> Reply {
@@ -223,6 +227,7 @@ impl Runner {
             pending: Pending::default(),
             twin: None,
             monitor: None,
+            armed: Vec::new(),
         })
     }
 
@@ -251,6 +256,7 @@ impl Runner {
             Origin::Task(t) => Some(rms_core::task::Monitor::new(t, &self.params)),
             _ => None,
         };
+        self.armed.clear();
     }
 
     /// Steps one sample, the twin with it; `false` once the run has stopped or its task
@@ -266,6 +272,14 @@ impl Runner {
                         let _ = self.sim.inject(f);
                     }
                 }
+                let sim = &mut self.sim;
+                self.armed.retain(|(when, fault)| {
+                    let fire = when.holds(&s);
+                    if fire {
+                        let _ = sim.inject(*fault);
+                    }
+                    !fire
+                });
             }
             Err(reason) => {
                 if let Some(m) = &mut self.monitor {
@@ -342,6 +356,13 @@ impl Runner {
                     Err(e) => vec![err(e)],
                 }
             }
+            Command::FaultWhen { when, fault } => match when.validate().and_then(|()| fault.validate()) {
+                Ok(()) => {
+                    self.armed.push((when, fault));
+                    Vec::new()
+                }
+                Err(e) => vec![err(e)],
+            },
             Command::Compare { with: None } => {
                 self.twin = None;
                 Vec::new()
@@ -483,6 +504,7 @@ impl Runner {
             speed: self.speed,
             twin: self.twin.as_ref().map(|t| TwinCheckpoint { with: t.with, now: t.sim.snapshot() }),
             monitor: self.monitor.clone(),
+            armed: self.armed.clone(),
         }
     }
 
@@ -516,9 +538,14 @@ impl Runner {
             pending: Pending::default(),
             twin: None,
             monitor: None,
+            armed: Vec::new(),
         };
         runner.restart();
         runner.monitor = c.monitor.clone();
+        for (when, fault) in &c.armed {
+            when.validate().and_then(|()| fault.validate()).map_err(|e| format!("armed: {e}"))?;
+        }
+        runner.armed = c.armed.clone();
         if let Some(t) = &c.twin {
             if t.now.state.sample != c.now.state.sample {
                 return Err("the twin's sample is not the run's".into());
@@ -733,6 +760,7 @@ impl Runner {
             stopped: self.sim.stopped().cloned(),
             faults: self.sim.faults().active.clone(),
             task: self.monitor.as_ref().map(|m| m.sheet().clone()),
+            armed: self.armed.iter().map(|(w, f)| format!("{} {}", f.label(), w.label())).collect(),
             twin: self.twin.as_ref().map(Twin::status),
         }
     }

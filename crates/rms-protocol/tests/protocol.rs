@@ -497,3 +497,34 @@ fn every_bundled_task_reads_and_its_reference_flight_passes() {
         assert_eq!(sheet.state, rms_core::task::State::Passed, "{name}");
     }
 }
+
+#[test]
+fn an_armed_fault_comes_when_its_condition_is_first_met() {
+    let mut r = runner();
+    let when = rms_protocol::Trigger::JointAbove { joint: 2, angle: -0.62 };
+    assert!(
+        r.handle(Command::FaultWhen { when, fault: rms_core::Fault::TachFailed { joint: 0 } }).is_empty()
+    );
+    assert_eq!(r.status().armed.len(), 1);
+    let mut crossed = None;
+    for _ in 0..3000 {
+        r.handle(Command::Step { samples: 1 });
+        let s = *r.simulation().telemetry();
+        if crossed.is_none() && s.ql[2] > -0.62 {
+            crossed = Some(s.t);
+        }
+        if !r.status().faults.is_empty() {
+            break;
+        }
+    }
+    let t = r.status().t;
+    let crossed = crossed.expect("joint 3 passed -0.62 rad");
+    assert!(t - crossed < 0.02, "armed at the crossing ({crossed} s), in force by {t} s");
+    assert_eq!(r.status().faults, [rms_core::Fault::TachFailed { joint: 0 }]);
+    assert!(r.status().armed.is_empty(), "it fires once");
+    let bad = r.handle(Command::FaultWhen {
+        when: rms_protocol::Trigger::JointBelow { joint: 5, angle: 0.0 },
+        fault: rms_core::Fault::TachFailed { joint: 0 },
+    });
+    assert!(matches!(bad.as_slice(), [Reply::Error { .. }]));
+}

@@ -5,6 +5,7 @@
 pub mod controller;
 pub mod debrief;
 pub mod hand;
+pub mod instructor;
 pub mod plots;
 pub mod readouts;
 pub mod run;
