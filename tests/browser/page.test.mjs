@@ -464,3 +464,59 @@ test(`reliability: random operator input at 10× for ${RELIABILITY_WALL_S} s of 
   assert.deepEqual(consoleErrors, []);
   await page.screenshot({ path: path.join(artifacts, 'after-reliability.png') });
 });
+
+// Training: a task opened by its link and flown with the keys to its debrief; a link with
+// faults opens a run that has them; a bad link is named in the page and the run goes on.
+test('a task opened by its URL, flown with key presses, reaches its debrief', async () => {
+  await page.goto(`${url}?task=fast`);
+  const s0 = await until('the fast task loaded', (s) => s.status && s.status.scenario === 'fast' && s.task, 60000);
+  assert.equal(s0.task.state, 'flying');
+  assert.equal(s0.status.settings.payload, false);
+  await page.mouse.click(1000, 600);
+  // Full stick in −x, released short of the target (x = 10.469 m ± 10 cm), then taps to
+  // bring it in, as a trainee would.
+  await page.keyboard.down('a');
+  await until('close to the target', (s) => s.telemetry && s.telemetry.pose[1] < 10.75, 60000);
+  await page.keyboard.up('a');
+  let s = await status();
+  for (let i = 0; i < 60 && s.task.state === 'flying'; i++) {
+    await sleep(800);
+    s = await status();
+    const x = s.telemetry.pose[1];
+    const key = x > 10.53 ? 'a' : x < 10.41 ? 'd' : null;
+    if (key && s.task.state === 'flying') {
+      await page.keyboard.down(key);
+      await sleep(120);
+      await page.keyboard.up(key);
+    }
+  }
+  const done = await until('the task ended', (s) => s.task && s.task.state !== 'flying', 60000);
+  assert.equal(done.task.state, 'passed', JSON.stringify(done.task));
+  const d = await until('the debrief open', (s) => s.task.debrief && s.rects.debrief, 20000);
+  console.log(`training: the fast task flown with the keys: ${d.task.state} in ${d.task.elapsed_s.toFixed(1)} s, ` +
+    `score ${d.task.score.toFixed(1)} (${d.task.grade})`);
+  await page.screenshot({ path: path.join(artifacts, 'debrief.png') });
+  assert.deepEqual(d.errors, [], 'no message was refused');
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('a link with faults opens a run that has them; a bad link is named and changes nothing', async () => {
+  const faults = encodeURIComponent(JSON.stringify([{ at: 0.5, fault: { kind: 'drive_lost', joint: 1 } },
+    { fault: { kind: 'latency', seconds: 1.5 } }]));
+  await page.goto(`${url}?scenario=fig23&controller=rms&faults=${faults}`);
+  const s = await until('fig23 with its faults', (s) => s.status && s.status.scenario === 'fig23' &&
+    s.status.faults.length === 2 && s.status.t > 1, 60000);
+  assert.equal(s.status.settings.controller, 'rms');
+  assert.deepEqual(s.status.faults.map((f) => f.kind).sort(), ['drive_lost', 'latency']);
+  assert.equal(s.telemetry.tau[1], 0, "joint 2's drive is lost");
+  await click('copy_link');
+  const shared = await until('the page made its link', (s) => s.link, 10000);
+  assert.ok(shared.link.includes('scenario=fig23') && shared.link.includes('faults='), shared.link);
+  assert.ok((await page.evaluate(() => location.search)).includes('faults='), 'the address bar has it');
+  await page.goto(`${url}?task=nope`);
+  const bad = await until('the bad link named', (s) => s.status && s.link_error, 60000);
+  assert.ok(bad.link_error.includes('no such task'), bad.link_error);
+  const later = await until('the default run going on', (s) => s.status.t > bad.status.t + 0.5, 20000);
+  assert.equal(later.status.scenario, 'fig13');
+  assert.deepEqual(consoleErrors, []);
+});

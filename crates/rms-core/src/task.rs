@@ -362,7 +362,7 @@ impl Monitor {
                 torque_limit_s: 0.0,
                 rate_limit_s: 0.0,
                 keep_out_s: 0.0,
-                final_error: f64::INFINITY,
+                final_error: 0.0,
                 inputs: 0,
                 multi_axis: 0.0,
                 roughness: 0.0,

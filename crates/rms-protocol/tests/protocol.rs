@@ -454,6 +454,11 @@ fn a_task_is_scored_on_every_sample_as_rmsim_task_scores_its_flight_and_pauses_a
     let mut r = runner();
     assert!(r.handle(Command::Task { task: Box::new(task.clone()) }).is_empty());
     assert_eq!(r.status().scenario, "fast");
+    // Its status reads back before any sample too (no non-finite number in the sheet).
+    let batch = r.batch();
+    assert_eq!(parse_reply(&to_json(&batch)).unwrap(), batch);
+    let checkpoint = Reply::Checkpoint { checkpoint: Box::new(r.checkpoint()) };
+    assert_eq!(parse_reply(&to_json(&checkpoint)).unwrap(), checkpoint);
     r.handle(Command::Run);
     let go =
         OperatorCommand { mode: CommandMode::Cartesian, rates: [0.0, -0.3, 0.0], profile: Profile::Step };
