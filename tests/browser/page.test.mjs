@@ -520,3 +520,33 @@ test('a link with faults opens a run that has them; a bad link is named and chan
   assert.equal(later.status.scenario, 'fig13');
   assert.deepEqual(consoleErrors, []);
 });
+
+// What a trainee's browser loads, and how soon the page draws (printed for the README,
+// not asserted beyond sanity): every file's size as served (uncompressed here) and
+// gzipped (as a server that compresses sends it), and the time from navigation to the
+// first frame that laid out the controls.
+test('the page load: transferred size and time to the first drawn frame (measured, printed)', async () => {
+  const zlib = await import('node:zlib');
+  const files = [];
+  const listener = async (response) => {
+    try {
+      const body = await response.body();
+      files.push({ url: response.url(), raw: body.length, gzip: zlib.gzipSync(body, { level: 9 }).length });
+    } catch { /* a response without a body */ }
+  };
+  page.on('response', listener);
+  const t0 = Date.now();
+  await page.goto(url);
+  await until('the first frame drawn', (s) => s.rects && s.rects.scenario, 60000);
+  const firstFrame = (Date.now() - t0) / 1000;
+  await sleep(2000);
+  page.off('response', listener);
+  const raw = files.reduce((a, f) => a + f.raw, 0);
+  const gz = files.reduce((a, f) => a + f.gzip, 0);
+  const app = files.find((f) => /rms-app-.*_bg\.wasm$/.test(f.url));
+  console.log(`page load: ${files.length} files, ${(raw / 1e6).toFixed(2)} MB as served, ${(gz / 1e6).toFixed(2)} MB gzipped ` +
+    `(the app's wasm ${(app.raw / 1e6).toFixed(2)} MB, ${(app.gzip / 1e6).toFixed(2)} MB gzipped); first frame drawn ` +
+    `${firstFrame.toFixed(1)} s after navigation (loopback, headless Chromium, software rendering)`);
+  assert.ok(app.raw < 9e6, `the app's wasm is size-optimized: ${app.raw} bytes`);
+  assert.deepEqual(consoleErrors, []);
+});
