@@ -27,8 +27,15 @@ fn arm_view(c: &mut Criterion) {
     let size = [480.0f32, 360.0];
     let (min, max) = Pose::new(&params, t.ql).bounds(true);
     let camera = Camera::fit(min, max, size);
-    let input =
-        Input { telemetry: &t, payload: true, trail: &trail, trail_seconds: 20.0, twin: None, task: None };
+    let input = Input {
+        telemetry: &t,
+        payload: true,
+        trail: &trail,
+        trail_seconds: 20.0,
+        twin: None,
+        task: None,
+        limited_view: None,
+    };
     let mut offscreen = Offscreen::new([480, 360], wgpu::TextureFormat::Rgba8Unorm).unwrap();
     eprintln!("adapter: {}", offscreen.adapter);
     c.bench_function("arm_view_scene_build", |b| b.iter(|| Scene::build(&params, &input, &camera, size)));

@@ -512,6 +512,12 @@ impl SimApp {
                 .as_ref()
                 .filter(|_| state.status.as_ref().is_some_and(|s| s.twin.is_some())),
             task: state.task.as_ref().map(|t| (t, state.sheet().map_or(0, |s| s.waypoints))),
+            limited_view: state.status.as_ref().and_then(|s| {
+                s.faults.iter().rev().find_map(|f| match f {
+                    rms_core::Fault::LimitedView { radius } => Some(*radius),
+                    _ => None,
+                })
+            }),
         });
         let probes = self.view.show(ui, &state.params, &state.scenario, input);
         if let Some(r) = probes.rect {

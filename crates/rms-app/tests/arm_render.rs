@@ -48,7 +48,15 @@ impl Picture {
         let pose = Pose::new(&params, t.ql);
         let (min, max) = pose.bounds(payload);
         let camera = Camera::fit(min, max, SIZE_F);
-        let input = Input { telemetry: t, payload, trail: &[], trail_seconds: 20.0, twin, task: None };
+        let input = Input {
+            telemetry: t,
+            payload,
+            trail: &[],
+            trail_seconds: 20.0,
+            twin,
+            task: None,
+            limited_view: None,
+        };
         let scene = Scene::build(&params, &input, &camera, SIZE_F);
         let mut off = Offscreen::new(SIZE, format).expect("an off-screen wgpu device");
         let pixels = off.render(&scene, &camera).expect("rendered");

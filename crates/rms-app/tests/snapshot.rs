@@ -19,3 +19,32 @@ fn the_whole_ui_with_the_arm_view() {
     assert!(h.state().status_json().contains("\"arm_payload\""), "the view drew the payload");
     h.snapshot("ui_with_arm_view");
 }
+
+#[test]
+fn a_limited_view_shows_only_a_window_that_follows_the_end_effector() {
+    let mut h = Harness::builder().with_size([1400.0, 900.0]).wgpu().build_eframe(|cc| {
+        SimApp::new(Box::new(LockstepLink::new(1.0 / 60.0))).with_wgpu(cc.wgpu_render_state.as_ref())
+    });
+    h.run_steps(30);
+    let rect = |h: &Harness<'_, SimApp>, name: &str| -> Option<Vec<f32>> {
+        let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+        serde_json::from_value(v["rects"][name].clone()).ok()
+    };
+    let view = rect(&h, "arm_view").unwrap();
+    let inside = |p: &[f32]| {
+        p[0] >= view[0] && p[0] <= view[0] + view[2] && p[1] >= view[1] && p[1] <= view[1] + view[3]
+    };
+    assert!(inside(&rect(&h, "arm_joint1").unwrap()), "the whole arm is in view");
+    h.state_mut().send_fault(rms_app::share::LinkFault {
+        at: None,
+        fault: rms_core::Fault::LimitedView { radius: 2.0 },
+    });
+    h.run_steps(30);
+    assert!(!inside(&rect(&h, "arm_joint1").unwrap()), "the shoulder, 13 m away, is out of the window");
+    let ee = rect(&h, "arm_joint4").unwrap();
+    let centre = [view[0] + view[2] / 2.0, view[1] + view[3] / 2.0];
+    assert!(
+        (ee[0] - centre[0]).abs() < 2.0 && (ee[1] - centre[1]).abs() < 2.0,
+        "the window follows the end effector: {ee:?} {centre:?}"
+    );
+}

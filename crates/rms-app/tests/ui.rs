@@ -318,12 +318,16 @@ fn a_task_from_the_menu_flown_with_the_keys_passes_and_opens_its_debrief() {
 fn the_instructor_injects_a_fault_now_and_arms_one_for_a_joint_angle() {
     // Tall enough for the whole panel to be on screen.
     let app = SimApp::new(Box::new(ThreadLink::spawn(None)));
-    let mut h = Harness::builder().with_size([1400.0, 1200.0]).build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    let mut h = Harness::builder()
+        .with_size([1400.0, 1200.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13" && s.t > 0.2));
     h.get_by_label("Instructor: faults").click();
     h.run_steps(3);
     h.get_by_label("Inject").click();
-    wait(&mut h, "joint 3's drive lost", |a| a.status().unwrap().faults == [rms_core::Fault::DriveLost { joint: 2 }]);
+    wait(&mut h, "joint 3's drive lost", |a| {
+        a.status().unwrap().faults == [rms_core::Fault::DriveLost { joint: 2 }]
+    });
     wait(&mut h, "no torque on joint 3", |a| a.latest().is_some_and(|t| t.tau[2] == 0.0));
     assert!(h.query_by_label_contains("in force: joint 3 drive lost").is_some());
     h.get_by_label("joint above").click();

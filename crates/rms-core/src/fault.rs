@@ -8,7 +8,8 @@
 //!   (the controller keeps the nominal one);
 //! - the sensors: a tachometer reading zero, an encoder reading with a bias;
 //! - the input: a hand-controller axis stuck, or noisy; a command latency (as from a
-//!   ground station).
+//!   ground station);
+//! - the view: only a camera window that follows the end effector (the page's).
 
 use crate::range::Range;
 use serde::{Deserialize, Serialize};
@@ -75,6 +76,12 @@ pub enum Fault {
         /// Delay in s, in `[0, 10]`.
         seconds: f64,
     },
+    /// A training condition of the view, not of the arm: the page shows only a camera
+    /// window `radius` m around the end effector, following it.
+    LimitedView {
+        /// Half-width of the window, m, in `[0.5, 20]`.
+        radius: f64,
+    },
 }
 
 impl Fault {
@@ -108,6 +115,7 @@ impl Fault {
                 check(Range::new(0.0, 1.0, ""), "amplitude", amplitude)
             }
             Fault::Latency { seconds } => check(Range::new(0.0, 10.0, "s"), "seconds", seconds),
+            Fault::LimitedView { radius } => check(Range::new(0.5, 20.0, "m"), "radius", radius),
         }
     }
 
@@ -127,6 +135,7 @@ impl Fault {
                 format!("hand-controller axis {} noisy (±{amplitude})", axis + 1)
             }
             Fault::Latency { seconds } => format!("command latency {seconds} s"),
+            Fault::LimitedView { radius } => format!("limited view (±{radius} m around the end effector)"),
         }
     }
 }
@@ -193,6 +202,8 @@ impl Faults {
                 Fault::AxisStuck { axis, rate } => e.stuck[axis] = Some(rate),
                 Fault::AxisNoise { axis, amplitude } => e.noise[axis] = amplitude,
                 Fault::Latency { seconds } => e.latency = seconds,
+                // The page's business: the arm is not touched.
+                Fault::LimitedView { .. } => {}
             }
         }
         e

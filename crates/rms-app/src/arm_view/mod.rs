@@ -100,8 +100,13 @@ impl ArmView {
         let (t, payload) = (input.telemetry, input.payload);
         let pose = Pose::new(params, t.ql);
         let key = (payload, scenario.to_string());
-        // `fitted` is set together with the camera: none yet means no camera yet.
-        if response.double_clicked() || self.fitted.as_ref() != Some(&key) {
+        if let Some(r) = input.limited_view {
+            // A training condition: only a window around the end effector, following it.
+            let ee = pose.joints[3];
+            self.camera = Some(Camera::fit([ee[0] - r, ee[1] - r], [ee[0] + r, ee[1] + r], size));
+            self.fitted = None;
+        } else if response.double_clicked() || self.fitted.as_ref() != Some(&key) {
+            // `fitted` is set together with the camera: none yet means no camera yet.
             let (min, max) = pose.bounds(payload);
             self.camera = Some(Camera::fit(min, max, size));
             self.fitted = Some(key);
@@ -109,7 +114,7 @@ impl ArmView {
         let camera = self.camera.as_mut().expect("set above");
         // A drag moves the picture with the pointer from where the button went down (the
         // movement before egui calls it a drag included).
-        if response.drag_started() {
+        if input.limited_view.is_none() && response.drag_started() {
             let origin = ui.input(|i| i.pointer.press_origin());
             self.drag = origin.map(|o| (camera.centre, o));
         }
@@ -123,7 +128,7 @@ impl ArmView {
         if response.drag_stopped() {
             self.drag = None;
         }
-        if response.hovered() {
+        if input.limited_view.is_none() && response.hovered() {
             let (scroll, zoom, pointer) =
                 ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta(), i.pointer.hover_pos()));
             let factor = f64::from(zoom) * (f64::from(scroll) * 0.003).exp();

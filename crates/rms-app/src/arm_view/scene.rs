@@ -243,6 +243,9 @@ pub struct Input<'a> {
     pub twin: Option<&'a Telemetry>,
     /// A training task's goal and keep-out zones, and the waypoints passed so far.
     pub task: Option<(&'a rms_core::task::Task, usize)>,
+    /// A limited view (a training condition): the half-width in m of the camera window
+    /// that follows the end effector.
+    pub limited_view: Option<f64>,
 }
 
 /// The shapes of one frame, by kind, in drawing order: the grid (with the background),

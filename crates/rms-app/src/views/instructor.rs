@@ -20,7 +20,7 @@ pub enum InstructorAction {
 }
 
 /// The kinds of fault the panel offers: label, what the index is, what the value is.
-const KINDS: [(&str, &str, &str); 9] = [
+const KINDS: [(&str, &str, &str); 10] = [
     ("drive lost", "joint", ""),
     ("torque limit reduced", "joint", "fraction"),
     ("tachometer failed", "joint", ""),
@@ -30,6 +30,7 @@ const KINDS: [(&str, &str, &str); 9] = [
     ("hand-controller axis stuck", "axis", "rate"),
     ("hand-controller axis noisy", "axis", "amplitude"),
     ("command latency", "", "seconds"),
+    ("limited view", "", "radius, m"),
 ];
 
 /// When the fault comes.
@@ -81,7 +82,8 @@ impl InstructorView {
             5 => Fault::PayloadMass { factor: v },
             6 => Fault::AxisStuck { axis: i, rate: v },
             7 => Fault::AxisNoise { axis: i, amplitude: v },
-            _ => Fault::Latency { seconds: v },
+            8 => Fault::Latency { seconds: v },
+            _ => Fault::LimitedView { radius: v },
         }
     }
 
