@@ -42,6 +42,8 @@ before(async () => {
       '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
   });
   page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  // The tour was seen (a test of its own checks the first visit's).
+  await page.addInitScript(() => localStorage.setItem('rms-tour-done', '1'));
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
   await page.goto(url);
@@ -549,4 +551,28 @@ test('the page load: transferred size and time to the first drawn frame (measure
     `${firstFrame.toFixed(1)} s after navigation (loopback, headless Chromium, software rendering)`);
   assert.ok(app.raw < 9e6, `the app's wasm is size-optimized: ${app.raw} bytes`);
   assert.deepEqual(consoleErrors, []);
+});
+
+test('the first visit opens the tour; skipped, it stays closed on the next visit', async () => {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 900 } });
+  const main = page;
+  page = await context.newPage();
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  try {
+    await page.goto(url);
+    await until('the tour open', (s) => s.tour && s.rects.tour_skip, 60000);
+    await click('tour_next');
+    await until('its second page', (s) => s.tour && s.rects.tour_next, 10000);
+    await click('tour_skip');
+    await until('the tour closed', (s) => s.tour === false, 10000);
+    await page.reload();
+    const s = await until('the page again', (s) => s.status && s.status.t > 0.5, 60000);
+    assert.equal(s.tour, false, 'remembered in local storage');
+    await click('help');
+    await until('Help replays it', (s) => s.tour, 10000);
+    assert.deepEqual(consoleErrors, []);
+  } finally {
+    page = main;
+    await context.close();
+  }
 });

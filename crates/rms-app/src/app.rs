@@ -72,6 +72,8 @@ pub struct SimApp {
     /// The training task's heads-up line and debrief.
     debrief: Debrief,
     instructor: InstructorView,
+    /// The first visit's tour (the platform layer opens it and remembers it was seen).
+    pub tour: crate::views::tour::Tour,
     /// Every fault sent to this run (by its link or the instructor), with its time: what a
     /// shared link carries.
     faults_sent: Vec<crate::share::LinkFault>,
@@ -124,6 +126,7 @@ impl SimApp {
             pool: None,
             debrief: Debrief::default(),
             instructor: InstructorView::default(),
+            tour: Default::default(),
             faults_sent: Vec::new(),
             wants_link: None,
         };
@@ -244,10 +247,11 @@ impl SimApp {
             )
         });
         let extra = format!(
-            "\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{},\"link\":{},\"link_error\":{}",
+            "\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{},\"link\":{},\"link_error\":{},\"tour\":{}",
             self.debrief.attempts.len(),
             rms_protocol::to_json(&self.state.shared),
             rms_protocol::to_json(&self.state.link_error),
+            self.tour.is_open(),
         );
         self.state.status_json(&self.probes, &whatif, &extra)
     }
@@ -483,6 +487,7 @@ impl SimApp {
             match a {
                 RunAction::LoadScenario(name) => self.load_scenario(name),
                 RunAction::LoadTask(name) => self.load_task(name),
+                RunAction::Help => self.tour.open(),
                 RunAction::CopyLink => {
                     let q = self.share_query();
                     self.state.shared = Some(q.clone());
@@ -631,6 +636,7 @@ impl SimApp {
             self.sweep_action(a);
         }
         self.debrief.update(&self.state, &mut self.link);
+        self.tour.show(ui.ctx(), &mut self.probes);
         let (action, download) = self.debrief.show(ui.ctx(), &self.state, &mut self.probes);
         self.downloads.extend(download);
         if let Some(DebriefAction::FlyAgain(name)) = action {

@@ -102,6 +102,8 @@ fn download(name: &str, text: &str) {
 
 /// Where the best attempt per task is kept in the browser's local storage.
 const BEST_KEY: &str = "rms-training-best";
+/// Set in the browser's local storage once the tour was seen.
+const TOUR_KEY: &str = "rms-tour-done";
 
 fn local_storage() -> Option<web_sys::Storage> {
     web_sys::window()?.local_storage().ok().flatten()
@@ -146,6 +148,11 @@ impl eframe::App for WebApp {
         }
         if let Some(q) = self.app.wants_link.take() {
             share(&q);
+        }
+        if std::mem::take(&mut self.app.tour.done_changed)
+            && let Some(storage) = local_storage()
+        {
+            let _ = storage.set_item(TOUR_KEY, "1");
         }
         let debrief = self.app.debrief();
         if std::mem::take(&mut debrief.best_changed)
@@ -206,6 +213,10 @@ pub fn start() {
                         && let Ok(best) = serde_json::from_str(&text)
                     {
                         app.debrief().best = best;
+                    }
+                    // The first visit: the tour.
+                    if local_storage().is_none_or(|s| s.get_item(TOUR_KEY).ok().flatten().is_none()) {
+                        app.tour.open();
                     }
                     // A link opens its setup (`?task=berth`, `?scenario=fig13&controller=rms`, …).
                     let query =

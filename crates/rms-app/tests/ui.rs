@@ -337,3 +337,20 @@ fn the_instructor_injects_a_fault_now_and_arms_one_for_a_joint_angle() {
     h.get_by_label("Clear all faults").click();
     wait(&mut h, "cleared", |a| a.status().unwrap().faults.is_empty());
 }
+
+#[test]
+fn help_replays_the_tour_page_by_page() {
+    let mut h = harness();
+    wait(&mut h, "running", |a| a.status().is_some());
+    assert!(!h.state().tour.is_open(), "natively no first-visit tour");
+    h.get_by_label("Help").click();
+    h.run_steps(4);
+    assert!(h.state().tour.is_open());
+    for _ in 0..4 {
+        h.get_by_label("Next").click();
+        h.run_steps(4);
+    }
+    h.get_by_label("Start flying").click();
+    h.run_steps(2);
+    assert!(!h.state().tour.is_open() && h.state().tour.done_changed);
+}

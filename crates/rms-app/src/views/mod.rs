@@ -10,3 +10,4 @@ pub mod plots;
 pub mod readouts;
 pub mod run;
 pub mod sweep;
+pub mod tour;

@@ -16,6 +16,8 @@ pub enum RunAction {
     LoadTask(&'static str),
     /// Make a link to this setup (the page copies it).
     CopyLink,
+    /// Show the tour again.
+    Help,
     /// Load this replay file's text.
     LoadReplay(String),
     /// Open the platform's file picker for a replay (the page).
@@ -68,7 +70,14 @@ impl RunView {
         probes: &mut Probes,
     ) -> Vec<RunAction> {
         let mut actions = Vec::new();
-        ui.heading("Run");
+        ui.horizontal(|ui| {
+            ui.heading("Run");
+            let help = ui.button("Help").on_hover_text("The short tour of the page");
+            probes.mark("help", &help);
+            if help.clicked() {
+                actions.push(RunAction::Help);
+            }
+        });
         // The run's own title; once the user changed its settings it no longer is the
         // scenario's case, and says so.
         let title = if state.modified() {
