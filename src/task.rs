@@ -15,8 +15,9 @@ pub fn flight(task: &Task, params: &Params, events: Vec<Event>, end: f64) -> Res
     Ok(Replay { format: Replay::FORMAT.to_string(), scenario: task.name.clone(), start, events, end })
 }
 
-/// Scores `flight` on `task`: the flight must start where the task does; its operator
-/// events are flown, the task's faults come as the task schedules them.
+/// Scores `flight` on `task`: the flight must start where the task does; its events are
+/// flown (the operator's, settings, an instructor's faults), but the task's own faults come
+/// as the task schedules them, not from the recording (which holds them too).
 pub fn score(task: &Task, params: &Params, flight: &Replay) -> Result<Sheet, String> {
     flight.validate()?;
     let sim = task.start(params)?;
@@ -29,8 +30,13 @@ pub fn score(task: &Task, params: &Params, flight: &Replay) -> Result<Sheet, Str
             flight.scenario, task.name
         ));
     }
-    let events: Vec<Event> =
-        flight.events.iter().copied().filter(|e| matches!(e.action, Action::Operator { .. })).collect();
+    let own = |f: &rms_core::Fault| task.faults.iter().any(|t| t.fault == *f);
+    let events: Vec<Event> = flight
+        .events
+        .iter()
+        .copied()
+        .filter(|e| !matches!(&e.action, Action::Fault { fault } if own(fault)))
+        .collect();
     score_flight(task, params, sim, &events)
 }
 

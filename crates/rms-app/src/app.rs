@@ -338,8 +338,9 @@ impl SimApp {
                 self.controller.restart(s);
             }
         }
+        // A link's fault without a time is there from the start.
         for f in link.faults {
-            self.send_fault(f);
+            self.send_fault(crate::share::LinkFault { at: Some(f.at.unwrap_or(0.0)), ..f });
         }
     }
 

@@ -386,8 +386,11 @@ mod web {
                 w.terminate();
             }
             self.shared = Rc::default();
+            // What the old worker never took is the caller's to send again (the recovery
+            // resends what was not acknowledged): a new worker starts with nothing queued.
+            self.outbox.clear();
             if self.pool {
-                self.outbox.insert(0, rms_protocol::POOL_MODE.to_string());
+                self.outbox.push(rms_protocol::POOL_MODE.to_string());
             }
             match spawn_worker(&self.shared, &self.wake) {
                 Ok(w) => self.worker = Some(w),

@@ -15,6 +15,8 @@ use std::collections::VecDeque;
 const CHECKPOINT_EVERY: f64 = 1.0;
 /// Wall seconds of silence after which a worker is taken for dead.
 const SILENCE: f64 = 5.0;
+/// Wall seconds a new worker has to load and answer (its WebAssembly is compiled first).
+const STARTUP: f64 = 30.0;
 /// The same while a command that may take long is outstanding (an export replays the
 /// whole run; a restore or a long step steps many samples).
 const SILENCE_BUSY: f64 = 60.0;
@@ -57,6 +59,9 @@ pub struct Recovering {
     heard: f64,
     /// Wall time of the latest checkpoint request, s.
     asked: f64,
+    /// Until when a worker just started is not taken for dead, s (none: set on the first
+    /// tick).
+    starting_until: Option<f64>,
     recoveries: Vec<(f64, Recovery)>,
     gave_up: Option<String>,
 }
@@ -74,6 +79,7 @@ impl Recovering {
             ticked: None,
             heard: 0.0,
             asked: 0.0,
+            starting_until: None,
             recoveries: Vec::new(),
             gave_up: None,
         };
@@ -94,10 +100,12 @@ impl Recovering {
         if self.gave_up.is_some() {
             return;
         }
+        // A worker that has not said a word yet may still be loading.
+        let starting = *self.starting_until.get_or_insert(now + STARTUP);
         let silence = if self.unacked.iter().any(slow) { SILENCE_BUSY } else { SILENCE };
         if let Some(reason) = self.inner.failure() {
             self.recover(reason);
-        } else if now - self.heard > silence {
+        } else if now - self.heard > silence && now > starting {
             self.recover(format!("the simulation worker did not answer for {:.0} s", now - self.heard));
         } else if now - self.asked >= CHECKPOINT_EVERY && !self.unacked.contains(&Command::Checkpoint) {
             self.send(&Command::Checkpoint);
@@ -125,6 +133,7 @@ impl Recovering {
         }
         self.inner.restart();
         self.heard = self.now;
+        self.starting_until = Some(self.now + STARTUP);
         let unacked = std::mem::take(&mut self.unacked);
         let resend: Vec<Command> = unacked
             .into_iter()
@@ -154,6 +163,8 @@ impl Recovering {
     fn take(&mut self, replies: Vec<Reply>) -> Vec<Reply> {
         if !replies.is_empty() {
             self.heard = self.now;
+            // It has started.
+            self.starting_until = Some(f64::NEG_INFINITY);
         }
         let mut out = Vec::with_capacity(replies.len());
         let mut last_error = None;
@@ -243,6 +254,7 @@ impl SimLink for Recovering {
         self.recoveries.clear();
         self.gave_up = None;
         self.heard = self.now;
+        self.starting_until = Some(self.now + STARTUP);
         self.send(&Command::Checkpoint);
     }
 

@@ -113,8 +113,15 @@ pub fn query(link: &Link) -> String {
     if let Some(s) = &link.scenario {
         q.append_pair("scenario", s);
     }
-    if let Some(c) = link.controller {
-        q.append_pair("controller", if c == ControllerKind::Rms { "rms" } else { "modified" });
+    match link.controller {
+        Some(ControllerKind::Rms) => {
+            q.append_pair("controller", "rms");
+        }
+        Some(ControllerKind::Modified) => {
+            q.append_pair("controller", "modified");
+        }
+        // No controller (a coasting arm) is no link's choice: the scenario's own stands.
+        Some(ControllerKind::Off) | None => {}
     }
     if let Some(g) = link.gains {
         let named = GainSet::ALL.into_iter().find(|s| s.gains() == g);

@@ -15,6 +15,9 @@ pub type Spawner = Box<dyn Fn() -> Box<dyn SimLink>>;
 const CHUNK: usize = 8;
 /// Chunks in flight per worker.
 const IN_FLIGHT: usize = 2;
+/// Worker failures after which a sweep gives up (a cell that kills its worker would
+/// otherwise be retried for ever).
+const MAX_FAILURES: usize = 4;
 
 /// The metric name of the weighted cost ([`rms_core::sweep::cost`], as `rmsim tune`
 /// minimizes it, against the scenario's own gains, no torque-limit time allowed).
@@ -54,6 +57,8 @@ pub struct SweepJob {
     pub pool: usize,
     /// Errors from the workers.
     pub errors: Vec<String>,
+    /// Workers that failed so far.
+    failures: usize,
 }
 
 impl SweepJob {
@@ -88,6 +93,7 @@ impl SweepJob {
             cancelled: false,
             pool,
             errors: Vec::new(),
+            failures: 0,
         };
         job.hand_out();
         Ok(job)
@@ -151,6 +157,16 @@ impl SweepJob {
         }
         for w in &mut self.workers {
             if let Some(failure) = w.link.failure() {
+                self.failures += 1;
+                if self.failures > MAX_FAILURES {
+                    self.errors.push(format!(
+                        "the sweep's workers failed {} times; the last: {failure}",
+                        self.failures
+                    ));
+                    w.chunks.clear();
+                    self.queue.clear();
+                    continue;
+                }
                 self.errors.push(format!("a sweep worker failed: {failure}; its cells go to another"));
                 for chunk in w.chunks.drain(..) {
                     self.queue.extend(chunk.into_iter().rev());
@@ -161,8 +177,11 @@ impl SweepJob {
             for reply in w.link.poll() {
                 match reply {
                     Reply::Cells { cells } => {
-                        if !w.chunks.is_empty() {
-                            w.chunks.remove(0);
+                        // The chunk these cells are of (replies come in order; this holds
+                        // whatever the order).
+                        let first = cells.first().map(|(k, _)| *k);
+                        if let Some(i) = w.chunks.iter().position(|c| first.is_some_and(|k| c.contains(&k))) {
+                            w.chunks.remove(i);
                         }
                         for (k, cell) in cells {
                             if let Some(slot) = self.cells.get_mut(k as usize) {

@@ -13,6 +13,13 @@ fn harness() -> Harness<'static, SimApp> {
     Harness::builder().with_size([1400.0, 900.0]).build_ui_state(|ui, app: &mut SimApp| app.show(ui), app)
 }
 
+/// The app with a pool of two simulation threads for its sweeps and tuning.
+fn harness_with_pool() -> Harness<'static, SimApp> {
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)))
+        .with_pool(Box::new(|| Box::new(ThreadLink::spawn(None))), 2);
+    Harness::builder().with_size([1400.0, 900.0]).build_ui_state(|ui, app: &mut SimApp| app.show(ui), app)
+}
+
 /// Steps frames until `done` holds (10 s of wall time at most).
 fn wait(h: &mut Harness<'static, SimApp>, what: &str, done: impl Fn(&SimApp) -> bool) {
     let start = Instant::now();
@@ -183,11 +190,7 @@ fn a_hand_flown_run_replays_its_input_and_is_measured_on_all_three_axes() {
 
 #[test]
 fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
-    let app = SimApp::new(Box::new(ThreadLink::spawn(None)))
-        .with_pool(Box::new(|| Box::new(ThreadLink::spawn(None))), 2);
-    let mut h = Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    let mut h = harness_with_pool();
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
     h.state_mut().set_tab(rms_app::app::Tab::Sweep);
     h.state_mut().sweep_form().set_axes(("kp_motor", 1.0, 4.0, 3, false), ("kp_link", 1.0, 9.0, 2, true));
@@ -226,11 +229,7 @@ fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
 
 #[test]
 fn tuning_in_the_page_finds_the_cores_gains_and_loads_them() {
-    let app = SimApp::new(Box::new(ThreadLink::spawn(None)))
-        .with_pool(Box::new(|| Box::new(ThreadLink::spawn(None))), 2);
-    let mut h = Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    let mut h = harness_with_pool();
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
     h.state_mut().set_tab(rms_app::app::Tab::Sweep);
     h.state_mut().sweep_form().set_tune_iterations(4);

@@ -15,16 +15,11 @@ ql1,ql2,ql3,qld1,qld2,qld3,qmdn1,qmdn2,qmdn3,tau1,tau2,tau3,\
 theta_dot_ref,x_dot_ref,y_dot_ref,qm1,qm2,qm3,qmd1,qmd2,qmd3,tau_demand1,tau_demand2,tau_demand3,\
 delta1,delta2,delta3,torque_sat1,torque_sat2,torque_sat3,cartesian_scale,joint_scale,singularity,near_singular,energy";
 
-/// One row (without newline) for a telemetry sample, in the order of [`HEADER`].
-pub fn row(s: &Telemetry) -> String {
-    let mut out = String::with_capacity(512);
-    let mut put = |v: f64| {
-        if !out.is_empty() {
-            out.push(',');
-        }
-        let _ = write!(out, "{v}");
-    };
-    put(s.t);
+/// The numbers of one sample, in the order of [`HEADER`] (flags as 0 or 1): what a row
+/// of the CSV holds, for bindings that hand out arrays.
+pub fn values(s: &Telemetry) -> Vec<f64> {
+    let mut out = Vec::with_capacity(45);
+    out.push(s.t);
     for group in [
         &s.pose,
         &s.pose_rate,
@@ -39,13 +34,28 @@ pub fn row(s: &Telemetry) -> String {
         &s.tau_demand,
         &s.gear_deflection,
     ] {
-        group.iter().for_each(|v| put(*v));
+        out.extend_from_slice(group);
     }
-    s.torque_saturated.iter().for_each(|b| put(f64::from(u8::from(*b))));
-    put(s.cartesian_scale);
-    put(s.joint_scale);
-    put(s.singularity);
-    put(f64::from(u8::from(s.near_singular)));
-    put(s.energy);
+    out.extend(s.torque_saturated.iter().map(|b| f64::from(u8::from(*b))));
+    out.extend([
+        s.cartesian_scale,
+        s.joint_scale,
+        s.singularity,
+        f64::from(u8::from(s.near_singular)),
+        s.energy,
+    ]);
+    out
+}
+
+/// One row (without newline) for a telemetry sample, in the order of [`HEADER`]: each
+/// number in the shortest form that reads back to the same bits.
+pub fn row(s: &Telemetry) -> String {
+    let mut out = String::with_capacity(512);
+    for (i, v) in values(s).into_iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        let _ = write!(out, "{v}");
+    }
     out
 }

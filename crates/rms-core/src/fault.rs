@@ -119,6 +119,20 @@ impl Fault {
         }
     }
 
+    /// What the fault acts on: its kind and its joint or axis (a second fault of the same
+    /// slot replaces the first).
+    pub fn slot(&self) -> (std::mem::Discriminant<Fault>, usize) {
+        let index = match *self {
+            Fault::DriveLost { joint }
+            | Fault::TorqueLimit { joint, .. }
+            | Fault::TachFailed { joint }
+            | Fault::EncoderBias { joint, .. } => joint,
+            Fault::AxisStuck { axis, .. } | Fault::AxisNoise { axis, .. } => axis,
+            _ => 0,
+        };
+        (std::mem::discriminant(self), index)
+    }
+
     /// A short description, e.g. `joint 2 drive lost`.
     pub fn label(&self) -> String {
         match *self {
@@ -207,6 +221,12 @@ impl Faults {
             }
         }
         e
+    }
+
+    /// Adds a fault; one of the same kind on the same joint or axis is replaced.
+    pub fn add(&mut self, fault: Fault) {
+        self.active.retain(|f| f.slot() != fault.slot());
+        self.active.push(fault);
     }
 
     /// Checks every fault (for a restored snapshot).

@@ -29,6 +29,12 @@ pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
 
+/// `√(x² + y²)` without undue overflow, bit-identical on every target.
+#[inline]
+pub fn hypot(x: f64, y: f64) -> f64 {
+    libm::hypot(x, y)
+}
+
 /// Natural logarithm, bit-identical on every target.
 #[inline]
 pub fn ln(x: f64) -> f64 {

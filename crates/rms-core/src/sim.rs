@@ -199,6 +199,10 @@ pub struct SimState {
     /// The faults in force (none in a snapshot of before they existed).
     #[serde(default)]
     pub faults: Faults,
+    /// When the latest command given through [`Simulation::set_operator_command`] takes
+    /// effect, s: a later one never takes effect before it.
+    #[serde(default)]
+    pub last_command: f64,
 }
 
 impl SimState {
@@ -422,6 +426,7 @@ impl Simulation {
             pending,
             stopped: None,
             faults: Faults::default(),
+            last_command: 0.0,
         };
         Self::from_parts(params, state)
     }
@@ -451,6 +456,10 @@ impl Simulation {
             return Err(input("loop state or desired angles not finite".into()));
         }
         state.faults.validate().map_err(input)?;
+        let now = state.sample as f64 * snapshot.params.numerics.sample_period;
+        crate::range::Range::new(0.0, now + 10.0, "s")
+            .check("last_command", state.last_command)
+            .map_err(|e| input(format!("{e} (a command's time, at most the longest latency ahead)")))?;
         let shaper = &state.shaper;
         shaper.command.validate().map_err(input)?;
         let rate = crate::range::Range::new(-OperatorCommand::MAX_RATE, OperatorCommand::MAX_RATE, "");
@@ -569,8 +578,17 @@ impl Simulation {
     /// Sets the hand-controller command from the next sample on (or, under a command
     /// latency, that much later).
     pub fn set_operator_command(&mut self, command: OperatorCommand) -> Result<(), SimError> {
-        let at = self.time() + self.derived.faults.latency;
-        self.schedule(Event { at, action: Action::Operator { command } })
+        // Under a latency, never before a command still on its way: a command given later
+        // takes effect later (a latency cleared meanwhile does not reorder them).
+        let at = (self.time() + self.derived.faults.latency).max(self.state.last_command);
+        self.schedule(Event { at, action: Action::Operator { command } })?;
+        self.state.last_command = at;
+        Ok(())
+    }
+
+    /// Drops the faults still to come (scheduled for a later time).
+    pub fn cancel_pending_faults(&mut self) {
+        self.state.pending.retain(|e| !matches!(e.action, Action::Fault { .. }));
     }
 
     /// Starts a fault from the next sample on.
@@ -603,13 +621,15 @@ impl Simulation {
                     }
                 }
                 if old.controller != settings.controller {
-                    self.state.loop_state = LoopState::at_rest(self.state.plant.qm);
-                    self.state.loop_state.trim = self.state.plant.qm - self.state.q_des * self.params.servo.n;
+                    // From what the controller reads (an encoder bias included).
+                    let qm = self.sensors().qm;
+                    self.state.loop_state = LoopState::at_rest(qm);
+                    self.state.loop_state.trim = qm - self.state.q_des * self.params.servo.n;
                 }
                 self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
             }
             Action::Fault { fault } => {
-                self.state.faults.active.push(*fault);
+                self.state.faults.add(*fault);
                 self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
             }
             Action::ClearFaults => {

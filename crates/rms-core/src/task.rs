@@ -6,6 +6,7 @@
 
 use crate::fault::Fault;
 use crate::kinematics::joint_positions;
+use crate::math::hypot;
 use crate::range::Range;
 use crate::{Action, CommandMode, Event, OperatorCommand, Params, Scenario, Simulation, Telemetry};
 use nalgebra::Vector3;
@@ -390,6 +391,12 @@ impl Monitor {
         &self.task
     }
 
+    /// Whether this monitor (restored from a checkpoint) watches `task` under `params`,
+    /// consistently: a monitor that came as a message is checked before it is used.
+    pub fn fits(&self, task: &Task, params: &Params) -> bool {
+        self.task == *task && self.params == *params && self.armed.len() == task.faults.len()
+    }
+
     /// The sheet so far (the score as if the flight ended now).
     pub fn sheet(&self) -> &Sheet {
         &self.sheet
@@ -408,7 +415,7 @@ impl Monitor {
             let q = Vector3::from(s.ql);
             let ee = joint_positions(&q, &self.params.arm.lengths)[2];
             let phi = s.ql[0] + s.ql[1] + s.ql[2];
-            let (c, sn) = (phi.cos(), phi.sin());
+            let (sn, c) = crate::math::sin_cos(phi);
             let d = self.params.payload.diameter;
             let centre = [ee[0] + 0.5 * d * c, ee[1] + 0.5 * d * sn];
             let (a, b) = (0.5 * d, 0.5 * self.params.payload.length);
@@ -437,12 +444,12 @@ impl Monitor {
         let p = [s.pose[1], s.pose[2]];
         let start = *self.start.get_or_insert(p);
         if let Some(last) = self.last {
-            self.sheet.path_m += (p[0] - last[0]).hypot(p[1] - last[1]);
+            self.sheet.path_m += hypot(p[0] - last[0], p[1] - last[1]);
         }
         self.last = Some(p);
         self.sheet.elapsed_s = s.t;
         self.sheet.straight_m = self.straight(start);
-        let dev = (s.pose[1] - s.pose_ref[1]).hypot(s.pose[2] - s.pose_ref[2]);
+        let dev = hypot(s.pose[1] - s.pose_ref[1], s.pose[2] - s.pose_ref[2]);
         self.sheet.peak_uncommanded_m = self.sheet.peak_uncommanded_m.max(dev);
         if s.torque_saturated.iter().any(|&b| b) {
             self.sheet.torque_limit_s += period;
@@ -501,12 +508,12 @@ impl Monitor {
 
     fn straight(&self, start: [f64; 2]) -> f64 {
         match &self.task.goal {
-            Goal::Pose { target, .. } => (target[1] - start[0]).hypot(target[2] - start[1]),
+            Goal::Pose { target, .. } => hypot(target[1] - start[0], target[2] - start[1]),
             Goal::Waypoints { points, .. } => {
                 let mut d = 0.0;
                 let mut at = start;
                 for p in points {
-                    d += (p[0] - at[0]).hypot(p[1] - at[1]);
+                    d += hypot(p[0] - at[0], p[1] - at[1]);
                     at = *p;
                 }
                 d
@@ -526,14 +533,14 @@ impl Monitor {
             }
             Goal::Pose { target, tolerance, hold } => {
                 let e = (0..3).map(|i| (s.pose[i] - target[i]).abs() / tolerance[i]).fold(0.0, f64::max);
-                let still =
-                    s.pose_rate[1].hypot(s.pose_rate[2]) < 0.01 && s.pose_rate[0].abs() < 0.1f64.to_radians();
+                let still = hypot(s.pose_rate[1], s.pose_rate[2]) < 0.01
+                    && s.pose_rate[0].abs() < 0.1f64.to_radians();
                 (e <= 1.0 && still, *hold, e)
             }
             Goal::Waypoints { points, radius } => {
                 let n = self.sheet.waypoints;
                 if let Some(p) = points.get(n) {
-                    let d = (s.pose[1] - p[0]).hypot(s.pose[2] - p[1]) / radius;
+                    let d = hypot(s.pose[1] - p[0], s.pose[2] - p[1]) / radius;
                     if d <= 1.0 {
                         self.sheet.waypoints += 1;
                     }
@@ -541,7 +548,7 @@ impl Monitor {
                 let done = self.sheet.waypoints == points.len();
                 let next = points
                     .get(self.sheet.waypoints)
-                    .map_or(0.0, |p| (s.pose[1] - p[0]).hypot(s.pose[2] - p[1]) / radius);
+                    .map_or(0.0, |p| hypot(s.pose[1] - p[0], s.pose[2] - p[1]) / radius);
                 (done, 0.0, next)
             }
         };

@@ -167,7 +167,8 @@ impl Spec {
 }
 
 /// Tunes as `spec` asks, running the scenarios with `evaluate` and calling `progress` after
-/// every evaluation (1 + 5 + at most 4 per iteration).
+/// every evaluation of the optimizer (its initial simplex's 5, then at most 4 per
+/// iteration; the start's own runs are not counted).
 pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Result<Tuned, String> {
     spec.validate()?;
     let start = spec.start;

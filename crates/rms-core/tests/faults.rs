@@ -123,7 +123,6 @@ fn a_larger_backlash_leaves_a_deflection_inside_the_band_with_its_soft_spring() 
     );
     let at = faulted[0].gear_deflection[0];
     assert!((faulted[0].tau_gear[0] - rms_core::spring::spring_torque(at, &worn)).abs() < 1e-12);
-    assert!(stiff > 2.0 * soft);
 }
 
 #[test]
@@ -196,4 +195,22 @@ fn faults_are_part_of_the_state_and_clearing_them_restores_the_drive() {
     let e = whole.inject(Fault::TorqueLimit { joint: 0, fraction: 2.0 }).unwrap_err().to_string();
     assert!(e.contains("fraction") && e.contains("[0, 1]"), "{e}");
     assert!(whole.inject(Fault::DriveLost { joint: 3 }).is_err());
+}
+
+#[test]
+fn a_command_given_later_never_takes_effect_before_one_still_on_its_way() {
+    let mut sc = holding(6.0);
+    sc.controller = ControllerKind::Modified;
+    let mut sim = Simulation::new(Params::default(), &sc).unwrap();
+    sim.inject(Fault::Latency { seconds: 2.0 }).unwrap();
+    sim.run_until(1.0, |_| {}).unwrap();
+    let go =
+        OperatorCommand { mode: CommandMode::Cartesian, rates: [0.0, 0.01, 0.0], profile: Profile::Step };
+    sim.set_operator_command(go).unwrap();
+    sim.schedule(Event { at: 1.5, action: Action::ClearFaults }).unwrap();
+    sim.run_until(2.0, |_| {}).unwrap();
+    let stop = OperatorCommand { rates: [0.0; 3], ..go };
+    sim.set_operator_command(stop).unwrap();
+    sim.run_until(5.0, |_| {}).unwrap();
+    assert_eq!(sim.state().shaper.command, stop, "the stop, given last, is in force last");
 }

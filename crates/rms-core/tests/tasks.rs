@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use rms_core::Params;
-use rms_core::task::{Goal, Monitor, State, Task, pilot, score_flight};
+use rms_core::task::{Goal, State, Task, pilot, score_flight};
 
 const NAMES: [&str; 6] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost"];
 
@@ -65,7 +65,6 @@ fn keep_out_flown_straight_fails_and_a_timed_out_flight_says_so() {
     let idle = score_flight(&t, &params, t.start(&params).unwrap(), &[]).unwrap();
     assert_eq!(idle.state, State::TimedOut);
     assert!((idle.elapsed_s - t.time_limit()).abs() < 0.01);
-    let _ = Monitor::new(&t, &params);
 }
 
 #[test]

@@ -37,19 +37,17 @@ impl Columns {
         Ok(Self { values })
     }
 
-    /// Appends one sample, as its CSV row reads.
+    /// Appends one sample: the numbers of its CSV row.
     pub fn push(&mut self, s: &Telemetry) -> Result<(), String> {
-        let row = csv::row(s);
-        let fields: Vec<&str> = row.split(',').collect();
-        if fields.len() != self.values.len() {
+        let values = csv::values(s);
+        if values.len() != self.values.len() {
             return Err(format!(
                 "a telemetry row has {} fields for {} columns",
-                fields.len(),
+                values.len(),
                 self.values.len()
             ));
         }
-        for (column, field) in self.values.iter_mut().zip(fields) {
-            let value = field.parse().map_err(|_| format!("telemetry field `{field}` is not a number"))?;
+        for (column, value) in self.values.iter_mut().zip(values) {
             column.try_reserve(1).map_err(|_| "no memory left for the telemetry".to_string())?;
             column.push(value);
         }

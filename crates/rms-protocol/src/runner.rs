@@ -24,6 +24,8 @@ const SPEED_WINDOW: f64 = 1.0;
 /// `until`): an hour of simulated time at the default period, a few seconds of work. A
 /// UI checkpoints every second or so, far more often than this needs.
 pub const MAX_RESTORE: u64 = 411_429;
+/// Most faults armed at once ([`Command::FaultWhen`]).
+pub const MAX_ARMED: usize = 32;
 /// Most cells one [`Command::Sweep`] may ask for: a pool worker answers within a second
 /// or so, so that progress shows and a cancel takes effect soon.
 pub const MAX_SWEEP_CELLS: usize = 64;
@@ -259,44 +261,55 @@ impl Runner {
         self.armed.clear();
     }
 
+    /// A new run from `sim`'s state, which starts it, from `origin`.
+    fn begin(&mut self, sim: Simulation, origin: Origin) {
+        self.start = sim.snapshot();
+        self.sim = sim;
+        self.origin = origin;
+        self.restart();
+    }
+
     /// Steps one sample, the twin with it; `false` once the run has stopped or its task
     /// has ended (passed, failed, timed out: the run pauses there).
     fn step_one(&mut self) -> bool {
-        match self.sim.step_sample() {
-            Ok(s) => {
-                let s = *s;
-                self.pending.push(s);
-                if let Some(m) = &mut self.monitor {
-                    m.observe(&s, self.sim.applied_events());
-                    for f in m.take_due() {
-                        let _ = self.sim.inject(f);
-                    }
-                }
-                let sim = &mut self.sim;
-                self.armed.retain(|(when, fault)| {
-                    let fire = when.holds(&s);
-                    if fire {
-                        let _ = sim.inject(*fault);
-                    }
-                    !fire
-                });
-            }
+        let s = match self.sim.step_sample() {
+            Ok(s) => *s,
             Err(reason) => {
                 if let Some(m) = &mut self.monitor {
                     m.stopped(&reason.to_string());
                 }
                 return false;
             }
-        }
-        if self.monitor.as_ref().is_some_and(|m| m.sheet().state != rms_core::task::State::Flying) {
-            self.running = false;
-            return false;
-        }
+        };
+        self.pending.push(s);
         if let Some(t) = &mut self.twin {
             // A stopped twin stays where it stopped; its last sample keeps the batches
             // lined up.
             let _ = t.sim.step_sample();
             t.pending.push(*t.sim.telemetry());
+        }
+        // Faults the task's regions and the armed conditions bring, into both runs.
+        let mut due = Vec::new();
+        if let Some(m) = &mut self.monitor {
+            m.observe(&s, self.sim.applied_events());
+            due.extend(m.take_due());
+        }
+        self.armed.retain(|(when, fault)| {
+            let fire = when.holds(&s);
+            if fire {
+                due.push(*fault);
+            }
+            !fire
+        });
+        for f in due {
+            let _ = self.sim.inject(f);
+            if let Some(t) = &mut self.twin {
+                let _ = t.sim.inject(f);
+            }
+        }
+        if self.monitor.as_ref().is_some_and(|m| m.sheet().state != rms_core::task::State::Flying) {
+            self.running = false;
+            return false;
         }
         true
     }
@@ -344,6 +357,14 @@ impl Runner {
                 Err(e) => vec![err(e)],
             },
             Command::Fault { fault, at } => {
+                if fault.is_none() {
+                    // Clear every fault: those in force, those still to come, those armed.
+                    self.sim.cancel_pending_faults();
+                    if let Some(t) = &mut self.twin {
+                        t.sim.cancel_pending_faults();
+                    }
+                    self.armed.clear();
+                }
                 let action = fault.map_or(Action::ClearFaults, |fault| Action::Fault { fault });
                 let at = at.unwrap_or(self.sim.time());
                 match self.sim.schedule(Event { at, action }) {
@@ -355,6 +376,9 @@ impl Runner {
                     }
                     Err(e) => vec![err(e)],
                 }
+            }
+            Command::FaultWhen { .. } if self.armed.len() >= MAX_ARMED => {
+                vec![err(format!("at most {MAX_ARMED} faults can be armed at once"))]
             }
             Command::FaultWhen { when, fault } => match when.validate().and_then(|()| fault.validate()) {
                 Ok(()) => {
@@ -381,20 +405,14 @@ impl Runner {
             }
             Command::Task { task } => match task.validate().and_then(|()| task.start(&self.params)) {
                 Ok(sim) => {
-                    self.start = sim.snapshot();
-                    self.sim = sim;
-                    self.origin = Origin::Task(task);
-                    self.restart();
+                    self.begin(sim, Origin::Task(task));
                     Vec::new()
                 }
                 Err(e) => vec![err(format!("task: {e}"))],
             },
             Command::Scenario { scenario } => match Simulation::new(self.params.clone(), &scenario) {
                 Ok(sim) => {
-                    self.start = sim.snapshot();
-                    self.sim = sim;
-                    self.origin = Origin::Scenario(scenario);
-                    self.restart();
+                    self.begin(sim, Origin::Scenario(scenario));
                     Vec::new()
                 }
                 Err(e) => vec![err(e)],
@@ -541,6 +559,12 @@ impl Runner {
             armed: Vec::new(),
         };
         runner.restart();
+        if let Some(m) = &c.monitor {
+            match &c.origin {
+                Origin::Task(t) if m.fits(t, &runner.params) => {}
+                _ => return Err("the task monitor is not the origin task's".into()),
+            }
+        }
         runner.monitor = c.monitor.clone();
         for (when, fault) in &c.armed {
             when.validate().and_then(|()| fault.validate()).map_err(|e| format!("armed: {e}"))?;
@@ -667,10 +691,7 @@ impl Runner {
     fn load_replay(&mut self, replay: &Replay) -> Result<(), String> {
         let sim = Self::replayed(replay)?;
         self.params = replay.start.params.clone();
-        self.start = sim.snapshot();
-        self.origin = Origin::Replay(Box::new(replay.clone()));
-        self.sim = sim;
-        self.restart();
+        self.begin(sim, Origin::Replay(Box::new(replay.clone())));
         Ok(())
     }
 

@@ -533,3 +533,31 @@ fn an_armed_fault_comes_when_its_condition_is_first_met() {
     });
     assert!(matches!(bad.as_slice(), [Reply::Error { .. }]));
 }
+
+#[test]
+fn a_checkpoints_task_monitor_must_be_its_origins_and_clearing_faults_clears_armed_and_scheduled_ones() {
+    let task =
+        rms_core::task::Task::from_json(include_str!("../../../assets/tasks/drive_lost.json")).unwrap();
+    let mut r = runner();
+    r.handle(Command::Task { task: Box::new(task) });
+    r.handle(Command::Step { samples: 10 });
+    let mut v = serde_json::to_value(Command::Restore {
+        checkpoint: Box::new(r.checkpoint()),
+        log: vec![],
+        until: None,
+    })
+    .unwrap();
+    *v.pointer_mut("/checkpoint/monitor/task/name").unwrap() = "other".into();
+    let replies = runner().handle_text(&v.to_string());
+    assert!(
+        matches!(replies.as_slice(), [Reply::Error { message }] if message.contains("monitor")),
+        "{replies:?}"
+    );
+    // The task schedules a lost drive at 4 s; an armed fault waits too. Clearing takes both.
+    let when = rms_protocol::Trigger::JointAbove { joint: 0, angle: 5.0 };
+    r.handle(Command::FaultWhen { when, fault: rms_core::Fault::TachFailed { joint: 1 } });
+    r.handle(Command::Fault { fault: None, at: None });
+    assert!(r.status().armed.is_empty());
+    r.handle(Command::Step { samples: 600 });
+    assert!(r.status().t > 4.5 && r.status().faults.is_empty(), "{:?}", r.status().faults);
+}

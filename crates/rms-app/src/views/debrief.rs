@@ -63,6 +63,9 @@ pub struct Debrief {
     ended: bool,
     /// A recording has been asked for the latest attempt.
     awaiting: bool,
+    /// The new flight's sheet has been seen flying (until then a sheet is the flight
+    /// before's, still in the status).
+    flying: bool,
     open: bool,
 }
 
@@ -71,6 +74,7 @@ impl Debrief {
     pub fn start(&mut self, task: &str) {
         self.current = Some(task.to_string());
         self.ended = false;
+        self.flying = false;
         self.open = false;
         self.reference.entry(task.to_string()).or_insert_with(|| rms_protocol::reference_sheet(task));
     }
@@ -103,7 +107,11 @@ impl Debrief {
     /// updates the best, and opens the debrief.
     pub fn update(&mut self, state: &RunState, link: &mut dyn SimLink) {
         let (Some(task), Some(sheet)) = (&self.current, state.sheet()) else { return };
-        if self.ended || sheet.state == State::Flying {
+        if sheet.state == State::Flying {
+            self.flying = true;
+            return;
+        }
+        if self.ended || !self.flying {
             return;
         }
         self.ended = true;
