@@ -2,8 +2,8 @@
 //! the page shows (the core's [`rms_core::task::Monitor`]), or fly the task's reference
 //! pilot and write its flight.
 
-use rms_core::task::{Sheet, State, Task, pilot, score_flight};
-use rms_core::{Action, Event, Params};
+use rms_core::task::{Sheet, State, Task, pilot};
+use rms_core::{Event, Params};
 use rms_protocol::Replay;
 use std::path::Path;
 
@@ -13,31 +13,6 @@ pub fn flight(task: &Task, params: &Params, events: Vec<Event>, end: f64) -> Res
     let mut start = task.start(params)?.snapshot();
     start.state.pending.clear();
     Ok(Replay { format: Replay::FORMAT.to_string(), scenario: task.name.clone(), start, events, end })
-}
-
-/// Scores `flight` on `task`: the flight must start where the task does; its events are
-/// flown (the operator's, settings, an instructor's faults), but the task's own faults come
-/// as the task schedules them, not from the recording (which holds them too).
-pub fn score(task: &Task, params: &Params, flight: &Replay) -> Result<Sheet, String> {
-    flight.validate()?;
-    let sim = task.start(params)?;
-    let ours = sim.snapshot();
-    let mut theirs = flight.start.state.clone();
-    theirs.pending = ours.state.pending.clone();
-    if flight.scenario != task.name || theirs != ours.state || flight.start.params != ours.params {
-        return Err(format!(
-            "the flight (of `{}`) does not start where task `{}` does: fly it from the task's start",
-            flight.scenario, task.name
-        ));
-    }
-    let own = |f: &rms_core::Fault| task.faults.iter().any(|t| t.fault == *f);
-    let events: Vec<Event> = flight
-        .events
-        .iter()
-        .copied()
-        .filter(|e| !matches!(&e.action, Action::Fault { fault } if own(fault)))
-        .collect();
-    score_flight(task, params, sim, &events)
 }
 
 /// The sheet as `--json` prints it: `name`, `state` (`passed`, `failed`, `timed_out`),
@@ -95,7 +70,9 @@ pub fn task(path: &Path, replay: Option<&Path>, reference: Option<&Path>, json: 
         (Some(r), None) => {
             let flight: Replay = rms_core::json::from_str(&crate::read(r)?)
                 .map_err(|e| format!("{}: not a flight: {e}", r.display()))?;
-            score(&task, &params, &flight).map_err(|e| format!("{}: {e}", r.display()))?
+            rms_protocol::trace_replay(&task, &params, &flight)
+                .map(|t| t.sheet)
+                .map_err(|e| format!("{}: {e}", r.display()))?
         }
         (None, Some(out)) => {
             let (events, sheet) = pilot(&task, &params)?;

@@ -275,7 +275,7 @@ fn tune_is_deterministic_and_never_worse_than_its_start() {
 
 #[test]
 fn task_scores_every_shipped_reference_flight_as_passed_and_the_flights_are_current() {
-    for name in ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost"] {
+    for name in ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost", "joint_lock"] {
         let task = format!("assets/tasks/{name}.json");
         let shipped = format!("assets/tasks/{name}.flight.json");
         let o = rmsim(&["task", &task, "--replay", &shipped, "--json"]);

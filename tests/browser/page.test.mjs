@@ -497,23 +497,34 @@ test('a task opened by its URL, flown with key presses, reaches its debrief', as
   const d = await until('the debrief open', (s) => s.task.debrief && s.rects.debrief, 20000);
   console.log(`training: the fast task flown with the keys: ${d.task.state} in ${d.task.elapsed_s.toFixed(1)} s, ` +
     `score ${d.task.score.toFixed(1)} (${d.task.grade})`);
+  // The recording, flown again in the page, scores what the worker scored, to the bit; the
+  // debrief draws this flight's track, the best's (this one) and the reference's.
+  const r = await until('the flight replayed in the page', (s) => s.task.replayed && s.task.tracks[1] > 0, 30000);
+  assert.equal(r.task.replayed.score, r.task.score, JSON.stringify(r.task));
+  assert.ok(r.task.tracks.every((n) => n > 10), JSON.stringify(r.task.tracks));
+  const kept = JSON.parse(await page.evaluate(() => localStorage.getItem('rms-training-best')));
+  assert.ok(kept.fast && kept.fast.flight && kept.fast.sheet.score === r.task.score, 'the best is kept with its flight');
   await page.screenshot({ path: path.join(artifacts, 'debrief.png') });
   assert.deepEqual(d.errors, [], 'no message was refused');
   assert.deepEqual(consoleErrors, []);
 });
 
 test('a link with faults opens a run that has them; a bad link is named and changes nothing', async () => {
+  // The third is armed for a condition this run never meets.
   const faults = encodeURIComponent(JSON.stringify([{ at: 0.5, fault: { kind: 'drive_lost', joint: 1 } },
-    { fault: { kind: 'latency', seconds: 1.5 } }]));
+    { fault: { kind: 'latency', seconds: 1.5 } },
+    { when: { kind: 'joint_below', joint: 0, angle: -9 }, fault: { kind: 'joint_locked', joint: 0 } }]));
   await page.goto(`${url}?scenario=fig23&controller=rms&faults=${faults}`);
   const s = await until('fig23 with its faults', (s) => s.status && s.status.scenario === 'fig23' &&
     s.status.faults.length === 2 && s.status.t > 1, 60000);
   assert.equal(s.status.settings.controller, 'rms');
   assert.deepEqual(s.status.faults.map((f) => f.kind).sort(), ['drive_lost', 'latency']);
   assert.equal(s.telemetry.tau[1], 0, "joint 2's drive is lost");
+  assert.equal(s.status.armed.length, 1, JSON.stringify(s.status.armed));
   await click('copy_link');
   const shared = await until('the page made its link', (s) => s.link, 10000);
   assert.ok(shared.link.includes('scenario=fig23') && shared.link.includes('faults='), shared.link);
+  assert.ok(decodeURIComponent(shared.link).includes('joint_below'), 'the armed fault is carried');
   assert.ok((await page.evaluate(() => location.search)).includes('faults='), 'the address bar has it');
   await page.goto(`${url}?task=nope`);
   const bad = await until('the bad link named', (s) => s.status && s.link_error, 60000);

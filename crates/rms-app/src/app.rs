@@ -76,7 +76,7 @@ pub struct SimApp {
     pub tour: crate::views::tour::Tour,
     /// Every fault sent to this run (by its link or the instructor), with its time: what a
     /// shared link carries.
-    faults_sent: Vec<crate::share::LinkFault>,
+    faults_sent: Vec<rms_core::fault::Scheduled>,
     /// Set when the user asked for a link to this setup: its query, for the platform layer
     /// (the page copies the URL).
     pub wants_link: Option<String>,
@@ -236,14 +236,20 @@ impl SimApp {
                 rms_core::task::State::Failed { reason } => rms_protocol::to_json(reason),
                 _ => "null".into(),
             };
+            let replayed = match self.debrief.replayed() {
+                None => "null".to_string(),
+                Some(Ok((score, points))) => format!("{{\"score\":{score},\"points\":{points}}}"),
+                Some(Err(e)) => format!("{{\"error\":{}}}", rms_protocol::to_json(&e)),
+            };
             format!(
-                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{}}}",
+                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{},\"replayed\":{replayed},\"tracks\":{}}}",
                 rms_protocol::to_json(&s.name),
                 s.state.name(),
                 s.elapsed_s,
                 s.score,
                 s.grade,
-                self.debrief.is_open()
+                self.debrief.is_open(),
+                rms_protocol::to_json(&self.debrief.tracks(&s.name)),
             )
         });
         let extra = format!(
@@ -338,17 +344,24 @@ impl SimApp {
                 self.controller.restart(s);
             }
         }
-        // A link's fault without a time is there from the start.
+        // A link's fault with neither a time nor a condition is there from the start.
         for f in link.faults {
-            self.send_fault(crate::share::LinkFault { at: Some(f.at.unwrap_or(0.0)), ..f });
+            let at = f.at.or(f.when.is_none().then_some(0.0));
+            self.send_fault(rms_core::fault::Scheduled { at, ..f });
         }
     }
 
-    /// Sends a fault to the run (now, or at its time) and notes it for shared links.
-    pub fn send_fault(&mut self, f: crate::share::LinkFault) {
+    /// Sends a fault to the run (now, at its time, or armed for its condition) and notes
+    /// it for shared links.
+    pub fn send_fault(&mut self, f: rms_core::fault::Scheduled) {
+        if let Some(when) = f.when {
+            self.link.send(&Command::FaultWhen { when, fault: f.fault });
+            self.faults_sent.push(f);
+            return;
+        }
         let now = self.state.status.as_ref().map_or(0.0, |s| s.t);
         self.link.send(&Command::Fault { fault: Some(f.fault), at: f.at });
-        self.faults_sent.push(crate::share::LinkFault { at: Some(f.at.unwrap_or(now)), fault: f.fault });
+        self.faults_sent.push(rms_core::fault::Scheduled { at: Some(f.at.unwrap_or(now)), ..f });
     }
 
     /// The query of a link that opens this setup: the task or the scenario, the
@@ -576,8 +589,7 @@ impl SimApp {
             self.what_if(change);
         }
         match instructed {
-            Some(InstructorAction::Inject(f)) => self.send_fault(f),
-            Some(InstructorAction::Arm(when, fault)) => self.link.send(&Command::FaultWhen { when, fault }),
+            Some(InstructorAction::Schedule(f)) => self.send_fault(f),
             Some(InstructorAction::Clear) => {
                 self.link.send(&Command::Fault { fault: None, at: None });
                 self.faults_sent.clear();

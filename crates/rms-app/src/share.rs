@@ -2,22 +2,12 @@
 //! (`?scenario=fig13`, `?task=berth`, the file's stem), the controller
 //! (`controller=rms|modified`), the gains (`gains=gain1|gain2|gain3`, or four numbers
 //! `kp_link,kv_link,kp_motor,kv_motor`) and the faults (`faults=`, a JSON array of
-//! `{"at": s, "fault": {…}}`, `at` optional: from the start). Every value is checked; an
-//! unknown or malformed one is an error naming it, and the page then says so.
+//! `{"at": s, "fault": {…}}` or `{"when": {…}, "fault": {…}}`, as a task file schedules
+//! them: neither `at` nor `when` is from the start). Every value is checked; an unknown or
+//! malformed one is an error naming it, and the page then says so.
 
-use rms_core::{ControllerKind, Fault, GainSet, Gains};
-use serde::{Deserialize, Serialize};
-
-/// A fault a link schedules.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LinkFault {
-    /// When, s of simulated time (none: from the start).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub at: Option<f64>,
-    /// The fault.
-    pub fault: Fault,
-}
+use rms_core::fault::Scheduled;
+use rms_core::{ControllerKind, GainSet, Gains};
 
 /// What a link sets up.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -31,7 +21,7 @@ pub struct Link {
     /// The modified controller's gains.
     pub gains: Option<Gains>,
     /// Faults.
-    pub faults: Vec<LinkFault>,
+    pub faults: Vec<Scheduled>,
 }
 
 /// Parses a URL query (with or without its leading `?`).
@@ -84,14 +74,12 @@ pub fn parse(query: &str) -> Result<Link, String> {
                 link.gains = Some(gains);
             }
             "faults" => {
-                let faults: Vec<LinkFault> = rms_core::json::from_str(&value).map_err(|e| bad(&e))?;
+                let faults: Vec<Scheduled> = rms_core::json::from_str(&value).map_err(|e| bad(&e))?;
                 for f in &faults {
-                    f.fault.validate().map_err(|e| bad(&e))?;
-                    if let Some(at) = f.at
-                        && !(at.is_finite() && (0.0..=rms_core::Scenario::MAX_DURATION).contains(&at))
-                    {
-                        return Err(bad(&format!("fault time {at} s is not in [0, 100000] s")));
-                    }
+                    f.validate(rms_core::Scenario::MAX_DURATION).map_err(|e| bad(&e))?;
+                }
+                if faults.iter().filter(|f| f.when.is_some()).count() > rms_protocol::MAX_ARMED {
+                    return Err(bad(&format!("at most {} faults on a condition", rms_protocol::MAX_ARMED)));
                 }
                 link.faults = faults;
             }

@@ -210,7 +210,7 @@ pub fn start() {
                         .with_pool(spawn, size);
                     // The trainee's best attempts, kept in this browser.
                     if let Some(text) = local_storage().and_then(|s| s.get_item(BEST_KEY).ok().flatten())
-                        && let Ok(best) = serde_json::from_str(&text)
+                        && let Some(best) = crate::views::debrief::read_best(&text)
                     {
                         app.debrief().best = best;
                     }

@@ -5,7 +5,8 @@
 use egui_kittest::Harness;
 use rms_app::SimApp;
 use rms_app::link::ThreadLink;
-use rms_app::share::{Link, LinkFault, parse, query};
+use rms_app::share::{Link, parse, query};
+use rms_core::fault::{Scheduled, Trigger};
 use rms_core::{ControllerKind, Fault, GainSet, Gains};
 use std::time::{Duration, Instant};
 
@@ -17,8 +18,13 @@ fn a_query_reads_back_what_it_wrote() {
         controller: Some(ControllerKind::Modified),
         gains: Some(Gains { kp_link: 2.5, ..GainSet::Gain2.gains() }),
         faults: vec![
-            LinkFault { at: Some(12.5), fault: Fault::DriveLost { joint: 2 } },
-            LinkFault { at: None, fault: Fault::AxisNoise { axis: 1, amplitude: 0.002 } },
+            Scheduled { at: Some(12.5), when: None, fault: Fault::DriveLost { joint: 2 } },
+            Scheduled { at: None, when: None, fault: Fault::AxisNoise { axis: 1, amplitude: 0.002 } },
+            Scheduled {
+                at: None,
+                when: Some(Trigger::JointAbove { joint: 1, angle: 1.4 }),
+                fault: Fault::JointLocked { joint: 1 },
+            },
         ],
     };
     let q = query(&link);
@@ -36,6 +42,14 @@ fn bad_links_name_the_key_and_value() {
         ("gains=1,2,3,-4", "kv_motor"),
         ("faults=[{\"fault\":{\"kind\":\"drive_lost\",\"joint\":7}}]", "joint"),
         ("faults=nonsense", "faults=nonsense"),
+        (
+            "faults=[{\"at\":1,\"when\":{\"kind\":\"joint_above\",\"joint\":0,\"angle\":1},\"fault\":{\"kind\":\"joint_locked\",\"joint\":0}}]",
+            "not both",
+        ),
+        (
+            "faults=[{\"when\":{\"kind\":\"joint_above\",\"joint\":4,\"angle\":1},\"fault\":{\"kind\":\"joint_locked\",\"joint\":0}}]",
+            "trigger `joint` = 4",
+        ),
         ("speed=9", "unknown"),
         ("task=berth&scenario=fig13", "not both"),
     ] {
@@ -50,8 +64,8 @@ fn a_link_with_faults_opens_a_run_that_has_them() {
     let mut h = Harness::builder()
         .with_size([1400.0, 900.0])
         .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
-    let faults =
-        r#"[{"at":0.5,"fault":{"kind":"drive_lost","joint":1}},{"fault":{"kind":"latency","seconds":1.5}}]"#;
+    // The third waits for a condition that does not come in this run: it stays armed.
+    let faults = r#"[{"at":0.5,"fault":{"kind":"drive_lost","joint":1}},{"fault":{"kind":"latency","seconds":1.5}},{"when":{"kind":"joint_below","joint":0,"angle":-9},"fault":{"kind":"joint_locked","joint":0}}]"#;
     let q = format!("scenario=fig23&controller=rms&faults={}", faults.replace('"', "%22"));
     h.state_mut().open_link(&q);
     let start = Instant::now();
@@ -68,10 +82,13 @@ fn a_link_with_faults_opens_a_run_that_has_them() {
     assert_eq!(st.settings.controller, ControllerKind::Rms);
     assert_eq!(st.faults, [Fault::Latency { seconds: 1.5 }, Fault::DriveLost { joint: 1 }]);
     assert_eq!(h.state().latest().unwrap().tau[1], 0.0, "joint 2's drive is lost");
+    assert_eq!(st.armed.len(), 1, "{:?}", st.armed);
+    assert!(st.armed[0].contains("joint 1 locked"), "{:?}", st.armed);
     // The page's own link carries them on.
     let again = parse(&h.state().share_query()).unwrap();
     assert_eq!(again.scenario.as_deref(), Some("fig23"));
-    assert_eq!(again.faults.len(), 2);
+    assert_eq!(again.faults.len(), 3);
+    assert_eq!(again.faults[2].when, Some(Trigger::JointBelow { joint: 0, angle: -9.0 }));
     // A bad link changes nothing and says why.
     h.state_mut().open_link("task=nope");
     h.step();

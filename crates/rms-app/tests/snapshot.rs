@@ -35,8 +35,9 @@ fn a_limited_view_shows_only_a_window_that_follows_the_end_effector() {
         p[0] >= view[0] && p[0] <= view[0] + view[2] && p[1] >= view[1] && p[1] <= view[1] + view[3]
     };
     assert!(inside(&rect(&h, "arm_joint1").unwrap()), "the whole arm is in view");
-    h.state_mut().send_fault(rms_app::share::LinkFault {
+    h.state_mut().send_fault(rms_core::fault::Scheduled {
         at: None,
+        when: None,
         fault: rms_core::Fault::LimitedView { radius: 2.0 },
     });
     h.run_steps(30);

@@ -308,9 +308,23 @@ fn a_task_from_the_menu_flown_with_the_keys_passes_and_opens_its_debrief() {
     assert!(json.contains("\"task\":{\"name\":\"fast\",\"state\":\"passed\""), "{json}");
     assert!(json.contains("\"debrief\":true") && json.contains("\"attempts\":1"), "{json}");
     assert!(h.query_by_label("Fly again").is_some(), "the debrief is open");
-    assert!(h.query_by_label_contains("reference flight").is_some());
+    assert!(h.query_all_by_label_contains("reference flight").next().is_some());
     // The best attempt is kept for the platform layer to save.
     assert!(h.state_mut().debrief().best_changed);
+    // The recording, flown again in the page, scores what the live run scored, to the
+    // bit; the debrief draws its track, the best's (this one, with its flight kept) and
+    // the reference's.
+    wait(&mut h, "the flight replayed", |a| a.status_json().contains("\"replayed\":{\"score\""));
+    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    assert_eq!(v["task"]["replayed"]["score"].as_f64().unwrap().to_bits(), sheet.score.to_bits(), "{v}");
+    h.run_steps(3);
+    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    let tracks: Vec<u64> =
+        v["task"]["tracks"].as_array().unwrap().iter().map(|n| n.as_u64().unwrap()).collect();
+    assert!(tracks.iter().all(|&n| n > 10), "{tracks:?}");
+    assert!(h.query_by_label_contains("scores the same").is_some());
+    let best = h.state_mut().debrief().best.get("fast").cloned().unwrap();
+    assert!(best.flight.is_some() && best.sheet == sheet, "the best keeps its flight");
 }
 
 #[test]

@@ -3,21 +3,35 @@
 //! applied on (an [`crate::Action::Fault`] event, so it is part of the snapshot and the
 //! replay) until the faults are cleared.
 //!
-//! - the plant: a joint's drive lost (no motor torque), a motor's torque limit reduced,
+//! - the plant: a joint locked (its motor held by a brake strong enough for any torque), a
+//!   joint's drive lost (no motor torque), a motor's torque limit reduced,
 //!   a larger gearbox backlash, a payload heavier or lighter than the controller's model
 //!   (the controller keeps the nominal one);
 //! - the sensors: a tachometer reading zero, an encoder reading with a bias;
 //! - the input: a hand-controller axis stuck, or noisy; a command latency (as from a
 //!   ground station);
 //! - the view: only a camera window that follows the end effector (the page's).
+//!
+//! A [`Scheduled`] fault comes now, at a time, or when a [`Trigger`]'s condition is first
+//! met: a task file, a link and the instructor's panel schedule them alike.
 
+use crate::Telemetry;
 use crate::range::Range;
+use crate::task::Zone;
 use serde::{Deserialize, Serialize};
 
 /// One fault or training condition. Joints and hand-controller axes are numbered from 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Fault {
+    /// The joint is locked where it is: its motor stops and is held by a brake strong
+    /// enough for any torque (the modelled brake, `T_mf + T_BR` = 0.47 N m, does not hold
+    /// a driven joint against the 0.91 N m torque limit). The link stays on the gear's
+    /// spring, so it still deflects by the spring's compliance and backlash.
+    JointLocked {
+        /// Joint, 0 to 2.
+        joint: usize,
+    },
     /// The joint's motor produces no torque (its amplifier or motor is dead).
     DriveLost {
         /// Joint, 0 to 2.
@@ -93,7 +107,9 @@ impl Fault {
         let check =
             |r: Range, name: &str, v: f64| r.check(name.to_string(), v).map_err(|e| format!("fault {e}"));
         match *self {
-            Fault::DriveLost { joint } | Fault::TachFailed { joint } => index("joint", joint),
+            Fault::JointLocked { joint } | Fault::DriveLost { joint } | Fault::TachFailed { joint } => {
+                index("joint", joint)
+            }
             Fault::TorqueLimit { joint, fraction } => {
                 index("joint", joint)?;
                 check(Range::new(0.0, 1.0, ""), "fraction", fraction)
@@ -123,7 +139,8 @@ impl Fault {
     /// slot replaces the first).
     pub fn slot(&self) -> (std::mem::Discriminant<Fault>, usize) {
         let index = match *self {
-            Fault::DriveLost { joint }
+            Fault::JointLocked { joint }
+            | Fault::DriveLost { joint }
             | Fault::TorqueLimit { joint, .. }
             | Fault::TachFailed { joint }
             | Fault::EncoderBias { joint, .. } => joint,
@@ -136,6 +153,7 @@ impl Fault {
     /// A short description, e.g. `joint 2 drive lost`.
     pub fn label(&self) -> String {
         match *self {
+            Fault::JointLocked { joint } => format!("joint {} locked", joint + 1),
             Fault::DriveLost { joint } => format!("joint {} drive lost", joint + 1),
             Fault::TorqueLimit { joint, fraction } => {
                 format!("joint {} torque limit at {:.0} %", joint + 1, 100.0 * fraction)
@@ -166,6 +184,8 @@ pub struct Faults {
 /// The faults' effect, joint by joint and axis by axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Effect {
+    /// Joint locked (motor held) per joint.
+    pub locked: [bool; 3],
     /// Drive lost per joint.
     pub drive_lost: [bool; 3],
     /// Torque limit fraction per joint (1: nominal).
@@ -189,6 +209,7 @@ pub struct Effect {
 impl Effect {
     /// No fault.
     pub const NOMINAL: Effect = Effect {
+        locked: [false; 3],
         drive_lost: [false; 3],
         torque_fraction: [1.0; 3],
         tach_failed: [false; 3],
@@ -207,6 +228,7 @@ impl Faults {
         let mut e = Effect::NOMINAL;
         for f in &self.active {
             match *f {
+                Fault::JointLocked { joint } => e.locked[joint] = true,
                 Fault::DriveLost { joint } => e.drive_lost[joint] = true,
                 Fault::TorqueLimit { joint, fraction } => e.torque_fraction[joint] = fraction,
                 Fault::TachFailed { joint } => e.tach_failed[joint] = true,
@@ -232,6 +254,119 @@ impl Faults {
     /// Checks every fault (for a restored snapshot).
     pub fn validate(&self) -> Result<(), String> {
         self.active.iter().try_for_each(Fault::validate)
+    }
+}
+
+/// When a scheduled fault comes: a condition on the run, first met.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Trigger {
+    /// The end effector enters a box.
+    EndEffectorIn {
+        /// The box.
+        zone: Zone,
+    },
+    /// A joint's link angle rises above `angle` rad.
+    JointAbove {
+        /// Joint, 0 to 2.
+        joint: usize,
+        /// Angle in rad.
+        angle: f64,
+    },
+    /// A joint's link angle falls below `angle` rad.
+    JointBelow {
+        /// Joint, 0 to 2.
+        joint: usize,
+        /// Angle in rad.
+        angle: f64,
+    },
+}
+
+impl Trigger {
+    /// Whether the condition holds for sample `s`.
+    pub fn holds(&self, s: &Telemetry) -> bool {
+        match *self {
+            Trigger::EndEffectorIn { zone } => zone.contains([s.pose[1], s.pose[2]]),
+            Trigger::JointAbove { joint, angle } => s.ql[joint] > angle,
+            Trigger::JointBelow { joint, angle } => s.ql[joint] < angle,
+        }
+    }
+
+    /// Checks the numbers: a box's corners in `[-100, 100]` m, min ≤ max; a joint 0 to 2
+    /// and an angle in `[-10, 10]` rad.
+    pub fn validate(&self) -> Result<(), String> {
+        match *self {
+            Trigger::EndEffectorIn { zone } => {
+                let m = Range::new(-100.0, 100.0, "m");
+                for k in 0..2 {
+                    m.check(format!("zone min[{k}]"), zone.min[k]).map_err(|e| format!("trigger {e}"))?;
+                    Range::new(zone.min[k], 100.0, "m")
+                        .check(format!("zone max[{k}]"), zone.max[k])
+                        .map_err(|e| format!("trigger {e}"))?;
+                }
+                Ok(())
+            }
+            Trigger::JointAbove { joint, angle } | Trigger::JointBelow { joint, angle } => {
+                if joint > 2 {
+                    return Err(format!("trigger `joint` = {joint}: must be 0, 1 or 2"));
+                }
+                Range::new(-10.0, 10.0, "rad").check("angle", angle).map_err(|e| format!("trigger {e}"))
+            }
+        }
+    }
+
+    /// A short description, e.g. `when joint 2 passes above 1.4 rad`.
+    pub fn label(&self) -> String {
+        match *self {
+            Trigger::EndEffectorIn { zone } => format!(
+                "when the end effector enters x {}–{} m, y {}–{} m",
+                zone.min[0], zone.max[0], zone.min[1], zone.max[1]
+            ),
+            Trigger::JointAbove { joint, angle } => {
+                format!("when joint {} passes above {angle} rad", joint + 1)
+            }
+            Trigger::JointBelow { joint, angle } => {
+                format!("when joint {} passes below {angle} rad", joint + 1)
+            }
+        }
+    }
+}
+
+/// A fault to come: at a time, when a condition is first met, or (neither given) now, or
+/// from the start in a link.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scheduled {
+    /// When, s of simulated time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+    /// The condition it comes on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub when: Option<Trigger>,
+    /// The fault.
+    pub fault: Fault,
+}
+
+impl Scheduled {
+    /// Checks the fault, the trigger and the time (in `[0, limit]` s); `at` and `when`
+    /// exclude each other.
+    pub fn validate(&self, limit: f64) -> Result<(), String> {
+        self.fault.validate()?;
+        match (self.at, &self.when) {
+            (Some(_), Some(_)) => Err("give `at` or `when`, not both".into()),
+            (Some(at), None) => Range::new(0.0, limit, "s").check("at", at).map_err(|e| format!("fault {e}")),
+            (None, Some(w)) => w.validate(),
+            (None, None) => Ok(()),
+        }
+    }
+
+    /// A short description, e.g. `joint 2 locked when joint 2 passes above 1.4 rad`.
+    pub fn label(&self) -> String {
+        match (self.at, &self.when) {
+            (Some(at), _) => format!("{} at {at} s", self.fault.label()),
+            (None, Some(w)) => format!("{} {}", self.fault.label(), w.label()),
+            (None, None) => self.fault.label(),
+        }
     }
 }
 

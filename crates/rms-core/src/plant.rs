@@ -334,7 +334,10 @@ impl<'a> PlantContext<'a> {
                 tau - tau_g
             }
         };
+        let locked = self.faults.locked[j];
         let (motion, forward, rest) = match held {
+            // A locked joint's motor is held whatever the torque on it.
+            _ if locked => (Sign::Zero, false, None),
             Some(m) => (m.motor, m.forward_drive, None),
             None if rate != 0.0 => (Sign::of(rate), forward_drive(rate, delta), None),
             None => {
@@ -356,7 +359,9 @@ impl<'a> PlantContext<'a> {
             saturation,
             beyond_backlash: beyond,
         };
-        let accel = if motion == Sign::Zero {
+        let accel = if locked {
+            0.0
+        } else if motion == Sign::Zero {
             let d = rest.unwrap_or_else(rest_drive);
             guards[Guard::Motor as usize][j] = friction.breakaway - d.abs();
             0.0

@@ -629,6 +629,10 @@ impl Simulation {
                 self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
             }
             Action::Fault { fault } => {
+                if let Fault::JointLocked { joint } = *fault {
+                    // The brake stops the motor at once (its tiny kinetic energy is lost).
+                    self.state.plant.qmd[joint] = 0.0;
+                }
                 self.state.faults.add(*fault);
                 self.derived = Derived::new(&self.params, &self.state.settings, &self.state.faults);
             }

@@ -4,7 +4,7 @@
 //! sheet; the same monitor scores a flight headlessly (`rmsim task`) and, in the worker,
 //! live. `docs/TRAINING.md` says how a score and a grade are computed.
 
-use crate::fault::Fault;
+use crate::fault::{Fault, Scheduled};
 use crate::kinematics::joint_positions;
 use crate::math::hypot;
 use crate::range::Range;
@@ -64,20 +64,6 @@ impl Zone {
     }
 }
 
-/// A fault the task schedules: at a time, or when the end effector enters a region.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScheduledFault {
-    /// Time in s, if the fault comes at a time.
-    #[serde(default)]
-    pub at: Option<f64>,
-    /// A region: the fault comes when the end effector first enters it.
-    #[serde(default)]
-    pub when_in: Option<Zone>,
-    /// The fault.
-    pub fault: Fault,
-}
-
 /// Points taken off the 100 a flight starts with, per unit of each measure.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -133,9 +119,10 @@ pub struct Task {
     /// Keep-out zones (none by default).
     #[serde(default)]
     pub keep_out: Vec<Zone>,
-    /// Faults the task schedules (none by default).
+    /// Faults the task schedules (none by default): at a time, when a condition is first
+    /// met, or (neither) from the start.
     #[serde(default)]
-    pub faults: Vec<ScheduledFault>,
+    pub faults: Vec<Scheduled>,
     /// The reference pilot's route: end-effector points `[x, y]` (m) it flies through, in
     /// order, before the goal (around keep-out zones). A trainee may fly any route.
     #[serde(default)]
@@ -201,9 +188,7 @@ impl Task {
                 Range::new(1e-3, 10.0, "m").check("goal.radius", *radius).map_err(task)?;
             }
         }
-        for (i, z) in
-            self.keep_out.iter().chain(self.faults.iter().filter_map(|f| f.when_in.as_ref())).enumerate()
-        {
+        for (i, z) in self.keep_out.iter().enumerate() {
             for k in 0..2 {
                 m.check(format!("zone {i} min[{k}]"), z.min[k]).map_err(task)?;
                 Range::new(z.min[k], 100.0, "m")
@@ -216,14 +201,7 @@ impl Task {
             m.check(format!("route[{i}][1]"), p[1]).map_err(task)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
-            f.fault.validate().map_err(|e| format!("task faults[{i}]: {e}"))?;
-            match (f.at, &f.when_in) {
-                (Some(at), None) => Range::new(0.0, self.time_limit(), "s")
-                    .check(format!("faults[{i}].at"), at)
-                    .map_err(task)?,
-                (None, Some(_)) => {}
-                _ => return Err(format!("task `faults[{i}]`: give `at` or `when_in`, one of them")),
-            }
+            f.validate(self.time_limit()).map_err(|e| format!("task faults[{i}]: {e}"))?;
         }
         let s = &self.scoring;
         Range::new(0.1, 1e5, "s").check("scoring.par_time", s.par_time).map_err(task)?;
@@ -249,7 +227,7 @@ impl Task {
     pub fn start(&self, params: &Params) -> Result<Simulation, String> {
         let mut sim = Simulation::new(params.clone(), &self.setup).map_err(|e| e.to_string())?;
         for f in &self.faults {
-            if let Some(at) = f.at {
+            if let Some(at) = f.at.or(f.when.is_none().then_some(0.0)) {
                 sim.schedule(Event { at, action: Action::Fault { fault: f.fault } })
                     .map_err(|e| e.to_string())?;
             }
@@ -343,9 +321,9 @@ pub struct Monitor {
     last_rates: [f64; 3],
     multi: u32,
     change: f64,
-    /// Region faults not yet triggered.
+    /// Conditional faults not yet triggered.
     armed: Vec<bool>,
-    /// Faults the monitor wants injected now (region triggers).
+    /// Faults the monitor wants injected now (their conditions met).
     due: Vec<Fault>,
 }
 
@@ -372,7 +350,7 @@ impl Monitor {
                 grade: "F".into(),
                 faults: Vec::new(),
             },
-            armed: task.faults.iter().map(|f| f.when_in.is_some()).collect(),
+            armed: task.faults.iter().map(|f| f.when.is_some()).collect(),
             task: task.clone(),
             params: params.clone(),
             start: None,
@@ -402,28 +380,30 @@ impl Monitor {
         &self.sheet
     }
 
-    /// Faults the task's regions trigger, to inject now (taken).
+    /// Faults whose conditions were met, to inject now (taken).
     pub fn take_due(&mut self) -> Vec<Fault> {
         std::mem::take(&mut self.due)
     }
 
     /// Points that must stay out of the keep-out zones: the end effector and, loaded, the
-    /// payload's four corners (m).
-    fn checked_points(&self, s: &Telemetry) -> Vec<[f64; 2]> {
-        let mut out = vec![[s.pose[1], s.pose[2]]];
-        if self.task.setup.payload {
-            let q = Vector3::from(s.ql);
-            let ee = joint_positions(&q, &self.params.arm.lengths)[2];
-            let phi = s.ql[0] + s.ql[1] + s.ql[2];
-            let (sn, c) = crate::math::sin_cos(phi);
-            let d = self.params.payload.diameter;
-            let centre = [ee[0] + 0.5 * d * c, ee[1] + 0.5 * d * sn];
-            let (a, b) = (0.5 * d, 0.5 * self.params.payload.length);
-            for (i, k) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                out.push([centre[0] + i * a * c - k * b * sn, centre[1] + i * a * sn + k * b * c]);
-            }
+    /// payload's four corners (m); the first `n` of the array returned.
+    fn checked_points(&self, s: &Telemetry) -> ([[f64; 2]; 5], usize) {
+        let mut out = [[s.pose[1], s.pose[2]]; 5];
+        if !self.task.setup.payload {
+            return (out, 1);
         }
-        out
+        let q = Vector3::from(s.ql);
+        let ee = joint_positions(&q, &self.params.arm.lengths)[2];
+        let phi = s.ql[0] + s.ql[1] + s.ql[2];
+        let (sn, c) = crate::math::sin_cos(phi);
+        let d = self.params.payload.diameter;
+        let centre = [ee[0] + 0.5 * d * c, ee[1] + 0.5 * d * sn];
+        let (a, b) = (0.5 * d, 0.5 * self.params.payload.length);
+        for (corner, (i, k)) in out[1..].iter_mut().zip([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)])
+        {
+            *corner = [centre[0] + i * a * c - k * b * sn, centre[1] + i * a * sn + k * b * c];
+        }
+        (out, 5)
     }
 
     /// Takes one sample and the run's applied events (its whole log; new ones are counted
@@ -458,13 +438,13 @@ impl Monitor {
             self.sheet.rate_limit_s += period;
         }
         for (k, f) in self.task.faults.iter().enumerate() {
-            if self.armed[k] && f.when_in.is_some_and(|z| z.contains(p)) {
+            if self.armed[k] && f.when.is_some_and(|w| w.holds(s)) {
                 self.armed[k] = false;
                 self.due.push(f.fault);
             }
         }
-        let points = self.checked_points(s);
-        if let Some(i) = self.task.keep_out.iter().position(|z| points.iter().any(|p| z.contains(*p))) {
+        let (points, n) = self.checked_points(s);
+        if let Some(i) = self.task.keep_out.iter().position(|z| points[..n].iter().any(|p| z.contains(*p))) {
             self.sheet.keep_out_s += period;
             self.sheet.state =
                 State::Failed { reason: format!("entered keep-out zone {} at t = {:.2} s", i + 1, s.t) };
@@ -589,22 +569,60 @@ impl Monitor {
 /// Flies `sim` (a task's start, or a replay's) with `events` (operator commands and other
 /// events at their times, as a recorded flight has them) until the task ends: passed,
 /// failed, or timed out (after the last event the stick rests where it was left); returns
-/// the sheet. Region faults are injected as they trigger.
+/// the sheet. Faults on a condition are injected as it is met.
 pub fn score_flight(
+    task: &Task,
+    params: &Params,
+    sim: Simulation,
+    events: &[Event],
+) -> Result<Sheet, String> {
+    trace_flight(task, params, sim, events).map(|f| f.sheet)
+}
+
+/// A flight as [`score_flight`] flies it: its sheet, the end effector's track and the
+/// flight's events.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Traced {
+    /// The sheet.
+    pub sheet: Sheet,
+    /// The end effector's track, `[t, x, y]` (s, m, m), every [`Traced::EVERY`] s and at
+    /// the end.
+    pub track: Vec<[f64; 3]>,
+    /// The events applied, at the times they took effect.
+    pub events: Vec<Event>,
+}
+
+impl Traced {
+    /// The track's spacing, s.
+    pub const EVERY: f64 = 0.1;
+}
+
+/// [`score_flight`], with the track and the events applied.
+pub fn trace_flight(
     task: &Task,
     params: &Params,
     mut sim: Simulation,
     events: &[Event],
-) -> Result<Sheet, String> {
+) -> Result<Traced, String> {
     for e in events {
         sim.schedule(*e).map_err(|e| e.to_string())?;
     }
     let mut monitor = Monitor::new(task, params);
+    let every = (Traced::EVERY / params.numerics.sample_period).round().max(1.0) as u64;
+    let mut track = Vec::new();
+    let mut last = None;
     loop {
         match sim.step_sample() {
             Ok(s) => {
                 let s = *s;
                 monitor.observe(&s, sim.applied_events());
+                let point = [s.t, s.pose[1], s.pose[2]];
+                if sim.state().sample.is_multiple_of(every) {
+                    track.push(point);
+                    last = None;
+                } else {
+                    last = Some(point);
+                }
             }
             Err(reason) => {
                 monitor.stopped(&reason.to_string());
@@ -618,12 +636,48 @@ pub fn score_flight(
             break;
         }
     }
-    Ok(monitor.sheet().clone())
+    track.extend(last);
+    Ok(Traced { sheet: monitor.sheet().clone(), track, events: sim.applied_events().to_vec() })
+}
+
+/// The first locked joint of `sim`'s faults.
+fn locked(sim: &Simulation) -> Option<usize> {
+    sim.faults().effect().locked.iter().position(|&l| l)
+}
+
+/// The two joints other than `k`, in order.
+fn free_joints(k: usize) -> [usize; 2] {
+    match k {
+        0 => [1, 2],
+        1 => [0, 2],
+        _ => [0, 1],
+    }
+}
+
+/// The end effector's `[ẋ, ẏ]` per joint rate at link angles `q`: `[∂x/∂qᵢ, ∂y/∂qᵢ]`.
+fn xy_jacobian(q: &[f64; 3], l: &[f64; 3]) -> [[f64; 3]; 2] {
+    let mut phi = [0.0; 3];
+    let mut sum = 0.0;
+    for i in 0..3 {
+        sum += q[i];
+        phi[i] = sum;
+    }
+    // Joint i moves every link from i on.
+    let (mut dx, mut dy) = ([0.0; 3], [0.0; 3]);
+    for (k, (len, angle)) in l.iter().zip(phi).enumerate() {
+        let (sn, c) = crate::math::sin_cos(angle);
+        for (x, y) in dx[..=k].iter_mut().zip(&mut dy[..=k]) {
+            *x -= len * sn;
+            *y += len * c;
+        }
+    }
+    [dx, dy]
 }
 
 /// The reference pilot: flies a task by feedback on the end effector (or the joints), the
 /// way a careful operator would, moving the stick in tenths of the rate limit at most four
-/// times a second, axis by axis around a keep-out zone. Returns the run's applied events
+/// times a second, axis by axis around a keep-out zone; with a joint locked it flies the
+/// other two in single-joint mode. Returns the run's applied events
 /// (the flight) and its sheet.
 pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String> {
     let mut sim = task.start(params)?;
@@ -654,6 +708,30 @@ pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String
                         }
                         _ => 0.0,
                     });
+                    (CommandMode::Joint, r)
+                }
+                _ if locked(&sim).is_some() => {
+                    // A joint locked: fly the other two joints alone, by the end effector's
+                    // error through their columns of the Jacobian.
+                    let k = locked(&sim).unwrap_or(0);
+                    let t = targets.last().copied().unwrap_or(s.pose);
+                    let e = [t[1] - s.pose[1], t[2] - s.pose[2]];
+                    let tol = match &task.goal {
+                        Goal::Pose { tolerance, .. } => [tolerance[1], tolerance[2]],
+                        _ => [0.1, 0.1],
+                    };
+                    let mut r = [0.0; 3];
+                    if e[0].abs() > 0.3 * tol[0] || e[1].abs() > 0.3 * tol[1] {
+                        let [a, b] = free_joints(k);
+                        let j = xy_jacobian(&s.ql, &params.arm.lengths);
+                        let det = j[0][a] * j[1][b] - j[0][b] * j[1][a];
+                        if det.abs() > 1e-6 {
+                            let ra = (j[1][b] * e[0] - j[0][b] * e[1]) / det;
+                            let rb = (j[0][a] * e[1] - j[1][a] * e[0]) / det;
+                            r[a] = quantize(0.3 * ra, limits.joint);
+                            r[b] = quantize(0.3 * rb, limits.joint);
+                        }
+                    }
                     (CommandMode::Joint, r)
                 }
                 _ => {

@@ -1,4 +1,5 @@
-//! Each fault's physical effect, against the same run without it: a lost drive gives no
+//! Each fault's physical effect, against the same run without it: a locked joint's motor
+//! stops and is held, its link swings on the gear's spring only; a lost drive gives no
 //! torque and the joint stops following; a reduced torque limit caps the torque; a failed
 //! tachometer takes the rate loop's damping; an encoder bias offsets where the joint
 //! settles by the bias over the gear ratio; a larger backlash leaves a deflection inside
@@ -213,4 +214,35 @@ fn a_command_given_later_never_takes_effect_before_one_still_on_its_way() {
     sim.set_operator_command(stop).unwrap();
     sim.run_until(5.0, |_| {}).unwrap();
     assert_eq!(sim.state().shaper.command, stop, "the stop, given last, is in force last");
+}
+
+#[test]
+fn a_locked_joint_holds_its_angle_against_torques_the_modelled_brake_would_not() {
+    // Fig. 13's arm unloaded, joint 2 commanded alone.
+    let mut sc = common::scenario("fig13");
+    sc.payload = false;
+    sc.command.axis = rms_core::Axis::Joint2;
+    sc.command.level = 0.02;
+    sc.duration = 40.0;
+    let nominal = run(&sc, &[]);
+    let faulted = run(&sc, &[(2.0, Fault::JointLocked { joint: 1 })]);
+    let at_lock = after(&faulted, 2.0).next().unwrap();
+    let servo = Params::default().servo;
+    for s in after(&faulted, 2.0) {
+        assert_eq!(s.qmd[1], 0.0, "joint 2's motor stops at once and stays stopped, t = {}", s.t);
+        assert_eq!(s.qm[1], at_lock.qm[1], "its motor is held where it stopped, t = {}", s.t);
+    }
+    // The link stays on the gear's spring: its momentum swings it by the spring's
+    // compliance and backlash only (under half a second's travel at the rate it had), and
+    // it comes to rest.
+    let drift = after(&faulted, 2.0).map(|s| (s.ql[1] - at_lock.ql[1]).abs()).fold(0.0, f64::max);
+    let moved = after(&nominal, 2.0).map(|s| (s.ql[1] - at_lock.ql[1]).abs()).fold(0.0, f64::max);
+    assert!(drift < 0.5 * at_lock.qld[1].abs(), "joint 2 holds within {drift} rad");
+    assert!(moved > 10.0 * drift, "without the lock it moved {moved} rad, with it {drift} rad");
+    let late = after(&faulted, 35.0).map(|s| s.qld[1].abs()).fold(0.0, f64::max);
+    assert!(late < 1e-4, "the link comes to rest: {late} rad/s");
+    // The controller drives the locked joint harder than the modelled brake, T_mf + T_BR,
+    // could hold: the lock is a brake strong enough, not the modelled one.
+    let peak = after(&faulted, 2.0).map(|s| s.tau[1].abs()).fold(0.0, f64::max);
+    assert!(peak > servo.t_mf + servo.t_br, "peak torque on the lock {peak} N m");
 }

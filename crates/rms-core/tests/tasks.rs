@@ -7,7 +7,7 @@
 use rms_core::Params;
 use rms_core::task::{Goal, State, Task, pilot, score_flight};
 
-const NAMES: [&str; 6] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost"];
+const NAMES: [&str; 7] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost", "joint_lock"];
 
 fn task(name: &str) -> Task {
     let path = format!("{}/../../assets/tasks/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -77,6 +77,39 @@ fn the_drive_lost_task_loses_the_drive_at_its_time() {
 }
 
 #[test]
+fn the_joint_lock_task_locks_the_elbow_half_way_and_it_stays_locked() {
+    let params = Params::default();
+    let t = task("joint_lock");
+    let (events, sheet) = pilot(&t, &params).unwrap();
+    assert_eq!(sheet.faults.len(), 1, "{:?}", sheet.faults);
+    assert_eq!(sheet.faults[0].1, rms_core::Fault::JointLocked { joint: 1 });
+    // The flight again, sample by sample: the lock comes when the elbow first passes half
+    // way (1.488 rad of 1.300 to 1.676), and the elbow stays there within the gear's swing.
+    let mut sim = t.start(&params).unwrap();
+    for e in &events {
+        sim.schedule(*e).unwrap();
+    }
+    let mut monitor = rms_core::task::Monitor::new(&t, &params);
+    let mut locked_at: Option<f64> = None;
+    while monitor.sheet().state == State::Flying {
+        let s = *sim.step_sample().unwrap();
+        monitor.observe(&s, sim.applied_events());
+        if let Some(q) = locked_at {
+            assert!((s.ql[1] - q).abs() < 0.01, "the elbow holds: {} against {q}", s.ql[1]);
+        } else {
+            assert!(s.ql[1] <= 1.488 + 1e-3, "not locked past half way: {}", s.ql[1]);
+        }
+        for f in monitor.take_due() {
+            sim.inject(f).unwrap();
+            locked_at = Some(s.ql[1]);
+        }
+    }
+    assert_eq!(monitor.sheet(), &sheet);
+    let q = locked_at.expect("the elbow locked");
+    assert!((q - 1.488).abs() < 1e-3, "locked at {q} rad");
+}
+
+#[test]
 fn bad_task_files_are_refused_with_the_field() {
     let good =
         std::fs::read_to_string(format!("{}/../../assets/tasks/berth.json", env!("CARGO_MANIFEST_DIR")))
@@ -92,4 +125,18 @@ fn bad_task_files_are_refused_with_the_field() {
     v["scoring"]["weights"]["time"] = "1".into();
     let e = Task::from_json(&v.to_string()).unwrap_err();
     assert!(e.contains("scoring.weights.time"), "{e}");
+    // A scheduled fault has a time or a condition, not both, and a condition's numbers
+    // are checked.
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    v["faults"] = serde_json::json!([{
+        "at": 1.0,
+        "when": {"kind": "joint_above", "joint": 1, "angle": 1.0},
+        "fault": {"kind": "joint_locked", "joint": 1}
+    }]);
+    let e = Task::from_json(&v.to_string()).unwrap_err();
+    assert!(e.contains("faults[0]") && e.contains("not both"), "{e}");
+    v["faults"][0].as_object_mut().unwrap().remove("at");
+    v["faults"][0]["when"]["joint"] = 3.into();
+    let e = Task::from_json(&v.to_string()).unwrap_err();
+    assert!(e.contains("faults[0]") && e.contains("`joint` = 3"), "{e}");
 }

@@ -10,7 +10,9 @@ pub use message::{
     Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, Trigger, TwinStatus, parse_command,
     parse_reply, to_json,
 };
-pub use runner::{Checkpoint, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate};
+pub use runner::{
+    Checkpoint, MAX_ARMED, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate,
+};
 
 /// The text that makes a worker panic on purpose, to test that the UI recovers: a test
 /// hook (the page's `window.rmsCrashWorker("panic")`), not a command.
@@ -55,7 +57,7 @@ pub const SCENARIOS: [(&str, &str); 30] = [
 ];
 
 /// The training tasks, bundled: `(name, task JSON, reference flight JSON)`.
-pub const TASKS: [(&str, &str, &str); 6] = [
+pub const TASKS: [(&str, &str, &str); 7] = [
     (
         "joints",
         include_str!("../../../assets/tasks/joints.json"),
@@ -86,6 +88,11 @@ pub const TASKS: [(&str, &str, &str); 6] = [
         include_str!("../../../assets/tasks/drive_lost.json"),
         include_str!("../../../assets/tasks/drive_lost.flight.json"),
     ),
+    (
+        "joint_lock",
+        include_str!("../../../assets/tasks/joint_lock.json"),
+        include_str!("../../../assets/tasks/joint_lock.flight.json"),
+    ),
 ];
 
 /// A bundled task by name.
@@ -96,15 +103,48 @@ pub fn task(name: &str) -> Option<rms_core::task::Task> {
         .and_then(|(_, text, _)| rms_core::task::Task::from_json(text).ok())
 }
 
-/// A bundled task's reference flight, scored: the sheet the reference pilot's flight gets.
-pub fn reference_sheet(name: &str) -> Option<rms_core::task::Sheet> {
+/// A bundled task's reference flight, flown again and scored: the sheet, track and events
+/// the reference pilot's flight gets.
+pub fn reference(name: &str) -> Option<rms_core::task::Traced> {
     let task = task(name)?;
     let (_, _, flight) = TASKS.iter().find(|(n, _, _)| *n == name)?;
     let flight: Replay = rms_core::json::from_str(flight).ok()?;
-    let params = rms_core::Params::default();
-    let events: Vec<rms_core::Event> =
-        flight.events.into_iter().filter(|e| matches!(e.action, rms_core::Action::Operator { .. })).collect();
-    rms_core::task::score_flight(&task, &params, task.start(&params).ok()?, &events).ok()
+    trace_replay(&task, &rms_core::Params::default(), &flight).ok()
+}
+
+/// A bundled task's reference flight, scored: the sheet the reference pilot's flight gets.
+pub fn reference_sheet(name: &str) -> Option<rms_core::task::Sheet> {
+    reference(name).map(|r| r.sheet)
+}
+
+/// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
+/// flight must start where the task does; its operator inputs and the instructor's faults
+/// are applied at their times, and the task's own faults come as the task schedules them.
+pub fn trace_replay(
+    task: &rms_core::task::Task,
+    params: &rms_core::Params,
+    flight: &Replay,
+) -> Result<rms_core::task::Traced, String> {
+    use rms_core::{Action, Event};
+    flight.validate()?;
+    let sim = task.start(params)?;
+    let ours = sim.snapshot();
+    let mut theirs = flight.start.state.clone();
+    theirs.pending = ours.state.pending.clone();
+    if flight.scenario != task.name || theirs != ours.state || flight.start.params != ours.params {
+        return Err(format!(
+            "the flight (of `{}`) does not start where task `{}` does: fly it from the task's start",
+            flight.scenario, task.name
+        ));
+    }
+    let own = |f: &rms_core::Fault| task.faults.iter().any(|t| t.fault == *f);
+    let events: Vec<Event> = flight
+        .events
+        .iter()
+        .copied()
+        .filter(|e| !matches!(&e.action, Action::Fault { fault } if own(fault)))
+        .collect();
+    rms_core::task::trace_flight(task, params, sim, &events)
 }
 
 /// A bundled scenario by name.

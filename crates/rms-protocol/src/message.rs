@@ -243,81 +243,8 @@ pub struct TwinStatus {
     pub stopped: Option<StopReason>,
 }
 
-/// When an armed fault comes ([`Command::FaultWhen`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Trigger {
-    /// The end effector enters a box.
-    EndEffectorIn {
-        /// The box.
-        zone: rms_core::task::Zone,
-    },
-    /// A joint's link angle rises above `angle` rad.
-    JointAbove {
-        /// Joint, 0 to 2.
-        joint: usize,
-        /// Angle in rad.
-        angle: f64,
-    },
-    /// A joint's link angle falls below `angle` rad.
-    JointBelow {
-        /// Joint, 0 to 2.
-        joint: usize,
-        /// Angle in rad.
-        angle: f64,
-    },
-}
-
-impl Trigger {
-    /// Whether the condition holds for sample `s`.
-    pub fn holds(&self, s: &Telemetry) -> bool {
-        match *self {
-            Trigger::EndEffectorIn { zone } => zone.contains([s.pose[1], s.pose[2]]),
-            Trigger::JointAbove { joint, angle } => s.ql[joint] > angle,
-            Trigger::JointBelow { joint, angle } => s.ql[joint] < angle,
-        }
-    }
-
-    /// Checks the numbers.
-    pub fn validate(&self) -> Result<(), String> {
-        match *self {
-            Trigger::EndEffectorIn { zone } => {
-                if zone.min.iter().chain(&zone.max).all(|v| v.is_finite())
-                    && zone.min[0] <= zone.max[0]
-                    && zone.min[1] <= zone.max[1]
-                {
-                    Ok(())
-                } else {
-                    Err("trigger zone: finite corners, min ≤ max".into())
-                }
-            }
-            Trigger::JointAbove { joint, angle } | Trigger::JointBelow { joint, angle } => {
-                if joint > 2 {
-                    return Err(format!("trigger `joint` = {joint}: must be 0, 1 or 2"));
-                }
-                rms_core::Range::new(-10.0, 10.0, "rad")
-                    .check("angle", angle)
-                    .map_err(|e| format!("trigger {e}"))
-            }
-        }
-    }
-
-    /// A short description, e.g. `when joint 2 passes above 1.4 rad`.
-    pub fn label(&self) -> String {
-        match *self {
-            Trigger::EndEffectorIn { zone } => format!(
-                "when the end effector enters x {}–{} m, y {}–{} m",
-                zone.min[0], zone.max[0], zone.min[1], zone.max[1]
-            ),
-            Trigger::JointAbove { joint, angle } => {
-                format!("when joint {} passes above {angle} rad", joint + 1)
-            }
-            Trigger::JointBelow { joint, angle } => {
-                format!("when joint {} passes below {angle} rad", joint + 1)
-            }
-        }
-    }
-}
+/// When an armed fault comes ([`Command::FaultWhen`]): the core's trigger.
+pub use rms_core::fault::Trigger;
 
 /// A command as a worker applied it: at which controller sample.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -217,9 +217,15 @@ impl Runner {
     pub fn new(params: Params, scenario: Scenario) -> Result<Self, SimError> {
         let sim = Simulation::new(params.clone(), &scenario)?;
         let start = sim.snapshot();
-        Ok(Self {
+        Ok(Self::at(params, Origin::Scenario(Box::new(scenario)), start, sim))
+    }
+
+    /// A runner of `origin` from `start`, at `sim`, paused at 1×, with no twin, task
+    /// monitor or armed faults.
+    fn at(params: Params, origin: Origin, start: Snapshot, sim: Simulation) -> Self {
+        Self {
             params,
-            origin: Origin::Scenario(Box::new(scenario)),
+            origin,
             sim,
             start,
             running: false,
@@ -230,7 +236,7 @@ impl Runner {
             twin: None,
             monitor: None,
             armed: Vec::new(),
-        })
+        }
     }
 
     /// The simulation (read only: the runner alone steps it).
@@ -544,20 +550,9 @@ impl Runner {
         let mut sim = Simulation::from_snapshot(c.now.clone()).map_err(|e| format!("now: {e}"))?;
         sim.set_applied_events(c.applied.clone()).map_err(|e| e.to_string())?;
         c.speed.validate()?;
-        let mut runner = Self {
-            params,
-            origin: c.origin.clone(),
-            start: start.snapshot(),
-            running: c.running && sim.stopped().is_none(),
-            sim,
-            speed: c.speed,
-            anchor: None,
-            history: VecDeque::new(),
-            pending: Pending::default(),
-            twin: None,
-            monitor: None,
-            armed: Vec::new(),
-        };
+        let running = c.running && sim.stopped().is_none();
+        let mut runner =
+            Self { running, speed: c.speed, ..Self::at(params, c.origin.clone(), start.snapshot(), sim) };
         runner.restart();
         if let Some(m) = &c.monitor {
             match &c.origin {

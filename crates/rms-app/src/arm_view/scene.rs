@@ -333,17 +333,7 @@ impl Scene {
                 }
                 rms_core::task::Goal::Joints { target, .. } => {
                     let q = std::array::from_fn(|j| target[j].unwrap_or(t.ql[j]));
-                    let goal = Pose::new(params, q);
-                    for (ends, half) in goal.joints.windows(2).zip(LINK_HALF_WIDTH) {
-                        scene.capsules.push(capsule(
-                            ends[0],
-                            ends[1],
-                            half,
-                            MIN_LINK_PX,
-                            faded(GOAL, 0.25),
-                            rgba(GOAL),
-                        ));
-                    }
+                    scene.links(&Pose::new(params, q), faded(GOAL, 0.25), rgba(GOAL));
                 }
             }
         }
@@ -395,25 +385,13 @@ impl Scene {
                     1.5,
                 ));
             }
-            for (ends, half) in twin.joints.windows(2).zip(LINK_HALF_WIDTH) {
-                scene.capsules.push(capsule(
-                    ends[0],
-                    ends[1],
-                    half,
-                    MIN_LINK_PX,
-                    rgba(TWIN),
-                    rgba(TWIN_EDGE),
-                ));
-            }
+            scene.links(&twin, rgba(TWIN), rgba(TWIN_EDGE));
             for j in &twin.joints[1..] {
                 scene.discs.push(disc(*j, 0.5 * JOINT_RADIUS, 2.0, rgba(TWIN), rgba(TWIN_EDGE)));
             }
         }
-        for (pose, fill, stroke) in [(&ghost, GHOST, Color32::TRANSPARENT), (&actual, LINK, OUTLINE)] {
-            for (ends, half) in pose.joints.windows(2).zip(LINK_HALF_WIDTH) {
-                scene.capsules.push(capsule(ends[0], ends[1], half, MIN_LINK_PX, rgba(fill), rgba(stroke)));
-            }
-        }
+        scene.links(&ghost, rgba(GHOST), [0.0; 4]);
+        scene.links(&actual, rgba(LINK), rgba(OUTLINE));
         // End-effector frame: x along link 3 (θ), y across it.
         let ee = actual.joints[3];
         let arrow = 1.6;
@@ -444,6 +422,13 @@ impl Scene {
         }
         scene.discs.push(disc(ee, 0.2, 3.0, rgba(Color32::WHITE), rgba(OUTLINE)));
         scene
+    }
+
+    /// The three links of `pose`, as capsules.
+    fn links(&mut self, pose: &Pose, fill: [f32; 4], stroke: [f32; 4]) {
+        for (ends, half) in pose.joints.windows(2).zip(LINK_HALF_WIDTH) {
+            self.capsules.push(capsule(ends[0], ends[1], half, MIN_LINK_PX, fill, stroke));
+        }
     }
 
     /// The instances of each kind, in drawing order.

@@ -1,14 +1,21 @@
 //! The training task's heads-up line while flying, and its debrief once the task ends
 //! (passed, failed, timed out): the score sheet against the trainee's best attempt (kept
-//! by the platform layer: the browser's local storage) and the task's reference flight,
-//! and every attempt of the session as a replay to download.
+//! by the platform layer: the browser's local storage, with its flight) and the task's
+//! reference flight; the three flights' end-effector tracks over the task's goal and
+//! zones, this flight's inputs and faults marked on its track; and every attempt of the
+//! session as a replay to download. Each track comes from flying the recording again
+//! (the same bits as the live run), so the debrief also shows that the replay scores
+//! what the page scored.
 
 use crate::link::SimLink;
 use crate::probes::Probes;
 use crate::state::{Download, RunState};
 use eframe::egui;
-use rms_core::task::{Sheet, State};
-use rms_protocol::Command;
+use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, Polygon};
+use rms_core::task::{Goal, Sheet, State, Task, Traced};
+use rms_core::{Action, Params};
+use rms_protocol::{Command, Replay};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The sheet's rows as the debrief shows them: `(measure, value)`.
@@ -37,6 +44,33 @@ pub struct Attempt {
     pub sheet: Sheet,
     /// The flight as a replay file (JSON text), once recorded.
     pub replay: Option<String>,
+    /// The recording flown again: its sheet, track and events (or why it could not be).
+    pub traced: Option<Result<Traced, String>>,
+}
+
+/// The best attempt at a task, as the browser keeps it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Best {
+    /// Its sheet.
+    pub sheet: Sheet,
+    /// Its flight (a replay file's JSON text), once recorded.
+    #[serde(default)]
+    pub flight: Option<String>,
+}
+
+/// Reads the best attempts as kept: `{task: Best}`, or the older `{task: Sheet}`.
+pub fn read_best(text: &str) -> Option<BTreeMap<String, Best>> {
+    serde_json::from_str(text).ok().or_else(|| {
+        let sheets: BTreeMap<String, Sheet> = serde_json::from_str(text).ok()?;
+        Some(sheets.into_iter().map(|(k, sheet)| (k, Best { sheet, flight: None })).collect())
+    })
+}
+
+/// Flies a recorded flight of the bundled task `name` again.
+fn trace(name: &str, replay: &str) -> Result<Traced, String> {
+    let task = rms_protocol::task(name).ok_or_else(|| format!("no task `{name}`"))?;
+    let flight: Replay = rms_core::json::from_str(replay)?;
+    rms_protocol::trace_replay(&task, &Params::default(), &flight)
 }
 
 /// What the debrief asks the app to do.
@@ -51,10 +85,12 @@ pub enum DebriefAction {
 pub struct Debrief {
     /// The task of the flight under way.
     current: Option<String>,
-    /// The reference flight's sheet, per task.
-    reference: BTreeMap<String, Option<Sheet>>,
+    /// The reference flight, flown again, per task.
+    reference: BTreeMap<String, Option<Traced>>,
     /// The best passed attempt per task.
-    pub best: BTreeMap<String, Sheet>,
+    pub best: BTreeMap<String, Best>,
+    /// The best attempts' flights, flown again (per task, as far as asked for).
+    best_traced: BTreeMap<String, Option<Traced>>,
     /// Set when `best` changed (the platform layer saves it and clears this).
     pub best_changed: bool,
     /// The session's attempts, oldest first.
@@ -76,7 +112,7 @@ impl Debrief {
         self.ended = false;
         self.flying = false;
         self.open = false;
-        self.reference.entry(task.to_string()).or_insert_with(|| rms_protocol::reference_sheet(task));
+        self.reference.entry(task.to_string()).or_insert_with(|| rms_protocol::reference(task));
     }
 
     /// The run is no task's.
@@ -95,12 +131,22 @@ impl Debrief {
         self.awaiting
     }
 
-    /// The latest attempt's recording came.
+    /// The latest attempt's recording came: it is flown again for its track, and kept
+    /// with the best attempt when it is the best.
     pub fn recorded(&mut self, replay: &rms_protocol::Replay) {
         self.awaiting = false;
-        if let Some(a) = self.attempts.last_mut() {
-            a.replay = Some(rms_protocol::to_json(replay));
+        let Some(a) = self.attempts.last_mut() else { return };
+        let text = rms_protocol::to_json(replay);
+        a.traced = Some(trace(&a.task, &text));
+        if let Some(best) = self.best.get_mut(&a.task)
+            && best.sheet == a.sheet
+            && best.flight.is_none()
+        {
+            best.flight = Some(text.clone());
+            self.best_traced.remove(&a.task);
+            self.best_changed = true;
         }
+        a.replay = Some(text);
     }
 
     /// Watches the run: when its task ends, keeps the attempt, asks for its recording,
@@ -116,14 +162,38 @@ impl Debrief {
         }
         self.ended = true;
         self.open = true;
-        self.attempts.push(Attempt { task: task.clone(), sheet: sheet.clone(), replay: None });
+        self.attempts.push(Attempt { task: task.clone(), sheet: sheet.clone(), replay: None, traced: None });
         link.send(&Command::Recording);
         self.awaiting = true;
-        let better = self.best.get(task).is_none_or(|b| sheet.score > b.score);
+        let better = self.best.get(task).is_none_or(|b| sheet.score > b.sheet.score);
         if sheet.state == State::Passed && better {
-            self.best.insert(task.clone(), sheet.clone());
+            self.best.insert(task.clone(), Best { sheet: sheet.clone(), flight: None });
+            self.best_traced.remove(task);
             self.best_changed = true;
         }
+    }
+
+    /// The latest attempt's recording flown again: its score and the number of points of
+    /// its track (`None` until it came; an error where it could not be flown).
+    pub fn replayed(&self) -> Option<Result<(f64, usize), String>> {
+        let traced = self.attempts.last()?.traced.as_ref()?;
+        Some(traced.as_ref().map(|t| (t.sheet.score, t.track.len())).map_err(Clone::clone))
+    }
+
+    /// The tracks the debrief drew for `task`: this flight's, the best's and the
+    /// reference's point counts (0 where there is none, or not yet).
+    pub fn tracks(&self, task: &str) -> [usize; 3] {
+        let len = |t: Option<&Traced>| t.map_or(0, |t| t.track.len());
+        let this =
+            self.attempts.last().filter(|a| a.task == task).and_then(|a| a.traced.as_ref()?.as_ref().ok());
+        let best = self.best_traced.get(task).and_then(Option::as_ref);
+        [len(this), len(best), len(self.reference.get(task).and_then(Option::as_ref))]
+    }
+
+    /// The best attempt's flight at `task`, flown again (once).
+    fn best_flight(&mut self, task: &str) -> Option<Traced> {
+        let flight = self.best.get(task)?.flight.clone()?;
+        self.best_traced.entry(task.to_string()).or_insert_with(|| trace(task, &flight).ok()).clone()
     }
 
     /// The heads-up line: the task's state, time, score so far and hint.
@@ -162,12 +232,15 @@ impl Debrief {
     ) -> (Option<DebriefAction>, Option<Download>) {
         let mut action = None;
         let mut download = None;
-        let (Some(task), Some(attempt)) = (&state.task, self.attempts.last()) else { return (None, None) };
-        if !self.open || attempt.task != task.name {
+        let Some(task) = &state.task else { return (None, None) };
+        if !self.open || self.attempts.last().is_none_or(|a| a.task != task.name) {
             return (None, None);
         }
-        let best = self.best.get(&task.name).cloned();
-        let reference = self.reference.get(&task.name).cloned().flatten();
+        let best_flight = self.best_flight(&task.name);
+        let Some(attempt) = self.attempts.last() else { return (None, None) };
+        let best = self.best.get(&task.name).map(|b| b.sheet.clone());
+        let reference_flight = self.reference.get(&task.name).cloned().flatten();
+        let reference = reference_flight.as_ref().map(|r| r.sheet.clone());
         let mut open = self.open;
         let response = egui::Window::new(format!("Debrief: {}", task.title))
             .open(&mut open)
@@ -203,8 +276,19 @@ impl Debrief {
                         s.faults.iter().map(|(t, f)| format!("{} at {t:.1} s", f.label())).collect();
                     ui.label(format!("Faults: {} (marked in the plots)", f.join(", ")));
                 }
+                let this = attempt.traced.as_ref().and_then(|t| t.as_ref().ok());
+                tracks(ui, task, this, best_flight.as_ref(), reference_flight.as_ref());
+                match &attempt.traced {
+                    None => ui.small("This flight's track comes once its recording is in."),
+                    Some(Err(e)) => ui.small(format!("This flight could not be flown again: {e}")),
+                    Some(Ok(t)) if t.sheet.score.to_bits() != s.score.to_bits() => ui.colored_label(
+                        egui::Color32::from_rgb(235, 110, 90),
+                        format!("Flown again, this flight scores {:.1}, not {:.1}", t.sheet.score, s.score),
+                    ),
+                    Some(Ok(_)) => ui.small("Flown again from its recording, this flight scores the same."),
+                };
                 ui.small(
-                    "The plots behind this window show the flight; the best attempt is kept in this browser.",
+                    "The plots behind this window show the flight over time; the best attempt is kept in this browser.",
                 );
                 ui.horizontal(|ui| {
                     let again = ui.button("Fly again");
@@ -247,4 +331,123 @@ impl Debrief {
         self.open = open && action.is_none();
         (action, download)
     }
+}
+
+/// The three flights' end-effector tracks in the plane, over the task's goal (its
+/// tolerance box, waypoints or the joints' target point) and keep-out zones; this flight's
+/// hand-controller inputs are dots on its track and its faults red diamonds.
+fn tracks(
+    ui: &mut egui::Ui,
+    task: &Task,
+    this: Option<&Traced>,
+    best: Option<&Traced>,
+    reference: Option<&Traced>,
+) {
+    let blue = egui::Color32::from_rgb(90, 160, 240);
+    let green = egui::Color32::from_rgb(120, 220, 140);
+    let red = egui::Color32::from_rgb(235, 70, 60);
+    let gold = egui::Color32::GOLD;
+    let xy = |t: &Traced| -> Vec<[f64; 2]> { t.track.iter().map(|p| [p[1], p[2]]).collect() };
+    // Where the track was at time `at` (the nearest point at or after it).
+    let at = |t: &Traced, at: f64| -> Option<[f64; 2]> {
+        let i = t.track.partition_point(|p| p[0] < at).min(t.track.len().checked_sub(1)?);
+        Some([t.track[i][1], t.track[i][2]])
+    };
+    let square = |c: [f64; 2], h: [f64; 2]| -> Vec<[f64; 2]> {
+        vec![
+            [c[0] - h[0], c[1] - h[1]],
+            [c[0] + h[0], c[1] - h[1]],
+            [c[0] + h[0], c[1] + h[1]],
+            [c[0] - h[0], c[1] + h[1]],
+        ]
+    };
+    let circle = |c: [f64; 2], r: f64| -> Vec<[f64; 2]> {
+        (0..24)
+            .map(|k| f64::from(k) * std::f64::consts::TAU / 24.0)
+            .map(|a| [c[0] + r * a.cos(), c[1] + r * a.sin()])
+            .collect()
+    };
+    ui.small("End-effector tracks (x, y in m): this flight's inputs are dots, its faults red diamonds.");
+    Plot::new("debrief_tracks")
+        .height(220.0)
+        .data_aspect(1.0)
+        .legend(Legend::default())
+        .allow_scroll(false)
+        .show(ui, |p| {
+            for (i, z) in task.keep_out.iter().enumerate() {
+                p.polygon(
+                    Polygon::new(
+                        format!("keep-out {}", i + 1),
+                        square(
+                            [0.5 * (z.min[0] + z.max[0]), 0.5 * (z.min[1] + z.max[1])],
+                            [0.5 * (z.max[0] - z.min[0]), 0.5 * (z.max[1] - z.min[1])],
+                        ),
+                    )
+                    .fill_color(red.gamma_multiply(0.25))
+                    .stroke(egui::Stroke::new(1.0, red)),
+                );
+            }
+            match &task.goal {
+                Goal::Pose { target, tolerance, .. } => p.polygon(
+                    Polygon::new("goal", square([target[1], target[2]], [tolerance[1], tolerance[2]]))
+                        .fill_color(gold.gamma_multiply(0.2))
+                        .stroke(egui::Stroke::new(1.0, gold)),
+                ),
+                Goal::Waypoints { points, radius } => {
+                    for (i, c) in points.iter().enumerate() {
+                        p.polygon(
+                            Polygon::new(format!("waypoint {}", i + 1), circle(*c, *radius))
+                                .fill_color(gold.gamma_multiply(0.2))
+                                .stroke(egui::Stroke::new(1.0, gold)),
+                        );
+                    }
+                }
+                Goal::Joints { target, .. } => {
+                    if let [Some(a), Some(b), Some(c)] = *target {
+                        let lengths = Params::default().arm.lengths;
+                        let ee = rms_core::kinematics::joint_positions(&[a, b, c].into(), &lengths)[2];
+                        p.points(
+                            Points::new("goal", vec![[ee[0], ee[1]]])
+                                .color(gold)
+                                .radius(5.0)
+                                .shape(MarkerShape::Cross),
+                        );
+                    }
+                }
+            }
+            if let Some(r) = reference {
+                p.line(
+                    Line::new("reference flight", PlotPoints::from(xy(r)))
+                        .color(egui::Color32::GRAY)
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+            if let Some(b) = best {
+                p.line(
+                    Line::new("your best", PlotPoints::from(xy(b)))
+                        .color(green)
+                        .style(LineStyle::dotted_dense())
+                        .width(2.0),
+                );
+            }
+            if let Some(t) = this {
+                p.line(Line::new("this flight", PlotPoints::from(xy(t))).color(blue).width(2.0));
+                let (mut inputs, mut faults) = (Vec::new(), Vec::new());
+                for e in &t.events {
+                    match e.action {
+                        Action::Operator { .. } => inputs.extend(at(t, e.at)),
+                        Action::Fault { .. } => faults.extend(at(t, e.at)),
+                        _ => {}
+                    }
+                }
+                p.points(Points::new("inputs", inputs).color(blue).radius(2.5).filled(true));
+                p.points(
+                    Points::new("faults", faults)
+                        .color(red)
+                        .radius(5.0)
+                        .shape(MarkerShape::Diamond)
+                        .filled(true),
+                );
+            }
+        });
 }

@@ -3,24 +3,22 @@
 //! the faults in force and those armed; clear them all.
 
 use crate::probes::Probes;
-use crate::share::LinkFault;
 use eframe::egui;
 use rms_core::Fault;
+use rms_core::fault::Scheduled;
 use rms_protocol::{Status, Trigger};
 
 /// What the instructor asked for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum InstructorAction {
-    /// Inject now or at a time.
-    Inject(LinkFault),
-    /// Arm a fault for when a condition is met.
-    Arm(Trigger, Fault),
+    /// Inject now, at a time, or arm a fault for when a condition is met.
+    Schedule(Scheduled),
     /// Clear every fault.
     Clear,
 }
 
 /// The kinds of fault the panel offers: label, what the index is, what the value is.
-const KINDS: [(&str, &str, &str); 10] = [
+const KINDS: [(&str, &str, &str); 11] = [
     ("drive lost", "joint", ""),
     ("torque limit reduced", "joint", "fraction"),
     ("tachometer failed", "joint", ""),
@@ -31,6 +29,7 @@ const KINDS: [(&str, &str, &str); 10] = [
     ("hand-controller axis noisy", "axis", "amplitude"),
     ("command latency", "", "seconds"),
     ("limited view", "", "radius, m"),
+    ("joint locked (brake holds)", "joint", ""),
 ];
 
 /// When the fault comes.
@@ -83,7 +82,8 @@ impl InstructorView {
             6 => Fault::AxisStuck { axis: i, rate: v },
             7 => Fault::AxisNoise { axis: i, amplitude: v },
             8 => Fault::Latency { seconds: v },
-            _ => Fault::LimitedView { radius: v },
+            9 => Fault::LimitedView { radius: v },
+            _ => Fault::JointLocked { joint: i },
         }
     }
 
@@ -156,19 +156,18 @@ impl InstructorView {
                         min: [self.zone[0], self.zone[1]],
                         max: [self.zone[2], self.zone[3]],
                     };
-                    action = Some(match self.when {
-                        When::Now => InstructorAction::Inject(LinkFault { at: None, fault }),
-                        When::At => InstructorAction::Inject(LinkFault { at: Some(self.at), fault }),
-                        When::JointAbove => InstructorAction::Arm(
-                            Trigger::JointAbove { joint: self.joint, angle: self.angle },
-                            fault,
-                        ),
-                        When::JointBelow => InstructorAction::Arm(
-                            Trigger::JointBelow { joint: self.joint, angle: self.angle },
-                            fault,
-                        ),
-                        When::Region => InstructorAction::Arm(Trigger::EndEffectorIn { zone }, fault),
-                    });
+                    let (at, when) = match self.when {
+                        When::Now => (None, None),
+                        When::At => (Some(self.at), None),
+                        When::JointAbove => {
+                            (None, Some(Trigger::JointAbove { joint: self.joint, angle: self.angle }))
+                        }
+                        When::JointBelow => {
+                            (None, Some(Trigger::JointBelow { joint: self.joint, angle: self.angle }))
+                        }
+                        When::Region => (None, Some(Trigger::EndEffectorIn { zone })),
+                    };
+                    action = Some(InstructorAction::Schedule(Scheduled { at, when, fault }));
                 }
                 let clear = ui.button("Clear all faults");
                 probes.mark("fault_clear", &clear);

@@ -407,48 +407,24 @@ fn heat_map(
     let small = egui::FontId::proportional(11.0);
     let (x0, x1) = (grid.x.values[0], grid.x.values[nx - 1]);
     let (y0, y1) = (grid.y.values[0], grid.y.values[ny - 1]);
-    painter.text(
-        map.left_bottom() + egui::vec2(0.0, 4.0),
-        egui::Align2::LEFT_TOP,
-        format!("{x0:.3}"),
-        small.clone(),
-        text,
-    );
-    painter.text(
-        map.right_bottom() + egui::vec2(0.0, 4.0),
-        egui::Align2::RIGHT_TOP,
-        format!("{x1:.3}"),
-        small.clone(),
-        text,
-    );
+    let label = |at: egui::Pos2, align: egui::Align2, t: String| {
+        painter.text(at, align, t, small.clone(), text);
+    };
     let log = |l: bool| if l { " (log)" } else { "" };
-    painter.text(
+    let (below, left) = (egui::vec2(0.0, 4.0), egui::vec2(4.0, 0.0));
+    label(map.left_bottom() + below, egui::Align2::LEFT_TOP, format!("{x0:.3}"));
+    label(map.right_bottom() + below, egui::Align2::RIGHT_TOP, format!("{x1:.3}"));
+    label(
         map.center_bottom() + egui::vec2(0.0, 18.0),
         egui::Align2::CENTER_TOP,
         format!("{}{}", grid.x.gain, log(grid.x.log)),
-        small.clone(),
-        text,
     );
-    painter.text(
-        map.left_bottom() - egui::vec2(4.0, 0.0),
-        egui::Align2::RIGHT_BOTTOM,
-        format!("{y0:.3}"),
-        small.clone(),
-        text,
-    );
-    painter.text(
-        map.left_top() - egui::vec2(4.0, 0.0),
-        egui::Align2::RIGHT_TOP,
-        format!("{y1:.3}"),
-        small.clone(),
-        text,
-    );
-    painter.text(
-        map.left_center() - egui::vec2(4.0, 0.0),
+    label(map.left_bottom() - left, egui::Align2::RIGHT_BOTTOM, format!("{y0:.3}"));
+    label(map.left_top() - left, egui::Align2::RIGHT_TOP, format!("{y1:.3}"));
+    label(
+        map.left_center() - left,
         egui::Align2::RIGHT_CENTER,
         format!("{}{}", grid.y.gain, log(grid.y.log)),
-        small.clone(),
-        text,
     );
     // The colour scale.
     let bar =
@@ -462,27 +438,13 @@ fn heat_map(
         painter.rect_filled(r, 0.0, viridis(f));
     }
     if !finite.is_empty() {
-        painter.text(
-            bar.right_top() + egui::vec2(4.0, 0.0),
-            egui::Align2::LEFT_TOP,
-            format!("{hi:.3e}"),
-            small.clone(),
-            text,
-        );
-        painter.text(
-            bar.right_bottom() + egui::vec2(4.0, 0.0),
-            egui::Align2::LEFT_BOTTOM,
-            format!("{lo:.3e}"),
-            small.clone(),
-            text,
-        );
+        label(bar.right_top() + left, egui::Align2::LEFT_TOP, format!("{hi:.3e}"));
+        label(bar.right_bottom() + left, egui::Align2::LEFT_BOTTOM, format!("{lo:.3e}"));
     }
-    painter.text(
-        bar.right_center() + egui::vec2(4.0, 0.0),
+    label(
+        bar.right_center() + left,
         egui::Align2::LEFT_CENTER,
         format!("{}{}", job.metric, if log_scale { "\n(log)" } else { "" }),
-        small,
-        text,
     );
     // What the map holds fixed, and the key to its marks.
     let base = grid.base_gains();
