@@ -16,6 +16,21 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// `println!` that ends the program quietly (status 0) when its reader has gone, as in
+/// `rmsim soak | head`, instead of panicking; another write error ends it with status 1.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+            eprintln!("rmsim: cannot write the output: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 mod figures;
 mod report;
 mod soak;
@@ -309,7 +324,7 @@ fn run(
 }
 
 fn print_table(rows: &[CompareRow]) {
-    println!(
+    out!(
         "{:<6} {:<5} {:>11} {:>11} {:>9} {:>8} {:>11} {:>11} {:>10} {:>10} {:>7}",
         "run",
         "axis",
@@ -327,7 +342,7 @@ fn print_table(rows: &[CompareRow]) {
         let m = &row.measures;
         let final_unc = m.final_uncommanded;
         let settle = m.settling_time.map_or("-".to_string(), |t| format!("{t:.2}"));
-        println!(
+        out!(
             "{:<6} {:<5} {:>11.4e} {:>11.4e} {:>8.1}% {:>8} {:>11.3e} {:>11.3e} {:>10.4} {:>10.4} {:>7.2}",
             m.name,
             m.axis.label(),
@@ -342,13 +357,16 @@ fn print_table(rows: &[CompareRow]) {
             m.time_at_torque_limit
         );
         for d in &m.uncommanded {
-            println!(
+            out!(
                 "         {:<7} peak {:>11.4e}  final {:>11.4e}  peak rate {:>11.4e}",
-                d.coordinate, d.peak, d.last, d.peak_rate
+                d.coordinate,
+                d.peak,
+                d.last,
+                d.peak_rate
             );
         }
         if let Some(reason) = &row.stopped {
-            println!("         stopped: {reason}");
+            out!("         stopped: {reason}");
         }
     }
 }
@@ -385,7 +403,7 @@ fn compare(
         rows.push(measure_run(params.clone(), &scenario).map_err(|e| format!("{}: {e}", path.display()))?);
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?);
+        out!("{}", serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?);
     } else {
         print_table(&rows);
     }
@@ -473,7 +491,7 @@ fn bench_one(
 }
 
 fn print_bench_line(line: &BenchLine, reference: u32) {
-    println!(
+    out!(
         "  {:<7} {:<10} {} sub-steps {:>9.0} samples/s {:>7.0}× real time; link angles within {:.1e} rad of {reference} sub-steps",
         line.name,
         format!("{:?}", line.fidelity),
@@ -497,7 +515,7 @@ fn bench(repeat: u32, all: bool, dir: &Path, reference: u32, params: Option<&Pat
     } else {
         vec![Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?]
     };
-    println!(
+    out!(
         "{} scenario(s), one core, release build, best of {repeat}; error: the largest link-angle difference over the run",
         scenarios.len()
     );
@@ -513,7 +531,7 @@ fn bench(repeat: u32, all: bool, dir: &Path, reference: u32, params: Option<&Pat
             let slowest = lines.iter().min_by(|a, b| a.real_time().total_cmp(&b.real_time()));
             let worst = lines.iter().max_by(|a, b| a.error.total_cmp(&b.error));
             if let (Some(slowest), Some(worst)) = (slowest, worst) {
-                println!(
+                out!(
                     "  {fidelity:?}: slowest {} at {:.0}× real time; largest error {} at {:.1e} rad",
                     slowest.name,
                     slowest.real_time(),
@@ -543,7 +561,7 @@ fn run_tune(
     let scenarios = scenarios.iter().map(|p| load_scenario(p)).collect::<Result<Vec<_>, _>>()?;
     let tuned = tune::tune(&params, scenarios, set.gains(), max_limit_time, iterations, seed)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&tuned).map_err(|e| e.to_string())?);
+        out!("{}", serde_json::to_string_pretty(&tuned).map_err(|e| e.to_string())?);
     } else {
         let g = |x: &rms_core::Gains| {
             format!(
@@ -551,13 +569,19 @@ fn run_tune(
                 x.kp_link, x.kv_link, x.kp_motor, x.kv_motor
             )
         };
-        println!("tuned on {} ({} runs of each scenario)", tuned.scenarios.join(", "), tuned.path.len());
-        println!("  start {}: cost {:.4}", g(&tuned.start.gains), tuned.start.cost);
-        println!("  best  {}: cost {:.4}", g(&tuned.best.gains), tuned.best.cost);
+        out!("tuned on {} ({} runs of each scenario)", tuned.scenarios.join(", "), tuned.path.len());
+        out!("  start {}: cost {:.4}", g(&tuned.start.gains), tuned.start.cost);
+        out!("  best  {}: cost {:.4}", g(&tuned.best.gains), tuned.best.cost);
         for o in &tuned.outcomes {
-            println!(
+            out!(
                 "  {}: peak uncommanded {:.3e} → {:.3e}, final position error {:.3e} → {:.3e}, at the torque limit {:.2} s → {:.2} s",
-                o.scenario, o.start.0, o.best.0, o.start.1, o.best.1, o.start.2, o.best.2
+                o.scenario,
+                o.start.0,
+                o.best.0,
+                o.start.1,
+                o.best.1,
+                o.start.2,
+                o.best.2
             );
         }
     }
@@ -568,11 +592,11 @@ fn run_tune(
 fn judge_claims(scenarios: &Path, text: &str, json: bool) -> Result<(), String> {
     let judged = report::claims(scenarios, text)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&judged).map_err(|e| e.to_string())?);
+        out!("{}", serde_json::to_string_pretty(&judged).map_err(|e| e.to_string())?);
     } else {
         for j in &judged {
             let mark = if j.verdict == j.expected { "  " } else { "!!" };
-            println!("{mark} {:?} (expected {:?}): {}\n     {}", j.verdict, j.expected, j.reason, j.report);
+            out!("{mark} {:?} (expected {:?}): {}\n     {}", j.verdict, j.expected, j.reason, j.report);
         }
     }
     let changed = judged.iter().filter(|j| j.verdict != j.expected).count();
@@ -619,7 +643,7 @@ fn main() -> ExitCode {
         }
         Command::Figures { out, report, scenarios, claims } => read(claims).and_then(|text| {
             let n = report::figures(scenarios, out, report.as_deref(), &text)?;
-            println!("{n} figures written to {}", out.display());
+            out!("{n} figures written to {}", out.display());
             Ok(())
         }),
     };

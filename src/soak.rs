@@ -112,7 +112,7 @@ fn soak_one(
             Ok(s) => peak_motor_rate = s.qmd.iter().fold(peak_motor_rate, |m, v| m.max(v.abs())),
             Err(reason) => {
                 let s = sim.telemetry();
-                println!(
+                out!(
                     "    at the stop: link angles {:.4?} rad, |sin θ2| {:.4}, pose {:.4?} (home {:.4?}), command {:?}",
                     s.ql,
                     s.singularity,
@@ -146,7 +146,7 @@ fn soak_one(
         Ok(()) => "ran to the end".to_string(),
         Err(reason) => format!("DIVERGED: {reason}"),
     };
-    println!(
+    out!(
         "  {:<10} {:<17} {:>6.2} h simulated in {seconds:>6.1} s ({:>5.0}× real time), {} operator commands, peak motor rate {peak_motor_rate:.1} rad/s, largest tracking error {:.3} m (t = {:.0} s), farthest {farthest:.1} home radii, least |sin θ2| {least_singularity:.2}; resident memory {} at start, {} after the first tenth, {} at the end; {outcome}",
         format!("{fidelity:?}"),
         setup.0,
@@ -185,7 +185,7 @@ pub fn soak(params: &Params, hours: f64, seed: u64, only: Option<&str>) -> Resul
             "--hours {hours} is out of range: must be in [0.001, {longest:.1}] (a scenario's longest run)"
         ));
     }
-    println!(
+    out!(
         "soak: {hours} h simulated per run, random hand-controller input (seed {seed}), loaded arm from Fig. 11's pose"
     );
     let mut diverged = 0;

@@ -65,7 +65,7 @@ pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
     }
     let stopped = cells.iter().filter(|c| c.stopped.is_some()).count();
     let simulated: f64 = s.scenario.duration * cells.len() as f64;
-    println!(
+    out!(
         "{} runs of {} ({:.0} s each) in {seconds:.1} s on {} threads ({:.0}× real time in all); {stopped} stopped; {}",
         cells.len(),
         s.scenario.name,

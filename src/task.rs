@@ -84,9 +84,9 @@ pub fn task(path: &Path, replay: Option<&Path>, reference: Option<&Path>, json: 
         _ => return Err("give --replay FLIGHT.json (to score it) or --reference OUT.json (to fly it)".into()),
     };
     if json {
-        println!("{}", serde_json::to_string_pretty(&sheet_json(&sheet)).map_err(|e| e.to_string())?);
+        out!("{}", serde_json::to_string_pretty(&sheet_json(&sheet)).map_err(|e| e.to_string())?);
     } else {
-        println!("{}", sheet_text(&sheet));
+        out!("{}", sheet_text(&sheet));
     }
     Ok(())
 }

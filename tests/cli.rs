@@ -300,3 +300,19 @@ fn task_scores_every_shipped_reference_flight_as_passed_and_the_flights_are_curr
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("does not start where task `fast` does"));
 }
+
+#[test]
+fn a_closed_output_pipe_ends_rmsim_quietly() {
+    // The reader goes before rmsim writes (`rmsim … | head`): no panic, status 0.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rmsim"))
+        .args(["task", "assets/tasks/joint_lock.json", "--replay", "assets/tasks/joint_lock.flight.json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("panicked"), "{:?}: {err}", o.status);
+}

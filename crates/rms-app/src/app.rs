@@ -354,6 +354,16 @@ impl SimApp {
     /// Sends a fault to the run (now, at its time, or armed for its condition) and notes
     /// it for shared links.
     pub fn send_fault(&mut self, f: rms_core::fault::Scheduled) {
+        // Refused here as the worker would refuse it, so that a copied link stays good.
+        if let Err(e) = f.validate(rms_core::Scenario::MAX_DURATION) {
+            self.state.error(format!("fault: {e}"));
+            return;
+        }
+        let armed = self.faults_sent.iter().filter(|s| s.when.is_some()).count();
+        if f.when.is_some() && armed >= rms_protocol::MAX_ARMED {
+            self.state.error(format!("at most {} faults can be armed at once", rms_protocol::MAX_ARMED));
+            return;
+        }
         if let Some(when) = f.when {
             self.link.send(&Command::FaultWhen { when, fault: f.fault });
             self.faults_sent.push(f);

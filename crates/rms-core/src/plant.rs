@@ -421,6 +421,10 @@ impl<'a> PlantContext<'a> {
             );
             rate.filter[j] = filter_rate;
             rate.qmd[j] = accel;
+            if self.faults.locked[j] {
+                // Held whatever the state says its rate is (a snapshot taken elsewhere).
+                rate.qm[j] = 0.0;
+            }
         }
         let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &x.qld);
         let drive = out.tau_gear * s.n - h;

@@ -380,6 +380,12 @@ impl Monitor {
         &self.sheet
     }
 
+    /// The task's conditional faults will not come (the faults were cleared).
+    pub fn disarm(&mut self) {
+        self.armed.iter_mut().for_each(|a| *a = false);
+        self.due.clear();
+    }
+
     /// Faults whose conditions were met, to inject now (taken).
     pub fn take_due(&mut self) -> Vec<Fault> {
         std::mem::take(&mut self.due)
@@ -576,7 +582,7 @@ pub fn score_flight(
     sim: Simulation,
     events: &[Event],
 ) -> Result<Sheet, String> {
-    trace_flight(task, params, sim, events).map(|f| f.sheet)
+    trace_flight(task, params, sim, events, true).map(|f| f.sheet)
 }
 
 /// A flight as [`score_flight`] flies it: its sheet, the end effector's track and the
@@ -585,24 +591,27 @@ pub fn score_flight(
 pub struct Traced {
     /// The sheet.
     pub sheet: Sheet,
-    /// The end effector's track, `[t, x, y]` (s, m, m), every [`Traced::EVERY`] s and at
-    /// the end.
+    /// The end effector's track, `[t, x, y]` (s, m, m): the first sample, one about every
+    /// [`Traced::EVERY`] s (a whole number of samples), and the last.
     pub track: Vec<[f64; 3]>,
     /// The events applied, at the times they took effect.
     pub events: Vec<Event>,
 }
 
 impl Traced {
-    /// The track's spacing, s.
+    /// The track's spacing, s (rounded to whole samples).
     pub const EVERY: f64 = 0.1;
 }
 
-/// [`score_flight`], with the track and the events applied.
+/// [`score_flight`], with the track and the events applied. With `triggers` false the
+/// task's conditional faults are not injected as their conditions are met (a recording
+/// that holds every fault as it came, see `rms_protocol::trace_replay`).
 pub fn trace_flight(
     task: &Task,
     params: &Params,
     mut sim: Simulation,
     events: &[Event],
+    triggers: bool,
 ) -> Result<Traced, String> {
     for e in events {
         sim.schedule(*e).map_err(|e| e.to_string())?;
@@ -617,7 +626,7 @@ pub fn trace_flight(
                 let s = *s;
                 monitor.observe(&s, sim.applied_events());
                 let point = [s.t, s.pose[1], s.pose[2]];
-                if sim.state().sample.is_multiple_of(every) {
+                if track.is_empty() || sim.state().sample.is_multiple_of(every) {
                     track.push(point);
                     last = None;
                 } else {
@@ -630,7 +639,9 @@ pub fn trace_flight(
             }
         }
         for f in monitor.take_due() {
-            sim.inject(f).map_err(|e| e.to_string())?;
+            if triggers {
+                sim.inject(f).map_err(|e| e.to_string())?;
+            }
         }
         if monitor.sheet().state != State::Flying {
             break;
@@ -652,26 +663,6 @@ fn free_joints(k: usize) -> [usize; 2] {
         1 => [0, 2],
         _ => [0, 1],
     }
-}
-
-/// The end effector's `[ẋ, ẏ]` per joint rate at link angles `q`: `[∂x/∂qᵢ, ∂y/∂qᵢ]`.
-fn xy_jacobian(q: &[f64; 3], l: &[f64; 3]) -> [[f64; 3]; 2] {
-    let mut phi = [0.0; 3];
-    let mut sum = 0.0;
-    for i in 0..3 {
-        sum += q[i];
-        phi[i] = sum;
-    }
-    // Joint i moves every link from i on.
-    let (mut dx, mut dy) = ([0.0; 3], [0.0; 3]);
-    for (k, (len, angle)) in l.iter().zip(phi).enumerate() {
-        let (sn, c) = crate::math::sin_cos(angle);
-        for (x, y) in dx[..=k].iter_mut().zip(&mut dy[..=k]) {
-            *x -= len * sn;
-            *y += len * c;
-        }
-    }
-    [dx, dy]
 }
 
 /// The reference pilot: flies a task by feedback on the end effector (or the joints), the
@@ -710,30 +701,6 @@ pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String
                     });
                     (CommandMode::Joint, r)
                 }
-                _ if locked(&sim).is_some() => {
-                    // A joint locked: fly the other two joints alone, by the end effector's
-                    // error through their columns of the Jacobian.
-                    let k = locked(&sim).unwrap_or(0);
-                    let t = targets.last().copied().unwrap_or(s.pose);
-                    let e = [t[1] - s.pose[1], t[2] - s.pose[2]];
-                    let tol = match &task.goal {
-                        Goal::Pose { tolerance, .. } => [tolerance[1], tolerance[2]],
-                        _ => [0.1, 0.1],
-                    };
-                    let mut r = [0.0; 3];
-                    if e[0].abs() > 0.3 * tol[0] || e[1].abs() > 0.3 * tol[1] {
-                        let [a, b] = free_joints(k);
-                        let j = xy_jacobian(&s.ql, &params.arm.lengths);
-                        let det = j[0][a] * j[1][b] - j[0][b] * j[1][a];
-                        if det.abs() > 1e-6 {
-                            let ra = (j[1][b] * e[0] - j[0][b] * e[1]) / det;
-                            let rb = (j[0][a] * e[1] - j[1][a] * e[0]) / det;
-                            r[a] = quantize(0.3 * ra, limits.joint);
-                            r[b] = quantize(0.3 * rb, limits.joint);
-                        }
-                    }
-                    (CommandMode::Joint, r)
-                }
                 _ => {
                     let tol = match &task.goal {
                         Goal::Pose { tolerance, .. } if targets.len() == 1 => *tolerance,
@@ -755,13 +722,32 @@ pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String
                         }
                         targets.last().copied().unwrap_or(s.pose)
                     };
-                    let limit = [limits.theta_dot, limits.x_dot, limits.y_dot];
-                    let gain = [1.0, 0.3, 0.3];
-                    let r = std::array::from_fn(|i| {
-                        let e = t[i] - s.pose[i];
-                        if e.abs() > 0.3 * tol[i] { quantize(gain[i] * e, limit[i]) } else { 0.0 }
-                    });
-                    (CommandMode::Cartesian, r)
+                    if let Some(k) = locked(&sim) {
+                        // A joint locked: fly the other two alone, by the end effector's
+                        // error through their columns of the Jacobian.
+                        let e = [t[1] - s.pose[1], t[2] - s.pose[2]];
+                        let mut r = [0.0; 3];
+                        if e[0].abs() > 0.3 * tol[1] || e[1].abs() > 0.3 * tol[2] {
+                            let [a, b] = free_joints(k);
+                            let j = crate::kinematics::jacobian(&Vector3::from(s.ql), &params.arm.lengths);
+                            let det = j[(1, a)] * j[(2, b)] - j[(1, b)] * j[(2, a)];
+                            if det.abs() > 1e-6 {
+                                let ra = (j[(2, b)] * e[0] - j[(1, b)] * e[1]) / det;
+                                let rb = (j[(1, a)] * e[1] - j[(2, a)] * e[0]) / det;
+                                r[a] = quantize(0.3 * ra, limits.joint);
+                                r[b] = quantize(0.3 * rb, limits.joint);
+                            }
+                        }
+                        (CommandMode::Joint, r)
+                    } else {
+                        let limit = [limits.theta_dot, limits.x_dot, limits.y_dot];
+                        let gain = [1.0, 0.3, 0.3];
+                        let r = std::array::from_fn(|i| {
+                            let e = t[i] - s.pose[i];
+                            if e.abs() > 0.3 * tol[i] { quantize(gain[i] * e, limit[i]) } else { 0.0 }
+                        });
+                        (CommandMode::Cartesian, r)
+                    }
                 }
             };
             if rates != last {

@@ -77,36 +77,38 @@ fn the_drive_lost_task_loses_the_drive_at_its_time() {
 }
 
 #[test]
-fn the_joint_lock_task_locks_the_elbow_half_way_and_it_stays_locked() {
+fn the_joint_lock_task_locks_the_elbow_half_way_up_and_it_stays_locked() {
     let params = Params::default();
     let t = task("joint_lock");
     let (events, sheet) = pilot(&t, &params).unwrap();
     assert_eq!(sheet.faults.len(), 1, "{:?}", sheet.faults);
     assert_eq!(sheet.faults[0].1, rms_core::Fault::JointLocked { joint: 1 });
-    // The flight again, sample by sample: the lock comes when the elbow first passes half
-    // way (1.488 rad of 1.300 to 1.676), and the elbow stays there within the gear's swing.
+    // The flight again, sample by sample: the lock comes when the end effector first
+    // passes half way up (y 1.95 m of 0.39 to 3.5 m), and the elbow stays there within the
+    // gear's swing.
     let mut sim = t.start(&params).unwrap();
     for e in &events {
         sim.schedule(*e).unwrap();
     }
     let mut monitor = rms_core::task::Monitor::new(&t, &params);
-    let mut locked_at: Option<f64> = None;
+    let mut locked_at: Option<(f64, f64)> = None;
     while monitor.sheet().state == State::Flying {
         let s = *sim.step_sample().unwrap();
         monitor.observe(&s, sim.applied_events());
-        if let Some(q) = locked_at {
-            assert!((s.ql[1] - q).abs() < 0.01, "the elbow holds: {} against {q}", s.ql[1]);
-        } else {
-            assert!(s.ql[1] <= 1.488 + 1e-3, "not locked past half way: {}", s.ql[1]);
+        match locked_at {
+            Some((q, _)) => assert!((s.ql[1] - q).abs() < 0.01, "the elbow holds: {} against {q}", s.ql[1]),
+            None => assert!(sim.faults().active.is_empty()),
         }
         for f in monitor.take_due() {
+            assert!(locked_at.is_none(), "once");
             sim.inject(f).unwrap();
-            locked_at = Some(s.ql[1]);
+            locked_at = Some((s.ql[1], s.pose[2]));
         }
     }
     assert_eq!(monitor.sheet(), &sheet);
-    let q = locked_at.expect("the elbow locked");
-    assert!((q - 1.488).abs() < 1e-3, "locked at {q} rad");
+    let (q, y) = locked_at.expect("the elbow locked");
+    assert!((1.95..1.96).contains(&y), "locked at y = {y} m, elbow {q} rad");
+    assert!(q > 1.35 && q < 1.6, "half way round too: {q} rad of 1.300 to 1.676");
 }
 
 #[test]

@@ -118,16 +118,19 @@ pub fn reference_sheet(name: &str) -> Option<rms_core::task::Sheet> {
 }
 
 /// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
-/// flight must start where the task does; its operator inputs and the instructor's faults
-/// are applied at their times, and the task's own faults come as the task schedules them.
+/// flight must start where the task does, and its events are applied at their times. A
+/// recording that holds fault events (the page's: every fault as it came, the task's own
+/// included, and every clearing) has them applied as recorded, and the task's faults are
+/// not scheduled or triggered again; one with none (a reference flight: operator inputs
+/// only) gets the task's faults as the task schedules them.
 pub fn trace_replay(
     task: &rms_core::task::Task,
     params: &rms_core::Params,
     flight: &Replay,
 ) -> Result<rms_core::task::Traced, String> {
-    use rms_core::{Action, Event};
+    use rms_core::Action;
     flight.validate()?;
-    let sim = task.start(params)?;
+    let mut sim = task.start(params)?;
     let ours = sim.snapshot();
     let mut theirs = flight.start.state.clone();
     theirs.pending = ours.state.pending.clone();
@@ -137,14 +140,12 @@ pub fn trace_replay(
             flight.scenario, task.name
         ));
     }
-    let own = |f: &rms_core::Fault| task.faults.iter().any(|t| t.fault == *f);
-    let events: Vec<Event> = flight
-        .events
-        .iter()
-        .copied()
-        .filter(|e| !matches!(&e.action, Action::Fault { fault } if own(fault)))
-        .collect();
-    rms_core::task::trace_flight(task, params, sim, &events)
+    let recorded =
+        flight.events.iter().any(|e| matches!(e.action, Action::Fault { .. } | Action::ClearFaults));
+    if recorded {
+        sim.cancel_pending_faults();
+    }
+    rms_core::task::trace_flight(task, params, sim, &flight.events, !recorded)
 }
 
 /// A bundled scenario by name.

@@ -294,7 +294,7 @@ impl Runner {
             let _ = t.sim.step_sample();
             t.pending.push(*t.sim.telemetry());
         }
-        // Faults the task's regions and the armed conditions bring, into both runs.
+        // Faults the task's conditions and the armed ones bring, into both runs.
         let mut due = Vec::new();
         if let Some(m) = &mut self.monitor {
             m.observe(&s, self.sim.applied_events());
@@ -364,12 +364,16 @@ impl Runner {
             },
             Command::Fault { fault, at } => {
                 if fault.is_none() {
-                    // Clear every fault: those in force, those still to come, those armed.
+                    // Clear every fault: those in force, those still to come, those armed
+                    // (the task's conditional ones too).
                     self.sim.cancel_pending_faults();
                     if let Some(t) = &mut self.twin {
                         t.sim.cancel_pending_faults();
                     }
                     self.armed.clear();
+                    if let Some(m) = &mut self.monitor {
+                        m.disarm();
+                    }
                 }
                 let action = fault.map_or(Action::ClearFaults, |fault| Action::Fault { fault });
                 let at = at.unwrap_or(self.sim.time());
@@ -776,7 +780,11 @@ impl Runner {
             stopped: self.sim.stopped().cloned(),
             faults: self.sim.faults().active.clone(),
             task: self.monitor.as_ref().map(|m| m.sheet().clone()),
-            armed: self.armed.iter().map(|(w, f)| format!("{} {}", f.label(), w.label())).collect(),
+            armed: self
+                .armed
+                .iter()
+                .map(|(w, f)| rms_core::fault::Scheduled { at: None, when: Some(*w), fault: *f }.label())
+                .collect(),
             twin: self.twin.as_ref().map(Twin::status),
         }
     }

@@ -561,3 +561,48 @@ fn a_checkpoints_task_monitor_must_be_its_origins_and_clearing_faults_clears_arm
     r.handle(Command::Step { samples: 600 });
     assert!(r.status().t > 4.5 && r.status().faults.is_empty(), "{:?}", r.status().faults);
 }
+
+/// Flies `task` in a runner with the operator's `push` at 0.5 s and `instructor` commands
+/// at their samples, until the task ends (it must within `samples`); the live sheet and
+/// the recording flown again must agree.
+fn live_and_replayed(name: &str, instructor: &[(u64, Command)], samples: u64) {
+    let task = rms_protocol::task(name).unwrap();
+    let mut r = runner();
+    r.handle(Command::Task { task: Box::new(task.clone()) });
+    for k in 0..samples {
+        if k == 57 {
+            r.handle(Command::Operator { command: push() });
+        }
+        for (_, c) in instructor.iter().filter(|(at, _)| *at == k) {
+            assert!(r.handle(c.clone()).iter().all(|r| !matches!(r, Reply::Error { .. })), "{c:?}");
+        }
+        r.handle(Command::Step { samples: 1 });
+        if r.status().task.as_ref().is_some_and(|s| s.state != rms_core::task::State::Flying) {
+            break;
+        }
+    }
+    let live = r.status().task.unwrap();
+    assert_ne!(live.state, rms_core::task::State::Flying, "{name}: ended");
+    let Some(Reply::Recording { replay }) = r.handle(Command::Recording).pop() else { panic!("a recording") };
+    let again = rms_protocol::trace_replay(&task, &Params::default(), &replay).unwrap();
+    assert_eq!(again.sheet, live, "{name}: the recording flown again scores as the live run");
+}
+
+#[test]
+fn a_recording_scores_as_the_live_run_whatever_the_instructor_did_with_the_tasks_faults() {
+    // Faults cleared before the task's own (a lost drive at 4 s) comes: it never comes.
+    live_and_replayed("drive_lost", &[(100, Command::Fault { fault: None, at: None })], 20_000);
+    // The instructor locks the elbow early, as the task would later; then clears it, and
+    // the task's own condition no longer locks it.
+    let lock = rms_core::Fault::JointLocked { joint: 1 };
+    live_and_replayed(
+        "joint_lock",
+        &[
+            (100, Command::Fault { fault: Some(lock), at: None }),
+            (300, Command::Fault { fault: None, at: None }),
+        ],
+        20_000,
+    );
+    // Untouched, the task's faults come as the task schedules them.
+    live_and_replayed("drive_lost", &[], 20_000);
+}

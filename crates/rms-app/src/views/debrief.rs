@@ -137,15 +137,16 @@ impl Debrief {
         self.awaiting = false;
         let Some(a) = self.attempts.last_mut() else { return };
         let text = rms_protocol::to_json(replay);
-        a.traced = Some(trace(&a.task, &text));
+        let traced = trace(&a.task, &text);
         if let Some(best) = self.best.get_mut(&a.task)
             && best.sheet == a.sheet
             && best.flight.is_none()
         {
             best.flight = Some(text.clone());
-            self.best_traced.remove(&a.task);
+            self.best_traced.insert(a.task.clone(), traced.as_ref().ok().cloned());
             self.best_changed = true;
         }
+        a.traced = Some(traced);
         a.replay = Some(text);
     }
 
