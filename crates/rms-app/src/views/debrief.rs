@@ -336,7 +336,7 @@ impl Debrief {
 
 /// The three flights' end-effector tracks in the plane, over the task's goal (its
 /// tolerance box, waypoints or the joints' target point) and keep-out zones; this flight's
-/// hand-controller inputs are dots on its track and its faults red diamonds.
+/// hand-controller inputs are white dots on its track and its faults red diamonds.
 fn tracks(
     ui: &mut egui::Ui,
     task: &Task,
@@ -368,7 +368,9 @@ fn tracks(
             .map(|a| [c[0] + r * a.cos(), c[1] + r * a.sin()])
             .collect()
     };
-    ui.small("End-effector tracks (x, y in m): this flight's inputs are dots, its faults red diamonds.");
+    ui.small(
+        "End-effector tracks (x, y in m): this flight's inputs are white dots, its faults red diamonds.",
+    );
     Plot::new("debrief_tracks")
         .height(220.0)
         .data_aspect(1.0)
@@ -441,7 +443,7 @@ fn tracks(
                         _ => {}
                     }
                 }
-                p.points(Points::new("inputs", inputs).color(blue).radius(2.5).filled(true));
+                p.points(Points::new("inputs", inputs).color(egui::Color32::WHITE).radius(2.5).filled(true));
                 p.points(
                     Points::new("faults", faults)
                         .color(red)
