@@ -62,7 +62,11 @@ async function until(what, predicate, timeoutMs = 60000) {
   for (;;) {
     const s = await status();
     if (s && predicate(s)) return s;
-    if (Date.now() - t0 > timeoutMs) throw new Error(`timed out waiting for ${what}: ${JSON.stringify(s?.status ?? s)}`);
+    if (Date.now() - t0 > timeoutMs) {
+      // The run's status, and what else the page knows that could explain it.
+      const more = s && { recoveries: s.recoveries, errors: s.errors, link_error: s.link_error, hand: s.hand };
+      throw new Error(`timed out waiting for ${what}: ${JSON.stringify(s?.status ?? s)} ${JSON.stringify(more)}`);
+    }
     await sleep(200);
   }
 }

@@ -252,8 +252,15 @@ impl SimApp {
                 rms_protocol::to_json(&self.debrief.tracks(&s.name)),
             )
         });
+        let (deflection, sent) = self.hand.held();
+        let hand = format!(
+            "{{\"gamepad\":{},\"deflection\":{},\"sent\":{}}}",
+            rms_protocol::to_json(&self.gamepad),
+            rms_protocol::to_json(&deflection),
+            rms_protocol::to_json(&sent)
+        );
         let extra = format!(
-            "\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{},\"link\":{},\"link_error\":{},\"tour\":{}",
+            "\"hand\":{hand},\"recoveries\":{recoveries},\"sweep\":{sweep},\"tune\":{tune},\"task\":{task},\"attempts\":{},\"link\":{},\"link_error\":{},\"tour\":{}",
             self.debrief.attempts.len(),
             rms_protocol::to_json(&self.state.shared),
             rms_protocol::to_json(&self.state.link_error),

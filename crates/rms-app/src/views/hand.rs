@@ -34,6 +34,13 @@ pub struct HandController {
     acted: [f64; 3],
 }
 
+impl HandController {
+    /// The deflection of each axis this frame, `[-1, 1]`, and the command last sent.
+    pub fn held(&self) -> ([f64; 3], Option<OperatorCommand>) {
+        (self.deflection, self.sent)
+    }
+}
+
 impl Default for HandController {
     fn default() -> Self {
         Self {
