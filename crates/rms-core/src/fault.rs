@@ -296,16 +296,7 @@ impl Trigger {
     /// and an angle in `[-10, 10]` rad.
     pub fn validate(&self) -> Result<(), String> {
         match *self {
-            Trigger::EndEffectorIn { zone } => {
-                let m = Range::new(-100.0, 100.0, "m");
-                for k in 0..2 {
-                    m.check(format!("zone min[{k}]"), zone.min[k]).map_err(|e| format!("trigger {e}"))?;
-                    Range::new(zone.min[k], 100.0, "m")
-                        .check(format!("zone max[{k}]"), zone.max[k])
-                        .map_err(|e| format!("trigger {e}"))?;
-                }
-                Ok(())
-            }
+            Trigger::EndEffectorIn { zone } => zone.validate("zone").map_err(|e| format!("trigger {e}")),
             Trigger::JointAbove { joint, angle } | Trigger::JointBelow { joint, angle } => {
                 if joint > 2 {
                     return Err(format!("trigger `joint` = {joint}: must be 0, 1 or 2"));

@@ -58,6 +58,16 @@ pub struct Zone {
 }
 
 impl Zone {
+    /// Checks the corners: in `[-100, 100]` m, `min` ≤ `max`; the error names the field as
+    /// `{name} min[k]` or `{name} max[k]`.
+    pub fn validate(&self, name: &str) -> Result<(), crate::range::OutOfRange> {
+        for k in 0..2 {
+            Range::new(-100.0, 100.0, "m").check(format!("{name} min[{k}]"), self.min[k])?;
+            Range::new(self.min[k], 100.0, "m").check(format!("{name} max[{k}]"), self.max[k])?;
+        }
+        Ok(())
+    }
+
     /// Whether point `p` (m) is inside.
     pub fn contains(&self, p: [f64; 2]) -> bool {
         (self.min[0]..=self.max[0]).contains(&p[0]) && (self.min[1]..=self.max[1]).contains(&p[1])
@@ -189,12 +199,7 @@ impl Task {
             }
         }
         for (i, z) in self.keep_out.iter().enumerate() {
-            for k in 0..2 {
-                m.check(format!("zone {i} min[{k}]"), z.min[k]).map_err(task)?;
-                Range::new(z.min[k], 100.0, "m")
-                    .check(format!("zone {i} max[{k}]"), z.max[k])
-                    .map_err(task)?;
-            }
+            z.validate(&format!("zone {i}")).map_err(task)?;
         }
         for (i, p) in self.route.iter().enumerate() {
             m.check(format!("route[{i}][0]"), p[0]).map_err(task)?;
