@@ -33,6 +33,14 @@ pub enum Action {
         /// The new hand-controller command.
         command: OperatorCommand,
     },
+    /// The scenario's own hand-controller command (its step and the step's end). It runs
+    /// until the operator takes over: a command given through
+    /// [`Simulation::set_operator_command`] drops those due after it takes effect. Applied,
+    /// it is logged as the [`Action::Operator`] it then is.
+    Scenario {
+        /// The scenario's hand-controller command.
+        command: OperatorCommand,
+    },
     /// The controller or plant settings change.
     Settings {
         /// The new settings.
@@ -51,7 +59,7 @@ impl Action {
     /// Checks the action's numbers.
     pub fn validate(&self) -> Result<(), String> {
         match self {
-            Action::Operator { command } => command.validate(),
+            Action::Operator { command } | Action::Scenario { command } => command.validate(),
             Action::Settings { settings } => settings.validate(),
             Action::Fault { fault } => fault.validate(),
             Action::ClearFaults => Ok(()),
@@ -413,7 +421,7 @@ impl Simulation {
         let mut pending: Vec<Event> = scenario
             .operator_commands()
             .into_iter()
-            .map(|(at, command)| Event { at, action: Action::Operator { command } })
+            .map(|(at, command)| Event { at, action: Action::Scenario { command } })
             .collect();
         pending.sort_by(|a, b| a.at.total_cmp(&b.at));
         let state = SimState {
@@ -576,13 +584,15 @@ impl Simulation {
     }
 
     /// Sets the hand-controller command from the next sample on (or, under a command
-    /// latency, that much later).
+    /// latency, that much later). The operator takes over from the scenario: its own
+    /// commands due after this one takes effect are dropped.
     pub fn set_operator_command(&mut self, command: OperatorCommand) -> Result<(), SimError> {
         // Under a latency, never before a command still on its way: a command given later
         // takes effect later (a latency cleared meanwhile does not reorder them).
         let at = (self.time() + self.derived.faults.latency).max(self.state.last_command);
         self.schedule(Event { at, action: Action::Operator { command } })?;
         self.state.last_command = at;
+        self.state.pending.retain(|e| !(matches!(e.action, Action::Scenario { .. }) && e.at > at));
         Ok(())
     }
 
@@ -608,7 +618,7 @@ impl Simulation {
 
     fn apply(&mut self, action: &Action, t: f64) {
         match action {
-            Action::Operator { command } => self.state.shaper.set(*command, t),
+            Action::Operator { command } | Action::Scenario { command } => self.state.shaper.set(*command, t),
             Action::Settings { settings } => {
                 let old = self.state.settings;
                 self.state.settings = *settings;
@@ -653,7 +663,11 @@ impl Simulation {
         let events: Vec<Event> = self.state.pending.drain(..due).collect();
         for e in events {
             self.apply(&e.action, t);
-            self.log.push(Event { at: t, ..e });
+            let action = match e.action {
+                Action::Scenario { command } => Action::Operator { command },
+                other => other,
+            };
+            self.log.push(Event { at: t, action });
         }
     }
 

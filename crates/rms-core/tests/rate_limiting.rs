@@ -101,3 +101,48 @@ fn limits_follow_the_payload() {
     sim.run_for(0.1, |_| {}).unwrap();
     assert_eq!(sim.telemetry().pose_rate_ref, [0.0; 3]);
 }
+
+/// fig13's own command is a θ̇ step from 0 to 10 s. An operator who takes over before its
+/// end keeps the command given: the scenario's end of step, due later, is dropped. Under a
+/// command latency the scenario's command runs until the operator's arrives.
+#[test]
+fn the_operator_takes_over_from_the_scenarios_command() {
+    use rms_core::{Action, fault::Fault};
+    let push =
+        OperatorCommand { mode: CommandMode::Cartesian, rates: [0.0, 0.01, 0.0], profile: Profile::Step };
+    let operator_times = |sim: &Simulation| -> Vec<(f64, [f64; 3])> {
+        let applied = sim.applied_events().iter();
+        let commands = applied.filter_map(|e| match e.action {
+            Action::Operator { command } => Some((e.at, command.rates)),
+            _ => None,
+        });
+        commands.collect()
+    };
+    // Within three sample periods (3.75 ms each) of `t`: events take effect at a sample.
+    let near = |at: f64, t: f64| (at - t).abs() < 0.012;
+
+    let mut sim = Simulation::new(Params::default(), &scenario("fig13")).unwrap();
+    sim.run_for(5.0, |_| {}).unwrap();
+    sim.set_operator_command(push).unwrap();
+    sim.run_for(10.0, |_| {}).unwrap();
+    assert_eq!(sim.state().shaper.command, push, "the operator's command holds past 10 s");
+    assert!(sim.telemetry().pose_rate_ref[1] > 0.009, "ẋ reference {}", sim.telemetry().pose_rate_ref[1]);
+    assert!(sim.state().pending.is_empty());
+    // The scenario's step, logged as the command it was, then the operator's.
+    let times = operator_times(&sim);
+    assert_eq!(times.len(), 2, "{times:?}");
+    assert_eq!((times[0], times[1].1), ((0.0, [0.003, 0.0, 0.0]), push.rates));
+    assert!(near(times[1].0, 5.0), "{times:?}");
+
+    // Given at 9 s under a 2 s latency, it arrives at 11 s: the step's end at 10 s comes first.
+    let mut sim = Simulation::new(Params::default(), &scenario("fig13")).unwrap();
+    sim.inject(Fault::Latency { seconds: 2.0 }).unwrap();
+    sim.run_for(9.0, |_| {}).unwrap();
+    sim.set_operator_command(push).unwrap();
+    sim.run_for(6.0, |_| {}).unwrap();
+    assert_eq!(sim.state().shaper.command, push);
+    let times = operator_times(&sim);
+    assert_eq!(times.len(), 3, "{times:?}");
+    assert_eq!(times[1].1, [0.0; 3]);
+    assert!(near(times[1].0, 10.0) && near(times[2].0, 11.0), "{times:?}");
+}
