@@ -362,13 +362,10 @@ impl SimApp {
     /// it for shared links.
     pub fn send_fault(&mut self, f: rms_core::fault::Scheduled) {
         // Refused here as the worker would refuse it, so that a copied link stays good.
-        if let Err(e) = f.validate(rms_core::Scenario::MAX_DURATION) {
+        let mut sent = self.faults_sent.clone();
+        sent.push(f);
+        if let Err(e) = crate::share::check(&sent) {
             self.state.error(format!("fault: {e}"));
-            return;
-        }
-        let armed = self.faults_sent.iter().filter(|s| s.when.is_some()).count();
-        if f.when.is_some() && armed >= rms_protocol::MAX_ARMED {
-            self.state.error(format!("at most {} faults can be armed at once", rms_protocol::MAX_ARMED));
             return;
         }
         if let Some(when) = f.when {

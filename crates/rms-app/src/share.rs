@@ -75,12 +75,7 @@ pub fn parse(query: &str) -> Result<Link, String> {
             }
             "faults" => {
                 let faults: Vec<Scheduled> = rms_core::json::from_str(&value).map_err(|e| bad(&e))?;
-                for f in &faults {
-                    f.validate(rms_core::Scenario::MAX_DURATION).map_err(|e| bad(&e))?;
-                }
-                if faults.iter().filter(|f| f.when.is_some()).count() > rms_protocol::MAX_ARMED {
-                    return Err(bad(&format!("at most {} faults on a condition", rms_protocol::MAX_ARMED)));
-                }
+                check(&faults).map_err(|e| bad(&e))?;
                 link.faults = faults;
             }
             _ => return Err(bad("unknown (task, scenario, controller, gains, faults)")),
@@ -90,6 +85,18 @@ pub fn parse(query: &str) -> Result<Link, String> {
         return Err("link: give `task` or `scenario`, not both".into());
     }
     Ok(link)
+}
+
+/// Checks faults as the worker would take them: each one's numbers, and at most
+/// [`rms_protocol::MAX_ARMED`] waiting on a condition.
+pub fn check(faults: &[Scheduled]) -> Result<(), String> {
+    for f in faults {
+        f.validate(rms_core::Scenario::MAX_DURATION)?;
+    }
+    if faults.iter().filter(|f| f.when.is_some()).count() > rms_protocol::MAX_ARMED {
+        return Err(format!("at most {} faults on a condition", rms_protocol::MAX_ARMED));
+    }
+    Ok(())
 }
 
 /// The query of `link` (without `?`), which [`parse`] reads back.

@@ -112,11 +112,6 @@ pub fn reference(name: &str) -> Option<rms_core::task::Traced> {
     trace_replay(&task, &rms_core::Params::default(), &flight).ok()
 }
 
-/// A bundled task's reference flight, scored: the sheet the reference pilot's flight gets.
-pub fn reference_sheet(name: &str) -> Option<rms_core::task::Sheet> {
-    reference(name).map(|r| r.sheet)
-}
-
 /// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
 /// flight must start where the task does, and its events are applied at their times. A
 /// recording that holds fault events (the page's: every fault as it came, the task's own

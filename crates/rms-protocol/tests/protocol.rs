@@ -498,7 +498,7 @@ fn every_bundled_task_reads_and_its_reference_flight_passes() {
     for (name, _, _) in rms_protocol::TASKS {
         let t = rms_protocol::task(name).unwrap_or_else(|| panic!("{name} reads"));
         assert_eq!(t.name, name);
-        let sheet = rms_protocol::reference_sheet(name).unwrap();
+        let sheet = rms_protocol::reference(name).unwrap().sheet;
         assert_eq!(sheet.state, rms_core::task::State::Passed, "{name}");
     }
 }

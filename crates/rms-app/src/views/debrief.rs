@@ -67,10 +67,9 @@ pub fn read_best(text: &str) -> Option<BTreeMap<String, Best>> {
 }
 
 /// Flies a recorded flight of the bundled task `name` again.
-fn trace(name: &str, replay: &str) -> Result<Traced, String> {
+fn trace(name: &str, flight: &Replay) -> Result<Traced, String> {
     let task = rms_protocol::task(name).ok_or_else(|| format!("no task `{name}`"))?;
-    let flight: Replay = rms_core::json::from_str(replay)?;
-    rms_protocol::trace_replay(&task, &Params::default(), &flight)
+    rms_protocol::trace_replay(&task, &Params::default(), flight)
 }
 
 /// What the debrief asks the app to do.
@@ -137,7 +136,7 @@ impl Debrief {
         self.awaiting = false;
         let Some(a) = self.attempts.last_mut() else { return };
         let text = rms_protocol::to_json(replay);
-        let traced = trace(&a.task, &text);
+        let traced = trace(&a.task, replay);
         if let Some(best) = self.best.get_mut(&a.task)
             && best.sheet == a.sheet
             && best.flight.is_none()
@@ -194,7 +193,8 @@ impl Debrief {
     /// The best attempt's flight at `task`, flown again (once).
     fn best_flight(&mut self, task: &str) -> Option<Traced> {
         let flight = self.best.get(task)?.flight.clone()?;
-        self.best_traced.entry(task.to_string()).or_insert_with(|| trace(task, &flight).ok()).clone()
+        let traced = || trace(task, &rms_core::json::from_str(&flight).ok()?).ok();
+        self.best_traced.entry(task.to_string()).or_insert_with(traced).clone()
     }
 
     /// The heads-up line: the task's state, time, score so far and hint.
