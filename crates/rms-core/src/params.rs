@@ -415,10 +415,42 @@ impl RateLimitSet {
     }
 }
 
+/// Where `reference` has an object, `value` must not have an array: the path of the first
+/// one that does.
+fn objects_where_objects(
+    value: &serde_json::Value,
+    reference: &serde_json::Value,
+    path: &str,
+) -> Result<(), String> {
+    use serde_json::Value;
+    match (value, reference) {
+        (Value::Array(_), Value::Object(_)) => {
+            let at = if path.is_empty() { "the file".to_string() } else { format!("`{path}`") };
+            Err(format!("{at} is an array: it must be an object of named fields"))
+        }
+        (Value::Object(v), Value::Object(r)) => {
+            for (key, inner) in v {
+                if let Some(reference) = r.get(key) {
+                    let path = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+                    objects_where_objects(inner, reference, &path)?;
+                }
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
 impl Params {
     /// Parses a JSON parameter set (missing fields keep the report's values) and validates it.
     pub fn from_json(text: &str) -> Result<Self, ParamError> {
         let params: Params = crate::json::from_str(text).map_err(ParamError::Parse)?;
+        // serde reads a struct from an array too (its fields in order, the rest defaults):
+        // a file's groups must be objects, as they are written.
+        let value: serde_json::Value = crate::json::from_str(text).map_err(ParamError::Parse)?;
+        let reference =
+            serde_json::to_value(Params::default()).map_err(|e| ParamError::Parse(e.to_string()))?;
+        objects_where_objects(&value, &reference, "").map_err(ParamError::Parse)?;
         params.validate()?;
         Ok(params)
     }

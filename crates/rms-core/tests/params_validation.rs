@@ -48,6 +48,10 @@ fn malformed_files_say_what_is_wrong() {
         (r#"{"servo": {"gear_ratio": 3}}"#, "gear_ratio"),
         (r#"{"servo": {"n": "big"}}"#, "invalid type"),
         ("{", "EOF"),
+        // serde would read these as the defaults, or fields in order.
+        ("[]", "the file is an array"),
+        (r#"{"servo": []}"#, "`servo` is an array"),
+        (r#"{"arm": [[1, 2, 3]]}"#, "`arm` is an array"),
     ] {
         let e = Params::from_json(text).unwrap_err();
         assert!(e.to_string().contains(needle), "{text}: {e}");
