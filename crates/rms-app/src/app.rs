@@ -242,7 +242,7 @@ impl SimApp {
                 Some(Err(e)) => format!("{{\"error\":{}}}", rms_protocol::to_json(&e)),
             };
             format!(
-                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{},\"replayed\":{replayed},\"tracks\":{}}}",
+                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{},\"replayed\":{replayed},\"tracks\":{},\"slowest_trace_s\":{}}}",
                 rms_protocol::to_json(&s.name),
                 s.state.name(),
                 s.elapsed_s,
@@ -250,6 +250,7 @@ impl SimApp {
                 s.grade,
                 self.debrief.is_open(),
                 rms_protocol::to_json(&self.debrief.tracks(&s.name)),
+                self.debrief.slowest_trace_s,
             )
         });
         let (deflection, sent) = self.hand.held();

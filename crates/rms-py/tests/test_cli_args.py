@@ -33,3 +33,16 @@ def test_gains_of_the_rms_controller_are_refused(tmp_path, capsys):
     args = ["assets/scenarios/fig11.json", "--samples", "2", "--vary", "gains.kp_link=uniform:0.9:1.1"]
     assert montecarlo.main([*args, "--out", str(tmp_path / "x.csv")]) == 1
     assert "uses the rms controller" in capsys.readouterr().err
+
+
+def test_a_cluster_that_is_not_there_is_named_at_once(tmp_path, capsys):
+    import socket
+
+    # A loopback port that nothing listens on (bound, then let go).
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    for address, message in [(f"127.0.0.1:{port}", "no Ray head node answers there"), ("nohost", "expected HOST:PORT")]:
+        args = [FIG13, "--samples", "2", "--vary", "payload.mass=uniform:0.9:1.1", "--address", address]
+        assert montecarlo.main([*args, "--out", str(tmp_path / "x.csv")]) == 1
+        assert message in capsys.readouterr().err

@@ -72,6 +72,15 @@ fn trace(name: &str, flight: &Replay) -> Result<Traced, String> {
     rms_protocol::trace_replay(&task, &Params::default(), flight)
 }
 
+/// `f()`, and the longer of `slowest` and the wall time it took, s (the debrief flies
+/// flights again on the UI thread: this is how long a frame waits for one).
+fn timed<T>(slowest: &mut f64, f: impl FnOnce() -> T) -> T {
+    let t0 = crate::recovery::wall_clock();
+    let out = f();
+    *slowest = slowest.max(crate::recovery::wall_clock() - t0);
+    out
+}
+
 /// What the debrief asks the app to do.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DebriefAction {
@@ -102,6 +111,8 @@ pub struct Debrief {
     /// before's, still in the status).
     flying: bool,
     open: bool,
+    /// The longest a flight took to fly again (on the UI thread), s.
+    pub slowest_trace_s: f64,
 }
 
 impl Debrief {
@@ -111,7 +122,10 @@ impl Debrief {
         self.ended = false;
         self.flying = false;
         self.open = false;
-        self.reference.entry(task.to_string()).or_insert_with(|| rms_protocol::reference(task));
+        if !self.reference.contains_key(task) {
+            let reference = timed(&mut self.slowest_trace_s, || rms_protocol::reference(task));
+            self.reference.insert(task.to_string(), reference);
+        }
     }
 
     /// The run is no task's.
@@ -136,7 +150,7 @@ impl Debrief {
         self.awaiting = false;
         let Some(a) = self.attempts.last_mut() else { return };
         let text = rms_protocol::to_json(replay);
-        let traced = trace(&a.task, replay);
+        let traced = timed(&mut self.slowest_trace_s, || trace(&a.task, replay));
         if let Some(best) = self.best.get_mut(&a.task)
             && best.sheet == a.sheet
             && best.flight.is_none()
@@ -193,8 +207,12 @@ impl Debrief {
     /// The best attempt's flight at `task`, flown again (once).
     fn best_flight(&mut self, task: &str) -> Option<Traced> {
         let flight = self.best.get(task)?.flight.clone()?;
-        let traced = || trace(task, &rms_core::json::from_str(&flight).ok()?).ok();
-        self.best_traced.entry(task.to_string()).or_insert_with(traced).clone()
+        if !self.best_traced.contains_key(task) {
+            let traced =
+                timed(&mut self.slowest_trace_s, || trace(task, &rms_core::json::from_str(&flight).ok()?).ok());
+            self.best_traced.insert(task.to_string(), traced);
+        }
+        self.best_traced.get(task).cloned().flatten()
     }
 
     /// The heads-up line: the task's state, time, score so far and hint.

@@ -112,10 +112,31 @@ def start_local(num_cpus: int) -> None:
         )
 
 
+#: How long a cluster's head node has to accept a connection, s.
+CONNECT_TIMEOUT_S = 5.0
+
+
+def reachable(address: str) -> None:
+    """Raises :class:`ConnectionError` unless something accepts a TCP connection at
+    ``address`` (``HOST:PORT``) within :data:`CONNECT_TIMEOUT_S`: Ray itself waits for an
+    absent head node without end, printing a warning every few seconds."""
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ConnectionError(f"--address `{address}`: expected HOST:PORT of the head node, or auto")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as e:
+        raise ConnectionError(
+            f"--address `{address}`: no Ray head node answers there ({e}); start one with `ray start --head`"
+        ) from e
+
+
 def connect(address: str) -> None:
     """Joins the Ray cluster at ``address`` (``HOST:PORT`` of its head node, or ``auto``),
     with the caller's environment (``RAY_AUTH_MODE=token`` and the cluster's token for an
     authenticated cluster)."""
+    if address != "auto":
+        reachable(address)
     host = address.rsplit(":", 1)[0].strip("[]")
     if host == "localhost" or is_loopback(host):
         # A head node on this machine's loopback: keep Ray from swapping 127.0.0.1 for the
