@@ -208,8 +208,9 @@ impl Debrief {
     fn best_flight(&mut self, task: &str) -> Option<Traced> {
         let flight = self.best.get(task)?.flight.clone()?;
         if !self.best_traced.contains_key(task) {
-            let traced =
-                timed(&mut self.slowest_trace_s, || trace(task, &rms_core::json::from_str(&flight).ok()?).ok());
+            let traced = timed(&mut self.slowest_trace_s, || {
+                trace(task, &rms_core::json::from_str(&flight).ok()?).ok()
+            });
             self.best_traced.insert(task.to_string(), traced);
         }
         self.best_traced.get(task).cloned().flatten()
