@@ -253,7 +253,7 @@ test('export the run as CSV and as a replay, load the replay back', async () => 
   const replayPath = path.join(artifacts, 'replay.json');
   await replay.saveAs(replayPath);
   const recorded = JSON.parse(fs.readFileSync(replayPath, 'utf8'));
-  assert.equal(recorded.format, 'rms-replay-2');
+  assert.equal(recorded.format, 'rms-replay-3');
   const [chooser] = await Promise.all([page.waitForEvent('filechooser'), click('load_replay')]);
   await chooser.setFiles(replayPath);
   const s = await until('the replay running from its start', (s) => s.status.scenario === recorded.scenario && s.status.t < 2.0, 20000);

@@ -63,6 +63,7 @@ impl Quantity {
 }
 
 /// The plotted history.
+#[derive(Clone)]
 pub struct History {
     quantities: Vec<Quantity>,
     series: Vec<VecDeque<PlotPoint>>,

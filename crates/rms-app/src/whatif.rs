@@ -49,9 +49,10 @@ impl Rerun {
         let mut start = replay.start.clone();
         start.state.settings = settings;
         let mut sim = Simulation::from_snapshot(start).map_err(|e| e.to_string())?;
-        // The operator's input only: the recorded settings changes are the edits compared.
+        // The hand-controller commands only (the operator's, and the scenario's own, those
+        // still to come included): the recorded settings changes are the edits compared.
         for e in &replay.events {
-            if matches!(e.action, Action::Operator { .. }) {
+            if matches!(e.action, Action::Operator { .. } | Action::Scenario { .. }) {
                 sim.schedule(*e).map_err(|e| e.to_string())?;
             }
         }

@@ -158,6 +158,14 @@ fn changing_the_gains_reruns_the_case_before_and_after_with_a_measures_table() {
     assert!((w.end - 40.0).abs() < 1e-9, "the scenario's whole duration");
     // Both re-runs cover the case from t = 0, each with its own gains.
     assert!(w.before.history.len() > 4000 && w.after.history.len() > 4000);
+    // Each re-runs fig13's own command: the θ̇ step (0.003 rad/s, less where a joint's rate
+    // limit binds), ended at 10 s.
+    for run in [&w.before, &w.after] {
+        let mut history = run.history.clone();
+        history.prepare();
+        let commanded = |t: f64| history.points(rms_app::history::Quantity::RateRef(0), t)[0].y;
+        assert!(commanded(5.0) > 0.002 && commanded(11.0) == 0.0, "{} {}", commanded(5.0), commanded(11.0));
+    }
     let rows = w.rows();
     let peak = rows.iter().find(|r| r.0 == "peak uncommanded").unwrap();
     assert!(peak.2 < peak.3, "Gain 2 (before) has less uncommanded motion than Gain 1: {peak:?}");

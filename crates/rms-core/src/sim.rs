@@ -1,7 +1,8 @@
 //! The simulation: where the command path, the digital controller and the plant meet.
 //!
 //! One controller sample (8.75 ms by default):
-//! 1. events due now are applied (operator commands, settings);
+//! 1. events due now are applied (the scenario's and the operator's hand-controller
+//!    commands, settings, faults);
 //! 2. command path: (operator target, t) => shaped rates => rate limits and resolved rate
 //!    at `θℓ,des` => `θ̇ℓ,des`, and `θ̈ℓ,des` as the derivative of that chain with the
 //!    target held (zero for a held step, the slope on a ramp);
@@ -594,6 +595,12 @@ impl Simulation {
         self.state.last_command = at;
         self.state.pending.retain(|e| !(matches!(e.action, Action::Scenario { .. }) && e.at > at));
         Ok(())
+    }
+
+    /// Drops the scenario's own commands still to come (a recording that holds the run's
+    /// commands is scheduled in their place).
+    pub fn cancel_scenario_commands(&mut self) {
+        self.state.pending.retain(|e| !matches!(e.action, Action::Scenario { .. }));
     }
 
     /// Drops the faults still to come (scheduled for a later time).

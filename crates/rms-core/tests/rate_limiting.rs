@@ -118,8 +118,8 @@ fn the_operator_takes_over_from_the_scenarios_command() {
         });
         commands.collect()
     };
-    // Within three sample periods (3.75 ms each) of `t`: events take effect at a sample.
-    let near = |at: f64, t: f64| (at - t).abs() < 0.012;
+    // Within a sample period (8.75 ms) of `t`, and a little: events take effect at a sample.
+    let near = |at: f64, t: f64| (at - t).abs() < 0.01;
 
     let mut sim = Simulation::new(Params::default(), &scenario("fig13")).unwrap();
     sim.run_for(5.0, |_| {}).unwrap();

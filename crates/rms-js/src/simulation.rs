@@ -119,7 +119,8 @@ impl Simulation {
     /// Moves the hand controller from the next sample on: the core's `OperatorCommand` as
     /// JSON text or an object, e.g. `{ mode: "cartesian", rates: [0, 0.01, 0], profile: {
     /// kind: "ramp", time: 2 } }` (rates in rad/s and m/s). Throws an `Error` with the
-    /// core's message on a bad one.
+    /// core's message on a bad one. The operator takes over: the scenario's own commands
+    /// still to come after it (fig13's step end at 10 s, say) are dropped.
     #[wasm_bindgen(js_name = setOperatorCommand)]
     pub fn set_operator_command(
         &mut self,

@@ -113,7 +113,8 @@ pub fn reference(name: &str) -> Option<rms_core::task::Traced> {
 }
 
 /// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
-/// flight must start where the task does, and its events are applied at their times. A
+/// flight must start where the task does, and its events are applied at their times (its
+/// hand-controller commands in place of the task's own). A
 /// recording that holds fault events (the page's: every fault as it came, the task's own
 /// included, and every clearing) has them applied as recorded, and the task's faults are
 /// not scheduled or triggered again; one with none (a reference flight: operator inputs
@@ -135,6 +136,9 @@ pub fn trace_replay(
             flight.scenario, task.name
         ));
     }
+    // The flight holds the task's own commands as they went (those the operator took over
+    // from were dropped).
+    sim.cancel_scenario_commands();
     let recorded =
         flight.events.iter().any(|e| matches!(e.action, Action::Fault { .. } | Action::ClearFaults));
     if recorded {

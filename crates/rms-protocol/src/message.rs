@@ -62,14 +62,17 @@ impl Default for Speed {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Replay {
-    /// Format tag, `rms-replay-2` (version 2 added fault events; a version 1 file, which
-    /// has none, reads as it did).
+    /// Format tag, `rms-replay-3`. Version 2 added fault events; version 3 `scenario`
+    /// events, the scenario's own commands still to come, which a command of the operator
+    /// drops (earlier versions have them as `operator` events). Files of versions 1 and 2
+    /// read as they did.
     pub format: String,
     /// Scenario name the run started from.
     pub scenario: String,
     /// The state at the start (no pending events).
     pub start: Snapshot,
-    /// The events, with the time each took effect.
+    /// The events: every one applied, with the time it took effect, then those still due
+    /// at the end.
     pub events: Vec<Event>,
     /// Simulated time at the end of the recording in s.
     pub end: f64,
@@ -77,9 +80,9 @@ pub struct Replay {
 
 impl Replay {
     /// The format tag of this version.
-    pub const FORMAT: &'static str = "rms-replay-2";
-    /// The earlier format tags still read.
-    pub const READS: [&'static str; 2] = ["rms-replay-1", "rms-replay-2"];
+    pub const FORMAT: &'static str = "rms-replay-3";
+    /// The format tags read (this one and the earlier).
+    pub const READS: [&'static str; 3] = ["rms-replay-1", "rms-replay-2", "rms-replay-3"];
 }
 
 /// A command to the worker.

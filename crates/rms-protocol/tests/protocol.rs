@@ -433,7 +433,7 @@ fn a_fault_is_in_the_status_the_recording_and_its_replay() {
     r.handle(Command::Step { samples: 100 });
     assert!(r.status().faults.is_empty());
     let replay = r.replay();
-    assert_eq!(replay.format, "rms-replay-2");
+    assert_eq!(replay.format, "rms-replay-3");
     assert!(replay.events.iter().any(|e| matches!(e.action, rms_core::Action::Fault { .. })));
     let csv = r.csv().unwrap();
     let mut again = runner();
@@ -605,4 +605,30 @@ fn a_recording_scores_as_the_live_run_whatever_the_instructor_did_with_the_tasks
     );
     // Untouched, the task's faults come as the task schedules them.
     live_and_replayed("drive_lost", &[], 20_000);
+}
+
+/// A recording made before fig13's step ended holds the step's end as the scenario's own
+/// command still to come: replayed, and flown on by an operator, it is dropped as it is in
+/// the live run; left alone, it ends the step at 10 s.
+#[test]
+fn a_replays_scenario_commands_give_way_to_the_operator_as_the_live_runs_do() {
+    let mut r = runner();
+    r.handle(Command::Step { samples: 300 });
+    let replay: Replay = rms_core::json::from_str(&rms_protocol::to_json(&r.replay())).unwrap();
+    assert_eq!(replay.format, "rms-replay-3");
+    let tail = replay.events.last().unwrap();
+    assert!(matches!(tail.action, rms_core::Action::Scenario { .. }) && tail.at == 10.0, "{tail:?}");
+    let fly = |take_over: bool| {
+        let mut r = runner();
+        r.handle(Command::Replay { replay: Box::new(replay.clone()) });
+        r.handle(Command::Step { samples: 600 });
+        if take_over {
+            assert!(r.handle(Command::Operator { command: push() }).is_empty());
+        }
+        r.handle(Command::Step { samples: 1200 });
+        assert!(r.status().t > 10.0);
+        r.status().command
+    };
+    assert_eq!(fly(true), push(), "the operator's command holds past 10 s");
+    assert_eq!(fly(false).rates, [0.0; 3], "the step ends at 10 s");
 }

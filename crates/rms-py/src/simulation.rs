@@ -157,6 +157,8 @@ impl PySimulation {
     /// `profile` how the commanded rate moves to them: `None` for a step, or a dict such as
     /// `{"kind": "ramp", "time": 2.0}` (s), `{"kind": "exponential", "tau": 1.0}`,
     /// `{"kind": "ramped_acceleration", "time": 2.0}`. Raises `ValueError` on a bad one.
+    /// The operator takes over: the scenario's own commands still to come after it (fig13's
+    /// step end at 10 s, say) are dropped.
     #[pyo3(signature = (rates, mode="cartesian", profile=None))]
     fn set_operator_command(
         &mut self,
