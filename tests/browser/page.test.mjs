@@ -507,8 +507,8 @@ test('a task opened by its URL, flown with key presses, reaches its debrief', as
   assert.equal(r.task.replayed.score, r.task.score, JSON.stringify(r.task));
   assert.ok(r.task.tracks.every((n) => n > 10), JSON.stringify(r.task.tracks));
   // Measured, not asserted: the debrief flies flights again on the UI thread.
-  console.log(`training: the longest a flight took to fly again for the debrief (on the UI thread): ` +
-    `${(1000 * r.task.slowest_trace_s).toFixed(0)} ms`);
+  console.log(`training: the longest a frame spent flying flights again for the debrief (on the UI thread): ` +
+    `${(1000 * r.task.slowest_frame_s).toFixed(0)} ms`);
   const kept = JSON.parse(await page.evaluate(() => localStorage.getItem('rms-training-best')));
   assert.ok(kept.fast && kept.fast.flight && kept.fast.sheet.score === r.task.score, 'the best is kept with its flight');
   await page.screenshot({ path: path.join(artifacts, 'debrief.png') });

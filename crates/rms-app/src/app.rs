@@ -242,7 +242,7 @@ impl SimApp {
                 Some(Err(e)) => format!("{{\"error\":{}}}", rms_protocol::to_json(&e)),
             };
             format!(
-                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{},\"replayed\":{replayed},\"tracks\":{},\"slowest_trace_s\":{}}}",
+                "{{\"name\":{},\"state\":\"{}\",\"reason\":{reason},\"elapsed_s\":{},\"score\":{},\"grade\":\"{}\",\"debrief\":{},\"replayed\":{replayed},\"tracks\":{},\"slowest_frame_s\":{}}}",
                 rms_protocol::to_json(&s.name),
                 s.state.name(),
                 s.elapsed_s,
@@ -250,7 +250,7 @@ impl SimApp {
                 s.grade,
                 self.debrief.is_open(),
                 rms_protocol::to_json(&self.debrief.tracks(&s.name)),
-                self.debrief.slowest_trace_s,
+                self.debrief.slowest_frame_s,
             )
         });
         let (deflection, sent) = self.hand.held();
@@ -664,6 +664,10 @@ impl SimApp {
             self.sweep_action(a);
         }
         self.debrief.update(&self.state, &mut self.link);
+        self.debrief.tick();
+        if self.debrief.busy() {
+            ui.ctx().request_repaint();
+        }
         self.tour.show(ui.ctx(), &mut self.probes);
         let (action, download) = self.debrief.show(ui.ctx(), &self.state, &mut self.probes);
         self.downloads.extend(download);

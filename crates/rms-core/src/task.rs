@@ -614,46 +614,107 @@ impl Traced {
 pub fn trace_flight(
     task: &Task,
     params: &Params,
-    mut sim: Simulation,
+    sim: Simulation,
     events: &[Event],
     triggers: bool,
 ) -> Result<Traced, String> {
-    for e in events {
-        sim.schedule(*e).map_err(|e| e.to_string())?;
+    Tracer::new(task, params, sim, events, triggers)?.finish()
+}
+
+/// [`trace_flight`] a slice at a time, for a caller that must not wait for a whole flight
+/// (the page's UI thread): the same sheet, track and events, to the bit.
+#[derive(Debug, Clone)]
+pub struct Tracer {
+    sim: Simulation,
+    monitor: Monitor,
+    triggers: bool,
+    /// The track's spacing in samples.
+    every: u64,
+    track: Vec<[f64; 3]>,
+    /// The latest sample's point when it is not on the track yet.
+    last: Option<[f64; 3]>,
+    /// Set when an injection failed.
+    failed: Option<String>,
+}
+
+impl Tracer {
+    /// `sim` at the flight's start with `events` scheduled; see [`trace_flight`].
+    pub fn new(
+        task: &Task,
+        params: &Params,
+        mut sim: Simulation,
+        events: &[Event],
+        triggers: bool,
+    ) -> Result<Self, String> {
+        for e in events {
+            sim.schedule(*e).map_err(|e| e.to_string())?;
+        }
+        Ok(Self {
+            sim,
+            monitor: Monitor::new(task, params),
+            triggers,
+            every: (Traced::EVERY / params.numerics.sample_period).round().max(1.0) as u64,
+            track: Vec::new(),
+            last: None,
+            failed: None,
+        })
     }
-    let mut monitor = Monitor::new(task, params);
-    let every = (Traced::EVERY / params.numerics.sample_period).round().max(1.0) as u64;
-    let mut track = Vec::new();
-    let mut last = None;
-    loop {
-        match sim.step_sample() {
-            Ok(s) => {
-                let s = *s;
-                monitor.observe(&s, sim.applied_events());
-                let point = [s.t, s.pose[1], s.pose[2]];
-                if track.is_empty() || sim.state().sample.is_multiple_of(every) {
-                    track.push(point);
-                    last = None;
-                } else {
-                    last = Some(point);
-                }
-            }
-            Err(reason) => {
-                monitor.stopped(&reason.to_string());
+
+    /// Flies at most `samples` more samples; the result once the flight has ended (and
+    /// every call after).
+    pub fn advance(&mut self, samples: u64) -> Option<Result<Traced, String>> {
+        for _ in 0..samples {
+            if self.failed.is_some() || self.monitor.sheet().state != State::Flying {
                 break;
             }
+            self.step();
         }
-        for f in monitor.take_due() {
-            if triggers {
-                sim.inject(f).map_err(|e| e.to_string())?;
+        if let Some(e) = &self.failed {
+            return Some(Err(e.clone()));
+        }
+        (self.monitor.sheet().state != State::Flying).then(|| {
+            let mut track = self.track.clone();
+            track.extend(self.last);
+            Ok(Traced {
+                sheet: self.monitor.sheet().clone(),
+                track,
+                events: self.sim.applied_events().to_vec(),
+            })
+        })
+    }
+
+    /// Flies the rest of the flight.
+    pub fn finish(mut self) -> Result<Traced, String> {
+        loop {
+            if let Some(traced) = self.advance(u64::MAX) {
+                return traced;
             }
         }
-        if monitor.sheet().state != State::Flying {
-            break;
+    }
+
+    fn step(&mut self) {
+        match self.sim.step_sample() {
+            Ok(s) => {
+                let s = *s;
+                self.monitor.observe(&s, self.sim.applied_events());
+                let point = [s.t, s.pose[1], s.pose[2]];
+                if self.track.is_empty() || self.sim.state().sample.is_multiple_of(self.every) {
+                    self.track.push(point);
+                    self.last = None;
+                } else {
+                    self.last = Some(point);
+                }
+            }
+            Err(reason) => self.monitor.stopped(&reason.to_string()),
+        }
+        for f in self.monitor.take_due() {
+            if self.triggers
+                && let Err(e) = self.sim.inject(f)
+            {
+                self.failed = Some(e.to_string());
+            }
         }
     }
-    track.extend(last);
-    Ok(Traced { sheet: monitor.sheet().clone(), track, events: sim.applied_events().to_vec() })
 }
 
 /// The first locked joint of `sim`'s faults.

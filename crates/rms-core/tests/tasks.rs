@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use rms_core::Params;
-use rms_core::task::{Goal, State, Task, pilot, score_flight};
+use rms_core::task::{Goal, State, Task, Tracer, pilot, score_flight, trace_flight};
 
 const NAMES: [&str; 7] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost", "joint_lock"];
 
@@ -35,6 +35,31 @@ fn the_reference_pilot_passes_every_task_and_the_recorded_flight_scores_the_same
         assert!(sheet.score > 0.0 && sheet.grade != "F", "{name}: {sheet:?}");
         let again = score_flight(&t, &params, t.start(&params).unwrap(), &events).unwrap();
         assert_eq!(again, sheet, "{name}: scored from its events as it was flown");
+    }
+}
+
+/// The page flies flights again a slice per frame: any slicing gives the whole flight's
+/// sheet, track and events, to the bit (a fault and its trigger included).
+#[test]
+fn a_flight_flown_again_in_slices_is_the_flight_flown_at_once() {
+    let params = Params::default();
+    for name in ["fast", "joint_lock"] {
+        let t = task(name);
+        let (events, _) = pilot(&t, &params).unwrap();
+        let whole = trace_flight(&t, &params, t.start(&params).unwrap(), &events, true).unwrap();
+        for slice in [1, 37, 1000] {
+            let mut tracer = Tracer::new(&t, &params, t.start(&params).unwrap(), &events, true).unwrap();
+            let mut calls = 0;
+            let sliced = loop {
+                calls += 1;
+                if let Some(traced) = tracer.advance(slice) {
+                    break traced.unwrap();
+                }
+            };
+            assert_eq!(sliced, whole, "{name} in slices of {slice}");
+            assert!(calls as f64 >= whole.sheet.elapsed_s / params.numerics.sample_period / slice as f64);
+            assert_eq!(tracer.advance(slice), Some(Ok(whole.clone())), "and every call after");
+        }
     }
 }
 

@@ -106,10 +106,15 @@ pub fn task(name: &str) -> Option<rms_core::task::Task> {
 /// A bundled task's reference flight, flown again and scored: the sheet, track and events
 /// the reference pilot's flight gets.
 pub fn reference(name: &str) -> Option<rms_core::task::Traced> {
+    reference_tracer(name)?.finish().ok()
+}
+
+/// [`reference`] a slice at a time.
+pub fn reference_tracer(name: &str) -> Option<rms_core::task::Tracer> {
     let task = task(name)?;
     let (_, _, flight) = TASKS.iter().find(|(n, _, _)| *n == name)?;
     let flight: Replay = rms_core::json::from_str(flight).ok()?;
-    trace_replay(&task, &rms_core::Params::default(), &flight).ok()
+    replay_tracer(&task, &rms_core::Params::default(), &flight).ok()
 }
 
 /// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
@@ -124,6 +129,15 @@ pub fn trace_replay(
     params: &rms_core::Params,
     flight: &Replay,
 ) -> Result<rms_core::task::Traced, String> {
+    replay_tracer(task, params, flight)?.finish()
+}
+
+/// [`trace_replay`] a slice at a time (the page flies flights again on its UI thread).
+pub fn replay_tracer(
+    task: &rms_core::task::Task,
+    params: &rms_core::Params,
+    flight: &Replay,
+) -> Result<rms_core::task::Tracer, String> {
     use rms_core::Action;
     flight.validate()?;
     let mut sim = task.start(params)?;
@@ -144,7 +158,7 @@ pub fn trace_replay(
     if recorded {
         sim.cancel_pending_faults();
     }
-    rms_core::task::trace_flight(task, params, sim, &flight.events, !recorded)
+    rms_core::task::Tracer::new(task, params, sim, &flight.events, !recorded)
 }
 
 /// A bundled scenario by name.

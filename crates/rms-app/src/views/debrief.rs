@@ -5,14 +5,15 @@
 //! zones, this flight's inputs and faults marked on its track; and every attempt of the
 //! session as a replay to download. Each track comes from flying the recording again
 //! (the same bits as the live run), so the debrief also shows that the replay scores
-//! what the page scored.
+//! what the page scored. Flights are flown again on the UI thread a few milliseconds per
+//! frame ([`Debrief::tick`]), so that a long one does not hold a frame up.
 
 use crate::link::SimLink;
 use crate::probes::Probes;
 use crate::state::{Download, RunState};
 use eframe::egui;
 use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, Polygon};
-use rms_core::task::{Goal, Sheet, State, Task, Traced};
+use rms_core::task::{Goal, Sheet, State, Task, Traced, Tracer};
 use rms_core::{Action, Params};
 use rms_protocol::{Command, Replay};
 use serde::{Deserialize, Serialize};
@@ -66,19 +67,26 @@ pub fn read_best(text: &str) -> Option<BTreeMap<String, Best>> {
     })
 }
 
-/// Flies a recorded flight of the bundled task `name` again.
-fn trace(name: &str, flight: &Replay) -> Result<Traced, String> {
+/// A recorded flight of the bundled task `name`, to fly again.
+fn tracer(name: &str, flight: &Replay) -> Result<Tracer, String> {
     let task = rms_protocol::task(name).ok_or_else(|| format!("no task `{name}`"))?;
-    rms_protocol::trace_replay(&task, &Params::default(), flight)
+    rms_protocol::replay_tracer(&task, &Params::default(), flight)
 }
 
-/// `f()`, and the longer of `slowest` and the wall time it took, s (the debrief flies
-/// flights again on the UI thread: this is how long a frame waits for one).
-fn timed<T>(slowest: &mut f64, f: impl FnOnce() -> T) -> T {
-    let t0 = crate::recovery::wall_clock();
-    let out = f();
-    *slowest = slowest.max(crate::recovery::wall_clock() - t0);
-    out
+/// How long a frame flies flights again at most, s (then the slice under way ends it).
+const FRAME_BUDGET_S: f64 = 0.008;
+/// Samples flown between two readings of the clock.
+const SLICE: u64 = 50;
+
+/// Which flight a tracer flies again.
+#[derive(Debug, Clone, PartialEq)]
+enum Which {
+    /// A task's reference flight.
+    Reference(String),
+    /// The best attempt's flight at a task.
+    Best(String),
+    /// The session's attempt of this index.
+    Attempt(usize),
 }
 
 /// What the debrief asks the app to do.
@@ -111,8 +119,10 @@ pub struct Debrief {
     /// before's, still in the status).
     flying: bool,
     open: bool,
-    /// The longest a flight took to fly again (on the UI thread), s.
-    pub slowest_trace_s: f64,
+    /// Flights being flown again, first come first flown.
+    queue: Vec<(Which, Result<Tracer, String>)>,
+    /// The longest a frame spent flying flights again, s.
+    pub slowest_frame_s: f64,
 }
 
 impl Debrief {
@@ -122,9 +132,14 @@ impl Debrief {
         self.ended = false;
         self.flying = false;
         self.open = false;
-        if !self.reference.contains_key(task) {
-            let reference = timed(&mut self.slowest_trace_s, || rms_protocol::reference(task));
-            self.reference.insert(task.to_string(), reference);
+        let which = Which::Reference(task.to_string());
+        if !self.reference.contains_key(task) && !self.queued(&which) {
+            match rms_protocol::reference_tracer(task) {
+                Some(t) => self.queue.push((which, Ok(t))),
+                None => {
+                    self.reference.insert(task.to_string(), None);
+                }
+            }
         }
     }
 
@@ -144,22 +159,70 @@ impl Debrief {
         self.awaiting
     }
 
+    /// Whether `which` is being flown again.
+    fn queued(&self, which: &Which) -> bool {
+        self.queue.iter().any(|(w, _)| w == which)
+    }
+
+    /// Whether flights are being flown again (the app then keeps the frames coming).
+    pub fn busy(&self) -> bool {
+        !self.queue.is_empty()
+    }
+
+    /// Flies the queued flights again for at most [`FRAME_BUDGET_S`] of this frame, and
+    /// keeps what finished.
+    pub fn tick(&mut self) {
+        let t0 = crate::recovery::wall_clock();
+        while let Some((_, tracer)) = self.queue.first_mut() {
+            let done = match tracer {
+                Ok(t) => t.advance(SLICE),
+                Err(e) => Some(Err(e.clone())),
+            };
+            if let Some(traced) = done {
+                let (which, _) = self.queue.remove(0);
+                self.keep(which, traced);
+            }
+            if crate::recovery::wall_clock() - t0 > FRAME_BUDGET_S {
+                break;
+            }
+        }
+        self.slowest_frame_s = self.slowest_frame_s.max(crate::recovery::wall_clock() - t0);
+    }
+
+    fn keep(&mut self, which: Which, traced: Result<Traced, String>) {
+        match which {
+            Which::Reference(task) => {
+                self.reference.insert(task, traced.ok());
+            }
+            Which::Best(task) => {
+                self.best_traced.insert(task, traced.ok());
+            }
+            Which::Attempt(i) => {
+                let Some(a) = self.attempts.get_mut(i) else { return };
+                // The best attempt's flight, flown here: the best's track too.
+                if self.best.get(&a.task).is_some_and(|b| b.flight.is_some() && b.flight == a.replay) {
+                    self.best_traced.insert(a.task.clone(), traced.as_ref().ok().cloned());
+                }
+                a.traced = Some(traced);
+            }
+        }
+    }
+
     /// The latest attempt's recording came: it is flown again for its track, and kept
     /// with the best attempt when it is the best.
     pub fn recorded(&mut self, replay: &rms_protocol::Replay) {
         self.awaiting = false;
+        let index = self.attempts.len().wrapping_sub(1);
         let Some(a) = self.attempts.last_mut() else { return };
         let text = rms_protocol::to_json(replay);
-        let traced = timed(&mut self.slowest_trace_s, || trace(&a.task, replay));
         if let Some(best) = self.best.get_mut(&a.task)
             && best.sheet == a.sheet
             && best.flight.is_none()
         {
             best.flight = Some(text.clone());
-            self.best_traced.insert(a.task.clone(), traced.as_ref().ok().cloned());
             self.best_changed = true;
         }
-        a.traced = Some(traced);
+        self.queue.push((Which::Attempt(index), tracer(&a.task, replay)));
         a.replay = Some(text);
     }
 
@@ -183,6 +246,7 @@ impl Debrief {
         if sheet.state == State::Passed && better {
             self.best.insert(task.clone(), Best { sheet: sheet.clone(), flight: None });
             self.best_traced.remove(task);
+            self.queue.retain(|(w, _)| *w != Which::Best(task.clone()));
             self.best_changed = true;
         }
     }
@@ -204,14 +268,15 @@ impl Debrief {
         [len(this), len(best), len(self.reference.get(task).and_then(Option::as_ref))]
     }
 
-    /// The best attempt's flight at `task`, flown again (once).
+    /// The best attempt's flight at `task`, flown again (once; `None` until it has been).
     fn best_flight(&mut self, task: &str) -> Option<Traced> {
+        let which = Which::Best(task.to_string());
         let flight = self.best.get(task)?.flight.clone()?;
-        if !self.best_traced.contains_key(task) {
-            let traced = timed(&mut self.slowest_trace_s, || {
-                trace(task, &rms_core::json::from_str(&flight).ok()?).ok()
-            });
-            self.best_traced.insert(task.to_string(), traced);
+        let attempt = self.attempts.iter().position(|a| a.task == task && a.replay.as_ref() == Some(&flight));
+        let flying = attempt.is_some_and(|i| self.queued(&Which::Attempt(i)));
+        if !self.best_traced.contains_key(task) && !self.queued(&which) && !flying {
+            let traced = rms_core::json::from_str(&flight).and_then(|f| tracer(task, &f));
+            self.queue.push((which, traced));
         }
         self.best_traced.get(task).cloned().flatten()
     }
