@@ -685,11 +685,18 @@ impl Tracer {
 
     /// Flies the rest of the flight.
     pub fn finish(mut self) -> Result<Traced, String> {
-        loop {
-            if let Some(traced) = self.advance(u64::MAX) {
-                return traced;
-            }
+        while self.failed.is_none() && self.monitor.sheet().state == State::Flying {
+            self.step();
         }
+        if let Some(e) = self.failed {
+            return Err(e);
+        }
+        self.track.extend(self.last);
+        Ok(Traced {
+            sheet: self.monitor.sheet().clone(),
+            track: self.track,
+            events: self.sim.applied_events().to_vec(),
+        })
     }
 
     fn step(&mut self) {
@@ -709,8 +716,10 @@ impl Tracer {
         }
         for f in self.monitor.take_due() {
             if self.triggers
+                && self.failed.is_none()
                 && let Err(e) = self.sim.inject(f)
             {
+                // The first failure, as the flight stops there.
                 self.failed = Some(e.to_string());
             }
         }

@@ -364,7 +364,7 @@ impl Debrief {
                 let this = attempt.traced.as_ref().and_then(|t| t.as_ref().ok());
                 tracks(ui, task, this, best_flight.as_ref(), reference_flight.as_ref());
                 match &attempt.traced {
-                    None => ui.small("This flight's track comes once its recording is in."),
+                    None => ui.small("This flight's track comes once its recording is in and flown again."),
                     Some(Err(e)) => ui.small(format!("This flight could not be flown again: {e}")),
                     Some(Ok(t)) if t.sheet.score.to_bits() != s.score.to_bits() => ui.colored_label(
                         egui::Color32::from_rgb(235, 110, 90),
