@@ -538,3 +538,26 @@ fn tracks(
             }
         });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A best attempt read from the browser's storage is flown again once, by frames.
+    #[test]
+    fn a_kept_best_is_flown_again_by_frames_once() {
+        let (_, _, flight) = rms_protocol::TASKS.iter().find(|(n, _, _)| *n == "fast").unwrap();
+        let reference = rms_protocol::reference("fast").unwrap();
+        let mut d = Debrief::default();
+        d.best
+            .insert("fast".into(), Best { sheet: reference.sheet.clone(), flight: Some(flight.to_string()) });
+        assert!(d.best_flight("fast").is_none() && d.busy(), "queued, not flown in this frame");
+        assert!(d.best_flight("fast").is_none() && d.queue.len() == 1, "queued once");
+        while d.busy() {
+            d.tick();
+        }
+        assert_eq!(d.best_flight("fast"), Some(reference), "the same bits as in one go");
+        assert!(!d.busy(), "not flown twice");
+        assert!(d.slowest_frame_s > 0.0);
+    }
+}
