@@ -663,40 +663,39 @@ impl Tracer {
     /// Flies at most `samples` more samples; the result once the flight has ended (and
     /// every call after).
     pub fn advance(&mut self, samples: u64) -> Option<Result<Traced, String>> {
-        for _ in 0..samples {
-            if self.failed.is_some() || self.monitor.sheet().state != State::Flying {
-                break;
-            }
-            self.step();
-        }
-        if let Some(e) = &self.failed {
-            return Some(Err(e.clone()));
-        }
-        (self.monitor.sheet().state != State::Flying).then(|| {
-            let mut track = self.track.clone();
-            track.extend(self.last);
-            Ok(Traced {
-                sheet: self.monitor.sheet().clone(),
-                track,
-                events: self.sim.applied_events().to_vec(),
-            })
-        })
+        self.fly(samples);
+        self.ended().then(|| self.result(self.track.clone()))
     }
 
     /// Flies the rest of the flight.
     pub fn finish(mut self) -> Result<Traced, String> {
-        while self.failed.is_none() && self.monitor.sheet().state == State::Flying {
+        self.fly(u64::MAX);
+        let track = std::mem::take(&mut self.track);
+        self.result(track)
+    }
+
+    /// Whether the flight has ended (or could not go on).
+    fn ended(&self) -> bool {
+        self.failed.is_some() || self.monitor.sheet().state != State::Flying
+    }
+
+    /// Flies up to `samples` samples, fewer where the flight ends.
+    fn fly(&mut self, samples: u64) {
+        for _ in 0..samples {
+            if self.ended() {
+                break;
+            }
             self.step();
         }
-        if let Some(e) = self.failed {
-            return Err(e);
+    }
+
+    /// The ended flight: `track` is its track so far, the last point not yet on it.
+    fn result(&self, mut track: Vec<[f64; 3]>) -> Result<Traced, String> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
         }
-        self.track.extend(self.last);
-        Ok(Traced {
-            sheet: self.monitor.sheet().clone(),
-            track: self.track,
-            events: self.sim.applied_events().to_vec(),
-        })
+        track.extend(self.last);
+        Ok(Traced { sheet: self.monitor.sheet().clone(), track, events: self.sim.applied_events().to_vec() })
     }
 
     fn step(&mut self) {

@@ -212,8 +212,8 @@ impl Debrief {
     /// with the best attempt when it is the best.
     pub fn recorded(&mut self, replay: &rms_protocol::Replay) {
         self.awaiting = false;
-        let index = self.attempts.len().wrapping_sub(1);
-        let Some(a) = self.attempts.last_mut() else { return };
+        let Some(index) = self.attempts.len().checked_sub(1) else { return };
+        let a = &mut self.attempts[index];
         let text = rms_protocol::to_json(replay);
         if let Some(best) = self.best.get_mut(&a.task)
             && best.sheet == a.sheet

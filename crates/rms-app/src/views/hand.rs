@@ -34,13 +34,6 @@ pub struct HandController {
     acted: [f64; 3],
 }
 
-impl HandController {
-    /// The deflection of each axis this frame, `[-1, 1]`, and the command last sent.
-    pub fn held(&self) -> ([f64; 3], Option<OperatorCommand>) {
-        (self.deflection, self.sent)
-    }
-}
-
 impl Default for HandController {
     fn default() -> Self {
         Self {
@@ -55,6 +48,11 @@ impl Default for HandController {
 }
 
 impl HandController {
+    /// The deflection of each axis this frame, `[-1, 1]`, and the command last sent.
+    pub fn held(&self) -> ([f64; 3], Option<OperatorCommand>) {
+        (self.deflection, self.sent)
+    }
+
     /// Whether the operator has moved the controller in this run (it is then hand-flown).
     pub fn moved(&self) -> bool {
         self.sent.is_some()
