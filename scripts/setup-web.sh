@@ -21,9 +21,9 @@ if ! grep -q "wasm_bindgen = \"$WBG_VERSION\"" Trunk.toml; then
 fi
 if ! trunk --version 2>/dev/null | grep -q "$TRUNK_VERSION"; then
   echo "== installing Trunk $TRUNK_VERSION (several minutes, once)"
-  cargo install trunk --version "$TRUNK_VERSION" --locked
+  ./scripts/tool-install.sh trunk --version "$TRUNK_VERSION" --locked
 fi
 if ! wasm-bindgen --version 2>/dev/null | grep -q "$WBG_VERSION"; then
   echo "== installing wasm-bindgen-cli $WBG_VERSION (a few minutes, once)"
-  cargo install wasm-bindgen-cli --version "$WBG_VERSION"
+  ./scripts/tool-install.sh wasm-bindgen-cli --version "$WBG_VERSION"
 fi

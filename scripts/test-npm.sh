@@ -31,7 +31,7 @@ fi
 ./scripts/setup-web.sh
 if ! wasm-pack --version 2>/dev/null | grep -qx "wasm-pack $WASM_PACK_VERSION"; then
   echo "== installing wasm-pack $WASM_PACK_VERSION (a few minutes, once)"
-  cargo install wasm-pack --version "$WASM_PACK_VERSION" --locked
+  ./scripts/tool-install.sh wasm-pack --version "$WASM_PACK_VERSION" --locked
 fi
 
 echo "== rms-js: rustfmt, clippy -D warnings for wasm32"

@@ -15,9 +15,9 @@
 //! A [`Scheduled`] fault comes now, at a time, or when a [`Trigger`]'s condition is first
 //! met: a task file, a link and the instructor's panel schedule them alike.
 
-use crate::Telemetry;
 use crate::range::Range;
-use crate::task::Zone;
+use crate::sim::telemetry::Telemetry;
+use crate::zone::Zone;
 use serde::{Deserialize, Serialize};
 
 /// One fault or training condition. Joints and hand-controller axes are numbered from 0.

@@ -5,22 +5,8 @@
 //! tachometer damps (MODEL.md sec. 8).
 
 use crate::params::{BandPassParams, RmsParams};
-use serde::{Deserialize, Serialize};
 
-/// Which high-frequency filter is in the loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum TachFilterKind {
-    /// The RMS two-stage filter (40), `H = τI K_I s² / (τI s + 1)²`, realised as the two
-    /// stages of Fig. 3, `τ1 K_I s/(τ1 s + 1)` then `s/(τ2 s + 1)`, with the limiter `L_I`
-    /// between them in the Full model (default).
-    #[default]
-    H,
-    /// The SPAR high-pass filter `H1 = K_I s / (τI s + 1)`.
-    H1,
-    /// The band-pass filter `H2 = k b(s) / a(s)` (as printed; the report shows no results).
-    H2,
-}
+pub use crate::settings::TachFilterKind;
 
 /// Filter coefficients derived from the parameters once.
 #[derive(Debug, Clone, Copy, PartialEq)]

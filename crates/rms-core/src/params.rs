@@ -314,10 +314,10 @@ pub struct NumericsParams {
 
 impl NumericsParams {
     /// Plant sub-steps per controller sample for `fidelity`.
-    pub fn substeps_for(&self, fidelity: crate::Fidelity) -> u32 {
+    pub fn substeps_for(&self, fidelity: crate::settings::Fidelity) -> u32 {
         match fidelity {
-            crate::Fidelity::Full => self.substeps_full,
-            crate::Fidelity::Simplified => self.substeps,
+            crate::settings::Fidelity::Full => self.substeps_full,
+            crate::settings::Fidelity::Simplified => self.substeps,
         }
     }
 }

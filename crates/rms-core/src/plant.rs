@@ -18,12 +18,12 @@
 //! false` keeps the older scheme instead: modes taken afresh at every Runge–Kutta stage
 //! and the stick logic applied between sub-steps (first order in the step at each event).
 
-use crate::controller::{ControlSettings, ControllerKind, LinkFriction};
 use crate::dynamics::ArmInertia;
 use crate::filters::TachFilter;
 use crate::friction::Friction;
 use crate::math::{sat, sgn};
 use crate::params::Params;
+use crate::settings::{ControlSettings, ControllerKind, LinkFriction};
 use crate::spring::{forward_drive, gear_deflection, gear_torque_on_motor, spring_energy, spring_torque_in};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};

@@ -4,9 +4,9 @@
 //! profile, timing), the controller and its gains, fidelity, torque limit and duration.
 
 use crate::command::{CommandMode, OperatorCommand, Profile};
-use crate::controller::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction};
-use crate::filters::TachFilterKind;
+use crate::controller::gains::{GainSet, Gains};
 use crate::range::{OutOfRange, Range};
+use crate::settings::{ControlSettings, ControllerKind, Fidelity, LinkFriction, TachFilterKind};
 use serde::{Deserialize, Serialize};
 
 /// The commanded coordinate.

@@ -4,15 +4,16 @@
 //! [`Reply::Batch`]es it receives.
 
 mod message;
+mod replay;
 mod runner;
+mod speed;
 
-pub use message::{
-    Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, Trigger, TwinStatus, parse_command,
-    parse_reply, to_json,
-};
-pub use runner::{
-    Checkpoint, MAX_ARMED, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate,
-};
+pub use message::{Command, Logged, Reply, Status, Trigger, parse_command, parse_reply, to_json};
+pub use replay::Replay;
+pub use runner::checkpoint::Checkpoint;
+pub use runner::twin::{ControllerChoice, TwinStatus};
+pub use runner::{MAX_ARMED, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate};
+pub use speed::Speed;
 
 /// The text that makes a worker panic on purpose, to test that the UI recovers: a test
 /// hook (the page's `window.rmsCrashWorker("panic")`), not a command.

@@ -1,89 +1,13 @@
 //! The messages: commands in (UI → worker), replies out (worker → UI), as JSON text.
 
-use crate::runner::Checkpoint;
+use crate::replay::Replay;
+use crate::runner::checkpoint::Checkpoint;
+use crate::runner::twin::{ControllerChoice, TwinStatus};
+use crate::speed::Speed;
 use rms_core::params::RateLimitSet;
 use rms_core::sweep::{Cell, Grid};
-use rms_core::{ControlSettings, Event, OperatorCommand, Params, Scenario, Snapshot, StopReason, Telemetry};
+use rms_core::{ControlSettings, OperatorCommand, Params, Scenario, StopReason, Telemetry};
 use serde::{Deserialize, Serialize};
-
-/// How fast simulated time runs against the wall clock.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Speed {
-    /// A multiple of real time.
-    Times {
-        /// Simulated seconds per wall-clock second, in `(0, 1000]`.
-        multiple: f64,
-    },
-    /// As fast as the machine steps, within each tick's time budget.
-    AsFastAsPossible,
-}
-
-impl Speed {
-    /// The choices the UI offers: 0.1×, 0.25×, 0.5×, 1×, 2×, 5×, 10×, as fast as possible.
-    pub const CHOICES: [Speed; 8] = [
-        Speed::Times { multiple: 0.1 },
-        Speed::Times { multiple: 0.25 },
-        Speed::Times { multiple: 0.5 },
-        Speed::Times { multiple: 1.0 },
-        Speed::Times { multiple: 2.0 },
-        Speed::Times { multiple: 5.0 },
-        Speed::Times { multiple: 10.0 },
-        Speed::AsFastAsPossible,
-    ];
-
-    /// A short label, e.g. `0.25×` or `max`.
-    pub fn label(&self) -> String {
-        match self {
-            Speed::Times { multiple } => format!("{multiple}×"),
-            Speed::AsFastAsPossible => "max".to_string(),
-        }
-    }
-
-    /// Checks the multiple is finite and in `(0, 1000]`.
-    pub fn validate(&self) -> Result<(), String> {
-        match *self {
-            Speed::Times { multiple } if !(multiple.is_finite() && multiple > 0.0 && multiple <= 1000.0) => {
-                Err(format!("speed {multiple}× is out of range: must be in (0, 1000]"))
-            }
-            _ => Ok(()),
-        }
-    }
-}
-
-impl Default for Speed {
-    fn default() -> Self {
-        Speed::Times { multiple: 1.0 }
-    }
-}
-
-/// A recorded run: its starting state and every event applied, in order. Replaying it
-/// gives the same bits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Replay {
-    /// Format tag, `rms-replay-3`. Version 2 added fault events; version 3 `scenario`
-    /// events, the scenario's own commands still to come, which a command of the operator
-    /// drops (earlier versions have them as `operator` events). Files of versions 1 and 2
-    /// read as they did.
-    pub format: String,
-    /// Scenario name the run started from.
-    pub scenario: String,
-    /// The state at the start (no pending events).
-    pub start: Snapshot,
-    /// The events: every one applied, with the time it took effect, then those still due
-    /// at the end.
-    pub events: Vec<Event>,
-    /// Simulated time at the end of the recording in s.
-    pub end: f64,
-}
-
-impl Replay {
-    /// The format tag of this version.
-    pub const FORMAT: &'static str = "rms-replay-3";
-    /// The format tags read (this one and the earlier).
-    pub const READS: [&'static str; 3] = ["rms-replay-1", "rms-replay-2", "rms-replay-3"];
-}
 
 /// A command to the worker.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -199,51 +123,6 @@ pub enum Command {
         /// What to tune on.
         spec: Box<rms_core::tune::Spec>,
     },
-}
-
-/// A controller and its gains: the second of a side-by-side comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerChoice {
-    /// The joint controller.
-    pub controller: rms_core::ControllerKind,
-    /// Its gains (used by the modified controller).
-    pub gains: rms_core::Gains,
-}
-
-impl ControllerChoice {
-    /// `settings` with this controller and these gains.
-    pub fn applied_to(&self, settings: ControlSettings) -> ControlSettings {
-        ControlSettings { controller: self.controller, gains: self.gains, ..settings }
-    }
-
-    /// `RMS` or `modified (K_pℓ 5, K_vℓ 4.5, k_p 4, k_v 0.1)`, or the gain set's name.
-    pub fn label(&self) -> String {
-        match self.controller {
-            rms_core::ControllerKind::Rms => "RMS".into(),
-            rms_core::ControllerKind::Off => "off".into(),
-            rms_core::ControllerKind::Modified => {
-                match rms_core::GainSet::ALL.iter().find(|s| s.gains() == self.gains) {
-                    Some(set) => format!("modified, {}", set.label()),
-                    None => format!(
-                        "modified (K_pℓ {}, K_vℓ {}, k_p {}, k_v {})",
-                        self.gains.kp_link, self.gains.kv_link, self.gains.kp_motor, self.gains.kv_motor
-                    ),
-                }
-            }
-        }
-    }
-}
-
-/// The second run of a side-by-side comparison, as the status reports it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TwinStatus {
-    /// Its controller and gains.
-    pub with: ControllerChoice,
-    /// Its settings in force.
-    pub settings: ControlSettings,
-    /// Set once it has stopped (the first run goes on).
-    pub stopped: Option<StopReason>,
 }
 
 /// When an armed fault comes ([`Command::FaultWhen`]): the core's trigger.

@@ -8,126 +8,21 @@
 //! Stage: (sensors θℓ, θ̇ℓ, θm, θ̇m; desired θℓ,des, θ̇ℓ,des, θ̈ℓ,des; loop state) =>
 //! (held voltage, θm,des, θ̇m,des, flags; loop state).
 
-mod gains;
+pub mod gains;
 mod modified;
 mod rms;
 
 pub use gains::{GainSet, Gains};
 pub use modified::{FrictionCompensation, InverseSpringForm, modified_motor_reference};
 pub use rms::command_shaping;
+// The settings lived here; they are read by the plant and the parameters too.
+pub use crate::settings::{ControlSettings, ControllerKind, Fidelity, LinkFriction};
 
 use crate::dynamics::ArmInertia;
-use crate::filters::TachFilterKind;
 use crate::math::{exp, sat};
 use crate::params::Params;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-
-/// Which joint controller drives the motors.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
-    /// The existing RMS controller: motor loop on `θm,des = N θℓ,des` (default).
-    #[default]
-    Rms,
-    /// The passivity-based modified controller of section 4.
-    Modified,
-    /// No controller, amplifier disconnected: the motors carry no current, so neither
-    /// drive torque nor back-EMF torque. For energy checks and coasting.
-    Off,
-}
-
-/// How the links' output friction `T_of` acts (sec. 2.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum LinkFriction {
-    /// Sliding friction on a moving link; a link at rest sticks until the torque on it
-    /// exceeds the breakaway level (the stick logic of Figs. 6–7), its stops and breakaways
-    /// located inside the sub-steps (default).
-    #[default]
-    Sticking,
-    /// As the report has it: "the friction function without the logic is used for the
-    /// links", the friction function (19) of the rate (`T_of sgn(θ̇ℓ)` at the default
-    /// stiction ratio 1; zero at exactly zero rate), evaluated at every Runge–Kutta
-    /// stage, with no stick logic and no event location. A discontinuous right-hand side:
-    /// it chatters about zero rate ("only insignificant numerical oscillations can occur")
-    /// and converges only to first order, so it is exempt from the 1e-6 rad bar.
-    Discontinuous,
-}
-
-/// Model fidelity (sec. 2.3–2.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Fidelity {
-    /// The FORTRAN truth model: all limits, forward/backdrive torque limit, gear efficiency,
-    /// brake friction, the RMS controller's trim limit and command shaping.
-    Full,
-    /// The MATLAB model used for the report's comparisons: unit efficiency, one torque
-    /// limit `T_F`, only the torque and velocity limits (default).
-    #[default]
-    Simplified,
-}
-
-/// Controller and plant choices a user may change at any time during a run.
-///
-/// In JSON (a worker message, a replay, a snapshot) every field is required but
-/// `link_friction`: a partial set is rejected, never completed with defaults behind the
-/// sender's back.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControlSettings {
-    /// Joint controller (default RMS).
-    pub controller: ControllerKind,
-    /// Gains of the modified controller (default Gain 2).
-    pub gains: Gains,
-    /// High-frequency tachometer filter (default `H`).
-    pub filter: TachFilterKind,
-    /// Model fidelity (default Simplified).
-    pub fidelity: Fidelity,
-    /// Motor torque saturation on (default `true`).
-    pub torque_limit: bool,
-    /// Baseline payload held (default `true`); the rate limits follow it.
-    pub payload: bool,
-    /// Motor brake applied: motor friction `T_mf + T_BR` in the Full model (default `false`).
-    pub brake: bool,
-    /// Link friction compensation `T_ℓ` of the modified controller (default measured rate).
-    pub friction_compensation: FrictionCompensation,
-    /// Form of the inverse spring in (49) (default as printed).
-    pub inverse_spring: InverseSpringForm,
-    /// How the links' friction acts (default sticking). The one field that may be absent:
-    /// replays recorded before it existed ran with sticking links.
-    #[serde(default)]
-    pub link_friction: LinkFriction,
-}
-
-impl Default for ControlSettings {
-    fn default() -> Self {
-        Self {
-            controller: ControllerKind::Rms,
-            gains: Gains::default(),
-            filter: TachFilterKind::H,
-            fidelity: Fidelity::Simplified,
-            torque_limit: true,
-            payload: true,
-            brake: false,
-            friction_compensation: FrictionCompensation::Measured,
-            inverse_spring: InverseSpringForm::Printed,
-            link_friction: LinkFriction::Sticking,
-        }
-    }
-}
-
-impl ControlSettings {
-    /// Checks the user-editable numbers (the gains).
-    pub fn validate(&self) -> Result<(), String> {
-        self.gains.validate().map_err(|e| format!("setting {e}"))
-    }
-
-    /// Whether the Full model's limits and effects are on.
-    pub fn full(&self) -> bool {
-        self.fidelity == Fidelity::Full
-    }
-}
 
 /// What the controller reads each sample.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,33 +5,8 @@ use crate::dynamics::ArmInertia;
 use crate::params::Params;
 use crate::spring::inverse_spring;
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 
-/// Which rate the link friction compensation `T_ℓ` of (49) is evaluated at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum FrictionCompensation {
-    /// The measured link rate `θ̇ℓ`, as the report (default).
-    #[default]
-    Measured,
-    /// The desired link rate `θ̇ℓ,des`.
-    Desired,
-    /// No link friction compensation.
-    Off,
-}
-
-/// Form of the inverse spring in the desired motor angle (49).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum InverseSpringForm {
-    /// `θm,des = N θℓ,des + k⁻¹(τℓ)/N`, exactly as (49) is printed (default). It reproduces
-    /// the report's ramp runs leaving torque saturation (MODEL.md sec. 9).
-    #[default]
-    Printed,
-    /// `θm,des = N θℓ,des + k⁻¹(τℓ/N)`, the exact inverse that (41) suggests; it carries
-    /// the backlash offset and bangs the motor across the band.
-    Exact,
-}
+pub use crate::settings::{FrictionCompensation, InverseSpringForm};
 
 /// The modified controller's motor reference and feedforward.
 #[derive(Debug, Clone, Copy, PartialEq)]

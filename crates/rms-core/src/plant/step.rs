@@ -11,7 +11,7 @@
 //! it sticks if friction can hold it and reverses otherwise.
 
 use super::{Guard, PlantContext, PlantState, Sign, Stage};
-use crate::controller::LinkFriction;
+use crate::settings::LinkFriction;
 
 /// Most events located within one sub-step; the rest of a sub-step with more is
 /// integrated in the modes of the last one, with the stick logic of the unlocated scheme

@@ -2,19 +2,24 @@
 //! against the wall clock, batches telemetry, and exports the run. The web worker and the
 //! native app's simulation thread both drive one, so both behave the same.
 
-use crate::message::{Command, ControllerChoice, Logged, Replay, Reply, Speed, Status, Trigger, TwinStatus};
+pub mod checkpoint;
+mod pending;
+pub mod twin;
+
+use crate::message::{Command, Logged, Reply, Status, Trigger};
+use crate::replay::Replay;
+use crate::speed::Speed;
+use checkpoint::{Checkpoint, Origin};
+use pending::Pending;
 use rms_core::{Action, Event, Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
-use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use twin::{Twin, TwinCheckpoint};
 
 /// Most samples in one batch; more are decimated evenly (the last always kept).
 pub const MAX_BATCH: usize = 48;
 /// Most samples one [`Command::Step`] may ask for (175 s of simulated time at the default
 /// period; stepping them takes the worker a fraction of a second).
 pub const MAX_STEP: u32 = 20_000;
-/// Samples held for the next batch at most: the buffer thins itself evenly beyond this,
-/// so its memory does not grow with the samples stepped between two batches.
-const PENDING_CAP: usize = 2 * MAX_BATCH;
 /// A paced run that falls this many wall seconds behind drops the backlog instead of
 /// trying to catch up (so a slow machine runs slower, never freezes).
 const MAX_LAG: f64 = 0.25;
@@ -29,159 +34,6 @@ pub const MAX_ARMED: usize = 32;
 /// Most cells one [`Command::Sweep`] may ask for: a pool worker answers within a second
 /// or so, so that progress shows and a cancel takes effect soon.
 pub const MAX_SWEEP_CELLS: usize = 64;
-
-/// Samples since the last batch, thinned evenly to at most [`PENDING_CAP`], the latest
-/// always kept.
-#[derive(Debug, Default)]
-struct Pending {
-    kept: Vec<Telemetry>,
-    /// Every `stride`-th sample since the last batch is kept.
-    stride: u64,
-    seen: u64,
-    latest: Option<Telemetry>,
-}
-
-impl Pending {
-    fn push(&mut self, s: Telemetry) {
-        self.stride = self.stride.max(1);
-        if self.seen.is_multiple_of(self.stride) && self.kept.len() == PENDING_CAP {
-            let mut i = 0;
-            self.kept.retain(|_| {
-                i += 1;
-                i % 2 == 1
-            });
-            self.stride *= 2;
-        }
-        if self.seen.is_multiple_of(self.stride) {
-            self.kept.push(s);
-        }
-        self.seen += 1;
-        self.latest = Some(s);
-    }
-
-    fn clear(&mut self) {
-        *self = Self::default();
-    }
-
-    /// The samples kept since the last batch, at most `max`: a uniform grid of them (every
-    /// `stride`-th from the first, thinned by two until it fits), then the latest.
-    fn take(&mut self, max: usize) -> Vec<Telemetry> {
-        let mut kept = std::mem::take(&mut self.kept);
-        if let (Some(k), Some(l)) = (kept.last(), self.latest)
-            && k.t == l.t
-        {
-            kept.pop();
-        }
-        let latest = self.latest;
-        let room = max.saturating_sub(usize::from(latest.is_some())).max(1);
-        while kept.len() > room {
-            let mut i = 0;
-            kept.retain(|_| {
-                i += 1;
-                i % 2 == 1
-            });
-        }
-        kept.extend(latest);
-        self.clear();
-        kept
-    }
-}
-
-/// Where the run started from: what `Reset` and a new parameter set restart.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", content = "from", rename_all = "snake_case", deny_unknown_fields)]
-enum Origin {
-    /// A scenario, started afresh.
-    Scenario(Box<Scenario>),
-    /// A replay: its start state and its events.
-    Replay(Box<Replay>),
-    /// A training task.
-    Task(Box<rms_core::task::Task>),
-}
-
-impl Origin {
-    fn name(&self) -> &str {
-        match self {
-            Origin::Scenario(s) => &s.name,
-            Origin::Replay(r) => &r.scenario,
-            Origin::Task(t) => &t.name,
-        }
-    }
-}
-
-/// The second run of a side-by-side comparison: the same start and operator input, its
-/// own controller and gains. It steps with the first, sample for sample; its samples are
-/// kept in a buffer of their own that thins in the same pattern, so the batches line up.
-#[derive(Debug)]
-struct Twin {
-    with: ControllerChoice,
-    sim: Simulation,
-    pending: Pending,
-}
-
-/// A twin as a checkpoint holds it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TwinCheckpoint {
-    with: ControllerChoice,
-    now: Snapshot,
-}
-
-impl Twin {
-    /// The twin of a run at `state`: the same state under its own controller and gains
-    /// (in any settings event still pending too).
-    fn at(state: &Snapshot, with: ControllerChoice) -> Result<Self, String> {
-        with.gains.validate().map_err(|e| e.to_string())?;
-        let mut s = state.clone();
-        s.state.settings = with.applied_to(s.state.settings);
-        for e in &mut s.state.pending {
-            if let Action::Settings { settings } = &mut e.action {
-                *settings = with.applied_to(*settings);
-            }
-        }
-        let sim = Simulation::from_snapshot(s).map_err(|e| e.to_string())?;
-        let mut pending = Pending::default();
-        pending.push(*sim.telemetry());
-        Ok(Self { with, sim, pending })
-    }
-
-    fn status(&self) -> TwinStatus {
-        TwinStatus { with: self.with, settings: *self.sim.settings(), stopped: self.sim.stopped().cloned() }
-    }
-}
-
-/// Everything a new runner needs to go on with a run another served: the run's origin
-/// and start (for `Reset`, new parameters and exports), its state now with the events
-/// applied so far, and how it was being run. Opaque to the UI, which only keeps the latest
-/// one ([`Command::Checkpoint`]) and hands it back ([`Command::Restore`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Checkpoint {
-    origin: Origin,
-    start: Snapshot,
-    now: Snapshot,
-    applied: Vec<Event>,
-    running: bool,
-    speed: Speed,
-    #[serde(default)]
-    twin: Option<TwinCheckpoint>,
-    #[serde(default)]
-    monitor: Option<rms_core::task::Monitor>,
-    #[serde(default)]
-    armed: Vec<(Trigger, rms_core::Fault)>,
-}
-
-impl Checkpoint {
-    /// The run's sample index at the checkpoint.
-    pub fn sample(&self) -> u64 {
-        self.now.state.sample
-    }
-
-    /// The run's simulated time at the checkpoint, s.
-    pub fn time(&self) -> f64 {
-        self.now.state.sample as f64 * self.now.params.numerics.sample_period
-    }
-}
 
 fn too_many() -> String {
     format!("more than {MAX_RESTORE} samples to step in all")
@@ -544,7 +396,7 @@ impl Runner {
             Origin::Scenario(sc) => {
                 Simulation::new(params.clone(), sc).map(|_| ()).map_err(|e| e.to_string())
             }
-            Origin::Replay(r) => Self::replayed(r).map(|_| ()),
+            Origin::Replay(r) => r.simulation().map(|_| ()),
             Origin::Task(t) => t.validate(),
         }
         .map_err(|e| format!("origin: {e}"))?;
@@ -646,23 +498,6 @@ impl Runner {
         }
     }
 
-    /// The simulation at the start of `replay`, its events scheduled: the replay gets the
-    /// checks a scenario gets (parameters, state, settings, commands, times).
-    fn replayed(replay: &Replay) -> Result<Simulation, String> {
-        if !Replay::READS.contains(&replay.format.as_str()) {
-            return Err(format!("replay format `{}` is not `{}`", replay.format, Replay::FORMAT));
-        }
-        let longest = rms_core::sim::MAX_SAMPLES as f64 * replay.start.params.numerics.sample_period;
-        rms_core::Range::new(0.0, longest, "s")
-            .check("end", replay.end)
-            .map_err(|e| format!("replay {e}"))?;
-        let mut sim = Simulation::from_snapshot(replay.start.clone()).map_err(|e| format!("replay: {e}"))?;
-        for (i, e) in replay.events.iter().enumerate() {
-            sim.schedule(*e).map_err(|e| format!("replay event {i}: {e}"))?;
-        }
-        Ok(sim)
-    }
-
     /// The run's origin restarted under `params`.
     fn restarted_with(&self, params: &Params) -> Result<Simulation, String> {
         match &self.origin {
@@ -682,13 +517,13 @@ impl Runner {
                     );
                 }
                 let start = Snapshot { params: params.clone(), state: r.start.state.clone() };
-                Self::replayed(&Replay { start, ..(**r).clone() })
+                Replay { start, ..(**r).clone() }.simulation()
             }
         }
     }
 
     fn load_replay(&mut self, replay: &Replay) -> Result<(), String> {
-        let sim = Self::replayed(replay)?;
+        let sim = replay.simulation()?;
         self.params = replay.start.params.clone();
         self.begin(sim, Origin::Replay(Box::new(replay.clone())));
         Ok(())
@@ -697,7 +532,7 @@ impl Runner {
     /// The run so far as CSV, regenerated at every sample by replaying it.
     pub fn csv(&self) -> Result<String, String> {
         let replay = self.replay();
-        let mut sim = Self::replayed(&replay)?;
+        let mut sim = replay.simulation()?;
         let rows = usize::try_from(self.sim.state().sample).unwrap_or(usize::MAX).min(1 << 16);
         let mut text = String::with_capacity(64 + 600 * rows);
         text.push_str(csv::HEADER);
@@ -787,14 +622,6 @@ impl Runner {
                 .collect(),
             twin: self.twin.as_ref().map(Twin::status),
         }
-    }
-}
-
-impl Replay {
-    /// Checks the replay as the runner will before loading it: format, parameters, state,
-    /// settings, commands and times. A UI calls it before it changes anything of its own.
-    pub fn validate(&self) -> Result<(), String> {
-        Runner::replayed(self).map(|_| ())
     }
 }
 

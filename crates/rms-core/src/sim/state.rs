@@ -1,0 +1,63 @@
+//! The state that evolves, and a saved run.
+
+use super::{Event, StopReason};
+use crate::command::CommandShaper;
+use crate::controller::LoopState;
+use crate::fault::Faults;
+use crate::params::Params;
+use crate::plant::PlantState;
+use crate::settings::ControlSettings;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Everything that evolves: serializable, so that a run saved at time t and restored
+/// continues with the same bits as an uninterrupted run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimState {
+    /// Index of the next controller sample; the simulated time is `sample · T`.
+    pub sample: u64,
+    /// The plant's continuous state.
+    pub plant: PlantState,
+    /// The joint loop's sampled state.
+    pub loop_state: LoopState,
+    /// The integrated desired link angles `θℓ,des` in rad.
+    pub q_des: Vector3<f64>,
+    /// The settings in force.
+    pub settings: ControlSettings,
+    /// The hand-controller profile state.
+    pub shaper: CommandShaper,
+    /// Events not yet applied, in time order.
+    pub pending: Vec<Event>,
+    /// Set once the run has stopped.
+    pub stopped: Option<StopReason>,
+    /// The faults in force (none in a snapshot of before they existed).
+    #[serde(default)]
+    pub faults: Faults,
+    /// When the latest command given through [`crate::Simulation::set_operator_command`] takes
+    /// effect, s: a later one never takes effect before it.
+    #[serde(default)]
+    pub last_command: f64,
+}
+
+impl SimState {
+    /// Every floating-point number of the state as its bit pattern, in a fixed order:
+    /// two runs ended in the same bits exactly when these are equal.
+    pub fn bits(&self) -> Vec<u64> {
+        let p = &self.plant;
+        let l = &self.loop_state;
+        let vectors = [p.ql, p.qld, p.qm, p.qmd, self.q_des, l.z, l.trim, l.prev_qm, l.prev_qmd_des];
+        let mut out: Vec<u64> = vectors.iter().flat_map(|v| v.iter().map(|x| x.to_bits())).collect();
+        out.extend(p.filter.iter().flatten().map(|x| x.to_bits()));
+        out.push(self.sample);
+        out
+    }
+}
+
+/// A saved run: parameters and state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// The parameter set.
+    pub params: Params,
+    /// The state.
+    pub state: SimState,
+}

@@ -1,0 +1,118 @@
+//! One telemetry sample: what a run reports at each controller sample.
+
+use serde::{Deserialize, Serialize};
+
+/// One telemetry sample, taken at a controller sample: the state at `t` and the control
+/// computed at `t` (held until the next sample).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Telemetry {
+    /// Simulated time in s.
+    pub t: f64,
+    /// End-effector pose `[θ, x, y]` (rad, m, m).
+    pub pose: [f64; 3],
+    /// End-effector rates `[θ̇, ẋ, ẏ]` (rad/s, m/s, m/s), `J(θℓ) θ̇ℓ`.
+    pub pose_rate: [f64; 3],
+    /// Commanded pose, the pose of the integrated desired trajectory `θℓ,des`.
+    pub pose_ref: [f64; 3],
+    /// Commanded end-effector rates after the rate limits, `J(θℓ,des) θ̇ℓ,des`.
+    pub pose_rate_ref: [f64; 3],
+    /// Link angles `θℓ` in rad.
+    pub ql: [f64; 3],
+    /// Link rates `θ̇ℓ` in rad/s.
+    pub qld: [f64; 3],
+    /// Desired link angles `θℓ,des` in rad.
+    pub ql_des: [f64; 3],
+    /// Desired link rates `θ̇ℓ,des` in rad/s.
+    pub qld_des: [f64; 3],
+    /// Motor angles `θm` in rad.
+    pub qm: [f64; 3],
+    /// Motor rates `θ̇m` in rad/s.
+    pub qmd: [f64; 3],
+    /// Motor rates divided by the gear ratio, `θ̇m / N` in rad/s (compare with `θ̇ℓ`).
+    pub qmd_over_n: [f64; 3],
+    /// Desired motor angles `θm,des` in rad.
+    pub qm_des: [f64; 3],
+    /// Motor torque applied (after the torque limit) in N m.
+    pub tau: [f64; 3],
+    /// Motor torque demanded (before the torque limit) in N m.
+    pub tau_demand: [f64; 3],
+    /// Torque limit in force in N m (`T_F` or `T_B`); zero when the torque limit is off.
+    pub tau_limit: [f64; 3],
+    /// Gear deflections `δ = θm − N θℓ` in rad (the backlash band is `±Δ`).
+    pub gear_deflection: [f64; 3],
+    /// Spring torque `τ_G` in N m, motor side.
+    pub tau_gear: [f64; 3],
+    /// Held digital voltage per joint (amplifier-output volts).
+    pub u_digital: [f64; 3],
+    /// Torque at its limit, per joint.
+    pub torque_saturated: [bool; 3],
+    /// Amplifier output at `±L_A`, per joint (Full model).
+    pub amplifier_saturated: [bool; 3],
+    /// Tachometer stage limiter at `±L_I`, per joint (Full model).
+    pub tach_limited: [bool; 3],
+    /// RMS integral trim at `±L_T K_A`, per joint (Full model).
+    pub trim_limited: [bool; 3],
+    /// Digital output at the D/A limit, per joint (Full model).
+    pub da_limited: [bool; 3],
+    /// Motor at rest (held by stiction), per joint.
+    pub motor_stuck: [bool; 3],
+    /// Link at rest (held by stiction), per joint.
+    pub link_stuck: [bool; 3],
+    /// Cartesian rate scale factor `r ≥ 1`.
+    pub cartesian_scale: f64,
+    /// Joint rate scale factor `s ≥ 1`.
+    pub joint_scale: f64,
+    /// Singularity measure `|sin θ2|` at `θℓ,des`.
+    pub singularity: f64,
+    /// The resolved-rate inverse was damped (near singular Jacobian).
+    pub near_singular: bool,
+    /// Total mechanical energy (links, motors, springs) in J.
+    pub energy: f64,
+}
+
+impl Telemetry {
+    /// The first quantity of the sample that is not finite, with its value: every number
+    /// of the sample is checked, derived ones included (energy, demanded torque, scale
+    /// factors), in the order of the fields.
+    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        let triples: [(&str, &[f64; 3]); 18] = [
+            ("end-effector pose", &self.pose),
+            ("end-effector rate", &self.pose_rate),
+            ("commanded pose", &self.pose_ref),
+            ("commanded end-effector rate", &self.pose_rate_ref),
+            ("link angle", &self.ql),
+            ("link rate", &self.qld),
+            ("desired link angle", &self.ql_des),
+            ("desired link rate", &self.qld_des),
+            ("motor angle", &self.qm),
+            ("motor rate", &self.qmd),
+            ("motor rate over N", &self.qmd_over_n),
+            ("desired motor angle", &self.qm_des),
+            ("motor torque", &self.tau),
+            ("demanded motor torque", &self.tau_demand),
+            ("torque limit", &self.tau_limit),
+            ("gear deflection", &self.gear_deflection),
+            ("spring torque", &self.tau_gear),
+            ("digital voltage", &self.u_digital),
+        ];
+        const POSE: [&str; 3] = ["θ", "x", "y"];
+        for (k, (name, values)) in triples.iter().enumerate() {
+            for (j, v) in values.iter().enumerate() {
+                if !v.is_finite() {
+                    let which = if k < 4 { POSE[j].to_string() } else { format!("joint {}", j + 1) };
+                    return Some((format!("{name} of {which}"), *v));
+                }
+            }
+        }
+        [
+            ("time", self.t),
+            ("Cartesian rate scale factor", self.cartesian_scale),
+            ("joint rate scale factor", self.joint_scale),
+            ("singularity measure", self.singularity),
+            ("mechanical energy", self.energy),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(name, v)| (name.to_string(), v))
+    }
+}
