@@ -7,7 +7,8 @@
 # Needs target/release/rmsim: scripts/test.sh runs `cargo build --release` of the root
 # package before it calls this script. This script does not build it and fails when it is
 # missing. It sets up a virtual environment in target/py-venv (pip: maturin, numpy, ray,
-# tqdm, psutil, pytest) and builds the extension in target/py.
+# tqdm, psutil, pytest) and builds the extension in the workspace's target directory, where
+# the release build of rmsim has already built the core.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -16,7 +17,6 @@ if [ ! -x "$rmsim" ]; then
     echo "test-python.sh: $rmsim is missing: run \`cargo build --release\` first (scripts/test.sh does)" >&2
     exit 1
 fi
-export CARGO_TARGET_DIR=$root/target/py
 venv=$root/target/py-venv
 
 # A Python with venv and ensurepip (Debian splits them into python3-venv).
@@ -32,8 +32,9 @@ fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
     "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7"
 
-cargo fmt --manifest-path crates/rms-py/Cargo.toml --check
-cargo clippy --manifest-path crates/rms-py/Cargo.toml --all-targets -- -D warnings
+# Done by scripts/test.sh for the whole workspace already; cheap again from its cache.
+cargo fmt -p rms-py -- --check
+cargo clippy -p rms-py --all-targets -- -D warnings
 
 # Build the wheel in place with the environment's maturin (on the PATH for pip's build
 # hook) and install it.

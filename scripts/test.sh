@@ -1,35 +1,53 @@
 #!/usr/bin/env bash
 # Sets up what the tests need and runs every check: formatting, clippy, the native tests
 # (core, protocol, rmsim, report, UI, the arm view rendered off-screen on lavapipe), the
-# WebAssembly build, the page in Chromium, the Python package with Ray, and the npm package.
-# CI runs exactly this (.ci/run).
+# WebAssembly build, the page in Chromium, the Python package with Ray, and the npm package
+# (its wasm-pack tests run the core's WebAssembly determinism tests in Chromium).
+# CI runs exactly this (.ci/run). Every step builds in the one target directory, target/.
+# Each step's time is printed as it ends, and all of them at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+start=$SECONDS
+last=$SECONDS
+times=""
+step() {
+  if [ -n "${current:-}" ]; then
+    times+="$(printf '%6ds  %s' $((SECONDS - last)) "$current")"$'\n'
+    echo "   ($((SECONDS - last)) s)"
+  fi
+  current="$1"
+  last=$SECONDS
+  [ -n "$current" ] && echo "== $current"
+  return 0
+}
 
 rustup show active-toolchain >/dev/null
 rustup target add wasm32-unknown-unknown >/dev/null
 
-echo "== cargo fmt --check"
+step "cargo fmt --check"
 cargo fmt --all -- --check
-echo "== cargo clippy -D warnings"
+step "cargo clippy -D warnings (native, wasm32)"
 cargo clippy --workspace --all-targets -- -D warnings
 cargo clippy -p rms-core -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
-echo "== cargo test"
+step "cargo test"
 ./scripts/setup-gpu.sh
 # Vulkan's window-system layer complains on every device without a runtime directory.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
-cargo test --workspace
-echo "== the page, built by Trunk"
+# rms-py's harness links only inside Python: its tests are pytest's, below.
+cargo test --workspace --exclude rms-py
+step "the page, built by Trunk (tools built once)"
 ./scripts/setup-web.sh
 trunk build --release
-echo "== the page in Chromium"
+step "the page in Chromium"
 ./scripts/setup-browser.sh
-./scripts/test-wasm.sh
 (cd tests/browser && npm test)
-echo "== the core from Python (PyO3, Ray on loopback)"
+step "the core from Python (PyO3, Ray on loopback)"
 # The Python tests compare the bindings with the release CLI.
 cargo build --release --bin rmsim
 ./scripts/test-python.sh
-echo "== the core for JavaScript (wasm-pack, Node, wasm-pack test in Chromium)"
+step "the core for JavaScript (wasm-pack, Node, the core's wasm tests in Chromium)"
 ./scripts/test-npm.sh
-echo "== all checks passed"
+step ""
+echo "== all checks passed in $((SECONDS - start)) s"
+printf '%s' "$times"

@@ -9,6 +9,7 @@
 //! - `rmsim task` scores a flight of a training task (or flies its reference pilot).
 
 use clap::{Parser, Subcommand};
+use rms_core::inputs::{self, Source};
 use rms_core::{Fidelity, Measures, Params, Scenario, Simulation, StopReason, Telemetry, csv};
 use std::fs;
 use std::io::{BufWriter, Write};
@@ -222,28 +223,20 @@ enum Command {
 }
 
 fn read(path: &Path) -> Result<String, String> {
-    fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+    inputs::read(path).map_err(|e| e.to_string())
 }
 
 fn load_params(path: Option<&Path>) -> Result<Params, String> {
-    match path {
-        None => Ok(Params::default()),
-        Some(p) => Params::from_json(&read(p)?).map_err(|e| format!("{}: {e}", p.display())),
-    }
+    inputs::load_params(path.map(Source::File)).map_err(|e| e.to_string())
 }
 
 fn load_scenario(path: &Path) -> Result<Scenario, String> {
-    Scenario::from_json(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))
+    inputs::load_scenario(Source::File(path)).map_err(|e| e.to_string())
 }
 
 /// A scenario file with the link friction overridden where `link_friction` names one.
 fn load_scenario_with(path: &Path, link_friction: Option<&str>) -> Result<Scenario, String> {
-    let mut sc = load_scenario(path)?;
-    if let Some(name) = link_friction {
-        sc.link_friction = serde_json::from_value(serde_json::Value::String(name.to_string()))
-            .map_err(|_| format!("--link-friction `{name}`: must be `sticking` or `discontinuous`"))?;
-    }
-    Ok(sc)
+    inputs::load_scenario_with(Source::File(path), link_friction).map_err(|e| e.to_string())
 }
 
 /// A progress bar of `len` steps on the terminal's standard error; hidden when that is not

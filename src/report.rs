@@ -274,8 +274,7 @@ pub struct Judged {
 
 fn load_scenario(dir: &Path, name: &str) -> Result<Scenario, String> {
     let path = dir.join(format!("{name}.json"));
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    Scenario::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+    rms_core::inputs::load_scenario(rms_core::inputs::Source::File(&path)).map_err(|e| e.to_string())
 }
 
 fn fmt_opt(v: Option<f64>) -> String {

@@ -29,6 +29,7 @@ pub mod dynamics;
 pub mod fault;
 pub mod filters;
 pub mod friction;
+pub mod inputs;
 pub mod json;
 pub mod kinematics;
 pub mod math;

@@ -2,7 +2,7 @@
 //! Fig. 14 ends in the native bits, and every scenario in both models gives the native
 //! digest of its telemetry and final state (`golden_bits.rs` records them), and the tuner's
 //! path and a logarithmic sweep axis are the native bits.
-//! Run: `./scripts/test-wasm.sh`.
+//! Run through the npm package, which compiles this file in (`crates/rms-js/tests/core_wasm_determinism.rs`): `./scripts/test-npm.sh`.
 
 #![cfg(target_arch = "wasm32")]
 

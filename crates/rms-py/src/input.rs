@@ -1,13 +1,13 @@
-//! Scenarios and parameter sets from Python: a path (read here, so that a missing file
-//! reads exactly as in `rmsim`) or a dict (as JSON). Errors carry the CLI's messages: the
-//! path, then the core's message, as `load_scenario` and `load_params` of `src/main.rs`
-//! write them.
+//! Scenarios and parameter sets from Python: a path (read by the core's loader,
+//! [`rms_core::inputs`], so that a bad or missing file reads exactly as in `rmsim`) or a
+//! dict (as JSON).
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use rms_core::inputs::{self, Source};
 use rms_core::{Params, Scenario};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Where an input comes from.
 #[derive(Debug, Clone)]
@@ -33,52 +33,28 @@ impl Input {
         Err(PyTypeError::new_err(format!("{what}: expected a path or a dict, got {type_name}")))
     }
 
-    /// The text of the input; for a file, the CLI's `cannot read PATH: …` when it cannot
-    /// be read.
-    fn text(&self) -> Result<String, String> {
+    /// The core's view of it.
+    fn source(&self) -> Source<'_> {
         match self {
-            Input::File(path) => read(path),
-            Input::Json(text) => Ok(text.clone()),
+            Input::File(path) => Source::File(path),
+            Input::Json(text) => Source::Json(text),
         }
     }
-
-    /// Prefixes an error with the file's path, as the CLI does; a dict's error is the
-    /// core's message alone.
-    fn context(&self, e: impl std::fmt::Display) -> String {
-        match self {
-            Input::File(path) => format!("{}: {e}", path.display()),
-            Input::Json(_) => e.to_string(),
-        }
-    }
-}
-
-/// Reads a file as the CLI does.
-fn read(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 /// A parameter set: the report's values when `input` is `None`.
 pub fn load_params(input: Option<&Input>) -> Result<Params, String> {
-    match input {
-        None => Ok(Params::default()),
-        Some(i) => Params::from_json(&i.text()?).map_err(|e| i.context(e)),
-    }
+    inputs::load_params(input.map(Input::source)).map_err(|e| e.to_string())
 }
 
 /// A scenario.
 pub fn load_scenario(input: &Input) -> Result<Scenario, String> {
-    Scenario::from_json(&input.text()?).map_err(|e| input.context(e))
+    inputs::load_scenario(input.source()).map_err(|e| e.to_string())
 }
 
-/// A scenario with the link friction overridden where `link_friction` names one (the
-/// CLI's `--link-friction`, whose message this keeps).
+/// A scenario with the link friction overridden where `link_friction` names one.
 pub fn load_scenario_with(input: &Input, link_friction: Option<&str>) -> Result<Scenario, String> {
-    let mut sc = load_scenario(input)?;
-    if let Some(name) = link_friction {
-        sc.link_friction = serde_json::from_value(serde_json::Value::String(name.to_string()))
-            .map_err(|_| format!("--link-friction `{name}`: must be `sticking` or `discontinuous`"))?;
-    }
-    Ok(sc)
+    inputs::load_scenario_with(input.source(), link_friction).map_err(|e| e.to_string())
 }
 
 /// The two arguments every entry point takes, converted.

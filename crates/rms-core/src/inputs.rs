@@ -1,0 +1,114 @@
+//! Parameter sets and scenarios read from files or JSON text: the one loader that the
+//! command line, the Python package and the report use, so that a bad input reads the same
+//! wherever it is given. A file's error starts with its path, then the core's message,
+//! which names the field.
+
+use crate::params::{ParamError, Params};
+use crate::scenario::Scenario;
+use crate::settings::LinkFriction;
+use std::path::{Path, PathBuf};
+
+/// Where an input comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source<'a> {
+    /// A JSON file, named as the caller named it.
+    File(&'a Path),
+    /// JSON text (e.g. made from a Python dict).
+    Json(&'a str),
+}
+
+/// An input that could not be read or is not what it should be.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputError {
+    /// The file could not be read.
+    #[error("cannot read {}: {message}", path.display())]
+    Read {
+        /// The file as named.
+        path: PathBuf,
+        /// The system's reason.
+        message: String,
+    },
+    /// Not a valid parameter set (the error names the field).
+    #[error("{}{error}", at(path))]
+    Params {
+        /// The file, if the input was one.
+        path: Option<PathBuf>,
+        /// What is wrong.
+        error: ParamError,
+    },
+    /// Not a valid scenario (the message names the field).
+    #[error("{}{message}", at(path))]
+    Scenario {
+        /// The file, if the input was one.
+        path: Option<PathBuf>,
+        /// What is wrong.
+        message: String,
+    },
+    /// A link friction model that does not exist (named as `rmsim`'s `--link-friction`
+    /// and Python's `link_friction`).
+    #[error("--link-friction `{name}`: must be `sticking` or `discontinuous`")]
+    LinkFriction {
+        /// The name given.
+        name: String,
+    },
+}
+
+/// `PATH: ` for a file, nothing for text.
+fn at(path: &Option<PathBuf>) -> String {
+    path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default()
+}
+
+impl Source<'_> {
+    /// The input's text.
+    fn text(&self) -> Result<String, InputError> {
+        match self {
+            Source::File(path) => read(path),
+            Source::Json(text) => Ok((*text).to_string()),
+        }
+    }
+
+    fn path(&self) -> Option<PathBuf> {
+        match self {
+            Source::File(path) => Some(path.to_path_buf()),
+            Source::Json(_) => None,
+        }
+    }
+}
+
+/// A file's text; `cannot read PATH: …` when it cannot be read.
+pub fn read(path: &Path) -> Result<String, InputError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| InputError::Read { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// A parameter set: the report's values (Tables 1–5) when `source` is `None`.
+pub fn load_params(source: Option<Source<'_>>) -> Result<Params, InputError> {
+    match source {
+        None => Ok(Params::default()),
+        Some(s) => {
+            Params::from_json(&s.text()?).map_err(|error| InputError::Params { path: s.path(), error })
+        }
+    }
+}
+
+/// A scenario.
+pub fn load_scenario(source: Source<'_>) -> Result<Scenario, InputError> {
+    Scenario::from_json(&source.text()?)
+        .map_err(|message| InputError::Scenario { path: source.path(), message })
+}
+
+/// A scenario with its link friction model replaced where `link_friction` names one
+/// (`sticking` or `discontinuous`).
+pub fn load_scenario_with(source: Source<'_>, link_friction: Option<&str>) -> Result<Scenario, InputError> {
+    let mut scenario = load_scenario(source)?;
+    if let Some(name) = link_friction {
+        scenario.link_friction = link_friction_named(name)?;
+    }
+    Ok(scenario)
+}
+
+/// The link friction model of that name (`sticking` or `discontinuous`).
+pub fn link_friction_named(name: &str) -> Result<LinkFriction, InputError> {
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| InputError::LinkFriction { name: name.to_string() })
+}
