@@ -4,6 +4,7 @@
 //! reproduced, are data: `assets/report_claims.json`. Verdicts are computed, never typed.
 
 use crate::figures;
+use rms_core::measures::Measure;
 use rms_core::{Measures, Params, Scenario, Telemetry, measure};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -134,24 +135,8 @@ const STATED_MEASURES: [&str; 8] = [
 /// A named measure of a run, as the checks use it, and its resolution: two values both
 /// under the resolution are equal (neither side of a comparison is worse).
 fn metric(m: &Measures, name: &str) -> Result<(f64, f64), String> {
-    Ok(match name {
-        "peak_uncommanded" => (m.peak_uncommanded, 1e-5),
-        "final_uncommanded" => (m.final_uncommanded, 1e-5),
-        "peak_uncommanded_rate" => (m.peak_uncommanded_rate, 1e-6),
-        "final_uncommanded_rate" => (m.final_uncommanded_rate, 1e-6),
-        "overshoot" => (m.overshoot, 1e-3),
-        "settling_time" => (m.settling_time.unwrap_or(f64::INFINITY), 0.00875),
-        "final_rate_error" => (m.final_rate_error, 1e-6),
-        "final_position_error" => (m.final_position_error, 1e-5),
-        "peak_torque_demand" => (m.peak_torque_demand, 1e-3),
-        "peak_torque" => (m.peak_torque, 1e-3),
-        "time_at_torque_limit" => (m.time_at_torque_limit, 0.0),
-        "time_demand_above_t_f" => (m.time_demand_above_t_f, 0.0),
-        "hf_theta_rate_rms" => (m.hf_theta_rate_rms, 1e-7),
-        "hf_theta_rms" => (m.hf_theta_rms, 1e-8),
-        "hf_theta_rate_relative" => (m.hf_theta_rate_relative, 1e-4),
-        other => return Err(format!("claims: unknown metric `{other}`")),
-    })
+    let measure = Measure::named(name).ok_or_else(|| format!("claims: unknown metric `{name}`"))?;
+    Ok(((measure.value)(m).unwrap_or(f64::INFINITY), measure.resolution))
 }
 
 /// A number of the default parameter set by its dotted path.

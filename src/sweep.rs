@@ -9,7 +9,6 @@ use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use rayon::prelude::*;
 use rms_core::{GainSet, Gains, Params, Scenario};
-use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
@@ -55,9 +54,11 @@ pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
     progress.finish_and_clear();
     let seconds = began.elapsed().as_secs_f64();
     let cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
-    let mut text = format!("{},{},{},stopped\n", s.x.gain, s.y.gain, MEASURE_COLUMNS.join(","));
+    let mut text = grid.csv_header();
+    text.push('\n');
     for c in &cells {
-        let _ = writeln!(text, "{},{},{}", c.x, c.y, measure_fields(&c.measures, c.stopped.as_ref()));
+        text.push_str(&c.csv_row());
+        text.push('\n');
     }
     std::fs::write(s.csv, text).map_err(|e| format!("cannot write {}: {e}", s.csv.display()))?;
     if let Some(png) = s.png {

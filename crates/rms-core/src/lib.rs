@@ -33,6 +33,7 @@ pub mod inputs;
 pub mod json;
 pub mod kinematics;
 pub mod math;
+pub mod measures;
 pub mod metrics;
 pub mod params;
 pub mod plant;

@@ -29,6 +29,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 mod step;
+mod stick;
 
 /// The continuous state of the plant. Also used for its time derivative.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -8,39 +8,15 @@ use crate::{ControllerKind, Gains, Measurer, Measures, Params, Scenario, Simulat
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
-/// The measure columns of a sweep and of `rmsim compare --csv`, in order (the core's
-/// names).
-pub const MEASURE_COLUMNS: [&str; 10] = [
-    "peak_uncommanded",
-    "final_uncommanded",
-    "peak_uncommanded_rate",
-    "overshoot",
-    "settling_time",
-    "final_rate_error",
-    "final_position_error",
-    "peak_torque",
-    "peak_torque_demand",
-    "time_at_torque_limit",
-];
+pub use crate::measures::MEASURE_COLUMNS;
+use crate::measures::Measure;
 
 /// The four gains' names, in [`Gains`]' order.
 pub const GAIN_NAMES: [&str; 4] = ["kp_link", "kv_link", "kp_motor", "kv_motor"];
 
 /// A measure by its column name; `None` for a run that never settles or an unknown name.
 pub fn measure_value(m: &Measures, name: &str) -> Option<f64> {
-    Some(match name {
-        "peak_uncommanded" => m.peak_uncommanded,
-        "final_uncommanded" => m.final_uncommanded,
-        "peak_uncommanded_rate" => m.peak_uncommanded_rate,
-        "overshoot" => m.overshoot,
-        "settling_time" => return m.settling_time,
-        "final_rate_error" => m.final_rate_error,
-        "final_position_error" => m.final_position_error,
-        "peak_torque" => m.peak_torque,
-        "peak_torque_demand" => m.peak_torque_demand,
-        "time_at_torque_limit" => m.time_at_torque_limit,
-        _ => return None,
-    })
+    Measure::named(name).and_then(|measure| (measure.value)(m))
 }
 
 /// The measure columns of one run, then `stopped` (the reason, or empty), as CSV fields:
@@ -181,7 +157,21 @@ pub struct Grid {
     pub y: GainAxis,
 }
 
+impl Cell {
+    /// The cell's row of `rmsim sweep`'s CSV (without newline): its two gains, the
+    /// measures of [`MEASURE_COLUMNS`], `stopped`.
+    pub fn csv_row(&self) -> String {
+        format!("{},{},{}", self.x, self.y, measure_fields(&self.measures, self.stopped.as_ref()))
+    }
+}
+
 impl Grid {
+    /// The header of `rmsim sweep`'s CSV (without newline): the two gains' names, the
+    /// measures of [`MEASURE_COLUMNS`], `stopped`.
+    pub fn csv_header(&self) -> String {
+        format!("{},{},{},stopped", self.x.gain, self.y.gain, MEASURE_COLUMNS.join(","))
+    }
+
     /// A grid, checked: the modified controller, two different gains, valid inputs.
     pub fn new(scenario: Scenario, params: Params, x: GainAxis, y: GainAxis) -> Result<Self, String> {
         let grid = Self { scenario, params, x, y };

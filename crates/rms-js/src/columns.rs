@@ -10,7 +10,7 @@ use wasm_bindgen::JsValue;
 
 /// The CSV's column names, in order.
 pub fn names() -> impl Iterator<Item = &'static str> {
-    csv::HEADER.split(',')
+    csv::COLUMNS.iter().map(|c| c.name)
 }
 
 /// Column-wise telemetry being collected, one vector per CSV column.

@@ -2,7 +2,8 @@
 //! names. The values are read back from the core's own CSV row ([`rms_core::csv::row`]),
 //! whose numbers are the shortest text that reads back to the same bits: the columns
 //! hold the very numbers of the CSV, in its order, with no second list of fields to keep
-//! in step.
+//! in step. Both come from the core's one column table, [`rms_core::csv::COLUMNS`],
+//! which also gives each column's unit ([`columns`]).
 
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -11,7 +12,7 @@ use rms_core::{Telemetry, csv};
 
 /// The CSV's column names, in order.
 pub fn names() -> Vec<&'static str> {
-    csv::HEADER.split(',').collect()
+    csv::COLUMNS.iter().map(|c| c.name).collect()
 }
 
 /// Column-wise telemetry being collected, one vector per CSV column.
@@ -61,4 +62,19 @@ pub fn sample_dict<'py>(py: Python<'py>, s: &Telemetry) -> PyResult<Bound<'py, P
         dict.set_item(name, column.first().copied().unwrap_or(f64::NAN))?;
     }
     Ok(dict)
+}
+
+/// Every column as `{"name", "unit", "what"}`, in the CSV's order (`rmsim.columns()`).
+#[pyfunction]
+pub fn columns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    csv::COLUMNS
+        .iter()
+        .map(|c| {
+            let d = PyDict::new(py);
+            d.set_item("name", c.name)?;
+            d.set_item("unit", c.unit)?;
+            d.set_item("what", c.what)?;
+            Ok(d)
+        })
+        .collect()
 }

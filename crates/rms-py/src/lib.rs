@@ -233,6 +233,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MEASURE_COLUMNS", PyList::new(py, MEASURE_COLUMNS)?)?;
     m.add("GAIN_NAMES", PyList::new(py, rms_core::sweep::GAIN_NAMES)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(columns::columns, m)?)?;
     m.add_function(wrap_pyfunction!(measures, m)?)?;
     m.add_function(wrap_pyfunction!(measure_fields, m)?)?;
     m.add_function(wrap_pyfunction!(params_json, m)?)?;

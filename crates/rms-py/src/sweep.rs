@@ -5,7 +5,7 @@
 use crate::input::{inputs, load_params, load_scenario, value_error};
 use crate::{internal, no_panic};
 use pyo3::prelude::*;
-use rms_core::sweep::{self, Cell, GainAxis, MEASURE_COLUMNS};
+use rms_core::sweep::{self, GainAxis};
 
 /// A sweep over two of the modified controller's gains: `Grid(scenario, x, y,
 /// log_x=False, log_y=False, params=None)` with axes `"GAIN=LO:HI:N"` as `rmsim sweep
@@ -14,11 +14,6 @@ use rms_core::sweep::{self, Cell, GainAxis, MEASURE_COLUMNS};
 #[pyclass(module = "rmsim._core", frozen)]
 pub struct Grid {
     grid: sweep::Grid,
-}
-
-/// The CSV row of a cell, as `rmsim sweep` writes it (without newline).
-fn row(c: &Cell) -> String {
-    format!("{},{},{}", c.x, c.y, sweep::measure_fields(&c.measures, c.stopped.as_ref()))
 }
 
 #[pymethods]
@@ -95,7 +90,7 @@ impl Grid {
     /// The CSV header of `rmsim sweep`: the two gains, the measures, `stopped`.
     #[getter]
     fn header(&self) -> String {
-        format!("{},{},{},stopped", self.grid.x.gain, self.grid.y.gain, MEASURE_COLUMNS.join(","))
+        self.grid.csv_header()
     }
 
     /// Runs the cells `ks` (each `< len(grid)`) on `threads` threads (the GIL released)
@@ -115,7 +110,9 @@ impl Grid {
                         let handles: Vec<_> = ks
                             .chunks(chunk)
                             .map(|part| {
-                                s.spawn(move || part.iter().map(|&k| grid.run(k).map(|c| row(&c))).collect())
+                                s.spawn(move || {
+                                    part.iter().map(|&k| grid.run(k).map(|c| c.csv_row())).collect()
+                                })
                             })
                             .collect();
                         handles.into_iter().map(|h| h.join()).collect()

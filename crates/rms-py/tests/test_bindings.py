@@ -177,3 +177,15 @@ def test_bad_commands_settings_and_snapshots_raise_value_error():
         rmsim.Simulation.restore('{"params": {}}')
     with pytest.raises(TypeError, match="scenario: expected a path or a dict, got int"):
         rmsim.run(13)
+
+
+def test_columns_give_every_run_column_with_its_unit():
+    info = rmsim.columns()
+    assert [c["name"] for c in info] == list(rmsim.CSV_COLUMNS)
+    assert list(rmsim.run(FIG13).keys()) == [c["name"] for c in info]
+    units = {c["name"]: c["unit"] for c in info}
+    assert units["t"] == "s"
+    assert units["qld2"] == "rad/s"
+    assert units["tau3"] == "N m"
+    assert units["torque_sat1"] == "1"
+    assert all(c["what"] for c in info)

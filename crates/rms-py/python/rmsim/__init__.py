@@ -28,7 +28,7 @@ from typing import Any, Dict, List, Optional, Union
 import numpy as np
 
 from rmsim import _core
-from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, RunStopped, Simulation
+from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, RunStopped, Simulation, columns
 
 __all__ = [
     "CSV_COLUMNS",
@@ -37,6 +37,7 @@ __all__ = [
     "Grid",
     "RunStopped",
     "Simulation",
+    "columns",
     "measures",
     "run",
     "sweep",

@@ -1,0 +1,133 @@
+//! The section-5 measures by name: one table, [`MEASURES`], that says each measure's
+//! name, unit, where its number comes from and the resolution below which two runs tie.
+//! Sweeps, the report's claims, the UI's gain maps and the bindings all look measures up
+//! here.
+
+use crate::metrics::Measures;
+
+/// One measure of a run ([`Measures`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Measure {
+    /// Its name, e.g. `peak_uncommanded` (a field of [`Measures`]).
+    pub name: &'static str,
+    /// The unit of its numbers; `rad or m` (and rates alike) where it follows the axis.
+    pub unit: &'static str,
+    /// Its number in a run's measures; `None` for a run that never settles.
+    pub value: fn(&Measures) -> Option<f64>,
+    /// Differences below this are no difference when the report compares two runs, in the
+    /// measure's unit.
+    pub resolution: f64,
+}
+
+/// Every measure: first the ten a sweep writes ([`MEASURE_COLUMNS`], in its columns'
+/// order), then those only the report reads.
+pub const MEASURES: [Measure; 15] = [
+    Measure {
+        name: "peak_uncommanded",
+        unit: "rad or m",
+        value: |m| Some(m.peak_uncommanded),
+        resolution: 1e-5,
+    },
+    Measure {
+        name: "final_uncommanded",
+        unit: "rad or m",
+        value: |m| Some(m.final_uncommanded),
+        resolution: 1e-5,
+    },
+    Measure {
+        name: "peak_uncommanded_rate",
+        unit: "rad/s or m/s",
+        value: |m| Some(m.peak_uncommanded_rate),
+        resolution: 1e-6,
+    },
+    Measure { name: "overshoot", unit: "1", value: |m| Some(m.overshoot), resolution: 1e-3 },
+    Measure { name: "settling_time", unit: "s", value: |m| m.settling_time, resolution: 0.00875 },
+    Measure {
+        name: "final_rate_error",
+        unit: "rad/s or m/s",
+        value: |m| Some(m.final_rate_error),
+        resolution: 1e-6,
+    },
+    Measure {
+        name: "final_position_error",
+        unit: "rad or m",
+        value: |m| Some(m.final_position_error),
+        resolution: 1e-5,
+    },
+    Measure { name: "peak_torque", unit: "N m", value: |m| Some(m.peak_torque), resolution: 1e-3 },
+    Measure {
+        name: "peak_torque_demand",
+        unit: "N m",
+        value: |m| Some(m.peak_torque_demand),
+        resolution: 1e-3,
+    },
+    Measure {
+        name: "time_at_torque_limit",
+        unit: "s",
+        value: |m| Some(m.time_at_torque_limit),
+        resolution: 0.0,
+    },
+    Measure {
+        name: "final_uncommanded_rate",
+        unit: "rad/s or m/s",
+        value: |m| Some(m.final_uncommanded_rate),
+        resolution: 1e-6,
+    },
+    Measure {
+        name: "time_demand_above_t_f",
+        unit: "s",
+        value: |m| Some(m.time_demand_above_t_f),
+        resolution: 0.0,
+    },
+    Measure {
+        name: "hf_theta_rate_rms",
+        unit: "rad/s",
+        value: |m| Some(m.hf_theta_rate_rms),
+        resolution: 1e-7,
+    },
+    Measure { name: "hf_theta_rms", unit: "rad", value: |m| Some(m.hf_theta_rms), resolution: 1e-8 },
+    Measure {
+        name: "hf_theta_rate_relative",
+        unit: "1",
+        value: |m| Some(m.hf_theta_rate_relative),
+        resolution: 1e-4,
+    },
+];
+
+/// The measures a sweep writes, in its CSV's columns' order: the first ten of [`MEASURES`].
+pub const MEASURE_COLUMNS: [&str; 10] = {
+    let mut names = [""; 10];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = MEASURES[i].name;
+        i += 1;
+    }
+    names
+};
+
+impl Measure {
+    /// The measure called `name`.
+    pub fn named(name: &str) -> Option<&'static Measure> {
+        MEASURES.iter().find(|m| m.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_the_sweeps_columns_keep_their_order() {
+        let mut names: Vec<&str> = MEASURES.iter().map(|m| m.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), MEASURES.len());
+        assert_eq!(
+            MEASURE_COLUMNS.join(","),
+            "peak_uncommanded,final_uncommanded,peak_uncommanded_rate,overshoot,settling_time,\
+             final_rate_error,final_position_error,peak_torque,peak_torque_demand,time_at_torque_limit"
+        );
+        assert!(Measure::named("hf_theta_rms").is_some());
+        assert!(Measure::named("no_such").is_none());
+    }
+}
