@@ -4,12 +4,16 @@
 //! sheet; the same monitor scores a flight headlessly (`rmsim task`) and, in the worker,
 //! live. `docs/TRAINING.md` says how a score and a grade are computed.
 
+use crate::fault::Trigger;
 use crate::fault::{Fault, Scheduled};
 use crate::kinematics::joint_positions;
 use crate::math::hypot;
 use crate::range::Range;
 pub use crate::zone::Zone;
-use crate::{Action, CommandMode, Event, OperatorCommand, Params, Scenario, Simulation, Telemetry};
+use crate::{
+    Action, CommandMode, Event, OperatorCommand, Params, Scenario, SimError, Simulation, StopReason,
+    Telemetry,
+};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -551,6 +555,59 @@ impl Monitor {
     }
 }
 
+/// What one sample of a flight gave ([`step_flight`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled {
+    /// The sample, or why the run stopped.
+    pub sample: Result<Telemetry, StopReason>,
+    /// The faults that fell due at it (the task's conditional ones, then the armed ones
+    /// whose trigger held), injected into the flight's simulation.
+    pub fired: Vec<Fault>,
+    /// The first of those that could not be injected.
+    pub error: Option<SimError>,
+}
+
+/// One sample of a flight, the loop that the worker's runner, the debrief's tracer and the
+/// reference pilot all run: steps `sim`; shows the sample (or the stop) to the task's
+/// `monitor`, if any; fires the faults that fall due: the monitor's conditional ones (when
+/// `task_faults`; a recording that holds them as they came passes `false`) and those of
+/// `armed` whose trigger holds for the sample (taken off the list).
+pub fn step_flight(
+    sim: &mut Simulation,
+    monitor: Option<&mut Monitor>,
+    armed: &mut Vec<(Trigger, Fault)>,
+    task_faults: bool,
+) -> Sampled {
+    let sample = sim.step_sample().copied();
+    let mut fired = Vec::new();
+    if let Some(m) = monitor {
+        match &sample {
+            Ok(s) => m.observe(s, sim.applied_events()),
+            Err(reason) => m.stopped(&reason.to_string()),
+        }
+        let due = m.take_due();
+        if task_faults {
+            fired.extend(due);
+        }
+    }
+    if let Ok(s) = &sample {
+        armed.retain(|(when, fault)| {
+            let fire = when.holds(s);
+            if fire {
+                fired.push(*fault);
+            }
+            !fire
+        });
+    }
+    let mut error = None;
+    for f in &fired {
+        if let Err(e) = sim.inject(*f) {
+            error.get_or_insert(e);
+        }
+    }
+    Sampled { sample, fired, error }
+}
+
 /// Flies `sim` (a task's start, or a replay's) with `events` (operator commands and other
 /// events at their times, as a recorded flight has them) until the task ends: passed,
 /// failed, or timed out (after the last event the stick rests where it was left); returns
@@ -673,28 +730,19 @@ impl Tracer {
     }
 
     fn step(&mut self) {
-        match self.sim.step_sample() {
-            Ok(s) => {
-                let s = *s;
-                self.monitor.observe(&s, self.sim.applied_events());
-                let point = [s.t, s.pose[1], s.pose[2]];
-                if self.track.is_empty() || self.sim.state().sample.is_multiple_of(self.every) {
-                    self.track.push(point);
-                    self.last = None;
-                } else {
-                    self.last = Some(point);
-                }
+        let stepped = step_flight(&mut self.sim, Some(&mut self.monitor), &mut Vec::new(), self.triggers);
+        if let Ok(s) = stepped.sample {
+            let point = [s.t, s.pose[1], s.pose[2]];
+            if self.track.is_empty() || self.sim.state().sample.is_multiple_of(self.every) {
+                self.track.push(point);
+                self.last = None;
+            } else {
+                self.last = Some(point);
             }
-            Err(reason) => self.monitor.stopped(&reason.to_string()),
         }
-        for f in self.monitor.take_due() {
-            if self.triggers
-                && self.failed.is_none()
-                && let Err(e) = self.sim.inject(f)
-            {
-                // The first failure, as the flight stops there.
-                self.failed = Some(e.to_string());
-            }
+        if let Some(e) = stepped.error {
+            // The first failure, as the flight stops there.
+            self.failed.get_or_insert(e.to_string());
         }
     }
 }
@@ -804,15 +852,8 @@ pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String
                 last = rates;
             }
         }
-        match sim.step_sample() {
-            Ok(s) => {
-                let s = *s;
-                monitor.observe(&s, sim.applied_events());
-            }
-            Err(reason) => monitor.stopped(&reason.to_string()),
-        }
-        for f in monitor.take_due() {
-            sim.inject(f).map_err(|e| e.to_string())?;
+        if let Some(e) = step_flight(&mut sim, Some(&mut monitor), &mut Vec::new(), true).error {
+            return Err(e.to_string());
         }
     }
     let events = sim

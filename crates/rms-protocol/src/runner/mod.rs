@@ -130,39 +130,19 @@ impl Runner {
     /// Steps one sample, the twin with it; `false` once the run has stopped or its task
     /// has ended (passed, failed, timed out: the run pauses there).
     fn step_one(&mut self) -> bool {
-        let s = match self.sim.step_sample() {
-            Ok(s) => *s,
-            Err(reason) => {
-                if let Some(m) = &mut self.monitor {
-                    m.stopped(&reason.to_string());
-                }
-                return false;
-            }
+        let stepped =
+            rms_core::task::step_flight(&mut self.sim, self.monitor.as_mut(), &mut self.armed, true);
+        let Ok(s) = stepped.sample else {
+            return false;
         };
         self.pending.push(s);
         if let Some(t) = &mut self.twin {
             // A stopped twin stays where it stopped; its last sample keeps the batches
-            // lined up.
+            // lined up. The faults that came to the run come to it too.
             let _ = t.sim.step_sample();
             t.pending.push(*t.sim.telemetry());
-        }
-        // Faults the task's conditions and the armed ones bring, into both runs.
-        let mut due = Vec::new();
-        if let Some(m) = &mut self.monitor {
-            m.observe(&s, self.sim.applied_events());
-            due.extend(m.take_due());
-        }
-        self.armed.retain(|(when, fault)| {
-            let fire = when.holds(&s);
-            if fire {
-                due.push(*fault);
-            }
-            !fire
-        });
-        for f in due {
-            let _ = self.sim.inject(f);
-            if let Some(t) = &mut self.twin {
-                let _ = t.sim.inject(f);
+            for f in &stepped.fired {
+                let _ = t.sim.inject(*f);
             }
         }
         if self.monitor.as_ref().is_some_and(|m| m.sheet().state != rms_core::task::State::Flying) {
