@@ -1,10 +1,10 @@
 //! `rmsim task`: score a recorded flight of a training task headlessly, with the numbers
-//! the page shows (the core's [`rms_core::task::Monitor`]), or fly the task's reference
+//! the page shows (the core's [`rms_tasks::Monitor`]), or fly the task's reference
 //! pilot and write its flight.
 
-use rms_core::task::{Sheet, State, Task, pilot};
 use rms_core::{Event, Params};
 use rms_protocol::Replay;
+use rms_tasks::{Sheet, State, Task, pilot};
 use std::path::Path;
 
 /// The flight file of `events` flown on `task` from its start: a replay (the page loads

@@ -233,7 +233,7 @@ impl SimApp {
         let tune = self.tune.as_ref().map_or("null".into(), |t| t.status_json(crate::recovery::wall_clock()));
         let task = self.state.sheet().map_or("null".to_string(), |s| {
             let reason = match &s.state {
-                rms_core::task::State::Failed { reason } => rms_protocol::to_json(reason),
+                rms_tasks::State::Failed { reason } => rms_protocol::to_json(reason),
                 _ => "null".into(),
             };
             let replayed = match self.debrief.replayed() {

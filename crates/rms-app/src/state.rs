@@ -50,7 +50,7 @@ pub struct RunState {
     /// The query of the latest link the user asked for.
     pub shared: Option<String>,
     /// The training task the run is, if it is one.
-    pub task: Option<rms_core::task::Task>,
+    pub task: Option<rms_tasks::Task>,
     /// The latest time the runner died and a new one took the run over.
     pub recovered: Option<crate::recovery::Recovery>,
 }
@@ -77,7 +77,7 @@ impl RunState {
     }
 
     /// The task's sheet, when the run is a task's (and the status is of it).
-    pub fn sheet(&self) -> Option<&rms_core::task::Sheet> {
+    pub fn sheet(&self) -> Option<&rms_tasks::Sheet> {
         let st = self.status.as_ref()?;
         let task = self.task.as_ref()?;
         (st.scenario == task.name).then_some(st.task.as_ref()).flatten()

@@ -306,10 +306,10 @@ fn a_task_from_the_menu_flown_with_the_keys_passes_and_opens_its_debrief() {
     wait(&mut h, "close to the target", |a| a.latest().is_some_and(|t| t.pose[1] < 10.56));
     h.key_up(eframe::egui::Key::A);
     wait(&mut h, "the task's end", |a| {
-        a.status().and_then(|s| s.task.as_ref()).is_some_and(|t| t.state != rms_core::task::State::Flying)
+        a.status().and_then(|s| s.task.as_ref()).is_some_and(|t| t.state != rms_tasks::State::Flying)
     });
     let sheet = h.state().status().unwrap().task.clone().unwrap();
-    assert_eq!(sheet.state, rms_core::task::State::Passed, "{sheet:?}");
+    assert_eq!(sheet.state, rms_tasks::State::Passed, "{sheet:?}");
     assert!(sheet.inputs >= 2 && sheet.score > 0.0);
     h.run_steps(3);
     let json = h.state().status_json();

@@ -44,7 +44,6 @@ pub mod settings;
 pub mod sim;
 pub mod spring;
 pub mod sweep;
-pub mod task;
 pub mod tune;
 pub mod zone;
 

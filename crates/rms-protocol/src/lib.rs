@@ -4,11 +4,15 @@
 //! [`Reply::Batch`]es it receives.
 
 mod message;
+mod registry;
 mod replay;
 mod runner;
 mod speed;
 
 pub use message::{Command, Logged, Reply, Status, Trigger, parse_command, parse_reply, to_json};
+pub use registry::{
+    SCENARIOS, TASKS, reference, reference_tracer, replay_tracer, scenario, task, trace_replay,
+};
 pub use replay::Replay;
 pub use runner::checkpoint::Checkpoint;
 pub use runner::twin::{ControllerChoice, TwinStatus};
@@ -22,147 +26,3 @@ pub const PANIC_FOR_TEST: &str = "crash-test:panic";
 /// The text that turns a worker into a pool worker: it stops stepping its own run and
 /// only serves commands ([`Command::Sweep`] cells), so it costs nothing while idle.
 pub const POOL_MODE: &str = "pool";
-
-/// The report's scenarios, bundled: `(name, JSON text)` in figure order.
-pub const SCENARIOS: [(&str, &str); 30] = [
-    ("fig11", include_str!("../../../assets/scenarios/fig11.json")),
-    ("fig12", include_str!("../../../assets/scenarios/fig12.json")),
-    ("fig13", include_str!("../../../assets/scenarios/fig13.json")),
-    ("fig14", include_str!("../../../assets/scenarios/fig14.json")),
-    ("fig16", include_str!("../../../assets/scenarios/fig16.json")),
-    ("fig17", include_str!("../../../assets/scenarios/fig17.json")),
-    ("fig18", include_str!("../../../assets/scenarios/fig18.json")),
-    ("fig19", include_str!("../../../assets/scenarios/fig19.json")),
-    ("fig20", include_str!("../../../assets/scenarios/fig20.json")),
-    ("fig21", include_str!("../../../assets/scenarios/fig21.json")),
-    ("fig22", include_str!("../../../assets/scenarios/fig22.json")),
-    ("fig23", include_str!("../../../assets/scenarios/fig23.json")),
-    ("fig24", include_str!("../../../assets/scenarios/fig24.json")),
-    ("fig25", include_str!("../../../assets/scenarios/fig25.json")),
-    ("fig26", include_str!("../../../assets/scenarios/fig26.json")),
-    ("fig27", include_str!("../../../assets/scenarios/fig27.json")),
-    ("fig28", include_str!("../../../assets/scenarios/fig28.json")),
-    ("fig29", include_str!("../../../assets/scenarios/fig29.json")),
-    ("fig30", include_str!("../../../assets/scenarios/fig30.json")),
-    ("fig31", include_str!("../../../assets/scenarios/fig31.json")),
-    ("fig32", include_str!("../../../assets/scenarios/fig32.json")),
-    ("fig33", include_str!("../../../assets/scenarios/fig33.json")),
-    ("fig34", include_str!("../../../assets/scenarios/fig34.json")),
-    ("fig35", include_str!("../../../assets/scenarios/fig35.json")),
-    ("fig36", include_str!("../../../assets/scenarios/fig36.json")),
-    ("fig37", include_str!("../../../assets/scenarios/fig37.json")),
-    ("fig38", include_str!("../../../assets/scenarios/fig38.json")),
-    ("fig39", include_str!("../../../assets/scenarios/fig39.json")),
-    ("fig40", include_str!("../../../assets/scenarios/fig40.json")),
-    ("fig41", include_str!("../../../assets/scenarios/fig41.json")),
-];
-
-/// The training tasks, bundled: `(name, task JSON, reference flight JSON)`.
-pub const TASKS: [(&str, &str, &str); 7] = [
-    (
-        "joints",
-        include_str!("../../../assets/tasks/joints.json"),
-        include_str!("../../../assets/tasks/joints.flight.json"),
-    ),
-    (
-        "berth",
-        include_str!("../../../assets/tasks/berth.json"),
-        include_str!("../../../assets/tasks/berth.flight.json"),
-    ),
-    (
-        "waypoints",
-        include_str!("../../../assets/tasks/waypoints.json"),
-        include_str!("../../../assets/tasks/waypoints.flight.json"),
-    ),
-    (
-        "keep_out",
-        include_str!("../../../assets/tasks/keep_out.json"),
-        include_str!("../../../assets/tasks/keep_out.flight.json"),
-    ),
-    (
-        "fast",
-        include_str!("../../../assets/tasks/fast.json"),
-        include_str!("../../../assets/tasks/fast.flight.json"),
-    ),
-    (
-        "drive_lost",
-        include_str!("../../../assets/tasks/drive_lost.json"),
-        include_str!("../../../assets/tasks/drive_lost.flight.json"),
-    ),
-    (
-        "joint_lock",
-        include_str!("../../../assets/tasks/joint_lock.json"),
-        include_str!("../../../assets/tasks/joint_lock.flight.json"),
-    ),
-];
-
-/// A bundled task by name.
-pub fn task(name: &str) -> Option<rms_core::task::Task> {
-    TASKS
-        .iter()
-        .find(|(n, _, _)| *n == name)
-        .and_then(|(_, text, _)| rms_core::task::Task::from_json(text).ok())
-}
-
-/// A bundled task's reference flight, flown again and scored: the sheet, track and events
-/// the reference pilot's flight gets.
-pub fn reference(name: &str) -> Option<rms_core::task::Traced> {
-    reference_tracer(name)?.finish().ok()
-}
-
-/// [`reference`] a slice at a time.
-pub fn reference_tracer(name: &str) -> Option<rms_core::task::Tracer> {
-    let task = task(name)?;
-    let (_, _, flight) = TASKS.iter().find(|(n, _, _)| *n == name)?;
-    let flight: Replay = rms_core::json::from_str(flight).ok()?;
-    replay_tracer(&task, &rms_core::Params::default(), &flight).ok()
-}
-
-/// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
-/// flight must start where the task does, and its events are applied at their times (its
-/// hand-controller commands in place of the task's own). A
-/// recording that holds fault events (the page's: every fault as it came, the task's own
-/// included, and every clearing) has them applied as recorded, and the task's faults are
-/// not scheduled or triggered again; one with none (a reference flight: operator inputs
-/// only) gets the task's faults as the task schedules them.
-pub fn trace_replay(
-    task: &rms_core::task::Task,
-    params: &rms_core::Params,
-    flight: &Replay,
-) -> Result<rms_core::task::Traced, String> {
-    replay_tracer(task, params, flight)?.finish()
-}
-
-/// [`trace_replay`] a slice at a time (the page flies flights again on its UI thread).
-pub fn replay_tracer(
-    task: &rms_core::task::Task,
-    params: &rms_core::Params,
-    flight: &Replay,
-) -> Result<rms_core::task::Tracer, String> {
-    use rms_core::Action;
-    flight.validate()?;
-    let mut sim = task.start(params)?;
-    let ours = sim.snapshot();
-    let mut theirs = flight.start.state.clone();
-    theirs.pending = ours.state.pending.clone();
-    if flight.scenario != task.name || theirs != ours.state || flight.start.params != ours.params {
-        return Err(format!(
-            "the flight (of `{}`) does not start where task `{}` does: fly it from the task's start",
-            flight.scenario, task.name
-        ));
-    }
-    // The flight holds the task's own commands as they went (those the operator took over
-    // from were dropped).
-    sim.cancel_scenario_commands();
-    let recorded =
-        flight.events.iter().any(|e| matches!(e.action, Action::Fault { .. } | Action::ClearFaults));
-    if recorded {
-        sim.cancel_pending_faults();
-    }
-    rms_core::task::Tracer::new(task, params, sim, &flight.events, !recorded)
-}
-
-/// A bundled scenario by name.
-pub fn scenario(name: &str) -> Option<rms_core::Scenario> {
-    SCENARIOS.iter().find(|(n, _)| *n == name).and_then(|(_, text)| rms_core::Scenario::from_json(text).ok())
-}

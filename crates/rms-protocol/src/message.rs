@@ -33,7 +33,7 @@ pub enum Command {
     /// on every sample (the status's `task`); the run pauses when the task ends.
     Task {
         /// The task.
-        task: Box<rms_core::task::Task>,
+        task: Box<rms_tasks::Task>,
     },
     /// Replace the parameter set and restart the current scenario.
     Params {
@@ -180,7 +180,7 @@ pub struct Status {
     pub armed: Vec<String>,
     /// A task's score sheet so far, when the run is a task's ([`Command::Task`]).
     #[serde(default)]
-    pub task: Option<rms_core::task::Sheet>,
+    pub task: Option<rms_tasks::Sheet>,
     /// The second run, when the run is compared side by side ([`Command::Compare`]).
     #[serde(default)]
     pub twin: Option<TwinStatus>,
@@ -279,7 +279,7 @@ fn locate(value: &serde_json::Value) -> Option<String> {
         "sweep" => at::<Grid>("grid", value),
         "tune" => at::<rms_core::tune::Spec>("spec", value),
         "fault" => at::<Option<rms_core::Fault>>("fault", value),
-        "task" => at::<rms_core::task::Task>("task", value),
+        "task" => at::<rms_tasks::Task>("task", value),
         "fault_when" => at::<Trigger>("when", value).or_else(|| at::<rms_core::Fault>("fault", value)),
         _ => None,
     }

@@ -450,7 +450,7 @@ fn a_fault_is_in_the_status_the_recording_and_its_replay() {
 #[test]
 fn a_task_is_scored_on_every_sample_as_rmsim_task_scores_its_flight_and_pauses_at_its_end() {
     let text = include_str!("../../../assets/tasks/fast.json");
-    let task = rms_core::task::Task::from_json(text).unwrap();
+    let task = rms_tasks::Task::from_json(text).unwrap();
     let mut r = runner();
     assert!(r.handle(Command::Task { task: Box::new(task.clone()) }).is_empty());
     assert_eq!(r.status().scenario, "fast");
@@ -476,7 +476,7 @@ fn a_task_is_scored_on_every_sample_as_rmsim_task_scores_its_flight_and_pauses_a
         assert!(wall < 100.0);
     }
     let sheet = r.status().task.expect("the task's sheet");
-    assert_ne!(sheet.state, rms_core::task::State::Flying, "the run paused at the task's end");
+    assert_ne!(sheet.state, rms_tasks::State::Flying, "the run paused at the task's end");
     // The same flight scored headlessly gives the same sheet.
     let events: Vec<rms_core::Event> = r
         .replay()
@@ -485,7 +485,7 @@ fn a_task_is_scored_on_every_sample_as_rmsim_task_scores_its_flight_and_pauses_a
         .filter(|e| matches!(e.action, rms_core::Action::Operator { .. }))
         .collect();
     let params = Params::default();
-    let again = rms_core::task::score_flight(&task, &params, task.start(&params).unwrap(), &events).unwrap();
+    let again = rms_tasks::score_flight(&task, &params, task.start(&params).unwrap(), &events).unwrap();
     assert_eq!(again, sheet);
     // A checkpoint carries the monitor.
     let mut restored = runner();
@@ -499,7 +499,7 @@ fn every_bundled_task_reads_and_its_reference_flight_passes() {
         let t = rms_protocol::task(name).unwrap_or_else(|| panic!("{name} reads"));
         assert_eq!(t.name, name);
         let sheet = rms_protocol::reference(name).unwrap().sheet;
-        assert_eq!(sheet.state, rms_core::task::State::Passed, "{name}");
+        assert_eq!(sheet.state, rms_tasks::State::Passed, "{name}");
     }
 }
 
@@ -536,8 +536,7 @@ fn an_armed_fault_comes_when_its_condition_is_first_met() {
 
 #[test]
 fn a_checkpoints_task_monitor_must_be_its_origins_and_clearing_faults_clears_armed_and_scheduled_ones() {
-    let task =
-        rms_core::task::Task::from_json(include_str!("../../../assets/tasks/drive_lost.json")).unwrap();
+    let task = rms_tasks::Task::from_json(include_str!("../../../assets/tasks/drive_lost.json")).unwrap();
     let mut r = runner();
     r.handle(Command::Task { task: Box::new(task) });
     r.handle(Command::Step { samples: 10 });
@@ -577,12 +576,12 @@ fn live_and_replayed(name: &str, instructor: &[(u64, Command)], samples: u64) {
             assert!(r.handle(c.clone()).iter().all(|r| !matches!(r, Reply::Error { .. })), "{c:?}");
         }
         r.handle(Command::Step { samples: 1 });
-        if r.status().task.as_ref().is_some_and(|s| s.state != rms_core::task::State::Flying) {
+        if r.status().task.as_ref().is_some_and(|s| s.state != rms_tasks::State::Flying) {
             break;
         }
     }
     let live = r.status().task.unwrap();
-    assert_ne!(live.state, rms_core::task::State::Flying, "{name}: ended");
+    assert_ne!(live.state, rms_tasks::State::Flying, "{name}: ended");
     let Some(Reply::Recording { replay }) = r.handle(Command::Recording).pop() else { panic!("a recording") };
     let again = rms_protocol::trace_replay(&task, &Params::default(), &replay).unwrap();
     assert_eq!(again.sheet, live, "{name}: the recording flown again scores as the live run");

@@ -187,7 +187,7 @@ impl ArmView {
         }
         if let Some((task, _)) = input.task {
             match &task.goal {
-                rms_core::task::Goal::Waypoints { points, radius } => {
+                rms_tasks::Goal::Waypoints { points, radius } => {
                     for (i, p) in points.iter().enumerate() {
                         let at = at([p[0], p[1] + radius + 0.2]);
                         painter.text(
@@ -200,11 +200,11 @@ impl ArmView {
                         probes.points.push((format!("task_waypoint{}", i + 1), [at.x, at.y]));
                     }
                 }
-                rms_core::task::Goal::Pose { target, .. } => {
+                rms_tasks::Goal::Pose { target, .. } => {
                     let p = at([target[1], target[2]]);
                     probes.points.push(("task_target".into(), [p.x, p.y]));
                 }
-                rms_core::task::Goal::Joints { .. } => {}
+                rms_tasks::Goal::Joints { .. } => {}
             }
             for (i, z) in task.keep_out.iter().enumerate() {
                 let p = at([0.5 * (z.min[0] + z.max[0]), 0.5 * (z.min[1] + z.max[1])]);

@@ -242,7 +242,7 @@ pub struct Input<'a> {
     /// A side-by-side comparison's second arm (B), drawn under the first in its own colour.
     pub twin: Option<&'a Telemetry>,
     /// A training task's goal and keep-out zones, and the waypoints passed so far.
-    pub task: Option<(&'a rms_core::task::Task, usize)>,
+    pub task: Option<(&'a rms_tasks::Task, usize)>,
     /// A limited view (a training condition): the half-width in m of the camera window
     /// that follows the end effector.
     pub limited_view: Option<f64>,
@@ -314,7 +314,7 @@ impl Scene {
                 scene.boxes.push(rect(c, 0.0, half, faded(KEEP_OUT, 0.35), rgba(KEEP_OUT), 1.5));
             }
             match &task.goal {
-                rms_core::task::Goal::Pose { target, tolerance, .. } => {
+                rms_tasks::Goal::Pose { target, tolerance, .. } => {
                     let half = [tolerance[1].max(0.05), tolerance[2].max(0.05)];
                     scene.boxes.push(rect(
                         [target[1], target[2]],
@@ -325,13 +325,13 @@ impl Scene {
                         2.0,
                     ));
                 }
-                rms_core::task::Goal::Waypoints { points, radius } => {
+                rms_tasks::Goal::Waypoints { points, radius } => {
                     for (i, p) in points.iter().enumerate() {
                         let fill = if i < passed { faded(GOAL, 0.6) } else { faded(GOAL, 0.15) };
                         scene.discs.push(disc(*p, *radius, 4.0, fill, rgba(GOAL)));
                     }
                 }
-                rms_core::task::Goal::Joints { target, .. } => {
+                rms_tasks::Goal::Joints { target, .. } => {
                     let q = std::array::from_fn(|j| target[j].unwrap_or(t.ql[j]));
                     scene.links(&Pose::new(params, q), faded(GOAL, 0.25), rgba(GOAL));
                 }

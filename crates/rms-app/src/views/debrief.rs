@@ -13,9 +13,9 @@ use crate::probes::Probes;
 use crate::state::{Download, RunState};
 use eframe::egui;
 use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, Polygon};
-use rms_core::task::{Goal, Sheet, State, Task, Traced, Tracer};
 use rms_core::{Action, Params};
 use rms_protocol::{Command, Replay};
+use rms_tasks::{Goal, Sheet, State, Task, Traced, Tracer};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -285,7 +285,7 @@ impl Debrief {
     pub fn heads_up(ui: &mut egui::Ui, state: &RunState) {
         let (Some(task), Some(sheet)) = (&state.task, state.sheet()) else { return };
         let progress = match &task.goal {
-            rms_core::task::Goal::Waypoints { points, .. } => {
+            rms_tasks::Goal::Waypoints { points, .. } => {
                 format!(" · waypoint {} of {}", (sheet.waypoints + 1).min(points.len()), points.len())
             }
             _ => String::new(),

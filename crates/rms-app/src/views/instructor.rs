@@ -152,7 +152,7 @@ impl InstructorView {
                 probes.mark("fault_inject", &go);
                 if go.clicked() {
                     let fault = self.fault();
-                    let zone = rms_core::task::Zone {
+                    let zone = rms_tasks::Zone {
                         min: [self.zone[0], self.zone[1]],
                         max: [self.zone[2], self.zone[3]],
                     };

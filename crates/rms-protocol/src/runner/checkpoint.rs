@@ -16,7 +16,7 @@ pub(crate) enum Origin {
     /// A replay: its start state and its events.
     Replay(Box<Replay>),
     /// A training task.
-    Task(Box<rms_core::task::Task>),
+    Task(Box<rms_tasks::Task>),
 }
 
 impl Origin {
@@ -45,7 +45,7 @@ pub struct Checkpoint {
     #[serde(default)]
     pub(crate) twin: Option<TwinCheckpoint>,
     #[serde(default)]
-    pub(crate) monitor: Option<rms_core::task::Monitor>,
+    pub(crate) monitor: Option<rms_tasks::Monitor>,
     #[serde(default)]
     pub(crate) armed: Vec<(Trigger, rms_core::Fault)>,
 }

@@ -55,7 +55,7 @@ pub struct Runner {
     /// The side-by-side second run, when comparing.
     twin: Option<Twin>,
     /// A task's monitor, when the run is a task's.
-    monitor: Option<rms_core::task::Monitor>,
+    monitor: Option<rms_tasks::Monitor>,
     /// Faults armed to come when their conditions are first met.
     armed: Vec<(Trigger, rms_core::Fault)>,
 }
@@ -113,7 +113,7 @@ impl Runner {
             self.twin = Twin::at(&self.start, t.with).ok();
         }
         self.monitor = match &self.origin {
-            Origin::Task(t) => Some(rms_core::task::Monitor::new(t, &self.params)),
+            Origin::Task(t) => Some(rms_tasks::Monitor::new(t, &self.params)),
             _ => None,
         };
         self.armed.clear();
@@ -130,8 +130,7 @@ impl Runner {
     /// Steps one sample, the twin with it; `false` once the run has stopped or its task
     /// has ended (passed, failed, timed out: the run pauses there).
     fn step_one(&mut self) -> bool {
-        let stepped =
-            rms_core::task::step_flight(&mut self.sim, self.monitor.as_mut(), &mut self.armed, true);
+        let stepped = rms_tasks::step_flight(&mut self.sim, self.monitor.as_mut(), &mut self.armed, true);
         let Ok(s) = stepped.sample else {
             return false;
         };
@@ -145,7 +144,7 @@ impl Runner {
                 let _ = t.sim.inject(*f);
             }
         }
-        if self.monitor.as_ref().is_some_and(|m| m.sheet().state != rms_core::task::State::Flying) {
+        if self.monitor.as_ref().is_some_and(|m| m.sheet().state != rms_tasks::State::Flying) {
             self.running = false;
             return false;
         }

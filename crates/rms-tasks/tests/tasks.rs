@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use rms_core::Params;
-use rms_core::task::{Goal, State, Task, Tracer, pilot, score_flight, trace_flight};
+use rms_tasks::{Goal, State, Task, Tracer, pilot, score_flight, trace_flight};
 
 const NAMES: [&str; 7] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost", "joint_lock"];
 
@@ -115,7 +115,7 @@ fn the_joint_lock_task_locks_the_elbow_half_way_up_and_it_stays_locked() {
     for e in &events {
         sim.schedule(*e).unwrap();
     }
-    let mut monitor = rms_core::task::Monitor::new(&t, &params);
+    let mut monitor = rms_tasks::Monitor::new(&t, &params);
     let mut locked_at: Option<(f64, f64)> = None;
     while monitor.sheet().state == State::Flying {
         let s = *sim.step_sample().unwrap();
