@@ -148,21 +148,4 @@ impl RunState {
             }
         }
     }
-
-    /// The latest status and sample as JSON with the probes' rectangles, for tests and
-    /// scripts (`window.rmsStatus()` on the page).
-    /// `extra` is more fields, as JSON members (`"name":value,…`), from the app's other
-    /// parts.
-    pub fn status_json(&self, rects: &crate::probes::Probes, whatif: &str, extra: &str) -> String {
-        format!(
-            "{{\"status\":{},\"telemetry\":{},\"twin_telemetry\":{},\"errors\":{},\"history\":{},\"modified\":{},\"whatif\":{whatif},{extra},\"rects\":{}}}",
-            self.status.as_ref().map_or("null".into(), rms_protocol::to_json),
-            self.latest.as_ref().map_or("null".into(), rms_protocol::to_json),
-            self.twin_latest.as_ref().map_or("null".into(), rms_protocol::to_json),
-            rms_protocol::to_json(&self.errors),
-            self.history.len(),
-            self.modified(),
-            rms_protocol::to_json(rects.rects())
-        )
-    }
 }

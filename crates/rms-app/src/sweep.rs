@@ -209,22 +209,20 @@ impl SweepJob {
         }
     }
 
-    /// The sweep's state as JSON for `rmsStatus()`: cells done of all, workers, whether
-    /// it is over or was cancelled, seconds, errors.
-    pub fn status_json(&self, now: f64) -> String {
-        format!(
-            "{{\"done\":{},\"total\":{},\"workers\":{},\"over\":{},\"cancelled\":{},\"seconds\":{},\"metric\":{},\"x\":{},\"y\":{},\"errors\":{}}}",
-            self.done(),
-            self.cells.len(),
-            self.pool,
-            self.is_over(),
-            self.cancelled,
-            self.seconds(now),
-            rms_protocol::to_json(&self.metric),
-            rms_protocol::to_json(&self.grid.x.gain),
-            rms_protocol::to_json(&self.grid.y.gain),
-            rms_protocol::to_json(&self.errors),
-        )
+    /// Its status now (for `rmsStatus()`).
+    pub fn status(&self, now: f64) -> SweepStatus {
+        SweepStatus {
+            done: self.done(),
+            total: self.cells.len(),
+            workers: self.pool,
+            over: self.is_over(),
+            cancelled: self.cancelled,
+            seconds: self.seconds(now),
+            metric: self.metric.clone(),
+            x: self.grid.x.gain.clone(),
+            y: self.grid.y.gain.clone(),
+            errors: self.errors.clone(),
+        }
     }
 }
 
@@ -300,24 +298,60 @@ impl TuneJob {
         out
     }
 
-    /// The tuning's state as JSON for `rmsStatus()`.
-    pub fn status_json(&self, now: f64) -> String {
-        let (evaluations, start, best, gains) = self.result.as_ref().map_or(
-            (0, "null".to_string(), "null".to_string(), "null".to_string()),
-            |t| {
-                (
-                    t.path.len(),
-                    rms_protocol::to_json(&t.start.cost),
-                    rms_protocol::to_json(&t.best.cost),
-                    rms_protocol::to_json(&t.best.gains),
-                )
-            },
-        );
-        format!(
-            "{{\"over\":{},\"seconds\":{},\"evaluations\":{evaluations},\"start_cost\":{start},\"best_cost\":{best},\"best\":{gains},\"error\":{}}}",
-            self.is_over(),
-            self.finished.unwrap_or(now) - self.started,
-            rms_protocol::to_json(&self.error),
-        )
+    /// Its status now (for `rmsStatus()`).
+    pub fn status(&self, now: f64) -> TuneStatus {
+        TuneStatus {
+            over: self.is_over(),
+            seconds: self.finished.unwrap_or(now) - self.started,
+            evaluations: self.result.as_ref().map_or(0, |t| t.path.len()),
+            start_cost: self.result.as_ref().map(|t| t.start.cost),
+            best_cost: self.result.as_ref().map(|t| t.best.cost),
+            best: self.result.as_ref().map(|t| t.best.gains),
+            error: self.error.clone(),
+        }
     }
+}
+
+/// A sweep's status, as `rmsStatus().sweep` has it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepStatus {
+    /// Cells done.
+    pub done: usize,
+    /// Cells in all.
+    pub total: usize,
+    /// Pool workers it runs on.
+    pub workers: usize,
+    /// Whether it is over (done or cancelled).
+    pub over: bool,
+    /// Whether it was cancelled.
+    pub cancelled: bool,
+    /// Wall-clock time it has taken, s.
+    pub seconds: f64,
+    /// The measure the map shows.
+    pub metric: String,
+    /// The gain on the x axis.
+    pub x: String,
+    /// The gain on the y axis.
+    pub y: String,
+    /// The errors of cells that failed.
+    pub errors: Vec<String>,
+}
+
+/// A tuning's status, as `rmsStatus().tune` has it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TuneStatus {
+    /// Whether it is over.
+    pub over: bool,
+    /// Wall-clock time it has taken, s.
+    pub seconds: f64,
+    /// Cost evaluations made.
+    pub evaluations: usize,
+    /// The cost at the start.
+    pub start_cost: Option<f64>,
+    /// The best cost found.
+    pub best_cost: Option<f64>,
+    /// The best gains found.
+    pub best: Option<rms_core::Gains>,
+    /// Why it failed, if it did.
+    pub error: Option<String>,
 }

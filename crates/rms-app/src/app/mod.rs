@@ -1,0 +1,244 @@
+//! The simulator's UI: the [`RunState`] fed by the link, and one view per panel (run,
+//! hand controller, controller and gains, readouts, plots, arm). It sends commands over a
+//! [`SimLink`] and draws the telemetry it receives; it never steps the simulation itself.
+
+mod access;
+mod arm;
+mod session;
+mod status;
+mod whatif;
+mod workbench;
+
+use crate::arm_view::ArmView;
+use crate::link::SimLink;
+use crate::probes::Probes;
+use crate::recovery::Recovering;
+use crate::state::RunState;
+use crate::sweep::{Spawner, SweepJob, TuneJob};
+use crate::views::controller::ControllerView;
+use crate::views::debrief::{Debrief, DebriefAction};
+use crate::views::hand::HandController;
+use crate::views::instructor::{InstructorAction, InstructorView};
+use crate::views::plots::PlotsView;
+use crate::views::run::RunView;
+use crate::views::sweep::SweepView;
+use crate::whatif::WhatIf;
+use eframe::egui;
+use rms_core::ControlSettings;
+use rms_protocol::{Command, Speed};
+
+pub use crate::state::Download;
+pub use crate::views::hand::KEYS;
+
+/// Adds DejaVu Sans (bundled, `assets/fonts/`) as a fallback of every family, for the
+/// symbols egui's default fonts lack (`ẋ`, `ẏ`, `θ̇`, `ℓ`). Call once per context.
+pub fn install_fonts(ctx: &egui::Context) {
+    let data = egui::FontData::from_static(include_bytes!("../../../../assets/fonts/DejaVuSans.ttf"));
+    let families = [egui::FontFamily::Proportional, egui::FontFamily::Monospace]
+        .map(|family| egui::epaint::text::InsertFontFamily {
+            family,
+            priority: egui::epaint::text::FontPriority::Lowest,
+        })
+        .to_vec();
+    ctx.add_font(egui::epaint::text::FontInsert { name: "DejaVuSans".into(), data, families });
+}
+
+/// The application: the run's state, the views, the link.
+pub struct SimApp {
+    link: Recovering,
+    state: RunState,
+    hand: HandController,
+    controller: ControllerView,
+    run: RunView,
+    plots: PlotsView,
+    view: ArmView,
+    probes: Probes,
+    /// The latest what-if comparison, once the user changed a setting.
+    whatif: Option<WhatIf>,
+    /// A change waiting for the run's recording, `(before, after)`.
+    pending: Option<(ControlSettings, ControlSettings)>,
+    /// A recording has been asked for.
+    awaiting: bool,
+    /// Gamepad axes `[θ̇, ẋ, ẏ]` in `[-1, 1]`, polled by the platform layer.
+    pub gamepad: Option<[f64; 3]>,
+    /// Files the user asked for, to be saved by the platform layer.
+    pub downloads: Vec<Download>,
+    /// Set when the user asks to load a replay file; the platform layer opens a picker
+    /// and hands the text to [`SimApp::load_replay`].
+    pub wants_upload: bool,
+    fonts_installed: bool,
+    /// Which panel the centre shows.
+    tab: Tab,
+    sweep_view: SweepView,
+    /// The latest sweep.
+    sweep: Option<SweepJob>,
+    /// The latest tuning.
+    tune: Option<TuneJob>,
+    /// Makes the sweep's pool workers, and how many; none: the sweep panel says so.
+    pool: Option<(Spawner, usize)>,
+    /// The training task's heads-up line and debrief.
+    debrief: Debrief,
+    instructor: InstructorView,
+    /// The first visit's tour (the platform layer opens it and remembers it was seen).
+    pub tour: crate::views::tour::Tour,
+    /// Every fault sent to this run (by its link or the instructor), with its time: what a
+    /// shared link carries.
+    faults_sent: Vec<rms_core::fault::Scheduled>,
+    /// Set when the user asked for a link to this setup: its query, for the platform layer
+    /// (the page copies the URL).
+    pub wants_link: Option<String>,
+}
+
+/// The centre's panels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tab {
+    /// The live plots.
+    Plots,
+    /// The gain sweep's heat map.
+    Sweep,
+}
+
+/// Time between frames while the simulation runs as fast as possible: the platform
+/// layer's wake-up on new telemetry also waits this long.
+pub const FRAME_WHILE_FAST: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// Length of the end-effector trail in the arm view, s.
+const TRAIL_SECONDS: f64 = 20.0;
+
+impl SimApp {
+    /// One frame of the whole UI.
+    pub fn show(&mut self, ui: &mut egui::Ui) {
+        if !self.fonts_installed {
+            // Before any text is laid out, so that it applies from this frame on.
+            install_fonts(ui.ctx());
+            self.fonts_installed = true;
+        }
+        self.link.tick(crate::recovery::wall_clock());
+        self.receive();
+        self.probes.clear();
+        if let Some(failure) = self.link.failure() {
+            egui::CentralPanel::default().show(ui, |ui| {
+                ui.colored_label(egui::Color32::RED, failure);
+                if ui.button("Restart the simulation").clicked() {
+                    self.link.restart();
+                    let name = self.state.scenario.clone();
+                    self.load_scenario(&name);
+                }
+            });
+            return;
+        }
+        let keys = HandController::keys(ui.ctx());
+        let mut actions = Vec::new();
+        let mut change = None;
+        let mut instructed = None;
+        egui::Panel::left("controls").resizable(false).default_size(300.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                actions = self.run.show(ui, &self.state, &mut self.link, &mut self.probes);
+                ui.separator();
+                self.hand.show(ui, keys, self.gamepad, self.state.status.as_ref(), &mut self.link);
+                ui.separator();
+                change =
+                    self.controller.show(ui, self.state.status.as_ref(), &mut self.link, &mut self.probes);
+                ui.separator();
+                instructed = self.instructor.show(ui, self.state.status.as_ref(), &mut self.probes);
+            });
+        });
+        self.act(actions);
+        if let Some(change) = change {
+            self.what_if(change);
+        }
+        match instructed {
+            Some(InstructorAction::Schedule(f)) => self.send_fault(f),
+            Some(InstructorAction::Clear) => {
+                self.link.send(&Command::Fault { fault: None, at: None });
+                self.faults_sent.clear();
+            }
+            None => {}
+        }
+        egui::Panel::top("readouts").show(ui, |ui| {
+            if crate::views::readouts::show(ui, &self.state, &mut self.link) {
+                self.state.clear_history();
+            }
+            if let Some(w) = &self.whatif
+                && crate::views::readouts::whatif(ui, w)
+            {
+                self.whatif = None;
+            }
+            Debrief::heads_up(ui, &self.state);
+        });
+        egui::Panel::right("arm").resizable(false).default_size(380.0).show(ui, |ui| {
+            self.state.history.prepare();
+            self.arm_view(ui)
+        });
+        let mut sweep_action = None;
+        egui::CentralPanel::default().show(ui, |ui| {
+            ui.horizontal(|ui| {
+                for (tab, label, probe) in
+                    [(Tab::Plots, "Plots", "tab_plots"), (Tab::Sweep, "Gain sweep", "tab_sweep")]
+                {
+                    let r = ui.selectable_value(&mut self.tab, tab, label);
+                    self.probes.mark(probe, &r);
+                }
+            });
+            ui.separator();
+            match self.tab {
+                Tab::Plots => {
+                    self.state.history.prepare();
+                    self.state.twin_history.prepare();
+                    if let Some(w) = &mut self.whatif {
+                        w.before.history.prepare();
+                        w.after.history.prepare();
+                    }
+                    let ghosts = self.whatif.as_ref().map(|w| (&w.before.history, &w.after.history));
+                    self.plots.show(ui, &self.state, ghosts)
+                }
+                Tab::Sweep => {
+                    sweep_action = self.sweep_view.show(
+                        ui,
+                        self.sweep.as_ref(),
+                        self.tune.as_ref(),
+                        &self.state.scenario,
+                        crate::recovery::wall_clock(),
+                        &mut self.probes,
+                    );
+                }
+            }
+        });
+        if let Some(a) = sweep_action {
+            self.sweep_action(a);
+        }
+        self.debrief.update(&self.state, &mut self.link);
+        self.debrief.tick();
+        if self.debrief.busy() {
+            ui.ctx().request_repaint();
+        }
+        self.tour.show(ui.ctx(), &mut self.probes);
+        let (action, download) = self.debrief.show(ui.ctx(), &self.state, &mut self.probes);
+        self.downloads.extend(download);
+        if let Some(DebriefAction::FlyAgain(name)) = action {
+            self.load_task(&name);
+        }
+        if self.whatif.as_ref().is_some_and(|w| !w.done) {
+            ui.ctx().request_repaint();
+        }
+        if self.sweep.as_ref().is_some_and(|j| !j.is_over())
+            || self.tune.as_ref().is_some_and(|t| !t.is_over())
+        {
+            // The pool needs the cores more than the page needs frames: the progress and
+            // the map are redrawn four times a second (and on input).
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
+        } else if self.run.speed() == Speed::AsFastAsPossible {
+            // Fast forward: fewer frames leave the CPU to the simulation (input still
+            // repaints at once).
+            ui.ctx().request_repaint_after(FRAME_WHILE_FAST);
+        } else {
+            ui.ctx().request_repaint();
+        }
+    }
+}
+
+impl eframe::App for SimApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}

@@ -1,0 +1,183 @@
+//! What the run is: loading scenarios, tasks and replays, opening links, sending faults,
+//! and the replies received.
+
+use super::SimApp;
+use crate::link::SimLink;
+use crate::views::run::RunAction;
+use rms_protocol::Command;
+
+impl SimApp {
+    pub(super) fn load_scenario(&mut self, name: &str) {
+        if let Some(sc) = rms_protocol::scenario(name) {
+            self.run_scenario(sc);
+        }
+    }
+
+    /// The run becomes no task's.
+    pub(super) fn leave_task(&mut self) {
+        self.debrief.stop();
+        self.faults_sent.clear();
+    }
+
+    /// Opens the setup a link's query names (see [`crate::share`]); a bad link is
+    /// reported in the page and changes nothing.
+    pub fn open_link(&mut self, query: &str) {
+        let link = match crate::share::parse(query) {
+            Ok(l) => l,
+            Err(e) => {
+                self.state.link_error = Some(e);
+                return;
+            }
+        };
+        let settings = if let Some(t) = &link.task {
+            self.load_task(t);
+            self.state.task.as_ref().map(|t| t.setup.settings())
+        } else if let Some(name) = &link.scenario {
+            self.load_scenario(name);
+            rms_protocol::scenario(name).map(|s| s.settings())
+        } else {
+            rms_protocol::scenario(&self.state.scenario).map(|s| s.settings())
+        };
+        if let Some(base) = settings {
+            let mut s = base;
+            s.controller = link.controller.unwrap_or(s.controller);
+            s.gains = link.gains.unwrap_or(s.gains);
+            if s != base {
+                self.link.send(&Command::Settings { settings: s });
+                self.controller.restart(s);
+            }
+        }
+        // A link's fault with neither a time nor a condition is there from the start.
+        for f in link.faults {
+            let at = f.at.or(f.when.is_none().then_some(0.0));
+            self.send_fault(rms_core::fault::Scheduled { at, ..f });
+        }
+    }
+
+    /// Sends a fault to the run (now, at its time, or armed for its condition) and notes
+    /// it for shared links.
+    pub fn send_fault(&mut self, f: rms_core::fault::Scheduled) {
+        // Refused here as the worker would refuse it, so that a copied link stays good.
+        let mut sent = self.faults_sent.clone();
+        sent.push(f);
+        if let Err(e) = crate::share::check(&sent) {
+            self.state.error(format!("fault: {e}"));
+            return;
+        }
+        if let Some(when) = f.when {
+            self.link.send(&Command::FaultWhen { when, fault: f.fault });
+            self.faults_sent.push(f);
+            return;
+        }
+        let now = self.state.status.as_ref().map_or(0.0, |s| s.t);
+        self.link.send(&Command::Fault { fault: Some(f.fault), at: f.at });
+        self.faults_sent.push(rms_core::fault::Scheduled { at: Some(f.at.unwrap_or(now)), ..f });
+    }
+
+    /// The query of a link that opens this setup: the task or the scenario, the
+    /// controller, the gains and the faults sent.
+    pub fn share_query(&self) -> String {
+        let settings = self.state.status.as_ref().map(|s| s.settings);
+        let link = crate::share::Link {
+            task: self.state.task.as_ref().map(|t| t.name.clone()),
+            scenario: (self.state.task.is_none() && rms_protocol::scenario(&self.state.scenario).is_some())
+                .then(|| self.state.scenario.clone()),
+            controller: settings.map(|s| s.controller),
+            gains: settings.map(|s| s.gains),
+            faults: self.faults_sent.clone(),
+        };
+        crate::share::query(&link)
+    }
+
+    /// Loads a bundled training task and flies it from its start.
+    pub fn load_task(&mut self, name: &str) {
+        let Some(task) = rms_protocol::task(name) else {
+            self.state.error(format!("no task `{name}`"));
+            return;
+        };
+        self.forget_whatif();
+        self.state.start(&task.name, Some(task.setup.settings()), rms_core::Params::default());
+        self.state.title = task.title.clone();
+        self.controller.restart(task.setup.settings());
+        self.hand.restart();
+        self.link.send(&Command::Task { task: Box::new(task.clone()) });
+        self.link.send(&Command::Run);
+        self.state.task = Some(task);
+        self.debrief.start(name);
+        self.faults_sent.clear();
+    }
+
+    /// Runs `sc` from its start (a bundled scenario, or one with a sweep cell's gains).
+    pub(super) fn run_scenario(&mut self, sc: rms_core::Scenario) {
+        self.forget_whatif();
+        self.leave_task();
+        self.state.start(&sc.name, Some(sc.settings()), rms_core::Params::default());
+        self.controller.restart(sc.settings());
+        self.hand.restart();
+        self.link.send(&Command::Scenario { scenario: Box::new(sc) });
+        self.link.send(&Command::Run);
+    }
+
+    /// Loads a replay file's text and runs it from its start; a bad file is reported and
+    /// changes nothing.
+    pub fn load_replay(&mut self, text: &str) {
+        let parsed = rms_core::json::from_str::<rms_protocol::Replay>(text)
+            .and_then(|replay| replay.validate().map(|()| replay));
+        match parsed {
+            Ok(replay) => {
+                self.forget_whatif();
+                self.leave_task();
+                // The arm view draws the replayed arm (its link lengths and payload).
+                self.state.start(&replay.scenario, None, replay.start.params.clone());
+                self.controller.restart(replay.start.state.settings);
+                self.hand.restart();
+                self.link.send(&Command::Replay { replay: Box::new(replay) });
+                self.link.send(&Command::Run);
+            }
+            Err(e) => self.state.error(format!("not a replay file: {e}")),
+        }
+    }
+
+    /// Receives replies: batches into the history, exports into downloads.
+    pub fn receive(&mut self) {
+        self.state.receive(self.link.poll());
+        if let Some(r) = self.link.recoveries().last() {
+            self.state.recovered = Some(r.clone());
+        }
+        self.downloads.append(&mut self.state.downloads);
+        self.start_whatif();
+        if self.debrief.wants_recording()
+            && let Some(r) = self.state.recording.take()
+        {
+            self.debrief.recorded(&r);
+        }
+        if let Some(w) = &mut self.whatif {
+            w.advance();
+        }
+        if let Some(j) = &mut self.sweep {
+            j.advance(crate::recovery::wall_clock());
+        }
+        if let Some(t) = &mut self.tune {
+            t.advance(crate::recovery::wall_clock());
+        }
+    }
+
+    pub(super) fn act(&mut self, actions: Vec<RunAction>) {
+        for a in actions {
+            match a {
+                RunAction::LoadScenario(name) => self.load_scenario(name),
+                RunAction::LoadTask(name) => self.load_task(name),
+                RunAction::Help => self.tour.open(),
+                RunAction::CopyLink => {
+                    let q = self.share_query();
+                    self.state.shared = Some(q.clone());
+                    self.wants_link = Some(q);
+                }
+                RunAction::LoadReplay(text) => self.load_replay(&text),
+                RunAction::PickReplay => self.wants_upload = true,
+                RunAction::Restarted => self.state.clear_history(),
+                RunAction::Error(e) => self.state.error(e),
+            }
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! `window.rmsStatus()` (and the native tests' view): the app's state as one serde-derived
+//! JSON object, the run's status and latest samples first, the page's own state after.
+
+use super::SimApp;
+use crate::recovery::Recovery;
+use crate::sweep::{SweepStatus, TuneStatus};
+use rms_core::{OperatorCommand, Telemetry};
+use rms_protocol::Status;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The whole status.
+#[derive(Serialize)]
+struct AppStatus<'a> {
+    status: Option<&'a Status>,
+    telemetry: Option<&'a Telemetry>,
+    twin_telemetry: Option<&'a Telemetry>,
+    errors: &'a [String],
+    /// Samples in the live plots' history.
+    history: usize,
+    /// Whether the settings differ from the scenario's own.
+    modified: bool,
+    whatif: Option<WhatIfStatus>,
+    hand: HandStatus,
+    recoveries: Vec<&'a Recovery>,
+    sweep: Option<SweepStatus>,
+    tune: Option<TuneStatus>,
+    task: Option<TaskStatus<'a>>,
+    /// The session's attempts at tasks.
+    attempts: usize,
+    /// The query of the latest link the user asked for.
+    link: &'a Option<String>,
+    /// Why the link the page was opened with could not be opened.
+    link_error: &'a Option<String>,
+    tour: bool,
+    /// Where each control is, `[x, y, w, h]` in points.
+    rects: &'a BTreeMap<String, [f32; 4]>,
+}
+
+/// The what-if under way.
+#[derive(Serialize)]
+struct WhatIfStatus {
+    change: String,
+    done: bool,
+    /// Share of the re-runs done, 0 to 1.
+    progress: f64,
+}
+
+/// The hand controller.
+#[derive(Serialize)]
+struct HandStatus {
+    /// Gamepad axes `[θ̇, ẋ, ẏ]` in `[-1, 1]`.
+    gamepad: Option<[f64; 3]>,
+    /// The deflection held, `[-1, 1]` per axis.
+    deflection: [f64; 3],
+    /// The command last sent.
+    sent: Option<OperatorCommand>,
+}
+
+/// The training task flown.
+#[derive(Serialize)]
+struct TaskStatus<'a> {
+    name: &'a str,
+    state: &'static str,
+    /// Why it failed, if it did.
+    reason: Option<&'a str>,
+    elapsed_s: f64,
+    score: f64,
+    grade: &'a str,
+    debrief: bool,
+    /// The recording flown again: its score and track points, or why it could not be.
+    replayed: Option<Replayed>,
+    /// Points of this flight's, the best's and the reference's tracks.
+    tracks: [usize; 3],
+    /// The longest frame the debrief's re-flights took, s.
+    slowest_frame_s: f64,
+}
+
+/// A recording flown again.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum Replayed {
+    Scored { score: f64, points: usize },
+    Failed { error: String },
+}
+
+impl SimApp {
+    /// The latest status and sample as JSON, for tests and scripts.
+    pub fn status_json(&self) -> String {
+        let now = crate::recovery::wall_clock();
+        let state = &self.state;
+        let task = state.sheet().map(|s| TaskStatus {
+            name: &s.name,
+            state: s.state.name(),
+            reason: match &s.state {
+                rms_tasks::State::Failed { reason } => Some(reason),
+                _ => None,
+            },
+            elapsed_s: s.elapsed_s,
+            score: s.score,
+            grade: &s.grade,
+            debrief: self.debrief.is_open(),
+            replayed: self.debrief.replayed().map(|r| match r {
+                Ok((score, points)) => Replayed::Scored { score, points },
+                Err(error) => Replayed::Failed { error },
+            }),
+            tracks: self.debrief.tracks(&s.name),
+            slowest_frame_s: self.debrief.slowest_frame_s,
+        });
+        let (deflection, sent) = self.hand.held();
+        let status = AppStatus {
+            status: state.status.as_ref(),
+            telemetry: state.latest.as_ref(),
+            twin_telemetry: state.twin_latest.as_ref(),
+            errors: &state.errors,
+            history: state.history.len(),
+            modified: state.modified(),
+            whatif: self.whatif.as_ref().map(|w| WhatIfStatus {
+                change: w.describe(),
+                done: w.done,
+                progress: w.progress(),
+            }),
+            hand: HandStatus { gamepad: self.gamepad, deflection, sent },
+            recoveries: self.link.recoveries().collect(),
+            sweep: self.sweep.as_ref().map(|j| j.status(now)),
+            tune: self.tune.as_ref().map(|t| t.status(now)),
+            task,
+            attempts: self.debrief.attempts.len(),
+            link: &state.shared,
+            link_error: &state.link_error,
+            tour: self.tour.is_open(),
+            rects: self.probes.rects(),
+        };
+        rms_protocol::to_json(&status)
+    }
+}
