@@ -98,6 +98,85 @@ pub enum Fault {
     },
 }
 
+/// One kind of fault as the instructor's panel offers it.
+#[derive(Debug, Clone, Copy)]
+pub struct Kind {
+    /// What the panel calls it.
+    pub label: &'static str,
+    /// What its index is: `joint`, `axis`, or empty for none.
+    pub index: &'static str,
+    /// What its value is, with the unit; empty for none.
+    pub value: &'static str,
+    /// The fault of this kind for an index (0 to 2) and a value.
+    pub make: fn(usize, f64) -> Fault,
+}
+
+/// Every kind of fault, in the order the instructor's panel lists them: a new kind of
+/// [`Fault`] gets its row here.
+pub const KINDS: [Kind; 11] = [
+    Kind { label: "drive lost", index: "joint", value: "", make: |joint, _| Fault::DriveLost { joint } },
+    Kind {
+        label: "torque limit reduced",
+        index: "joint",
+        value: "fraction",
+        make: |joint, fraction| Fault::TorqueLimit { joint, fraction },
+    },
+    Kind {
+        label: "tachometer failed",
+        index: "joint",
+        value: "",
+        make: |joint, _| Fault::TachFailed { joint },
+    },
+    Kind {
+        label: "encoder bias",
+        index: "joint",
+        value: "bias, rad (motor)",
+        make: |joint, bias| Fault::EncoderBias { joint, bias },
+    },
+    Kind {
+        label: "larger backlash",
+        index: "",
+        value: "factor",
+        make: |_, factor| Fault::Backlash { factor },
+    },
+    Kind {
+        label: "payload mass (controller unaware)",
+        index: "",
+        value: "factor",
+        make: |_, factor| Fault::PayloadMass { factor },
+    },
+    Kind {
+        label: "hand-controller axis stuck",
+        index: "axis",
+        value: "rate",
+        make: |axis, rate| Fault::AxisStuck { axis, rate },
+    },
+    Kind {
+        label: "hand-controller axis noisy",
+        index: "axis",
+        value: "amplitude",
+        make: |axis, amplitude| Fault::AxisNoise { axis, amplitude },
+    },
+    Kind {
+        label: "command latency",
+        index: "",
+        value: "seconds",
+        make: |_, seconds| Fault::Latency { seconds },
+    },
+    Kind {
+        label: "limited view",
+        index: "",
+        value: "radius, m",
+        make: |_, radius| Fault::LimitedView { radius },
+    },
+    Kind {
+        label: "joint locked (brake holds)",
+        index: "joint",
+        value: "",
+        make: |joint, _| Fault::JointLocked { joint },
+    },
+];
+
 impl Fault {
     /// Checks the fault's numbers; the error names the field, its value, unit and range.
     pub fn validate(&self) -> Result<(), String> {

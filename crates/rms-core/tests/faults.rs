@@ -246,3 +246,33 @@ fn a_locked_joint_holds_its_angle_against_torques_the_modelled_brake_would_not()
     let peak = after(&faulted, 2.0).map(|s| s.tau[1].abs()).fold(0.0, f64::max);
     assert!(peak > servo.t_mf + servo.t_br, "peak torque on the lock {peak} N m");
 }
+
+/// The row of the kinds table for each kind of fault: a new kind of fault does not compile
+/// here until it has its row.
+fn kind_row(f: &rms_core::Fault) -> usize {
+    use rms_core::Fault::*;
+    match f {
+        DriveLost { .. } => 0,
+        TorqueLimit { .. } => 1,
+        TachFailed { .. } => 2,
+        EncoderBias { .. } => 3,
+        Backlash { .. } => 4,
+        PayloadMass { .. } => 5,
+        AxisStuck { .. } => 6,
+        AxisNoise { .. } => 7,
+        Latency { .. } => 8,
+        LimitedView { .. } => 9,
+        JointLocked { .. } => 10,
+    }
+}
+
+#[test]
+fn the_kinds_table_makes_every_kind_of_fault_once() {
+    for (row, kind) in rms_core::fault::KINDS.iter().enumerate() {
+        let fault = (kind.make)(1, 0.5);
+        assert_eq!(kind_row(&fault), row, "{}", kind.label);
+        assert!(fault.validate().is_ok(), "{}: {fault:?}", kind.label);
+        // A kind with a joint or an axis makes its fault on the one given.
+        assert_eq!(fault.slot().1, usize::from(!kind.index.is_empty()), "{}", kind.label);
+    }
+}

@@ -5,7 +5,7 @@
 use crate::probes::Probes;
 use eframe::egui;
 use rms_core::Fault;
-use rms_core::fault::Scheduled;
+use rms_core::fault::{KINDS, Scheduled};
 use rms_protocol::{Status, Trigger};
 
 /// What the instructor asked for.
@@ -16,21 +16,6 @@ pub enum InstructorAction {
     /// Clear every fault.
     Clear,
 }
-
-/// The kinds of fault the panel offers: label, what the index is, what the value is.
-const KINDS: [(&str, &str, &str); 11] = [
-    ("drive lost", "joint", ""),
-    ("torque limit reduced", "joint", "fraction"),
-    ("tachometer failed", "joint", ""),
-    ("encoder bias", "joint", "bias, rad (motor)"),
-    ("larger backlash", "", "factor"),
-    ("payload mass (controller unaware)", "", "factor"),
-    ("hand-controller axis stuck", "axis", "rate"),
-    ("hand-controller axis noisy", "axis", "amplitude"),
-    ("command latency", "", "seconds"),
-    ("limited view", "", "radius, m"),
-    ("joint locked (brake holds)", "joint", ""),
-];
 
 /// When the fault comes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,20 +56,7 @@ impl Default for InstructorView {
 
 impl InstructorView {
     fn fault(&self) -> Fault {
-        let (i, v) = (self.index.min(2), self.value);
-        match self.kind {
-            0 => Fault::DriveLost { joint: i },
-            1 => Fault::TorqueLimit { joint: i, fraction: v },
-            2 => Fault::TachFailed { joint: i },
-            3 => Fault::EncoderBias { joint: i, bias: v },
-            4 => Fault::Backlash { factor: v },
-            5 => Fault::PayloadMass { factor: v },
-            6 => Fault::AxisStuck { axis: i, rate: v },
-            7 => Fault::AxisNoise { axis: i, amplitude: v },
-            8 => Fault::Latency { seconds: v },
-            9 => Fault::LimitedView { radius: v },
-            _ => Fault::JointLocked { joint: i },
-        }
+        (KINDS[self.kind].make)(self.index.min(2), self.value)
     }
 
     /// The panel.
@@ -97,13 +69,13 @@ impl InstructorView {
         let mut action = None;
         let header = egui::CollapsingHeader::new("Instructor: faults").id_salt("instructor").show(ui, |ui| {
             let kind =
-                egui::ComboBox::from_label("fault").selected_text(KINDS[self.kind].0).show_ui(ui, |ui| {
-                    for (i, (label, _, _)) in KINDS.iter().enumerate() {
-                        ui.selectable_value(&mut self.kind, i, *label);
+                egui::ComboBox::from_label("fault").selected_text(KINDS[self.kind].label).show_ui(ui, |ui| {
+                    for (i, kind) in KINDS.iter().enumerate() {
+                        ui.selectable_value(&mut self.kind, i, kind.label);
                     }
                 });
             probes.mark("fault_kind", &kind.response);
-            let (_, index, value) = KINDS[self.kind];
+            let rms_core::fault::Kind { index, value, .. } = KINDS[self.kind];
             ui.horizontal(|ui| {
                 if !index.is_empty() {
                     ui.label(index);
