@@ -3,28 +3,25 @@
 //! native app's simulation thread both drive one, so both behave the same.
 
 pub mod checkpoint;
+mod pacing;
 mod pending;
+mod restore;
 pub mod twin;
 
-use crate::message::{Command, Logged, Reply, Status, Trigger};
+use crate::message::{Command, Reply, Status, Trigger};
 use crate::replay::Replay;
 use crate::speed::Speed;
-use checkpoint::{Checkpoint, Origin};
+use checkpoint::Origin;
 use pending::Pending;
 use rms_core::{Action, Event, Params, Scenario, SimError, Simulation, Snapshot, Telemetry, csv};
 use std::collections::VecDeque;
-use twin::{Twin, TwinCheckpoint};
+use twin::Twin;
 
 /// Most samples in one batch; more are decimated evenly (the last always kept).
 pub const MAX_BATCH: usize = 48;
 /// Most samples one [`Command::Step`] may ask for (175 s of simulated time at the default
 /// period; stepping them takes the worker a fraction of a second).
 pub const MAX_STEP: u32 = 20_000;
-/// A paced run that falls this many wall seconds behind drops the backlog instead of
-/// trying to catch up (so a slow machine runs slower, never freezes).
-const MAX_LAG: f64 = 0.25;
-/// Wall seconds over which the achieved speed is measured.
-const SPEED_WINDOW: f64 = 1.0;
 /// Most samples a [`Command::Restore`] steps (from the checkpoint through the log to its
 /// `until`): an hour of simulated time at the default period, a few seconds of work. A
 /// UI checkpoints every second or so, far more often than this needs.
@@ -352,116 +349,6 @@ impl Runner {
         cells.iter().map(|&k| grid.run(k as usize).map(|c| (k, c))).collect()
     }
 
-    /// The run as a new runner would need it to go on (see [`Checkpoint`]).
-    pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint {
-            origin: self.origin.clone(),
-            start: self.start.clone(),
-            now: self.sim.snapshot(),
-            applied: self.sim.applied_events().to_vec(),
-            running: self.running,
-            speed: self.speed,
-            twin: self.twin.as_ref().map(|t| TwinCheckpoint { with: t.with, now: t.sim.snapshot() }),
-            monitor: self.monitor.clone(),
-            armed: self.armed.clone(),
-        }
-    }
-
-    /// A runner at `checkpoint`, every part of it checked as a scenario or replay is.
-    fn from_checkpoint(c: &Checkpoint) -> Result<Self, String> {
-        let start = Simulation::from_snapshot(c.start.clone()).map_err(|e| format!("start: {e}"))?;
-        let params = start.params().clone();
-        match &c.origin {
-            Origin::Scenario(sc) => {
-                Simulation::new(params.clone(), sc).map(|_| ()).map_err(|e| e.to_string())
-            }
-            Origin::Replay(r) => r.simulation().map(|_| ()),
-            Origin::Task(t) => t.validate(),
-        }
-        .map_err(|e| format!("origin: {e}"))?;
-        if c.now.params != params {
-            return Err("the state's parameters are not the start's".into());
-        }
-        let mut sim = Simulation::from_snapshot(c.now.clone()).map_err(|e| format!("now: {e}"))?;
-        sim.set_applied_events(c.applied.clone()).map_err(|e| e.to_string())?;
-        c.speed.validate()?;
-        let running = c.running && sim.stopped().is_none();
-        let mut runner =
-            Self { running, speed: c.speed, ..Self::at(params, c.origin.clone(), start.snapshot(), sim) };
-        runner.restart();
-        if let Some(m) = &c.monitor {
-            match &c.origin {
-                Origin::Task(t) if m.fits(t, &runner.params) => {}
-                _ => return Err("the task monitor is not the origin task's".into()),
-            }
-        }
-        runner.monitor = c.monitor.clone();
-        for (when, fault) in &c.armed {
-            when.validate().and_then(|()| fault.validate()).map_err(|e| format!("armed: {e}"))?;
-        }
-        runner.armed = c.armed.clone();
-        if let Some(t) = &c.twin {
-            if t.now.state.sample != c.now.state.sample {
-                return Err("the twin's sample is not the run's".into());
-            }
-            runner.twin = Some(Twin::at(&t.now, t.with).map_err(|e| format!("twin: {e}"))?);
-        }
-        Ok(runner)
-    }
-
-    /// The run restored from `checkpoint`, the `log` applied at its samples, stepped to
-    /// `until` (see [`Command::Restore`]).
-    fn restored(checkpoint: &Checkpoint, log: &[Logged], until: Option<u64>) -> Result<Self, String> {
-        let mut r = Self::from_checkpoint(checkpoint)?;
-        let mut budget = MAX_RESTORE;
-        for (i, entry) in log.iter().enumerate() {
-            let at = |e: String| format!("log entry {i}: {e}");
-            if !entry.command.changes_run() || matches!(entry.command, Command::Restore { .. }) {
-                return Err(at("only commands that change the run are logged".into()));
-            }
-            r.advance_to(entry.sample, &mut budget).map_err(at)?;
-            if let Command::Step { samples } = entry.command {
-                budget = budget.checked_sub(u64::from(samples)).ok_or_else(|| at(too_many()))?;
-            }
-            if let Some(Reply::Error { message }) =
-                r.handle(entry.command.clone()).into_iter().find(|r| matches!(r, Reply::Error { .. }))
-            {
-                return Err(at(message));
-            }
-        }
-        if let Some(until) = until {
-            r.advance_to(until, &mut budget).map_err(|e| format!("until: {e}"))?;
-        }
-        // The UI has the samples up to here: the next batch starts after them.
-        r.pending.clear();
-        if let Some(t) = &mut r.twin {
-            t.pending.clear();
-        }
-        r.anchor = None;
-        r.history.clear();
-        Ok(r)
-    }
-
-    /// Steps the run (paused or not) to sample `target`, or until it stops, spending at
-    /// most `budget` samples.
-    fn advance_to(&mut self, target: u64, budget: &mut u64) -> Result<(), String> {
-        let now = self.sim.state().sample;
-        if target < now {
-            return Err(format!("sample {target} is before the run's sample {now}"));
-        }
-        if target - now > *budget {
-            return Err(too_many());
-        }
-        *budget -= target - now;
-        while self.sim.state().sample < target {
-            if !self.step_one() {
-                self.running = false;
-                break;
-            }
-        }
-        Ok(())
-    }
-
     /// The recording of this run: the start, and every event applied or still due.
     pub fn replay(&self) -> Replay {
         let mut start = self.start.clone();
@@ -526,51 +413,6 @@ impl Runner {
             }
         }
         Ok(text)
-    }
-
-    /// Steps as the speed asks for at wall time `now` (s), spending at most `budget`
-    /// wall seconds measured by `clock`; returns the batch to send.
-    pub fn tick(&mut self, now: f64, budget: f64, clock: &dyn Fn() -> f64) -> Reply {
-        let began = clock();
-        if self.running {
-            let period = self.params.numerics.sample_period;
-            let target = match self.speed {
-                Speed::Times { multiple } => {
-                    let (w0, s0) = *self.anchor.get_or_insert((now, self.sim.time()));
-                    let target = s0 + (now - w0) * multiple;
-                    if target - self.sim.time() > MAX_LAG * multiple.max(1.0) {
-                        self.anchor = Some((now, self.sim.time()));
-                        self.sim.time() + period
-                    } else {
-                        target
-                    }
-                }
-                Speed::AsFastAsPossible => f64::INFINITY,
-            };
-            let mut stepped = 0u32;
-            while self.sim.time() + 0.5 * period <= target {
-                if !self.step_one() {
-                    self.running = false;
-                    break;
-                }
-                stepped += 1;
-                if stepped.is_multiple_of(32) && clock() - began > budget {
-                    break;
-                }
-            }
-        }
-        self.history.push_back((now, self.sim.time(), self.sim.state().sample));
-        while self.history.len() > 2 && now - self.history[1].0 >= SPEED_WINDOW {
-            self.history.pop_front();
-        }
-        self.batch()
-    }
-
-    /// The samples since the last batch (decimated to [`MAX_BATCH`]) and the status.
-    pub fn batch(&mut self) -> Reply {
-        let samples = self.pending.take(MAX_BATCH);
-        let twin = self.twin.as_mut().map_or(Vec::new(), |t| t.pending.take(MAX_BATCH));
-        Reply::Batch { samples, twin, status: Box::new(self.status()) }
     }
 
     /// The status now.

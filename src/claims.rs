@@ -1,0 +1,343 @@
+//! `rmsim figures --report FILE`: `docs/REPORT.md`, the report's figures beside ours.
+//!
+//! The report's claims, and the checks on our measures that decide whether each is
+//! reproduced, are data: `assets/report_claims.json`. Verdicts are computed, never typed.
+
+use rms_core::measures::Measure;
+use rms_core::{Measures, Params, Scenario, Telemetry, measure};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The claims file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Claims {
+    pub(crate) words: Vec<Word>,
+    /// What changed in the verdicts and why, newest first: printed under the tally.
+    pub(crate) changes: Vec<String>,
+    pub(crate) diagrams: Vec<Diagram>,
+    pub(crate) configurations: Vec<Configuration>,
+    pub(crate) groups: Vec<Group>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Diagram {
+    pub(crate) figure: u32,
+    pub(crate) caption: String,
+    pub(crate) code: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Configuration {
+    pub(crate) figure: u32,
+    pub(crate) caption: String,
+    pub(crate) angles: [f64; 3],
+    pub(crate) payload: bool,
+    pub(crate) equation: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Group {
+    pub(crate) title: String,
+    pub(crate) runs: Vec<String>,
+    pub(crate) pairs: Vec<[String; 2]>,
+    pub(crate) claims: Vec<Claim>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Claim {
+    /// The report's words.
+    pub(crate) report: String,
+    /// The verdict this claim had when the claims file was last reviewed: a test fails
+    /// when the computed verdict differs, so that a change of verdict is always seen.
+    pub(crate) expected: Verdict,
+    pub(crate) checks: Vec<Check>,
+    /// Why it is not (fully) reproduced and what would settle it (shown unless reproduced).
+    #[serde(default)]
+    pub(crate) analysis: Option<String>,
+}
+
+/// A claim's verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every check holds.
+    Reproduced,
+    /// The checks of some of the cases the claim names hold, those of others do not.
+    Partly,
+    /// No case holds in full.
+    NotReproduced,
+}
+
+impl Verdict {
+    pub(crate) fn label(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "Reproduced",
+            Verdict::Partly => "Partly reproduced",
+            Verdict::NotReproduced => "Not reproduced",
+        }
+    }
+}
+
+/// A word of the report and the factor that stands for it, stated once.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Word {
+    pub(crate) word: String,
+    pub(crate) factor: f64,
+    pub(crate) meaning: String,
+}
+
+/// `run.metric op factor × (of.metric | value | param)`, for one case of the claim.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Check {
+    /// The case of the claim this check belongs to (a controller, an axis); default the run.
+    #[serde(default)]
+    pub(crate) case: Option<String>,
+    pub(crate) run: String,
+    /// A measure, or `stated_measures` for every measure of the report's section 5.
+    pub(crate) metric: String,
+    pub(crate) op: String,
+    /// A word of the claims file's `words`, whose factor multiplies the right side.
+    #[serde(default)]
+    pub(crate) word: Option<String>,
+    #[serde(default)]
+    pub(crate) of: Option<String>,
+    #[serde(default)]
+    pub(crate) value: Option<f64>,
+    /// A parameter's dotted path, e.g. `servo.t_f`, taken from the default parameter set.
+    #[serde(default)]
+    pub(crate) param: Option<String>,
+}
+
+/// The report's "stated measures" (section 5): uncommanded motion (peak and steady-state
+/// position and rate deviation), transient (settling time, overshoot), steady state (rate
+/// and position error).
+pub(crate) const STATED_MEASURES: [&str; 8] = [
+    "peak_uncommanded",
+    "final_uncommanded",
+    "peak_uncommanded_rate",
+    "final_uncommanded_rate",
+    "settling_time",
+    "overshoot",
+    "final_rate_error",
+    "final_position_error",
+];
+
+/// A named measure of a run, as the checks use it, and its resolution: two values both
+/// under the resolution are equal (neither side of a comparison is worse).
+pub(crate) fn metric(m: &Measures, name: &str) -> Result<(f64, f64), String> {
+    let measure = Measure::named(name).ok_or_else(|| format!("claims: unknown metric `{name}`"))?;
+    Ok(((measure.value)(m).unwrap_or(f64::INFINITY), measure.resolution))
+}
+
+/// A number of the default parameter set by its dotted path.
+pub(crate) fn param(path: &str) -> Result<f64, String> {
+    let v = serde_json::to_value(Params::default()).map_err(|e| e.to_string())?;
+    v.pointer(&format!("/{}", path.replace('.', "/")))
+        .and_then(serde_json::Value::as_f64)
+        .ok_or_else(|| format!("claims: no parameter `{path}`"))
+}
+
+/// One evaluated check: its case, whether it holds, and how it reads.
+pub(crate) struct Outcome {
+    pub(crate) case: String,
+    pub(crate) holds: bool,
+    pub(crate) text: String,
+}
+
+impl Check {
+    fn evaluate(&self, runs: &BTreeMap<String, Measures>, words: &[Word]) -> Result<Vec<Outcome>, String> {
+        let get = |name: &str| runs.get(name).ok_or_else(|| format!("claims: no run `{name}`"));
+        let (factor, word) = match &self.word {
+            None => (1.0, String::new()),
+            Some(w) => {
+                let entry =
+                    words.iter().find(|x| &x.word == w).ok_or_else(|| format!("claims: no word `{w}`"))?;
+                (entry.factor, format!(" (\"{w}\")"))
+            }
+        };
+        let metrics: Vec<&str> = if self.metric == "stated_measures" {
+            STATED_MEASURES.to_vec()
+        } else {
+            vec![self.metric.as_str()]
+        };
+        let mut out = Vec::new();
+        for name in metrics {
+            let (lhs, resolution) = metric(get(&self.run)?, name)?;
+            let (rhs, rhs_text) = match (&self.of, self.value, &self.param) {
+                (Some(of), None, None) => {
+                    let v = metric(get(of)?, name)?.0;
+                    (v, format!("{factor} × {of} ({})", show(v)))
+                }
+                (None, Some(v), None) => (v, format!("{factor} × {v}")),
+                (None, None, Some(p)) => {
+                    let v = param(p)?;
+                    (v, format!("{factor} × {p} ({v})"))
+                }
+                _ => return Err("claims: a check needs exactly one of `of`, `value` and `param`".into()),
+            };
+            let bound = factor * rhs;
+            // Equal within the resolution, or both never settling: neither side is worse.
+            let tie = (lhs <= resolution && bound <= resolution) || (lhs.is_infinite() && lhs == bound);
+            let holds = match self.op.as_str() {
+                "<" => lhs < bound || tie,
+                ">" => lhs > bound,
+                other => return Err(format!("claims: unknown comparison `{other}`")),
+            };
+            let tie_text = match (tie && lhs >= bound, lhs.is_infinite()) {
+                (false, _) => "",
+                (true, false) => " (both under the resolution: a tie)",
+                (true, true) => " (neither settles: a tie)",
+            };
+            out.push(Outcome {
+                case: self.case.clone().unwrap_or_else(|| self.run.clone()),
+                holds,
+                text: format!("{} {name} = {} {} {rhs_text}{word}{tie_text}", self.run, show(lhs), self.op),
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// A measure in short form (`∞` for a run that never settles).
+pub(crate) fn show(v: f64) -> String {
+    if v.is_infinite() { "∞ (never)".to_string() } else { format!("{v:.3e}") }
+}
+
+/// A claim's verdict by the rule, with a one-line reason, and its checks.
+pub(crate) fn judge(
+    claim: &Claim,
+    runs: &BTreeMap<String, Measures>,
+    words: &[Word],
+) -> Result<(Verdict, String, Vec<Outcome>), String> {
+    let mut outcomes = Vec::new();
+    for check in &claim.checks {
+        outcomes.extend(check.evaluate(runs, words)?);
+    }
+    let mut cases: Vec<(String, bool)> = Vec::new();
+    for o in &outcomes {
+        match cases.iter_mut().find(|(c, _)| *c == o.case) {
+            Some((_, all)) => *all &= o.holds,
+            None => cases.push((o.case.clone(), o.holds)),
+        }
+    }
+    let holding: Vec<&str> = cases.iter().filter(|c| c.1).map(|c| c.0.as_str()).collect();
+    let failing: Vec<&str> = cases.iter().filter(|c| !c.1).map(|c| c.0.as_str()).collect();
+    let (verdict, reason) = if failing.is_empty() {
+        (Verdict::Reproduced, "every check holds".to_string())
+    } else if holding.is_empty() {
+        (Verdict::NotReproduced, format!("fails for {}", failing.join(", ")))
+    } else {
+        (Verdict::Partly, format!("holds for {}; fails for {}", holding.join(", "), failing.join(", ")))
+    };
+    Ok((verdict, reason, outcomes))
+}
+
+/// Every claim's computed and expected verdict, for `rmsim claims`.
+#[derive(serde::Serialize)]
+pub struct Judged {
+    /// The report's words.
+    pub report: String,
+    /// The verdict computed now.
+    pub verdict: Verdict,
+    /// The verdict the claims file expects.
+    pub expected: Verdict,
+    /// The rule's one-line reason.
+    pub reason: String,
+    /// Each check as it reads.
+    pub checks: Vec<String>,
+}
+
+pub(crate) fn load_scenario(dir: &Path, name: &str) -> Result<Scenario, String> {
+    let path = dir.join(format!("{name}.json"));
+    rms_core::inputs::load_scenario(rms_core::inputs::Source::File(&path)).map_err(|e| e.to_string())
+}
+
+/// Every scenario of a directory run to its end: the scenarios, their samples and measures.
+pub(crate) struct Runs {
+    pub(crate) names: Vec<String>,
+    pub(crate) scenarios: BTreeMap<String, Scenario>,
+    pub(crate) traces: BTreeMap<String, Vec<Telemetry>>,
+    pub(crate) measures: BTreeMap<String, Measures>,
+}
+
+pub(crate) fn run_all(scenarios_dir: &Path) -> Result<Runs, String> {
+    let mut names: Vec<String> = std::fs::read_dir(scenarios_dir)
+        .map_err(|e| format!("cannot read {}: {e}", scenarios_dir.display()))?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.strip_suffix(".json").filter(|n| n.starts_with("fig")).map(str::to_string)
+        })
+        .collect();
+    names.sort_by_key(|n| n.trim_start_matches("fig").parse::<u32>().unwrap_or(u32::MAX));
+    let mut runs = Runs {
+        names: names.clone(),
+        scenarios: BTreeMap::new(),
+        traces: BTreeMap::new(),
+        measures: BTreeMap::new(),
+    };
+    let progress = crate::progress(names.len() as u64, "runs");
+    for name in &names {
+        let sc = load_scenario(scenarios_dir, name)?;
+        let samples = crate::simulate(Params::default(), &sc).map_err(|e| format!("{name}: {e}"))?;
+        runs.measures.insert(name.clone(), measure(&sc, &Params::default(), &samples));
+        runs.traces.insert(name.clone(), samples);
+        runs.scenarios.insert(name.clone(), sc);
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    Ok(runs)
+}
+
+pub(crate) fn parse_claims(text: &str) -> Result<Claims, String> {
+    rms_core::json::from_str(text).map_err(|e| format!("invalid claims file: {e}"))
+}
+
+/// Every claim judged on the runs of `scenarios_dir`.
+pub fn claims(scenarios_dir: &Path, claims_text: &str) -> Result<Vec<Judged>, String> {
+    let claims = parse_claims(claims_text)?;
+    let runs = run_all(scenarios_dir)?;
+    let mut out = Vec::new();
+    for g in &claims.groups {
+        for c in &g.claims {
+            let (verdict, reason, outcomes) = judge(c, &runs.measures, &claims.words)?;
+            out.push(Judged {
+                report: c.report.clone(),
+                verdict,
+                expected: c.expected,
+                reason,
+                checks: outcomes
+                    .iter()
+                    .map(|o| format!("{} {}", if o.holds { "✓" } else { "✗" }, o.text))
+                    .collect(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Prints every claim's verdict; an error when any differs from the expected one.
+pub(crate) fn judge_claims(scenarios: &Path, text: &str, json: bool) -> Result<(), String> {
+    let judged = claims(scenarios, text)?;
+    if json {
+        out!("{}", serde_json::to_string_pretty(&judged).map_err(|e| e.to_string())?);
+    } else {
+        for j in &judged {
+            let mark = if j.verdict == j.expected { "  " } else { "!!" };
+            out!("{mark} {:?} (expected {:?}): {}\n     {}", j.verdict, j.expected, j.reason, j.report);
+        }
+    }
+    let changed = judged.iter().filter(|j| j.verdict != j.expected).count();
+    match changed {
+        0 => Ok(()),
+        n => Err(format!("{n} verdict(s) differ from the claims file's expected ones")),
+    }
+}
