@@ -29,7 +29,7 @@ step "cargo fmt --check"
 cargo fmt --all -- --check
 step "cargo clippy -D warnings (native, wasm32)"
 cargo clippy --workspace --all-targets -- -D warnings
-cargo clippy -p rms-core -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
+cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 step "cargo test"
 ./scripts/setup-gpu.sh
 # Vulkan's window-system layer complains on every device without a runtime directory.

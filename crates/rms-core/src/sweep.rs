@@ -14,7 +14,8 @@ use crate::measures::Measure;
 /// The four gains' names, in [`Gains`]' order.
 pub const GAIN_NAMES: [&str; 4] = ["kp_link", "kv_link", "kp_motor", "kv_motor"];
 
-/// A measure by its column name; `None` for a run that never settles or an unknown name.
+/// A measure by its name (any of [`crate::measures::MEASURES`], the sweep's columns among
+/// them); `None` for a run that never settles or an unknown name.
 pub fn measure_value(m: &Measures, name: &str) -> Option<f64> {
     Measure::named(name).and_then(|measure| (measure.value)(m))
 }

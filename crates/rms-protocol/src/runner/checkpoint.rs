@@ -32,7 +32,7 @@ impl Origin {
 /// Everything a new runner needs to go on with a run another served: the run's origin
 /// and start (for `Reset`, new parameters and exports), its state now with the events
 /// applied so far, and how it was being run. Opaque to the UI, which only keeps the latest
-/// one ([`Command::Checkpoint`]) and hands it back ([`Command::Restore`]).
+/// one ([`crate::Command::Checkpoint`]) and hands it back ([`crate::Command::Restore`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Checkpoint {
