@@ -4,17 +4,17 @@
 # messages against the CLI's, and Monte Carlo and the sweep on a real local Ray instance
 # (loopback only, two CPUs).
 #
-# Needs target/release/rmsim: scripts/test.sh runs `cargo build --release` of the root
-# package before it calls this script. This script does not build it and fails when it is
-# missing. It sets up a virtual environment in target/py-venv (pip: maturin, numpy, ray,
-# tqdm, psutil, pytest) and builds the extension in the workspace's target directory, where
-# the release build of rmsim has already built the core.
+# Needs an `rmsim` to compare with: RMSIM_BIN, or target/release/rmsim (`cargo build
+# --release`); scripts/test.sh passes the one its `cargo test` built. This script does not
+# build it and fails when it is missing. It sets up a virtual environment in target/py-venv
+# (pip: maturin, numpy, ray, tqdm, psutil, pytest) and builds the extension in the
+# workspace's target directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
-rmsim=$root/target/release/rmsim
+rmsim=${RMSIM_BIN:-$root/target/release/rmsim}
 if [ ! -x "$rmsim" ]; then
-    echo "test-python.sh: $rmsim is missing: run \`cargo build --release\` first (scripts/test.sh does)" >&2
+    echo "test-python.sh: $rmsim is missing: run \`cargo build --release\` first, or set RMSIM_BIN" >&2
     exit 1
 fi
 venv=$root/target/py-venv

@@ -43,8 +43,9 @@ step "the page in Chromium"
 ./scripts/setup-browser.sh
 (cd tests/browser && npm test)
 step "the core from Python (PyO3, Ray on loopback)"
-# The Python tests compare the bindings with the release CLI.
-cargo build --release --bin rmsim
+# The Python and npm tests compare the bindings with the CLI: the one `cargo test` built
+# (the same bits as a release build; the bindings are release builds).
+export RMSIM_BIN="$PWD/target/debug/rmsim" RMSIM="$PWD/target/debug/rmsim"
 ./scripts/test-python.sh
 step "the core for JavaScript (wasm-pack, Node, the core's wasm tests in Chromium)"
 ./scripts/test-npm.sh

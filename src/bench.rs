@@ -102,7 +102,7 @@ pub(crate) fn bench(
         paths.sort();
         paths.iter().map(|p| load_scenario(p)).collect::<Result<Vec<_>, _>>()?
     } else {
-        vec![Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?]
+        vec![Scenario::from_json(include_str!("../assets/scenarios/fig11.json")).map_err(|e| e.to_string())?]
     };
     out!(
         "{} scenario(s), one core, release build, best of {repeat}; error: the largest link-angle difference over the run",

@@ -66,7 +66,7 @@ struct CompareRow {
 
 /// Measures a run of `scenario` sample by sample, without storing it.
 fn measure_run(params: Params, scenario: &Scenario) -> Result<CompareRow, String> {
-    let (measures, stopped) = sweep::measured(&params, scenario)?;
+    let (measures, stopped) = sweep::measured(&params, scenario).map_err(|e| e.to_string())?;
     Ok(CompareRow { measures, stopped })
 }
 

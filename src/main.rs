@@ -273,8 +273,8 @@ fn main() -> ExitCode {
             sweep::sweep(sweep::Sweep {
                 scenario: load_scenario(scenario)?,
                 params: load_params(params.as_deref())?,
-                x: sweep::GainAxis::parse(x, *log_x)?,
-                y: sweep::GainAxis::parse(y, *log_y)?,
+                x: sweep::GainAxis::parse(x, *log_x).map_err(|e| e.to_string())?,
+                y: sweep::GainAxis::parse(y, *log_y).map_err(|e| e.to_string())?,
                 metric: metric.clone(),
                 csv,
                 png: png.as_deref(),

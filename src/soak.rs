@@ -73,7 +73,8 @@ fn soak_one(
     fidelity: Fidelity,
     setup: &(&str, ControllerKind, GainSet),
 ) -> Result<bool, String> {
-    let mut sc = Scenario::from_json(include_str!("../assets/scenarios/fig11.json"))?;
+    let mut sc =
+        Scenario::from_json(include_str!("../assets/scenarios/fig11.json")).map_err(|e| e.to_string())?;
     sc.name = "soak".into();
     sc.command.level = 0.0;
     sc.command.hold = None;

@@ -8,7 +8,7 @@
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use rayon::prelude::*;
-use rms_core::{GainSet, Gains, Params, Scenario};
+use rms_core::{GainSet, Gains, Params, Scenario, SimError};
 use std::path::Path;
 use std::time::Instant;
 
@@ -35,15 +35,15 @@ pub struct Sweep<'a> {
 
 /// Runs the sweep on every core, writes the CSV (and the heat map), prints a summary.
 pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
-    let grid = Grid::new(s.scenario.clone(), s.params.clone(), s.x.clone(), s.y.clone())
-        .map_err(|e| e.replace("x and y sweep", "--x and --y sweep"))?;
+    let grid =
+        Grid::new(s.scenario.clone(), s.params.clone(), s.x.clone(), s.y.clone()).map_err(|e| e.flagged())?;
     if !MEASURE_COLUMNS.contains(&s.metric.as_str()) {
         return Err(format!("--metric `{}`: one of {}", s.metric, MEASURE_COLUMNS.join(", ")));
     }
     let base = grid.base_gains();
     let progress = crate::progress(grid.len() as u64, "runs");
     let began = Instant::now();
-    let cells: Vec<Result<Cell, String>> = (0..grid.len())
+    let cells: Vec<Result<Cell, SimError>> = (0..grid.len())
         .into_par_iter()
         .map(|k| {
             let result = grid.run(k);
@@ -53,7 +53,7 @@ pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
         .collect();
     progress.finish_and_clear();
     let seconds = began.elapsed().as_secs_f64();
-    let cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
+    let cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     let mut text = grid.csv_header();
     text.push('\n');
     for c in &cells {

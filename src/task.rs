@@ -10,7 +10,7 @@ use std::path::Path;
 /// The flight file of `events` flown on `task` from its start: a replay (the page loads
 /// it), its operator events only (the faults come from the task).
 pub fn flight(task: &Task, params: &Params, events: Vec<Event>, end: f64) -> Result<Replay, String> {
-    let mut start = task.start(params)?.snapshot();
+    let mut start = task.start(params).map_err(|e| e.to_string())?.snapshot();
     start.state.pending.clear();
     Ok(Replay { format: Replay::FORMAT.to_string(), scenario: task.name.clone(), start, events, end })
 }
@@ -75,7 +75,7 @@ pub fn task(path: &Path, replay: Option<&Path>, reference: Option<&Path>, json: 
                 .map_err(|e| format!("{}: {e}", r.display()))?
         }
         (None, Some(out)) => {
-            let (events, sheet) = pilot(&task, &params)?;
+            let (events, sheet) = pilot(&task, &params).map_err(|e| e.to_string())?;
             let f = flight(&task, &params, events, sheet.elapsed_s)?;
             let text = serde_json::to_string_pretty(&f).map_err(|e| e.to_string())? + "\n";
             std::fs::write(out, text).map_err(|e| format!("cannot write {}: {e}", out.display()))?;

@@ -36,7 +36,7 @@ pub fn tune(
     let tick = || progress.inc(1);
     let tuned = rms_core::tune::tune_with(&spec, &evaluate, &tick);
     progress.finish_and_clear();
-    tuned
+    tuned.map_err(|e| e.to_string())
 }
 
 /// Runs the tuner and prints what it found against the starting gains.

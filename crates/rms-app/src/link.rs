@@ -42,7 +42,7 @@ impl Crash {
 fn parse_all(texts: Vec<String>) -> Vec<Reply> {
     texts
         .into_iter()
-        .map(|t| rms_protocol::parse_reply(&t).unwrap_or_else(|message| Reply::Error { message }))
+        .map(|t| rms_protocol::parse_reply(&t).unwrap_or_else(|e| Reply::Error { message: e.to_string() }))
         .collect()
 }
 

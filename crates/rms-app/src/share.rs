@@ -74,7 +74,8 @@ pub fn parse(query: &str) -> Result<Link, String> {
                 link.gains = Some(gains);
             }
             "faults" => {
-                let faults: Vec<Scheduled> = rms_core::json::from_str(&value).map_err(|e| bad(&e))?;
+                let faults: Vec<Scheduled> =
+                    rms_core::json::from_str(&value).map_err(|e| bad(&e.to_string()))?;
                 check(&faults).map_err(|e| bad(&e))?;
                 link.faults = faults;
             }
@@ -91,7 +92,7 @@ pub fn parse(query: &str) -> Result<Link, String> {
 /// [`rms_protocol::MAX_ARMED`] waiting on a condition.
 pub fn check(faults: &[Scheduled]) -> Result<(), String> {
     for f in faults {
-        f.validate(rms_core::Scenario::MAX_DURATION)?;
+        f.validate(rms_core::Scenario::MAX_DURATION).map_err(|e| e.to_string())?;
     }
     if faults.iter().filter(|f| f.when.is_some()).count() > rms_protocol::MAX_ARMED {
         return Err(format!("at most {} faults on a condition", rms_protocol::MAX_ARMED));

@@ -70,11 +70,12 @@ impl SweepJob {
         workers: usize,
         now: f64,
     ) -> Result<Self, String> {
-        grid.validate()?;
+        grid.validate().map_err(|e| e.to_string())?;
         if !metrics().contains(&metric) {
             return Err(format!("metric `{metric}`: one of {}", metrics().join(", ")));
         }
-        let (reference, stopped) = rms_core::sweep::measured(&grid.params, &grid.scenario)?;
+        let (reference, stopped) =
+            rms_core::sweep::measured(&grid.params, &grid.scenario).map_err(|e| e.to_string())?;
         if let Some(reason) = stopped {
             return Err(format!("{}: the scenario's own gains stop the run: {reason}", grid.scenario.name));
         }
@@ -244,7 +245,7 @@ pub struct TuneJob {
 impl TuneJob {
     /// Starts tuning `spec` in a worker made by `spawn` at wall time `now` s.
     pub fn start(spec: rms_core::tune::Spec, spawn: &Spawner, now: f64) -> Result<Self, String> {
-        spec.validate()?;
+        spec.validate().map_err(|e| e.to_string())?;
         let mut link = spawn();
         link.send(&Command::Tune { spec: Box::new(spec.clone()) });
         Ok(Self { link: Some(link), spec, result: None, error: None, started: now, finished: None })

@@ -7,11 +7,23 @@ use egui_kittest::Harness;
 use rms_app::SimApp;
 use rms_app::link::LockstepLink;
 
+/// The app on a lockstep link in a 1400 × 900 px harness that renders on wgpu, its arm
+/// view drawing with the harness's render state (as eframe gives an app its own).
+fn harness() -> Harness<'static, SimApp> {
+    let render_state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let app = SimApp::new(Box::new(LockstepLink::new(1.0 / 60.0))).with_wgpu(Some(&render_state));
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(render_state))
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app)
+}
+
 #[test]
 fn the_whole_ui_with_the_arm_view() {
-    let mut h = Harness::builder().with_size([1400.0, 900.0]).wgpu().build_eframe(|cc| {
-        SimApp::new(Box::new(LockstepLink::new(1.0 / 60.0))).with_wgpu(cc.wgpu_render_state.as_ref())
-    });
+    let mut h = harness();
     // Six simulated seconds of Fig. 13 at real time, 60 frames a second.
     h.run_steps(360);
     let t = h.state().status().expect("a status").t;
@@ -22,9 +34,7 @@ fn the_whole_ui_with_the_arm_view() {
 
 #[test]
 fn a_limited_view_shows_only_a_window_that_follows_the_end_effector() {
-    let mut h = Harness::builder().with_size([1400.0, 900.0]).wgpu().build_eframe(|cc| {
-        SimApp::new(Box::new(LockstepLink::new(1.0 / 60.0))).with_wgpu(cc.wgpu_render_state.as_ref())
-    });
+    let mut h = harness();
     h.run_steps(30);
     let rect = |h: &Harness<'_, SimApp>, name: &str| -> Option<Vec<f32>> {
         let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();

@@ -3,6 +3,7 @@
 //!
 //! Stage: (operator target, time) => (commanded rate `V_des` or joint rates, before limits).
 
+use crate::invalid::Invalid;
 use crate::math::exp;
 use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
@@ -86,7 +87,7 @@ impl OperatorCommand {
     pub const MAX_RATE: f64 = 100.0;
 
     /// Checks every rate is in `[-MAX_RATE, MAX_RATE]` and the profile valid.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         let unit = match self.mode {
             CommandMode::Cartesian => ["rad/s", "m/s", "m/s"],
             CommandMode::Joint => ["rad/s"; 3],
@@ -94,9 +95,9 @@ impl OperatorCommand {
         for (i, r) in self.rates.iter().enumerate() {
             Range::new(-Self::MAX_RATE, Self::MAX_RATE, unit[i])
                 .check(format!("rates[{i}]"), *r)
-                .map_err(|e| format!("operator command {e}"))?;
+                .map_err(Invalid::range("operator command"))?;
         }
-        self.profile.validate().map_err(|e| format!("operator command {e}"))
+        self.profile.validate().map_err(Invalid::range("operator command"))
     }
 }
 

@@ -15,6 +15,7 @@
 //! A [`Scheduled`] fault comes now, at a time, or when a [`Trigger`]'s condition is first
 //! met: a task file, a link and the instructor's panel schedule them alike.
 
+use crate::invalid::Invalid;
 use crate::range::Range;
 use crate::sim::telemetry::Telemetry;
 use crate::zone::Zone;
@@ -179,12 +180,12 @@ pub const KINDS: [Kind; 11] = [
 
 impl Fault {
     /// Checks the fault's numbers; the error names the field, its value, unit and range.
-    pub fn validate(&self) -> Result<(), String> {
-        let index = |name: &str, i: usize| {
-            if i < 3 { Ok(()) } else { Err(format!("fault `{name}` = {i}: must be 0, 1 or 2")) }
+    pub fn validate(&self) -> Result<(), Invalid> {
+        let index = |field: &'static str, value: usize| {
+            if value < 3 { Ok(()) } else { Err(Invalid::Joint { what: "fault", field, value }) }
         };
         let check =
-            |r: Range, name: &str, v: f64| r.check(name.to_string(), v).map_err(|e| format!("fault {e}"));
+            |r: Range, name: &str, v: f64| r.check(name.to_string(), v).map_err(Invalid::range("fault"));
         match *self {
             Fault::JointLocked { joint } | Fault::DriveLost { joint } | Fault::TachFailed { joint } => {
                 index("joint", joint)
@@ -331,7 +332,7 @@ impl Faults {
     }
 
     /// Checks every fault (for a restored snapshot).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         self.active.iter().try_for_each(Fault::validate)
     }
 }
@@ -373,14 +374,14 @@ impl Trigger {
 
     /// Checks the numbers: a box's corners in `[-100, 100]` m, min ≤ max; a joint 0 to 2
     /// and an angle in `[-10, 10]` rad.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         match *self {
-            Trigger::EndEffectorIn { zone } => zone.validate("zone").map_err(|e| format!("trigger {e}")),
+            Trigger::EndEffectorIn { zone } => zone.validate("zone").map_err(Invalid::range("trigger")),
             Trigger::JointAbove { joint, angle } | Trigger::JointBelow { joint, angle } => {
                 if joint > 2 {
-                    return Err(format!("trigger `joint` = {joint}: must be 0, 1 or 2"));
+                    return Err(Invalid::Joint { what: "trigger", field: "joint", value: joint });
                 }
-                Range::new(-10.0, 10.0, "rad").check("angle", angle).map_err(|e| format!("trigger {e}"))
+                Range::new(-10.0, 10.0, "rad").check("angle", angle).map_err(Invalid::range("trigger"))
             }
         }
     }
@@ -420,11 +421,11 @@ pub struct Scheduled {
 impl Scheduled {
     /// Checks the fault, the trigger and the time (in `[0, limit]` s); `at` and `when`
     /// exclude each other.
-    pub fn validate(&self, limit: f64) -> Result<(), String> {
+    pub fn validate(&self, limit: f64) -> Result<(), Invalid> {
         self.fault.validate()?;
         match (self.at, &self.when) {
-            (Some(_), Some(_)) => Err("give `at` or `when`, not both".into()),
-            (Some(at), None) => Range::new(0.0, limit, "s").check("at", at).map_err(|e| format!("fault {e}")),
+            (Some(_), Some(_)) => Err(Invalid::AtAndWhen),
+            (Some(at), None) => Range::new(0.0, limit, "s").check("at", at).map_err(Invalid::range("fault")),
             (None, Some(w)) => w.validate(),
             (None, None) => Ok(()),
         }

@@ -3,6 +3,7 @@
 //! wherever it is given. A file's error starts with its path, then the core's message,
 //! which names the field.
 
+use crate::invalid::Invalid;
 use crate::params::{ParamError, Params};
 use crate::scenario::Scenario;
 use crate::settings::LinkFriction;
@@ -36,13 +37,13 @@ pub enum InputError {
         /// What is wrong.
         error: ParamError,
     },
-    /// Not a valid scenario (the message names the field).
-    #[error("{}{message}", at(path))]
+    /// Not a valid scenario (the error names the field).
+    #[error("{}{error}", at(path))]
     Scenario {
         /// The file, if the input was one.
         path: Option<PathBuf>,
         /// What is wrong.
-        message: String,
+        error: Invalid,
     },
     /// A link friction model that does not exist (named as `rmsim`'s `--link-friction`
     /// and Python's `link_friction`).
@@ -93,8 +94,7 @@ pub fn load_params(source: Option<Source<'_>>) -> Result<Params, InputError> {
 
 /// A scenario.
 pub fn load_scenario(source: Source<'_>) -> Result<Scenario, InputError> {
-    Scenario::from_json(&source.text()?)
-        .map_err(|message| InputError::Scenario { path: source.path(), message })
+    Scenario::from_json(&source.text()?).map_err(|error| InputError::Scenario { path: source.path(), error })
 }
 
 /// A scenario with its link friction model replaced where `link_friction` names one

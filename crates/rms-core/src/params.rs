@@ -4,9 +4,9 @@
 //! any subset of fields (the rest keep their defaults) and is validated on load by
 //! [`Params::from_json`], whose errors name the field and the allowed range.
 
+use crate::invalid::JsonError;
 use crate::range::{OutOfRange, Range};
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 /// Link geometry and mass properties (Table 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -364,25 +364,26 @@ pub struct Params {
 }
 
 /// A parameter that is out of range, or a file that is not a parameter set.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// The text is not valid JSON for a parameter set (unknown field, wrong type, …); the
-    /// message names the field's path.
-    Parse(String),
+    /// error names the field's path.
+    #[error("invalid parameter file: {0}")]
+    Parse(JsonError),
+    /// A group written as an array where it must be an object of named fields (serde
+    /// would read its fields in order).
+    #[error(
+        "invalid parameter file: {} is an array: it must be an object of named fields",
+        path.as_ref().map(|p| format!("`{p}`")).unwrap_or_else(|| "the file".into())
+    )]
+    Array {
+        /// The group's path (`servo`), or none for the whole file.
+        path: Option<String>,
+    },
     /// A field's value is outside its allowed range.
+    #[error("parameter {0}")]
     OutOfRange(OutOfRange),
 }
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ParamError::Parse(msg) => write!(f, "invalid parameter file: {msg}"),
-            ParamError::OutOfRange(e) => write!(f, "parameter {e}"),
-        }
-    }
-}
-
-impl std::error::Error for ParamError {}
 
 /// Collects range checks; the first failure is the error.
 struct Checker {
@@ -421,12 +422,11 @@ fn objects_where_objects(
     value: &serde_json::Value,
     reference: &serde_json::Value,
     path: &str,
-) -> Result<(), String> {
+) -> Result<(), ParamError> {
     use serde_json::Value;
     match (value, reference) {
         (Value::Array(_), Value::Object(_)) => {
-            let at = if path.is_empty() { "the file".to_string() } else { format!("`{path}`") };
-            Err(format!("{at} is an array: it must be an object of named fields"))
+            Err(ParamError::Array { path: (!path.is_empty()).then(|| path.to_string()) })
         }
         (Value::Object(v), Value::Object(r)) => {
             for (key, inner) in v {
@@ -448,9 +448,9 @@ impl Params {
         // serde reads a struct from an array too (its fields in order, the rest defaults):
         // a file's groups must be objects, as they are written.
         let value: serde_json::Value = crate::json::from_str(text).map_err(ParamError::Parse)?;
-        let reference =
-            serde_json::to_value(Params::default()).map_err(|e| ParamError::Parse(e.to_string()))?;
-        objects_where_objects(&value, &reference, "").map_err(ParamError::Parse)?;
+        let reference = serde_json::to_value(Params::default())
+            .map_err(|e| ParamError::Parse(JsonError { path: None, message: e.to_string() }))?;
+        objects_where_objects(&value, &reference, "")?;
         params.validate()?;
         Ok(params)
     }

@@ -5,6 +5,7 @@
 
 use crate::command::{CommandMode, OperatorCommand, Profile};
 use crate::controller::gains::{GainSet, Gains};
+use crate::invalid::Invalid;
 use crate::range::{OutOfRange, Range};
 use crate::settings::{ControlSettings, ControllerKind, Fidelity, LinkFriction, TachFilterKind};
 use serde::{Deserialize, Serialize};
@@ -167,8 +168,9 @@ pub struct Scenario {
 
 impl Scenario {
     /// Parses and validates a scenario file.
-    pub fn from_json(text: &str) -> Result<Self, String> {
-        let s: Scenario = crate::json::from_str(text).map_err(|e| format!("invalid scenario: {e}"))?;
+    pub fn from_json(text: &str) -> Result<Self, Invalid> {
+        let s: Scenario =
+            crate::json::from_str(text).map_err(|error| Invalid::Json { what: "scenario", error })?;
         s.validate()?;
         Ok(s)
     }
@@ -178,8 +180,8 @@ impl Scenario {
 
     /// Checks the numbers of the scenario; the error names the field, its value, unit and
     /// allowed range.
-    pub fn validate(&self) -> Result<(), String> {
-        self.check().map_err(|e| format!("scenario {e}"))
+    pub fn validate(&self) -> Result<(), Invalid> {
+        self.check().map_err(Invalid::range("scenario"))
     }
 
     fn check(&self) -> Result<(), OutOfRange> {

@@ -3,6 +3,7 @@
 //! and the payload. The controller, the plant and the parameters all read them.
 
 use crate::controller::gains::Gains;
+use crate::invalid::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// Which joint controller drives the motors.
@@ -101,8 +102,8 @@ impl Default for ControlSettings {
 
 impl ControlSettings {
     /// Checks the user-editable numbers (the gains).
-    pub fn validate(&self) -> Result<(), String> {
-        self.gains.validate().map_err(|e| format!("setting {e}"))
+    pub fn validate(&self) -> Result<(), Invalid> {
+        self.gains.validate().map_err(Invalid::range("setting"))
     }
 
     /// Whether the Full model's limits and effects are on.

@@ -4,7 +4,10 @@
 //! the Python package on Ray; each cell is the same run with the same digits everywhere.
 
 use crate::scenario::GainChoice;
-use crate::{ControllerKind, Gains, Measurer, Measures, Params, Scenario, Simulation, StopReason};
+use crate::{
+    ControllerKind, Gains, Invalid, Measurer, Measures, OutOfRange, ParamError, Params, Scenario, SimError,
+    Simulation, StopReason,
+};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -62,6 +65,85 @@ pub fn set_gain(g: &mut Gains, name: &str, v: f64) -> bool {
     true
 }
 
+/// A sweep the core refuses: an axis, a grid or its inputs.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    /// Not one of the four gains.
+    #[error("gain `{gain}`: one of {}", GAIN_NAMES.join(", "))]
+    UnknownGain {
+        /// The name given.
+        gain: String,
+    },
+    /// An axis end outside the gains' range.
+    #[error(transparent)]
+    End(OutOfRange),
+    /// An axis whose ends or count do not make a grid.
+    #[error("{gain}: need LO < HI and N in [1, {MAX_AXIS}] (LO = HI with N = 1)")]
+    Axis {
+        /// The axis' gain.
+        gain: String,
+    },
+    /// A logarithmic axis that starts at zero.
+    #[error("{gain}: a logarithmic axis needs LO > 0")]
+    LogAxis {
+        /// The axis' gain.
+        gain: String,
+    },
+    /// Text that is not `GAIN=LO:HI:N`.
+    #[error("`{text}`: expected GAIN=LO:HI:N, GAIN one of kp_link, kv_link, kp_motor, kv_motor")]
+    Syntax {
+        /// The text given.
+        text: String,
+    },
+    /// `GAIN=LO:HI:N` read, and not a valid axis.
+    #[error("`{text}`: {error}")]
+    Given {
+        /// The text given.
+        text: String,
+        /// What is wrong with the axis.
+        error: Box<SweepError>,
+    },
+    /// A scenario of the RMS controller.
+    #[error(
+        "{scenario}: the sweep varies the modified controller's gains, and this scenario uses the {controller:?} controller"
+    )]
+    NotModified {
+        /// The scenario's name.
+        scenario: String,
+        /// Its controller.
+        controller: ControllerKind,
+    },
+    /// Both axes on one gain.
+    #[error("x and y sweep the same gain `{gain}`")]
+    SameGain {
+        /// The gain.
+        gain: String,
+    },
+    /// An axis (from JSON) whose values are not the spacing its ends and count give.
+    #[error("{gain}: the values are not evenly spaced from LO to HI")]
+    Uneven {
+        /// The axis' gain.
+        gain: String,
+    },
+    /// A bad parameter set.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// A bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] Invalid),
+}
+
+impl SweepError {
+    /// The message as `rmsim sweep` and the Python package say it, where the axes are
+    /// `--x` and `--y`.
+    pub fn flagged(&self) -> String {
+        match self {
+            SweepError::SameGain { gain } => format!("--x and --y sweep the same gain `{gain}`"),
+            other => other.to_string(),
+        }
+    }
+}
+
 /// One axis of the grid: a gain, its range and spacing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,18 +163,18 @@ impl GainAxis {
     /// `n` values of `gain` from `lo` to `hi`, linearly or logarithmically spaced, checked:
     /// a known gain, both ends in the gains' range, `lo < hi` (or equal with `n` = 1),
     /// `n` in `[1, 64]`, `lo > 0` on a logarithmic axis.
-    pub fn new(gain: &str, lo: f64, hi: f64, n: usize, log: bool) -> Result<Self, String> {
+    pub fn new(gain: &str, lo: f64, hi: f64, n: usize, log: bool) -> Result<Self, SweepError> {
         if gain_of(&Gains::default(), gain).is_none() {
-            return Err(format!("gain `{gain}`: one of {}", GAIN_NAMES.join(", ")));
+            return Err(SweepError::UnknownGain { gain: gain.to_string() });
         }
         let range = crate::Range::new(0.0, Gains::MAX, "");
-        range.check(format!("{gain} low end"), lo).map_err(|e| e.to_string())?;
-        range.check(format!("{gain} high end"), hi).map_err(|e| e.to_string())?;
+        range.check(format!("{gain} low end"), lo).map_err(SweepError::End)?;
+        range.check(format!("{gain} high end"), hi).map_err(SweepError::End)?;
         if !(1..=MAX_AXIS).contains(&n) || hi < lo || (n > 1 && hi == lo) {
-            return Err(format!("{gain}: need LO < HI and N in [1, {MAX_AXIS}] (LO = HI with N = 1)"));
+            return Err(SweepError::Axis { gain: gain.to_string() });
         }
         if log && lo <= 0.0 {
-            return Err(format!("{gain}: a logarithmic axis needs LO > 0"));
+            return Err(SweepError::LogAxis { gain: gain.to_string() });
         }
         let values = (0..n)
             .map(|i| {
@@ -104,9 +186,8 @@ impl GainAxis {
     }
 
     /// Parses `GAIN=LO:HI:N` (the CLI's form).
-    pub fn parse(text: &str, log: bool) -> Result<Self, String> {
-        let bad =
-            || format!("`{text}`: expected GAIN=LO:HI:N, GAIN one of kp_link, kv_link, kp_motor, kv_motor");
+    pub fn parse(text: &str, log: bool) -> Result<Self, SweepError> {
+        let bad = || SweepError::Syntax { text: text.to_string() };
         let (gain, range) = text.split_once('=').ok_or_else(bad)?;
         let parts: Vec<&str> = range.split(':').collect();
         let [lo, hi, n] = parts.as_slice() else { return Err(bad()) };
@@ -116,7 +197,8 @@ impl GainAxis {
         if gain_of(&Gains::default(), gain).is_none() {
             return Err(bad());
         }
-        Self::new(gain, lo, hi, n, log).map_err(|e| format!("`{text}`: {e}"))
+        Self::new(gain, lo, hi, n, log)
+            .map_err(|error| SweepError::Given { text: text.to_string(), error: Box::new(error) })
     }
 }
 
@@ -136,9 +218,9 @@ pub struct Cell {
 
 /// Runs `scenario` under `params` to its duration and measures it sample by sample (as
 /// `rmsim compare` does).
-pub fn measured(params: &Params, scenario: &Scenario) -> Result<(Measures, Option<StopReason>), String> {
+pub fn measured(params: &Params, scenario: &Scenario) -> Result<(Measures, Option<StopReason>), SimError> {
     let mut m = Measurer::new(scenario, params);
-    let mut sim = Simulation::new(params.clone(), scenario).map_err(|e| e.to_string())?;
+    let mut sim = Simulation::new(params.clone(), scenario)?;
     let stopped = sim.run_until(scenario.duration, |s| m.push(s)).err();
     Ok((m.finish(), stopped))
 }
@@ -174,32 +256,32 @@ impl Grid {
     }
 
     /// A grid, checked: the modified controller, two different gains, valid inputs.
-    pub fn new(scenario: Scenario, params: Params, x: GainAxis, y: GainAxis) -> Result<Self, String> {
+    pub fn new(scenario: Scenario, params: Params, x: GainAxis, y: GainAxis) -> Result<Self, SweepError> {
         let grid = Self { scenario, params, x, y };
         grid.validate()?;
         Ok(grid)
     }
 
     /// Checks what [`Grid::new`] checks (for a grid that came as JSON).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SweepError> {
         if self.scenario.controller != ControllerKind::Modified {
-            return Err(format!(
-                "{}: the sweep varies the modified controller's gains, and this scenario uses the {:?} controller",
-                self.scenario.name, self.scenario.controller
-            ));
+            return Err(SweepError::NotModified {
+                scenario: self.scenario.name.clone(),
+                controller: self.scenario.controller,
+            });
         }
         if self.x.gain == self.y.gain {
-            return Err(format!("x and y sweep the same gain `{}`", self.x.gain));
+            return Err(SweepError::SameGain { gain: self.x.gain.clone() });
         }
         for axis in [&self.x, &self.y] {
             let (lo, hi) = (axis.values.first().copied().unwrap_or(f64::NAN), axis.values.last().copied());
             let again = GainAxis::new(&axis.gain, lo, hi.unwrap_or(f64::NAN), axis.values.len(), axis.log)?;
             if again.values != axis.values {
-                return Err(format!("{}: the values are not evenly spaced from LO to HI", axis.gain));
+                return Err(SweepError::Uneven { gain: axis.gain.clone() });
             }
         }
-        self.params.validate().map_err(|e| e.to_string())?;
-        self.scenario.validate()
+        self.params.validate()?;
+        Ok(self.scenario.validate()?)
     }
 
     /// The number of cells.
@@ -227,7 +309,7 @@ impl Grid {
     }
 
     /// Runs cell `k` (`k < len()`).
-    pub fn run(&self, k: usize) -> Result<Cell, String> {
+    pub fn run(&self, k: usize) -> Result<Cell, SimError> {
         let n = self.x.values.len();
         let mut sc = self.scenario.clone();
         sc.gains = GainChoice::Custom(self.gains(k));

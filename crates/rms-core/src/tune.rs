@@ -7,7 +7,9 @@
 
 use crate::scenario::GainChoice;
 use crate::sweep::{STOPPED_COST, cost, measured};
-use crate::{ControllerKind, Gains, Measures, Params, Scenario, StopReason};
+use crate::{
+    ControllerKind, Gains, Invalid, Measures, OutOfRange, ParamError, Params, Scenario, SimError, StopReason,
+};
 use argmin::core::{CostFunction, Error, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use serde::{Deserialize, Serialize};
@@ -73,14 +75,15 @@ pub struct Tuned {
 
 /// Runs the scenarios with the gains: one result per scenario, in order. The CLI runs
 /// them on every core; [`sequential`] one after another.
-pub type Evaluate<'a> = &'a dyn Fn(&[Scenario], Gains) -> Vec<Result<(Measures, Option<StopReason>), String>>;
+pub type Evaluate<'a> =
+    &'a dyn Fn(&[Scenario], Gains) -> Vec<Result<(Measures, Option<StopReason>), SimError>>;
 
 /// Runs the scenarios one after another under `params`.
 pub fn sequential(
     params: &Params,
     scenarios: &[Scenario],
     gains: Gains,
-) -> Vec<Result<(Measures, Option<StopReason>), String>> {
+) -> Vec<Result<(Measures, Option<StopReason>), SimError>> {
     scenarios
         .iter()
         .map(|sc| {
@@ -107,7 +110,7 @@ fn gains_of(p: &[f64]) -> Gains {
 }
 
 impl Problem<'_> {
-    fn cost_of(&self, gains: Gains) -> Result<f64, String> {
+    fn cost_of(&self, gains: Gains) -> Result<f64, SimError> {
         if gains.validate().is_err() {
             return Ok(STOPPED_COST * self.spec.scenarios.len() as f64);
         }
@@ -128,7 +131,7 @@ impl CostFunction for Problem<'_> {
 
     fn cost(&self, p: &Self::Param) -> Result<Self::Output, Error> {
         let gains = gains_of(p);
-        let cost = self.cost_of(gains).map_err(Error::msg)?;
+        let cost = self.cost_of(gains)?;
         self.path.borrow_mut().push(Step { gains, cost });
         (self.progress)();
         Ok(cost)
@@ -138,45 +141,100 @@ impl CostFunction for Problem<'_> {
 impl Spec {
     /// Checks the specification: scenarios of the modified controller, positive starting
     /// gains, a finite non-negative bound, iterations in range, valid parameters.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), TuneError> {
         if self.scenarios.is_empty() {
-            return Err("tune needs at least one scenario".into());
+            return Err(TuneError::NoScenario);
         }
         if let Some(sc) = self.scenarios.iter().find(|s| s.controller != ControllerKind::Modified) {
-            return Err(format!(
-                "{}: tuning is of the modified controller's gains, and it uses the {:?} controller",
-                sc.name, sc.controller
-            ));
+            return Err(TuneError::NotModified { scenario: sc.name.clone(), controller: sc.controller });
         }
         let g = self.start;
         if [g.kp_link, g.kv_link, g.kp_motor, g.kv_motor].iter().any(|g| g.is_nan() || *g <= 0.0) {
-            return Err(
-                "the starting gains must all be positive (the tuner works on their logarithms)".into()
-            );
+            return Err(TuneError::NotPositive);
         }
-        g.validate().map_err(|e| e.to_string())?;
+        g.validate().map_err(TuneError::Start)?;
         if !(self.max_limit_time.is_finite() && self.max_limit_time >= 0.0) {
-            return Err(format!("--max-limit-time {} s: must be finite and >= 0", self.max_limit_time));
+            return Err(TuneError::LimitTime(self.max_limit_time));
         }
         if !(1..=MAX_ITERATIONS).contains(&self.iterations) {
-            return Err(format!("{} iterations: must be in [1, {MAX_ITERATIONS}]", self.iterations));
+            return Err(TuneError::Iterations(self.iterations));
         }
-        self.params.validate().map_err(|e| e.to_string())?;
-        self.scenarios.iter().try_for_each(|s| s.validate())
+        self.params.validate()?;
+        Ok(self.scenarios.iter().try_for_each(|s| s.validate())?)
+    }
+}
+
+/// A tuning the core refuses, or one that could not go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TuneError {
+    /// No scenario to tune on.
+    #[error("tune needs at least one scenario")]
+    NoScenario,
+    /// A scenario of the RMS controller.
+    #[error(
+        "{scenario}: tuning is of the modified controller's gains, and it uses the {controller:?} controller"
+    )]
+    NotModified {
+        /// The scenario's name.
+        scenario: String,
+        /// Its controller.
+        controller: ControllerKind,
+    },
+    /// A starting gain that is zero or negative.
+    #[error("the starting gains must all be positive (the tuner works on their logarithms)")]
+    NotPositive,
+    /// A starting gain outside the gains' range.
+    #[error(transparent)]
+    Start(OutOfRange),
+    /// A bound on the time at the torque limit that is negative or not finite, s.
+    #[error("--max-limit-time {0} s: must be finite and >= 0")]
+    LimitTime(f64),
+    /// An iteration count outside `[1, MAX_ITERATIONS]`.
+    #[error("{0} iterations: must be in [1, {MAX_ITERATIONS}]")]
+    Iterations(u64),
+    /// A bad parameter set.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// A bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] Invalid),
+    /// The starting gains make a scenario's run stop.
+    #[error("{scenario}: the starting gains stop the run: {reason}")]
+    StartStops {
+        /// The scenario's name.
+        scenario: String,
+        /// Why its run stopped.
+        reason: StopReason,
+    },
+    /// A run that could not be made.
+    #[error(transparent)]
+    Run(#[from] SimError),
+    /// The optimizer's own failure (argmin's message).
+    #[error("the optimizer failed: {0}")]
+    Solver(String),
+}
+
+impl TuneError {
+    /// An optimizer's error: the run's error where a run failed inside it.
+    fn solver(e: Error) -> Self {
+        match e.downcast::<SimError>() {
+            Ok(run) => TuneError::Run(run),
+            Err(other) => TuneError::Solver(other.to_string()),
+        }
     }
 }
 
 /// Tunes as `spec` asks, running the scenarios with `evaluate` and calling `progress` after
 /// every evaluation of the optimizer (its initial simplex's 5, then at most 4 per
 /// iteration; the start's own runs are not counted).
-pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Result<Tuned, String> {
+pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Result<Tuned, TuneError> {
     spec.validate()?;
     let start = spec.start;
     let mut reference = Vec::new();
     for (sc, run) in spec.scenarios.iter().zip(evaluate(&spec.scenarios, start)) {
         let (m, stopped) = run?;
         if let Some(reason) = stopped {
-            return Err(format!("{}: the starting gains stop the run: {reason}", sc.name));
+            return Err(TuneError::StartStops { scenario: sc.name.clone(), reason });
         }
         reference.push(m);
     }
@@ -195,17 +253,17 @@ pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Re
     }
     let problem = Problem { spec, reference, evaluate, progress, path: RefCell::new(Vec::new()) };
     let start_cost = problem.cost_of(start)?;
-    let solver = NelderMead::new(simplex).with_sd_tolerance(1e-3).map_err(|e| e.to_string())?;
+    let solver = NelderMead::new(simplex).with_sd_tolerance(1e-3).map_err(TuneError::solver)?;
     let result = Executor::new(problem, solver)
         .configure(|state| state.max_iters(spec.iterations))
         .timer(false)
         .run()
-        .map_err(|e| e.to_string())?;
+        .map_err(TuneError::solver)?;
     let best = result.state().get_best_param().cloned().unwrap_or(x0);
     let best_cost = result.state().get_best_cost();
     let path = result.problem.problem.as_ref().map(|p| p.path.borrow().clone()).unwrap_or_default();
     let best_gains = gains_of(&best);
-    let summary = |g: Gains| -> Result<Vec<(f64, f64, f64)>, String> {
+    let summary = |g: Gains| -> Result<Vec<(f64, f64, f64)>, SimError> {
         evaluate(&spec.scenarios, g)
             .into_iter()
             .map(|r| r.map(|(m, _)| (m.peak_uncommanded, m.final_position_error, m.time_at_torque_limit)))
@@ -228,6 +286,6 @@ pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Re
 }
 
 /// Tunes as `spec` asks, the scenarios run one after another.
-pub fn tune(spec: &Spec) -> Result<Tuned, String> {
+pub fn tune(spec: &Spec) -> Result<Tuned, TuneError> {
     tune_with(spec, &|scs, g| sequential(&spec.params, scs, g), &|| {})
 }

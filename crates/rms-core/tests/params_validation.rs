@@ -62,9 +62,8 @@ fn malformed_files_say_what_is_wrong() {
 fn bad_scenarios_and_gains_are_rejected_and_change_nothing() {
     let mut sc = scenario("fig13");
     sc.duration = f64::NAN;
-    assert!(
-        matches!(Simulation::new(Params::default(), &sc), Err(SimError::Input(m)) if m.contains("duration"))
-    );
+    assert!(matches!(Simulation::new(Params::default(), &sc),
+            Err(SimError::Input(rms_core::Invalid::Range { what: "scenario", error })) if error.field == "duration"));
 
     let sc = scenario("fig13");
     let mut sim = Simulation::new(Params::default(), &sc).unwrap();
@@ -80,5 +79,9 @@ fn bad_scenarios_and_gains_are_rejected_and_change_nothing() {
     let text = r#"{"name":"x","title":"x","payload":true,"initial_angles":[0,0.1,0],
         "command":{"axis":"roll","level":1},"controller":"rms","fidelity":"full","duration":1}"#;
     let e = rms_core::Scenario::from_json(text).unwrap_err();
-    assert!(e.contains("roll"), "{e}");
+    assert!(
+        matches!(&e, rms_core::Invalid::Json { what: "scenario", error } if error.path.as_deref() == Some("command.axis")),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("roll"), "{e}");
 }

@@ -9,15 +9,17 @@ mod replay;
 mod runner;
 mod speed;
 
-pub use message::{Command, Logged, Reply, Status, Trigger, parse_command, parse_reply, to_json};
-pub use registry::{
-    SCENARIOS, TASKS, reference, reference_tracer, replay_tracer, scenario, task, trace_replay,
+pub use message::{
+    Command, Logged, MessageError, Reply, Status, Trigger, parse_command, parse_reply, to_json,
 };
-pub use replay::Replay;
+pub use registry::{
+    FlightError, SCENARIOS, TASKS, reference, reference_tracer, replay_tracer, scenario, task, trace_replay,
+};
+pub use replay::{Replay, ReplayError};
 pub use runner::checkpoint::Checkpoint;
 pub use runner::twin::{ControllerChoice, TwinStatus};
 pub use runner::{MAX_ARMED, MAX_BATCH, MAX_RESTORE, MAX_STEP, MAX_SWEEP_CELLS, Runner, decimate};
-pub use speed::Speed;
+pub use speed::{Speed, SpeedError};
 
 /// The text that makes a worker panic on purpose, to test that the UI recovers: a test
 /// hook (the page's `window.rmsCrashWorker("panic")`), not a command.

@@ -6,7 +6,7 @@ use crate::runner::twin::{ControllerChoice, TwinStatus};
 use crate::speed::Speed;
 use rms_core::params::RateLimitSet;
 use rms_core::sweep::{Cell, Grid};
-use rms_core::{ControlSettings, OperatorCommand, Params, Scenario, StopReason, Telemetry};
+use rms_core::{ControlSettings, JsonError, OperatorCommand, Params, Scenario, StopReason, Telemetry};
 use serde::{Deserialize, Serialize};
 
 /// A command to the worker.
@@ -250,23 +250,36 @@ pub enum Reply {
 
 /// Parses a command, with an error a person can act on: it names the field's path
 /// (`params.servo.n: invalid type: …`).
-pub fn parse_command(text: &str) -> Result<Command, String> {
-    let malformed = |e: String| format!("malformed command: {e}");
-    let value: serde_json::Value = rms_core::json::from_str(text).map_err(malformed)?;
-    serde_json::from_value(value.clone()).map_err(|e| malformed(locate(&value).unwrap_or(e.to_string())))
+pub fn parse_command(text: &str) -> Result<Command, MessageError> {
+    let value: serde_json::Value = rms_core::json::from_str(text).map_err(MessageError::Command)?;
+    serde_json::from_value(value.clone()).map_err(|e| {
+        MessageError::Command(locate(&value).unwrap_or(JsonError { path: None, message: e.to_string() }))
+    })
+}
+
+/// A message that is not one of the protocol's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MessageError {
+    /// Not a command: where and why.
+    #[error("malformed command: {0}")]
+    Command(JsonError),
+    /// Not a reply: where and why.
+    #[error("malformed reply: {0}")]
+    Reply(JsonError),
 }
 
 /// Where a command's payload fails to parse, with the path: the command's tag makes serde
 /// read the payload through a buffer that loses the path, so the payload is parsed again
 /// on its own.
-fn locate(value: &serde_json::Value) -> Option<String> {
-    fn at<T: serde::de::DeserializeOwned>(key: &str, v: &serde_json::Value) -> Option<String> {
+fn locate(value: &serde_json::Value) -> Option<JsonError> {
+    fn at<T: serde::de::DeserializeOwned>(key: &str, v: &serde_json::Value) -> Option<JsonError> {
         let text = v.get(key)?.to_string();
         let e = rms_core::json::from_str::<T>(&text).err()?;
-        Some(match e.strip_prefix('`') {
-            Some(rest) => format!("`{key}.{rest}"),
-            None => format!("`{key}`: {e}"),
-        })
+        let path = match e.path {
+            Some(inner) => format!("{key}.{inner}"),
+            None => key.to_string(),
+        };
+        Some(JsonError { path: Some(path), ..e })
     }
     match value.get("type")?.as_str()? {
         "operator" => at::<OperatorCommand>("command", value),
@@ -286,8 +299,8 @@ fn locate(value: &serde_json::Value) -> Option<String> {
 }
 
 /// Parses a reply.
-pub fn parse_reply(text: &str) -> Result<Reply, String> {
-    rms_core::json::from_str(text).map_err(|e| format!("malformed reply: {e}"))
+pub fn parse_reply(text: &str) -> Result<Reply, MessageError> {
+    rms_core::json::from_str(text).map_err(MessageError::Reply)
 }
 
 /// A message as JSON text.

@@ -1,7 +1,7 @@
 //! The bundled scenarios (the report's runs of section 5) and training tasks (with their
 //! reference flights), by name, and recorded flights of a task flown again.
 
-use crate::replay::Replay;
+use crate::replay::{Replay, ReplayError};
 
 /// The report's scenarios, bundled: `(name, JSON text)` in figure order.
 pub const SCENARIOS: [(&str, &str); 30] = [
@@ -106,8 +106,8 @@ pub fn trace_replay(
     task: &rms_tasks::Task,
     params: &rms_core::Params,
     flight: &Replay,
-) -> Result<rms_tasks::Traced, String> {
-    replay_tracer(task, params, flight)?.finish()
+) -> Result<rms_tasks::Traced, FlightError> {
+    Ok(replay_tracer(task, params, flight)?.finish()?)
 }
 
 /// [`trace_replay`] a slice at a time (the page flies flights again on its UI thread).
@@ -115,7 +115,7 @@ pub fn replay_tracer(
     task: &rms_tasks::Task,
     params: &rms_core::Params,
     flight: &Replay,
-) -> Result<rms_tasks::Tracer, String> {
+) -> Result<rms_tasks::Tracer, FlightError> {
     use rms_core::Action;
     flight.validate()?;
     let mut sim = task.start(params)?;
@@ -123,10 +123,7 @@ pub fn replay_tracer(
     let mut theirs = flight.start.state.clone();
     theirs.pending = ours.state.pending.clone();
     if flight.scenario != task.name || theirs != ours.state || flight.start.params != ours.params {
-        return Err(format!(
-            "the flight (of `{}`) does not start where task `{}` does: fly it from the task's start",
-            flight.scenario, task.name
-        ));
+        return Err(FlightError::Elsewhere { flight: flight.scenario.clone(), task: task.name.clone() });
     }
     // The flight holds the task's own commands as they went (those the operator took over
     // from were dropped).
@@ -136,7 +133,28 @@ pub fn replay_tracer(
     if recorded {
         sim.cancel_pending_faults();
     }
-    rms_tasks::Tracer::new(task, params, sim, &flight.events, !recorded)
+    Ok(rms_tasks::Tracer::new(task, params, sim, &flight.events, !recorded)?)
+}
+
+/// A recorded flight that cannot be flown again for a task.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlightError {
+    /// The recording cannot be loaded.
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+    /// It starts elsewhere than the task.
+    #[error(
+        "the flight (of `{flight}`) does not start where task `{task}` does: fly it from the task's start"
+    )]
+    Elsewhere {
+        /// The recording's scenario.
+        flight: String,
+        /// The task's name.
+        task: String,
+    },
+    /// The task's start, or the flight's run, failed.
+    #[error(transparent)]
+    Run(#[from] rms_core::SimError),
 }
 
 /// A bundled scenario by name.

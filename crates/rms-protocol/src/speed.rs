@@ -37,14 +37,22 @@ impl Speed {
     }
 
     /// Checks the multiple is finite and in `(0, 1000]`.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SpeedError> {
         match *self {
             Speed::Times { multiple } if !(multiple.is_finite() && multiple > 0.0 && multiple <= 1000.0) => {
-                Err(format!("speed {multiple}× is out of range: must be in (0, 1000]"))
+                Err(SpeedError { multiple })
             }
             _ => Ok(()),
         }
     }
+}
+
+/// A pace outside `(0, 1000]` times real time.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("speed {multiple}× is out of range: must be in (0, 1000]")]
+pub struct SpeedError {
+    /// The multiple given.
+    pub multiple: f64,
 }
 
 impl Default for Speed {

@@ -250,7 +250,7 @@ fn fuzzed_scenarios_and_parameter_sets_never_panic_or_lie() {
             let sc = Scenario::from_json(&sc_text);
             let params = Params::from_json(&p_text);
             if let Err(e) = &sc {
-                prop_assert!(!e.is_empty() && e.len() < 2000, "{e}");
+                prop_assert!(!e.to_string().is_empty() && e.to_string().len() < 2000, "{e}");
             }
             if let Err(e) = &params {
                 prop_assert!(!e.to_string().is_empty() && e.to_string().len() < 2000, "{e}");
@@ -405,7 +405,7 @@ fn known_crashers_are_refused_or_stop_with_the_reason() {
     ];
     for (sc_text, p_text, needle) in cases {
         let message = match (Scenario::from_json(&sc_text), Params::from_json(p_text)) {
-            (Err(e), _) => e,
+            (Err(e), _) => e.to_string(),
             (_, Err(e)) => e.to_string(),
             (Ok(sc), Ok(p)) => match Simulation::new(p, &sc) {
                 Err(e) => e.to_string(),

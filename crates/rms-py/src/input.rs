@@ -71,6 +71,6 @@ pub fn inputs(
 }
 
 /// A bad input as Python's `ValueError`.
-pub fn value_error(e: String) -> PyErr {
-    PyValueError::new_err(e)
+pub fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
 }

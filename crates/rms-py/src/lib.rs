@@ -101,7 +101,7 @@ fn run<'py>(
             let params = load_params(params.as_ref())?;
             let scenario = load_scenario_with(&scenario, link_friction.as_deref())?;
             let sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
-            Ok((sim, scenario.duration))
+            Ok::<_, String>((sim, scenario.duration))
         })()
         .map_err(value_error)?;
         let (columns, stopped) = py.detach(|| no_panic(|| run_collecting(sim, duration)))?;
@@ -138,7 +138,7 @@ fn measured_run(
     let sc = load_scenario_with(scenario, link_friction)?;
     rms_core::sweep::measured(&params, &sc).map_err(|e| match scenario {
         Input::File(path) => format!("{}: {e}", path.display()),
-        Input::Json(_) => e,
+        Input::Json(_) => e.to_string(),
     })
 }
 

@@ -34,10 +34,9 @@ impl Grid {
             let built = (|| {
                 let scenario = load_scenario(&scenario)?;
                 let params = load_params(params.as_ref())?;
-                let x = GainAxis::parse(x, log_x)?;
-                let y = GainAxis::parse(y, log_y)?;
-                sweep::Grid::new(scenario, params, x, y)
-                    .map_err(|e| e.replace("x and y sweep", "--x and --y sweep"))
+                let x = GainAxis::parse(x, log_x).map_err(|e| e.to_string())?;
+                let y = GainAxis::parse(y, log_y).map_err(|e| e.to_string())?;
+                sweep::Grid::new(scenario, params, x, y).map_err(|e| e.flagged())
             })();
             Ok(Self { grid: built.map_err(value_error)? })
         })
@@ -111,7 +110,9 @@ impl Grid {
                             .chunks(chunk)
                             .map(|part| {
                                 s.spawn(move || {
-                                    part.iter().map(|&k| grid.run(k).map(|c| c.csv_row())).collect()
+                                    part.iter()
+                                        .map(|&k| grid.run(k).map(|c| c.csv_row()).map_err(|e| e.to_string()))
+                                        .collect()
                                 })
                             })
                             .collect();

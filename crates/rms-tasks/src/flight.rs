@@ -70,7 +70,7 @@ pub fn score_flight(
     params: &Params,
     sim: Simulation,
     events: &[Event],
-) -> Result<Sheet, String> {
+) -> Result<Sheet, SimError> {
     trace_flight(task, params, sim, events, true).map(|f| f.sheet)
 }
 
@@ -101,7 +101,7 @@ pub fn trace_flight(
     sim: Simulation,
     events: &[Event],
     triggers: bool,
-) -> Result<Traced, String> {
+) -> Result<Traced, SimError> {
     Tracer::new(task, params, sim, events, triggers)?.finish()
 }
 
@@ -118,7 +118,7 @@ pub struct Tracer {
     /// The latest sample's point when it is not on the track yet.
     last: Option<[f64; 3]>,
     /// Set when an injection failed.
-    failed: Option<String>,
+    failed: Option<SimError>,
 }
 
 impl Tracer {
@@ -129,9 +129,9 @@ impl Tracer {
         mut sim: Simulation,
         events: &[Event],
         triggers: bool,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, SimError> {
         for e in events {
-            sim.schedule(*e).map_err(|e| e.to_string())?;
+            sim.schedule(*e)?;
         }
         Ok(Self {
             sim,
@@ -146,13 +146,13 @@ impl Tracer {
 
     /// Flies at most `samples` more samples; the result once the flight has ended (and
     /// every call after).
-    pub fn advance(&mut self, samples: u64) -> Option<Result<Traced, String>> {
+    pub fn advance(&mut self, samples: u64) -> Option<Result<Traced, SimError>> {
         self.fly(samples);
         self.ended().then(|| self.result(self.track.clone()))
     }
 
     /// Flies the rest of the flight.
-    pub fn finish(mut self) -> Result<Traced, String> {
+    pub fn finish(mut self) -> Result<Traced, SimError> {
         self.fly(u64::MAX);
         let track = std::mem::take(&mut self.track);
         self.result(track)
@@ -174,7 +174,7 @@ impl Tracer {
     }
 
     /// The ended flight: `track` is its track so far, the last point not yet on it.
-    fn result(&self, mut track: Vec<[f64; 3]>) -> Result<Traced, String> {
+    fn result(&self, mut track: Vec<[f64; 3]>) -> Result<Traced, SimError> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -195,7 +195,7 @@ impl Tracer {
         }
         if let Some(e) = stepped.error {
             // The first failure, as the flight stops there.
-            self.failed.get_or_insert(e.to_string());
+            self.failed.get_or_insert(e);
         }
     }
 }

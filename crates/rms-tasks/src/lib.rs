@@ -22,4 +22,4 @@ pub use monitor::Monitor;
 pub use pilot::pilot;
 pub use rms_core::zone::Zone;
 pub use sheet::{Sheet, State};
-pub use spec::{Goal, Scoring, Task, Weights};
+pub use spec::{Goal, Scoring, Task, TaskError, Weights};

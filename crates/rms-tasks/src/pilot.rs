@@ -12,7 +12,9 @@ use crate::sheet::{Sheet, State};
 use crate::spec::{Goal, Task};
 use nalgebra::Vector3;
 use rms_core::params::RateLimitSet;
-use rms_core::{Action, CommandMode, Event, OperatorCommand, Params, Profile, Simulation, Telemetry};
+use rms_core::{
+    Action, CommandMode, Event, OperatorCommand, Params, Profile, SimError, Simulation, Telemetry,
+};
 
 /// How often the pilot moves the stick, s (four times a second).
 pub const DECISION_PERIOD: f64 = 0.25;
@@ -107,7 +109,7 @@ impl Stick {
 /// times a second, axis by axis around a keep-out zone; with a joint locked it flies the
 /// other two in single-joint mode. Returns the run's applied events
 /// (the flight) and its sheet.
-pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String> {
+pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), SimError> {
     let mut sim = task.start(params)?;
     let mut monitor = Monitor::new(task, params);
     let stick = Stick {
@@ -155,12 +157,12 @@ pub fn pilot(task: &Task, params: &Params) -> Result<(Vec<Event>, Sheet), String
             };
             if rates != last {
                 let c = OperatorCommand { mode, rates, profile: Profile::Ramp { time: RAMP } };
-                sim.set_operator_command(c).map_err(|e| e.to_string())?;
+                sim.set_operator_command(c)?;
                 last = rates;
             }
         }
         if let Some(e) = step_flight(&mut sim, Some(&mut monitor), &mut Vec::new(), true).error {
-            return Err(e.to_string());
+            return Err(e);
         }
     }
     let events = sim

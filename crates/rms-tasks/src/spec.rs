@@ -3,9 +3,10 @@
 //! the task, the time limit, and how the flight is scored.
 
 use rms_core::fault::Scheduled;
-use rms_core::range::Range;
+use rms_core::range::{OutOfRange, Range};
 use rms_core::zone::Zone;
 use rms_core::{Action, Event, Params, Scenario, Simulation};
+use rms_core::{Invalid, JsonError, SimError};
 use serde::{Deserialize, Serialize};
 
 /// What the trainee must do.
@@ -110,10 +111,47 @@ pub struct Task {
     pub scoring: Scoring,
 }
 
+/// A task the tasks crate refuses, or one whose start cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TaskError {
+    /// Text that is not JSON of a task.
+    #[error("invalid task: {0}")]
+    Json(JsonError),
+    /// The setup is not a valid scenario.
+    #[error(transparent)]
+    Setup(#[from] Invalid),
+    /// A number outside its range.
+    #[error("task {0}")]
+    Range(#[from] OutOfRange),
+    /// A setup that commands the arm: the trainee flies.
+    #[error("task `setup.command.level` must be 0: the trainee flies")]
+    Commanded,
+    /// A joint goal with no target.
+    #[error("task `goal.target`: at least one joint needs a target")]
+    NoTarget,
+    /// A waypoint goal with no point, or more than 100.
+    #[error("task `goal.points`: 1 to 100 points")]
+    Points,
+    /// A fault the task schedules that is not valid.
+    #[error("task faults[{index}]: {error}")]
+    Fault {
+        /// Its place in `faults`.
+        index: usize,
+        /// What is wrong with it.
+        error: Invalid,
+    },
+    /// Grade thresholds not in `[0, 100]` and descending.
+    #[error("task `scoring.grades`: four scores in [0, 100], descending (A, B, C, D)")]
+    Grades,
+    /// The task's start cannot be made under the parameters (or a fault not scheduled).
+    #[error(transparent)]
+    Start(#[from] SimError),
+}
+
 impl Task {
     /// Parses and validates a task file.
-    pub fn from_json(text: &str) -> Result<Self, String> {
-        let t: Task = rms_core::json::from_str(text).map_err(|e| format!("invalid task: {e}"))?;
+    pub fn from_json(text: &str) -> Result<Self, TaskError> {
+        let t: Task = rms_core::json::from_str(text).map_err(TaskError::Json)?;
         t.validate()?;
         Ok(t)
     }
@@ -124,11 +162,11 @@ impl Task {
     }
 
     /// Checks every number, as scenarios are checked.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), TaskError> {
         self.setup.validate()?;
-        let task = |e: rms_core::range::OutOfRange| format!("task {e}");
+        let task = TaskError::Range;
         if self.setup.command.level != 0.0 {
-            return Err("task `setup.command.level` must be 0: the trainee flies".into());
+            return Err(TaskError::Commanded);
         }
         let m = Range::new(-100.0, 100.0, "m");
         let rad = Range::new(-10.0, 10.0, "rad");
@@ -136,7 +174,7 @@ impl Task {
         match &self.goal {
             Goal::Joints { target, tolerance, hold: h } => {
                 if target.iter().all(Option::is_none) {
-                    return Err("task `goal.target`: at least one joint needs a target".into());
+                    return Err(TaskError::NoTarget);
                 }
                 for (i, t) in target.iter().enumerate() {
                     if let Some(t) = t {
@@ -158,7 +196,7 @@ impl Task {
             }
             Goal::Waypoints { points, radius } => {
                 if points.is_empty() || points.len() > 100 {
-                    return Err("task `goal.points`: 1 to 100 points".into());
+                    return Err(TaskError::Points);
                 }
                 for (i, p) in points.iter().enumerate() {
                     m.check(format!("goal.points[{i}][0]"), p[0]).map_err(task)?;
@@ -175,7 +213,7 @@ impl Task {
             m.check(format!("route[{i}][1]"), p[1]).map_err(task)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
-            f.validate(self.time_limit()).map_err(|e| format!("task faults[{i}]: {e}"))?;
+            f.validate(self.time_limit()).map_err(|error| TaskError::Fault { index: i, error })?;
         }
         let s = &self.scoring;
         Range::new(0.1, 1e5, "s").check("scoring.par_time", s.par_time).map_err(task)?;
@@ -192,18 +230,17 @@ impl Task {
             Range::new(0.0, 1e4, "").check(format!("scoring.weights.{name}"), v).map_err(task)?;
         }
         if !s.grades.windows(2).all(|g| g[0] >= g[1]) || s.grades.iter().any(|g| !(0.0..=100.0).contains(g)) {
-            return Err("task `scoring.grades`: four scores in [0, 100], descending (A, B, C, D)".into());
+            return Err(TaskError::Grades);
         }
         Ok(())
     }
 
     /// The simulation of the task's start, its timed faults scheduled.
-    pub fn start(&self, params: &Params) -> Result<Simulation, String> {
-        let mut sim = Simulation::new(params.clone(), &self.setup).map_err(|e| e.to_string())?;
+    pub fn start(&self, params: &Params) -> Result<Simulation, SimError> {
+        let mut sim = Simulation::new(params.clone(), &self.setup)?;
         for f in &self.faults {
             if let Some(at) = f.at.or(f.when.is_none().then_some(0.0)) {
-                sim.schedule(Event { at, action: Action::Fault { fault: f.fault } })
-                    .map_err(|e| e.to_string())?;
+                sim.schedule(Event { at, action: Action::Fault { fault: f.fault } })?;
             }
         }
         Ok(sim)

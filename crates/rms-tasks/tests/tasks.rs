@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use rms_core::Params;
-use rms_tasks::{Goal, State, Task, Tracer, pilot, score_flight, trace_flight};
+use rms_tasks::{Goal, State, Task, TaskError, Tracer, pilot, score_flight, trace_flight};
 
 const NAMES: [&str; 7] = ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost", "joint_lock"];
 
@@ -144,13 +144,16 @@ fn bad_task_files_are_refused_with_the_field() {
     let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
     v["goal"]["tolerance"][1] = (-1.0).into();
     let e = Task::from_json(&v.to_string()).unwrap_err();
-    assert!(e.contains("goal.tolerance[1]"), "{e}");
+    assert!(matches!(&e, TaskError::Range(r) if r.field == "goal.tolerance[1]"), "{e:?}");
+    assert!(e.to_string().contains("goal.tolerance[1]"), "{e}");
     let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
     v["setup"]["command"]["level"] = 0.01.into();
-    assert!(Task::from_json(&v.to_string()).unwrap_err().contains("the trainee flies"));
+    let e = Task::from_json(&v.to_string()).unwrap_err();
+    assert_eq!(e, TaskError::Commanded);
+    assert!(e.to_string().contains("the trainee flies"));
     let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
     v["scoring"]["weights"]["time"] = "1".into();
-    let e = Task::from_json(&v.to_string()).unwrap_err();
+    let e = Task::from_json(&v.to_string()).unwrap_err().to_string();
     assert!(e.contains("scoring.weights.time"), "{e}");
     // A scheduled fault has a time or a condition, not both, and a condition's numbers
     // are checked.
@@ -161,9 +164,11 @@ fn bad_task_files_are_refused_with_the_field() {
         "fault": {"kind": "joint_locked", "joint": 1}
     }]);
     let e = Task::from_json(&v.to_string()).unwrap_err();
+    assert_eq!(e, TaskError::Fault { index: 0, error: rms_core::Invalid::AtAndWhen });
+    let e = e.to_string();
     assert!(e.contains("faults[0]") && e.contains("not both"), "{e}");
     v["faults"][0].as_object_mut().unwrap().remove("at");
     v["faults"][0]["when"]["joint"] = 3.into();
-    let e = Task::from_json(&v.to_string()).unwrap_err();
+    let e = Task::from_json(&v.to_string()).unwrap_err().to_string();
     assert!(e.contains("faults[0]") && e.contains("`joint` = 3"), "{e}");
 }

@@ -122,7 +122,8 @@ impl SimApp {
     /// changes nothing.
     pub fn load_replay(&mut self, text: &str) {
         let parsed = rms_core::json::from_str::<rms_protocol::Replay>(text)
-            .and_then(|replay| replay.validate().map(|()| replay));
+            .map_err(|e| e.to_string())
+            .and_then(|replay| replay.validate().map(|()| replay).map_err(|e| e.to_string()));
         match parsed {
             Ok(replay) => {
                 self.forget_whatif();

@@ -70,7 +70,7 @@ pub fn read_best(text: &str) -> Option<BTreeMap<String, Best>> {
 /// A recorded flight of the bundled task `name`, to fly again.
 fn tracer(name: &str, flight: &Replay) -> Result<Tracer, String> {
     let task = rms_protocol::task(name).ok_or_else(|| format!("no task `{name}`"))?;
-    rms_protocol::replay_tracer(&task, &Params::default(), flight)
+    rms_protocol::replay_tracer(&task, &Params::default(), flight).map_err(|e| e.to_string())
 }
 
 /// How long a frame flies flights again at most, s (then the slice under way ends it).
@@ -175,7 +175,7 @@ impl Debrief {
         let t0 = crate::recovery::wall_clock();
         while let Some((_, tracer)) = self.queue.first_mut() {
             let done = match tracer {
-                Ok(t) => t.advance(SLICE),
+                Ok(t) => t.advance(SLICE).map(|r| r.map_err(|e| e.to_string())),
                 Err(e) => Some(Err(e.clone())),
             };
             if let Some(traced) = done {
@@ -275,7 +275,8 @@ impl Debrief {
         let attempt = self.attempts.iter().position(|a| a.task == task && a.replay.as_ref() == Some(&flight));
         let flying = attempt.is_some_and(|i| self.queued(&Which::Attempt(i)));
         if !self.best_traced.contains_key(task) && !self.queued(&which) && !flying {
-            let traced = rms_core::json::from_str(&flight).and_then(|f| tracer(task, &f));
+            let traced =
+                rms_core::json::from_str(&flight).map_err(|e| e.to_string()).and_then(|f| tracer(task, &f));
             self.queue.push((which, traced));
         }
         self.best_traced.get(task).cloned().flatten()

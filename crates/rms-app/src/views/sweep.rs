@@ -38,7 +38,7 @@ struct AxisForm {
 
 impl AxisForm {
     fn axis(&self) -> Result<GainAxis, String> {
-        GainAxis::new(GAIN_NAMES[self.gain], self.lo, self.hi, self.n, self.log)
+        GainAxis::new(GAIN_NAMES[self.gain], self.lo, self.hi, self.n, self.log).map_err(|e| e.to_string())
     }
 
     fn show(&mut self, ui: &mut egui::Ui, label: &str, probes: &mut Probes) {
@@ -292,7 +292,7 @@ impl SweepView {
 
     fn grid(&self, scenario: &str) -> Result<Grid, String> {
         let sc = rms_protocol::scenario(scenario).ok_or_else(|| format!("no scenario `{scenario}`"))?;
-        Grid::new(sc, rms_core::Params::default(), self.x.axis()?, self.y.axis()?)
+        Grid::new(sc, rms_core::Params::default(), self.x.axis()?, self.y.axis()?).map_err(|e| e.to_string())
     }
 }
 

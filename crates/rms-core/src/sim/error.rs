@@ -1,6 +1,9 @@
 //! Why a run stops, and the errors of creating or driving one.
 
+use super::MAX_SAMPLES;
+use crate::invalid::Invalid;
 use crate::params::ParamError;
+use crate::range::{OutOfRange, short};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -77,36 +80,105 @@ mod non_finite {
 }
 
 /// Errors creating or driving a simulation.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
     /// A bad parameter set.
-    Params(ParamError),
-    /// A bad scenario, command or setting.
-    Input(String),
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// A bad scenario, command, setting or fault.
+    #[error(transparent)]
+    Input(#[from] Invalid),
+    /// A scenario longer than [`MAX_SAMPLES`] samples.
+    #[error(
+        "scenario `duration` = {} s at `numerics.sample_period` = {} s is {} samples: at most {MAX_SAMPLES:e}",
+        short(*duration),
+        short(*sample_period),
+        short((duration / sample_period).ceil())
+    )]
+    TooLong {
+        /// The scenario's duration, s.
+        duration: f64,
+        /// The sample period, s.
+        sample_period: f64,
+    },
+    /// A saved run that cannot be restored.
+    #[error("snapshot: {0}")]
+    Snapshot(BadSnapshot),
+    /// An event's time that is not finite.
+    #[error("event time {0} is not finite")]
+    EventTime(f64),
+    /// A recorded event of a restored run that is not valid.
+    #[error("applied event {index}: {problem}")]
+    AppliedEvent {
+        /// Its place in the record.
+        index: usize,
+        /// What is wrong with it.
+        problem: BadEvent,
+    },
     /// The run has stopped.
-    Stopped(StopReason),
+    #[error(transparent)]
+    Stopped(#[from] StopReason),
 }
 
-impl fmt::Display for SimError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SimError::Params(e) => e.fmt(f),
-            SimError::Input(e) => f.write_str(e),
-            SimError::Stopped(e) => e.fmt(f),
-        }
-    }
+/// What is wrong with a saved run's state.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BadSnapshot {
+    /// Its settings, hand-controller command or faults.
+    #[error(transparent)]
+    Input(#[from] Invalid),
+    /// A sample index beyond the longest run.
+    #[error("sample {0} is beyond the longest run ({MAX_SAMPLES:e} samples)")]
+    Sample(u64),
+    /// A plant state with a NaN or an infinity.
+    #[error("plant state is not finite")]
+    Plant,
+    /// A controller state or desired angle with a NaN or an infinity.
+    #[error("loop state or desired angles not finite")]
+    Loop,
+    /// The last command's time, beyond the longest latency ahead of the snapshot.
+    #[error("{0} (a command's time, at most the longest latency ahead)")]
+    LastCommand(OutOfRange),
+    /// The command shaper's starting rates.
+    #[error("{0}")]
+    ShaperFrom(OutOfRange),
+    /// The command shaper's time, after the snapshot's.
+    #[error("{0} (the time of the last command, at most the snapshot's)")]
+    ShaperSince(OutOfRange),
+    /// A state beyond the runaway limits.
+    #[error("state out of bounds: {0}")]
+    Bounds(StopReason),
+    /// A state whose telemetry is not finite.
+    #[error("the state gives a non-finite {quantity} ({value})")]
+    NonFinite {
+        /// The quantity, e.g. `end-effector pose`.
+        quantity: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A pending event that cannot be scheduled.
+    #[error("{0}")]
+    Pending(Box<SimError>),
 }
 
-impl std::error::Error for SimError {}
-
-impl From<ParamError> for SimError {
-    fn from(e: ParamError) -> Self {
-        SimError::Params(e)
-    }
-}
-
-impl From<StopReason> for SimError {
-    fn from(e: StopReason) -> Self {
-        SimError::Stopped(e)
-    }
+/// What is wrong with a recorded event.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BadEvent {
+    /// Its time is not finite, before the one before it, or after the snapshot.
+    #[error(
+        "time {} s is not in [{}, {}] s (in order, not after the snapshot)",
+        short(*at),
+        short(*last),
+        short(*now)
+    )]
+    Time {
+        /// Its time, s.
+        at: f64,
+        /// The time of the event before it, s.
+        last: f64,
+        /// The snapshot's time, s.
+        now: f64,
+    },
+    /// Its action is not valid.
+    #[error(transparent)]
+    Action(#[from] Invalid),
 }

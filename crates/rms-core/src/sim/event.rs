@@ -39,7 +39,7 @@ pub enum Action {
 
 impl Action {
     /// Checks the action's numbers.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), crate::Invalid> {
         match self {
             Action::Operator { command } | Action::Scenario { command } => command.validate(),
             Action::Settings { settings } => settings.validate(),

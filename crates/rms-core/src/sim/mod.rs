@@ -15,7 +15,7 @@ pub mod event;
 pub mod state;
 pub mod telemetry;
 
-pub use error::{SimError, StopReason};
+pub use error::{BadEvent, BadSnapshot, SimError, StopReason};
 pub use event::{Action, Event};
 pub use state::{SimState, Snapshot};
 pub use telemetry::Telemetry;
@@ -25,6 +25,7 @@ use crate::controller::{self, ControlOutput, Desired, LoopState, Sensors};
 use crate::dynamics::ArmInertia;
 use crate::fault::{Effect, Fault, Faults};
 use crate::filters::TachFilter;
+use crate::invalid::Invalid;
 use crate::kinematics::forward;
 use crate::math::flush_negligible;
 use crate::params::Params;
@@ -88,15 +89,13 @@ impl Simulation {
     /// A simulation of `scenario` with `params`, at rest at the scenario's initial angles.
     pub fn new(params: Params, scenario: &Scenario) -> Result<Self, SimError> {
         params.validate()?;
-        scenario.validate().map_err(SimError::Input)?;
+        scenario.validate()?;
         let samples = scenario.duration / params.numerics.sample_period;
         if samples > MAX_SAMPLES as f64 {
-            return Err(SimError::Input(format!(
-                "scenario `duration` = {} s at `numerics.sample_period` = {} s is {} samples: at most {MAX_SAMPLES:e}",
-                crate::range::short(scenario.duration),
-                crate::range::short(params.numerics.sample_period),
-                crate::range::short(samples.ceil()),
-            )));
+            return Err(SimError::TooLong {
+                duration: scenario.duration,
+                sample_period: params.numerics.sample_period,
+            });
         }
         let settings = scenario.settings();
         let ql = Vector3::from(scenario.initial_angles);
@@ -127,52 +126,49 @@ impl Simulation {
     /// limits, and give finite telemetry.
     pub fn from_snapshot(snapshot: Snapshot) -> Result<Self, SimError> {
         snapshot.params.validate()?;
-        let input = |e: String| SimError::Input(format!("snapshot: {e}"));
+        let bad = |e: BadSnapshot| SimError::Snapshot(e);
+        let invalid = |e: Invalid| bad(BadSnapshot::Input(e));
         let state = &snapshot.state;
-        state.settings.validate().map_err(input)?;
+        state.settings.validate().map_err(invalid)?;
         if state.sample > MAX_SAMPLES {
-            return Err(input(format!(
-                "sample {} is beyond the longest run ({MAX_SAMPLES:e} samples)",
-                state.sample
-            )));
+            return Err(bad(BadSnapshot::Sample(state.sample)));
         }
         if !state.plant.is_finite() {
-            return Err(input("plant state is not finite".into()));
+            return Err(bad(BadSnapshot::Plant));
         }
         let l = &state.loop_state;
         let loop_finite = [l.z, l.trim, l.prev_qm, l.prev_qmd_des, state.q_des]
             .iter()
             .all(|v| v.iter().all(|x| x.is_finite()));
         if !loop_finite {
-            return Err(input("loop state or desired angles not finite".into()));
+            return Err(bad(BadSnapshot::Loop));
         }
-        state.faults.validate().map_err(input)?;
+        state.faults.validate().map_err(invalid)?;
         let now = state.sample as f64 * snapshot.params.numerics.sample_period;
         crate::range::Range::new(0.0, now + 10.0, "s")
             .check("last_command", state.last_command)
-            .map_err(|e| input(format!("{e} (a command's time, at most the longest latency ahead)")))?;
+            .map_err(|e| bad(BadSnapshot::LastCommand(e)))?;
         let shaper = &state.shaper;
-        shaper.command.validate().map_err(input)?;
+        shaper.command.validate().map_err(invalid)?;
         let rate = crate::range::Range::new(-OperatorCommand::MAX_RATE, OperatorCommand::MAX_RATE, "");
         for (i, r) in shaper.from.iter().enumerate() {
-            rate.check(format!("shaper.from[{i}]"), *r).map_err(|e| input(e.to_string()))?;
+            rate.check(format!("shaper.from[{i}]"), *r).map_err(|e| bad(BadSnapshot::ShaperFrom(e)))?;
         }
-        let now = state.sample as f64 * snapshot.params.numerics.sample_period;
         crate::range::Range::new(0.0, now, "s")
             .check("shaper.since", shaper.since)
-            .map_err(|e| input(format!("{e} (the time of the last command, at most the snapshot's)")))?;
+            .map_err(|e| bad(BadSnapshot::ShaperSince(e)))?;
         let mut pending = state.pending.clone();
         let mut restored = snapshot.state.clone();
         restored.pending.clear();
         let mut sim = Self::from_parts(snapshot.params, restored)?;
         if let Some(reason) = sim.check() {
-            return Err(input(format!("state out of bounds: {reason}")));
+            return Err(bad(BadSnapshot::Bounds(reason)));
         }
         if let Some((quantity, value)) = sim.latest.first_non_finite() {
-            return Err(input(format!("the state gives a non-finite {quantity} ({value})")));
+            return Err(bad(BadSnapshot::NonFinite { quantity, value }));
         }
         for e in pending.drain(..) {
-            sim.schedule(e).map_err(|e| input(e.to_string()))?;
+            sim.schedule(e).map_err(|e| bad(BadSnapshot::Pending(Box::new(e))))?;
         }
         Ok(sim)
     }
@@ -237,16 +233,11 @@ impl Simulation {
         let now = self.time();
         let mut last = 0.0;
         for (i, e) in events.iter().enumerate() {
-            let bad = |what: String| SimError::Input(format!("applied event {i}: {what}"));
+            let bad = |problem: BadEvent| SimError::AppliedEvent { index: i, problem };
             if !(e.at.is_finite() && e.at >= last && e.at <= now) {
-                return Err(bad(format!(
-                    "time {} s is not in [{}, {}] s (in order, not after the snapshot)",
-                    crate::range::short(e.at),
-                    crate::range::short(last),
-                    crate::range::short(now)
-                )));
+                return Err(bad(BadEvent::Time { at: e.at, last, now }));
             }
-            e.action.validate().map_err(bad)?;
+            e.action.validate().map_err(|e| bad(e.into()))?;
             last = e.at;
         }
         self.log = events;
@@ -257,9 +248,9 @@ impl Simulation {
     /// next sample if that time has passed). Bad commands or settings are rejected.
     pub fn schedule(&mut self, event: Event) -> Result<(), SimError> {
         if !event.at.is_finite() {
-            return Err(SimError::Input(format!("event time {} is not finite", event.at)));
+            return Err(SimError::EventTime(event.at));
         }
-        event.action.validate().map_err(SimError::Input)?;
+        event.action.validate()?;
         let at = event.at.max(self.time());
         let pos = self.state.pending.partition_point(|e| e.at <= at);
         self.state.pending.insert(pos, Event { at, ..event });

@@ -9,7 +9,7 @@ mod restore;
 pub mod twin;
 
 use crate::message::{Command, Reply, Status, Trigger};
-use crate::replay::Replay;
+use crate::replay::{Replay, ReplayError};
 use crate::speed::Speed;
 use checkpoint::Origin;
 use pending::Pending;
@@ -153,7 +153,7 @@ impl Runner {
     pub fn handle_text(&mut self, text: &str) -> Vec<Reply> {
         match crate::message::parse_command(text) {
             Ok(c) => self.handle(c),
-            Err(e) => vec![Reply::Error { message: e }],
+            Err(e) => vec![Reply::Error { message: e.to_string() }],
         }
     }
 
@@ -241,7 +241,7 @@ impl Runner {
                     (_, Err(e)) => vec![err(e)],
                 }
             }
-            Command::Task { task } => match task.validate().and_then(|()| task.start(&self.params)) {
+            Command::Task { task } => match task.validate().and_then(|()| Ok(task.start(&self.params)?)) {
                 Ok(sim) => {
                     self.begin(sim, Origin::Task(task));
                     Vec::new()
@@ -346,7 +346,7 @@ impl Runner {
         if let Some(k) = cells.iter().find(|&&k| k as usize >= grid.len()) {
             return Err(format!("sweep: cell {k} is not in the {}-cell grid", grid.len()));
         }
-        cells.iter().map(|&k| grid.run(k as usize).map(|c| (k, c))).collect()
+        cells.iter().map(|&k| grid.run(k as usize).map(|c| (k, c)).map_err(|e| e.to_string())).collect()
     }
 
     /// The recording of this run: the start, and every event applied or still due.
@@ -368,7 +368,7 @@ impl Runner {
     fn restarted_with(&self, params: &Params) -> Result<Simulation, String> {
         match &self.origin {
             Origin::Scenario(sc) => Simulation::new(params.clone(), sc).map_err(|e| e.to_string()),
-            Origin::Task(t) => t.start(params),
+            Origin::Task(t) => t.start(params).map_err(|e| e.to_string()),
             Origin::Replay(r) => {
                 // The start state's motor angles are `N θℓ` plus the deflection and its
                 // filter states belong to the tachometer filters: under another gear ratio
@@ -383,20 +383,20 @@ impl Runner {
                     );
                 }
                 let start = Snapshot { params: params.clone(), state: r.start.state.clone() };
-                Replay { start, ..(**r).clone() }.simulation()
+                Replay { start, ..(**r).clone() }.simulation().map_err(|e| e.to_string())
             }
         }
     }
 
     fn load_replay(&mut self, replay: &Replay) -> Result<(), String> {
-        let sim = replay.simulation()?;
+        let sim = replay.simulation().map_err(|e| e.to_string())?;
         self.params = replay.start.params.clone();
         self.begin(sim, Origin::Replay(Box::new(replay.clone())));
         Ok(())
     }
 
     /// The run so far as CSV, regenerated at every sample by replaying it.
-    pub fn csv(&self) -> Result<String, String> {
+    pub fn csv(&self) -> Result<String, ReplayError> {
         let replay = self.replay();
         let mut sim = replay.simulation()?;
         let rows = usize::try_from(self.sim.state().sample).unwrap_or(usize::MAX).min(1 << 16);
@@ -409,7 +409,7 @@ impl Runner {
                     text.push_str(&csv::row(s));
                     text.push('\n');
                 }
-                Err(e) => return Err(e.to_string()),
+                Err(e) => return Err(ReplayError::Stopped(e)),
             }
         }
         Ok(text)

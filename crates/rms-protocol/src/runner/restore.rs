@@ -31,8 +31,8 @@ impl Runner {
             Origin::Scenario(sc) => {
                 Simulation::new(params.clone(), sc).map(|_| ()).map_err(|e| e.to_string())
             }
-            Origin::Replay(r) => r.simulation().map(|_| ()),
-            Origin::Task(t) => t.validate(),
+            Origin::Replay(r) => r.simulation().map(|_| ()).map_err(|e| e.to_string()),
+            Origin::Task(t) => t.validate().map_err(|e| e.to_string()),
         }
         .map_err(|e| format!("origin: {e}"))?;
         if c.now.params != params {
@@ -40,7 +40,7 @@ impl Runner {
         }
         let mut sim = Simulation::from_snapshot(c.now.clone()).map_err(|e| format!("now: {e}"))?;
         sim.set_applied_events(c.applied.clone()).map_err(|e| e.to_string())?;
-        c.speed.validate()?;
+        c.speed.validate().map_err(|e| e.to_string())?;
         let running = c.running && sim.stopped().is_none();
         let mut runner =
             Self { running, speed: c.speed, ..Self::at(params, c.origin.clone(), start.snapshot(), sim) };
