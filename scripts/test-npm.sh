@@ -8,7 +8,8 @@
 # Needs what scripts/test.sh sets up and builds before it calls this: scripts/setup-web.sh
 # (the wasm32 target and the wasm-bindgen CLI of Cargo.lock's version; called again here,
 # a no-op once done), scripts/setup-browser.sh (Chromium and ChromeDriver), and
-# `cargo build --release` (target/release/rmsim, or RMSIM=path). Installs wasm-pack with
+# an `rmsim` to compare with (RMSIM=path, or target/release/rmsim from `cargo build
+# --release`; scripts/test.sh passes the one its `cargo test` built). Installs wasm-pack with
 # cargo when missing. Nothing is downloaded at build or test time: `--mode no-install`
 # makes wasm-pack fail rather than fetch a tool, the wasm-bindgen CLI on the PATH is
 # Cargo.lock's version, wasm-opt is off (crates/rms-js/Cargo.toml) and ChromeDriver is
@@ -21,7 +22,7 @@ CHROMEDRIVER=/usr/bin/chromedriver
 export RMSIM="$(realpath -m "${RMSIM:-target/release/rmsim}")"
 
 if [ ! -x "$RMSIM" ]; then
-  echo "test-npm: no rmsim at $RMSIM: build it first with cargo build --release (scripts/test.sh does)" >&2
+  echo "test-npm: no rmsim at $RMSIM: build it first with cargo build --release, or set RMSIM" >&2
   exit 1
 fi
 if [ ! -x "$CHROMEDRIVER" ] || [ ! -x /usr/bin/chromium ]; then

@@ -3,8 +3,9 @@
 //! (`controller=rms|modified`), the gains (`gains=gain1|gain2|gain3`, or four numbers
 //! `kp_link,kv_link,kp_motor,kv_motor`) and the faults (`faults=`, a JSON array of
 //! `{"at": s, "fault": {…}}` or `{"when": {…}, "fault": {…}}`, as a task file schedules
-//! them: neither `at` nor `when` is from the start). Every value is checked; an unknown or
-//! malformed one is an error naming it, and the page then says so.
+//! them: neither `at` nor `when` is from the start). Every value is checked; a malformed one
+//! is an error naming it, and the page then says so and opens nothing. A parameter the
+//! page does not know (a newer page's, a typo) is named and ignored: the rest opens.
 
 use rms_core::fault::Scheduled;
 use rms_core::{ControllerKind, GainSet, Gains};
@@ -22,6 +23,22 @@ pub struct Link {
     pub gains: Option<Gains>,
     /// Faults.
     pub faults: Vec<Scheduled>,
+    /// The parameters that are not the page's, in the order given: ignored.
+    pub unknown: Vec<String>,
+}
+
+/// The parameters a link may have.
+pub const KEYS: [&str; 5] = ["task", "scenario", "controller", "gains", "faults"];
+
+impl Link {
+    /// What the page says of the ignored parameters, if there are any.
+    pub fn unknown_note(&self) -> Option<String> {
+        let keys: Vec<String> = self.unknown.iter().map(|k| format!("`{k}`")).collect();
+        (!keys.is_empty()).then(|| {
+            let s = if keys.len() == 1 { "" } else { "s" };
+            format!("link: unknown parameter{s} {} ignored (a link has {})", keys.join(", "), KEYS.join(", "))
+        })
+    }
 }
 
 /// Parses a URL query (with or without its leading `?`).
@@ -79,7 +96,7 @@ pub fn parse(query: &str) -> Result<Link, String> {
                 check(&faults).map_err(|e| bad(&e))?;
                 link.faults = faults;
             }
-            _ => return Err(bad("unknown (task, scenario, controller, gains, faults)")),
+            other => link.unknown.push(other.to_string()),
         }
     }
     if link.task.is_some() && link.scenario.is_some() {

@@ -47,6 +47,8 @@ pub struct RunState {
     pub twin_latest: Option<Telemetry>,
     /// Why the link the page was opened with could not be followed.
     pub link_error: Option<String>,
+    /// The parameters of that link that were ignored, as the page says it.
+    pub link_note: Option<String>,
     /// The query of the latest link the user asked for.
     pub shared: Option<String>,
     /// The training task the run is, if it is one.

@@ -26,6 +26,7 @@ fn a_query_reads_back_what_it_wrote() {
                 fault: Fault::JointLocked { joint: 1 },
             },
         ],
+        unknown: Vec::new(),
     };
     let q = query(&link);
     assert_eq!(parse(&q).unwrap(), link, "{q}");
@@ -50,12 +51,37 @@ fn bad_links_name_the_key_and_value() {
             "faults=[{\"when\":{\"kind\":\"joint_above\",\"joint\":4,\"angle\":1},\"fault\":{\"kind\":\"joint_locked\",\"joint\":0}}]",
             "trigger `joint` = 4",
         ),
-        ("speed=9", "unknown"),
         ("task=berth&scenario=fig13", "not both"),
+        ("speed=9&task=nope", "no such task"),
     ] {
         let e = parse(q).unwrap_err();
         assert!(e.contains(needle), "{q}: {e}");
     }
+}
+
+#[test]
+fn an_unknown_parameter_is_named_and_the_rest_opens() {
+    let link = parse("?task=berth&speed=99&zoom=2").unwrap();
+    assert_eq!(link.task.as_deref(), Some("berth"));
+    assert_eq!(link.unknown, ["speed", "zoom"]);
+    let note = link.unknown_note().unwrap();
+    assert!(note.contains("`speed`, `zoom`") && note.contains("ignored"), "{note}");
+    assert_eq!(parse("task=berth").unwrap().unknown_note(), None);
+
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)));
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    h.state_mut().open_link("task=berth&speed=99");
+    let start = Instant::now();
+    while h.state().status().is_none_or(|s| s.scenario != "berth") {
+        h.step();
+        assert!(start.elapsed() < Duration::from_secs(20), "{}", h.state().status_json());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let status: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    assert!(status["link_note"].as_str().unwrap().contains("`speed`"), "{status}");
+    assert!(status["link_error"].is_null(), "{status}");
 }
 
 #[test]

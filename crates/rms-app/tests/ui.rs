@@ -375,3 +375,27 @@ fn help_replays_the_tour_page_by_page() {
     h.run_steps(2);
     assert!(!h.state().tour.is_open() && h.state().tour.done_changed);
 }
+
+#[test]
+fn the_notice_of_a_replaced_worker_can_be_dismissed() {
+    let app = SimApp::new(Box::new(rms_app::link::LockstepLink::new(1.0 / 60.0)));
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    h.run_steps(90);
+    h.state_mut().crash_runner(rms_app::link::Crash::Panic);
+    let start = Instant::now();
+    while h.state().state().recovered.is_none() {
+        h.step();
+        assert!(start.elapsed() < Duration::from_secs(20), "{}", h.state().status_json());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.run_steps(2);
+    h.get_by_label("Dismiss").click();
+    h.run_steps(2);
+    assert!(h.state().state().recovered.is_none(), "dismissed");
+    h.run_steps(30);
+    assert!(h.state().state().recovered.is_none(), "stays dismissed while the run goes on");
+    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    assert_eq!(v["recoveries"].as_array().map(Vec::len), Some(1), "the recovery is still reported: {v}");
+}

@@ -25,12 +25,12 @@ pub enum Invalid {
         /// The field, its value and the range.
         error: OutOfRange,
     },
-    /// A joint index that is not 0, 1 or 2.
+    /// A joint or axis index that is not 0, 1 or 2.
     #[error("{what} `{field}` = {value}: must be 0, 1 or 2")]
     Joint {
         /// What it belongs to: `fault` or `trigger`.
         what: &'static str,
-        /// The field, e.g. `joint`.
+        /// The field, e.g. `joint` or `axis`.
         field: &'static str,
         /// The index given.
         value: usize,
@@ -49,7 +49,7 @@ pub enum Invalid {
 }
 
 impl Invalid {
-    /// `error` as a fault of `what`, e.g. `Invalid::range("scenario")(e)`.
+    /// A range error of a field of `what`, e.g. `.map_err(Invalid::range("scenario"))`.
     pub fn range(what: &'static str) -> impl Fn(OutOfRange) -> Invalid {
         move |error| Invalid::Range { what, error }
     }

@@ -103,7 +103,7 @@ pub enum SweepError {
         /// What is wrong with the axis.
         error: Box<SweepError>,
     },
-    /// A scenario of the RMS controller.
+    /// A scenario not of the modified controller.
     #[error(
         "{scenario}: the sweep varies the modified controller's gains, and this scenario uses the {controller:?} controller"
     )]

@@ -170,7 +170,7 @@ pub enum TuneError {
     /// No scenario to tune on.
     #[error("tune needs at least one scenario")]
     NoScenario,
-    /// A scenario of the RMS controller.
+    /// A scenario not of the modified controller.
     #[error(
         "{scenario}: tuning is of the modified controller's gains, and it uses the {controller:?} controller"
     )]
@@ -210,7 +210,7 @@ pub enum TuneError {
     #[error(transparent)]
     Run(#[from] SimError),
     /// The optimizer's own failure (argmin's message).
-    #[error("the optimizer failed: {0}")]
+    #[error("{0}")]
     Solver(String),
 }
 

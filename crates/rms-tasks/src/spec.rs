@@ -122,7 +122,7 @@ pub enum TaskError {
     Setup(#[from] Invalid),
     /// A number outside its range.
     #[error("task {0}")]
-    Range(#[from] OutOfRange),
+    Range(OutOfRange),
     /// A setup that commands the arm: the trainee flies.
     #[error("task `setup.command.level` must be 0: the trainee flies")]
     Commanded,
@@ -143,7 +143,8 @@ pub enum TaskError {
     /// Grade thresholds not in `[0, 100]` and descending.
     #[error("task `scoring.grades`: four scores in [0, 100], descending (A, B, C, D)")]
     Grades,
-    /// The task's start cannot be made under the parameters (or a fault not scheduled).
+    /// The task's start cannot be made under the parameters, or one of its faults cannot
+    /// be scheduled (the runner's check of a task, from [`Task::start`]'s error).
     #[error(transparent)]
     Start(#[from] SimError),
 }

@@ -84,6 +84,8 @@ pub struct SimApp {
     /// Every fault sent to this run (by its link or the instructor), with its time: what a
     /// shared link carries.
     faults_sent: Vec<rms_core::fault::Scheduled>,
+    /// How many worker recoveries the readouts have been told of.
+    recoveries_seen: usize,
     /// Set when the user asked for a link to this setup: its query, for the platform layer
     /// (the page copies the URL).
     pub wants_link: Option<String>,
@@ -156,8 +158,8 @@ impl SimApp {
             None => {}
         }
         egui::Panel::top("readouts").show(ui, |ui| {
-            if crate::views::readouts::show(ui, &self.state, &mut self.link) {
-                self.state.clear_history();
+            if let Some(action) = crate::views::readouts::show(ui, &self.state) {
+                self.readout(action);
             }
             if let Some(w) = &self.whatif
                 && crate::views::readouts::whatif(ui, w)

@@ -3,6 +3,7 @@
 
 use super::SimApp;
 use crate::link::SimLink;
+use crate::views::readouts::{Notice, ReadoutAction};
 use crate::views::run::RunAction;
 use rms_protocol::Command;
 
@@ -29,6 +30,7 @@ impl SimApp {
                 return;
             }
         };
+        self.state.link_note = link.unknown_note();
         let settings = if let Some(t) = &link.task {
             self.load_task(t);
             self.state.task.as_ref().map(|t| t.setup.settings())
@@ -85,6 +87,7 @@ impl SimApp {
             controller: settings.map(|s| s.controller),
             gains: settings.map(|s| s.gains),
             faults: self.faults_sent.clone(),
+            unknown: Vec::new(),
         };
         crate::share::query(&link)
     }
@@ -139,11 +142,26 @@ impl SimApp {
         }
     }
 
+    /// Does what the user asked for in the readouts.
+    pub(super) fn readout(&mut self, action: ReadoutAction) {
+        match action {
+            ReadoutAction::Reset => {
+                self.link.send(&Command::Reset);
+                self.state.clear_history();
+            }
+            ReadoutAction::Dismiss(Notice::LinkError) => self.state.link_error = None,
+            ReadoutAction::Dismiss(Notice::LinkNote) => self.state.link_note = None,
+            ReadoutAction::Dismiss(Notice::Recovered) => self.state.recovered = None,
+        }
+    }
+
     /// Receives replies: batches into the history, exports into downloads.
     pub fn receive(&mut self) {
         self.state.receive(self.link.poll());
-        if let Some(r) = self.link.recoveries().last() {
-            self.state.recovered = Some(r.clone());
+        let recoveries = self.link.recoveries().count();
+        if recoveries > self.recoveries_seen {
+            self.recoveries_seen = recoveries;
+            self.state.recovered = self.link.recoveries().last().cloned();
         }
         self.downloads.append(&mut self.state.downloads);
         self.start_whatif();

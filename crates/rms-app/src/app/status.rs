@@ -32,6 +32,8 @@ struct AppStatus<'a> {
     link: &'a Option<String>,
     /// Why the link the page was opened with could not be opened.
     link_error: &'a Option<String>,
+    /// The parameters of that link that were not the page's, and were ignored.
+    link_note: &'a Option<String>,
     tour: bool,
     /// Where each control is, `[x, y, w, h]` in points.
     rects: &'a BTreeMap<String, [f32; 4]>,
@@ -128,6 +130,7 @@ impl SimApp {
             attempts: self.debrief.attempts.len(),
             link: &state.shared,
             link_error: &state.link_error,
+            link_note: &state.link_note,
             tour: self.tour.is_open(),
             rects: self.probes.rects(),
         };

@@ -95,7 +95,7 @@ impl PlotsView {
             plot(
                 ui,
                 "delta",
-                "gear deflection (rad), band ±Δ",
+                "gear deflection, motor side (rad), band ±Δ",
                 x0,
                 x_end,
                 plot_height,

@@ -1,24 +1,53 @@
 //! The readouts above the plots: time, speed achieved, pose, the limits active, a stopped
-//! run's reason, the latest rejected command.
+//! run's reason, the latest rejected command, and the notices (a link that could not be
+//! opened, a link's ignored parameters, a worker that was replaced), each dismissable.
 
-use crate::link::SimLink;
 use crate::state::RunState;
 use eframe::egui;
-use rms_protocol::Command;
 
-/// The readouts; returns whether the user reset a stopped run.
-pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool {
+/// A notice in the readouts that the user can dismiss.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Notice {
+    /// The link the page was opened with could not be opened.
+    LinkError,
+    /// The link's parameters that were ignored.
+    LinkNote,
+    /// The simulation worker stopped and a new one took over.
+    Recovered,
+}
+
+/// What the user asked for in the readouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReadoutAction {
+    /// Reset the stopped run.
+    Reset,
+    /// Hide a notice.
+    Dismiss(Notice),
+}
+
+/// A notice in `color` with its "Dismiss" button.
+fn notice(ui: &mut egui::Ui, color: egui::Color32, text: String, which: Notice) -> Option<ReadoutAction> {
+    ui.horizontal_wrapped(|ui| {
+        ui.colored_label(color, text);
+        ui.small_button("Dismiss").clicked().then_some(ReadoutAction::Dismiss(which))
+    })
+    .inner
+}
+
+/// The readouts; returns what the user asked for, if anything.
+pub fn show(ui: &mut egui::Ui, state: &RunState) -> Option<ReadoutAction> {
+    let mut action = None;
     if let Some(e) = &state.link_error {
-        ui.colored_label(
-            egui::Color32::LIGHT_RED,
-            format!("This link could not be opened: {e}. Showing the default run instead."),
-        );
+        let text = format!("This link could not be opened: {e}. Showing the default run instead.");
+        action = action.or(notice(ui, egui::Color32::LIGHT_RED, text, Notice::LinkError));
+    }
+    if let Some(note) = &state.link_note {
+        action = action.or(notice(ui, egui::Color32::ORANGE, note.clone(), Notice::LinkNote));
     }
     let Some(st) = &state.status else {
         ui.label("Waiting for the simulation…");
-        return false;
+        return action;
     };
-    let mut reset = false;
     ui.horizontal_wrapped(|ui| {
         ui.label(format!("t = {:.2} s", st.t));
         ui.separator();
@@ -65,8 +94,7 @@ pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool
         ui.horizontal(|ui| {
             ui.colored_label(egui::Color32::RED, reason.to_string());
             if ui.button("Reset").clicked() {
-                reset = true;
-                link.send(&Command::Reset);
+                action = Some(ReadoutAction::Reset);
             }
         });
     }
@@ -74,15 +102,13 @@ pub fn show(ui: &mut egui::Ui, state: &RunState, link: &mut dyn SimLink) -> bool
         ui.colored_label(egui::Color32::LIGHT_RED, format!("Rejected: {e}"));
     }
     if let Some(r) = &state.recovered {
-        ui.colored_label(
-            egui::Color32::ORANGE,
-            format!(
-                "The simulation worker stopped ({}). A new one took over from the checkpoint at t = {:.2} s: {} logged command(s) applied again at their samples, {} re-sent; the run goes on with the same numbers.",
-                r.reason, r.checkpoint_t, r.replayed, r.resent
-            ),
+        let text = format!(
+            "The simulation worker stopped ({}). A new one took over from the checkpoint at t = {:.2} s: {} logged command(s) applied again at their samples, {} re-sent; the run goes on with the same numbers.",
+            r.reason, r.checkpoint_t, r.replayed, r.resent
         );
+        action = action.or(notice(ui, egui::Color32::ORANGE, text, Notice::Recovered));
     }
-    reset
+    action
 }
 
 /// The what-if comparison: the change, its progress, then the measures before → after.
