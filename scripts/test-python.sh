@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Python package's checks (crates/rms-py): rustfmt and clippy -D warnings on the
-# extension, then pytest: the bindings against `rmsim`'s CSV to the bit, the error
+# extension (unless scripts/test.sh did them), then pytest: the bindings against `rmsim`'s CSV to the bit, the error
 # messages against the CLI's, and Monte Carlo and the sweep on a real local Ray instance
 # (loopback only, two CPUs).
 #
@@ -32,9 +32,13 @@ fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
     "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7"
 
-# Done by scripts/test.sh for the whole workspace already; cheap again from its cache.
-cargo fmt -p rms-py -- --check
-cargo clippy -p rms-py --all-targets -- -D warnings
+# Run alone, the extension's formatting and lints; scripts/test.sh has checked the whole
+# workspace already (RMS_LINTED=1), and `-p rms-py` alone would check its dependencies again
+# with other features (about 25 s).
+if [ "${RMS_LINTED:-}" != 1 ]; then
+    cargo fmt -p rms-py -- --check
+    cargo clippy -p rms-py --all-targets -- -D warnings
+fi
 
 # Build the wheel in place with the environment's maturin (on the PATH for pip's build
 # hook) and install it.

@@ -46,6 +46,8 @@ step "the core from Python (PyO3, Ray on loopback)"
 # The Python and npm tests compare the bindings with the CLI: the one `cargo test` built
 # (the same bits as a release build; the bindings are release builds).
 export RMSIM_BIN="$PWD/target/debug/rmsim" RMSIM="$PWD/target/debug/rmsim"
+# The workspace's formatting and clippy are checked above, rms-py's with them.
+export RMS_LINTED=1
 ./scripts/test-python.sh
 step "the core for JavaScript (wasm-pack, Node, the core's wasm tests in Chromium)"
 ./scripts/test-npm.sh

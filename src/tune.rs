@@ -33,7 +33,7 @@ pub fn tune(
             })
             .collect::<Vec<_>>()
     };
-    let tick = || progress.inc(1);
+    let tick = |_: &rms_core::tune::Step| progress.inc(1);
     let tuned = rms_core::tune::tune_with(&spec, &evaluate, &tick);
     progress.finish_and_clear();
     tuned.map_err(|e| e.to_string())

@@ -3,6 +3,7 @@
 
 pub mod app;
 pub mod arm_view;
+pub mod caution;
 pub mod history;
 pub mod link;
 pub mod probes;

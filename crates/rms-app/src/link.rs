@@ -75,7 +75,9 @@ impl SimLink for LockstepLink {
         if self.dead.is_some() {
             return;
         }
-        let replies = self.runner.serve_text(&to_json(command));
+        let progress = std::cell::RefCell::new(Vec::new());
+        let replies = self.runner.serve_text_streaming(&to_json(command), &|r| progress.borrow_mut().push(r));
+        self.replies.extend(progress.into_inner());
         self.replies.extend(replies);
     }
 
@@ -169,7 +171,11 @@ mod native {
                     if text == rms_protocol::PANIC_FOR_TEST {
                         panic!("a crash for a test");
                     }
-                    for reply in runner.serve_text(&text) {
+                    // A tuning's evaluations go out as they come, before its result.
+                    let progress = |r: rms_protocol::Reply| {
+                        let _ = replies.send(to_json(&r));
+                    };
+                    for reply in runner.serve_text_streaming(&text, &progress) {
                         if replies.send(to_json(&reply)).is_err() {
                             return;
                         }

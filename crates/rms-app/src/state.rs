@@ -55,6 +55,10 @@ pub struct RunState {
     pub task: Option<rms_tasks::Task>,
     /// The latest time the runner died and a new one took the run over.
     pub recovered: Option<crate::recovery::Recovery>,
+    /// How many attempts the latest logbook imported added.
+    pub imported: Option<usize>,
+    /// The caution-and-warning lamps of this run: lit now, and when each was.
+    pub cautions: crate::caution::CautionLog,
 }
 
 /// `fig13: Step θ Velocity with …` for a bundled scenario; the name alone otherwise.
@@ -75,6 +79,7 @@ impl RunState {
         self.params = params;
         self.history.clear();
         self.twin_history.clear();
+        self.cautions.clear();
         self.task = None;
     }
 
@@ -89,6 +94,7 @@ impl RunState {
     pub fn clear_history(&mut self) {
         self.history.clear();
         self.twin_history.clear();
+        self.cautions.clear();
     }
 
     /// Records an error for the user.
@@ -126,6 +132,15 @@ impl RunState {
                         self.twin_latest = None;
                     }
                     self.history.extend(&samples);
+                    let zones = self.task.as_ref().map_or(&[][..], |t| &t.keep_out[..]);
+                    for s in &samples {
+                        // A sample before the run restarted (a time gone back) starts afresh.
+                        if self.cautions.log.last().is_some_and(|l| s.t < l.to) {
+                            self.cautions.clear();
+                        }
+                        let lit = crate::caution::lit(s, &self.params, status.settings.payload, zones);
+                        self.cautions.observe(s.t, lit);
+                    }
                     if let Some(s) = samples.last() {
                         self.latest = Some(*s);
                     }
@@ -146,7 +161,7 @@ impl RunState {
                 // The link's own business (crate::recovery), not the run's.
                 Reply::Checkpoint { .. } | Reply::Applied { .. } => {}
                 // A pool worker's (crate::sweep), not the live run's.
-                Reply::Cells { .. } | Reply::Tuned { .. } => {}
+                Reply::Cells { .. } | Reply::TuneStep { .. } | Reply::Tuned { .. } => {}
             }
         }
     }

@@ -232,6 +232,8 @@ pub struct TuneJob {
     link: Option<Box<dyn SimLink>>,
     /// What it tunes on.
     pub spec: rms_core::tune::Spec,
+    /// Its evaluations so far, in order, as the worker sends them.
+    pub progress: Vec<rms_core::tune::Step>,
     /// What it found.
     pub result: Option<rms_core::tune::Tuned>,
     /// Why it failed, if it did.
@@ -248,7 +250,15 @@ impl TuneJob {
         spec.validate().map_err(|e| e.to_string())?;
         let mut link = spawn();
         link.send(&Command::Tune { spec: Box::new(spec.clone()) });
-        Ok(Self { link: Some(link), spec, result: None, error: None, started: now, finished: None })
+        Ok(Self {
+            link: Some(link),
+            spec,
+            progress: Vec::new(),
+            result: None,
+            error: None,
+            started: now,
+            finished: None,
+        })
     }
 
     /// Takes in the worker's answer, at wall time `now` s.
@@ -259,6 +269,7 @@ impl TuneJob {
         }
         for reply in link.poll() {
             match reply {
+                Reply::TuneStep { step } => self.progress.push(step),
                 Reply::Tuned { tuned } => self.result = Some(*tuned),
                 Reply::Error { message } => self.error = Some(message),
                 _ => {}
@@ -284,13 +295,26 @@ impl TuneJob {
         self.link = None;
     }
 
+    /// The evaluations made: the result's path once it is over, those streamed so far
+    /// while it runs.
+    pub fn path(&self) -> &[rms_core::tune::Step] {
+        self.result.as_ref().map_or(&self.progress, |t| &t.path)
+    }
+
+    /// The best evaluation so far (the first of equal costs), if any.
+    pub fn best_so_far(&self) -> Option<&rms_core::tune::Step> {
+        self.path().iter().fold(None, |best: Option<&rms_core::tune::Step>, s| match best {
+            Some(b) if b.cost <= s.cost => Some(b),
+            _ => Some(s),
+        })
+    }
+
     /// The best gains so far along the path, each where the cost improved: what the heat
-    /// map draws.
+    /// map draws, as it goes.
     pub fn best_path(&self) -> Vec<rms_core::Gains> {
-        let Some(t) = &self.result else { return Vec::new() };
         let mut best = f64::INFINITY;
-        let mut out = vec![t.start.gains];
-        for s in &t.path {
+        let mut out = vec![self.spec.start];
+        for s in self.path() {
             if s.cost < best {
                 best = s.cost;
                 out.push(s.gains);
@@ -304,10 +328,10 @@ impl TuneJob {
         TuneStatus {
             over: self.is_over(),
             seconds: self.finished.unwrap_or(now) - self.started,
-            evaluations: self.result.as_ref().map_or(0, |t| t.path.len()),
+            evaluations: self.path().len(),
             start_cost: self.result.as_ref().map(|t| t.start.cost),
-            best_cost: self.result.as_ref().map(|t| t.best.cost),
-            best: self.result.as_ref().map(|t| t.best.gains),
+            best_cost: self.result.as_ref().map(|t| t.best.cost).or(self.best_so_far().map(|s| s.cost)),
+            best: self.result.as_ref().map(|t| t.best.gains).or(self.best_so_far().map(|s| s.gains)),
             error: self.error.clone(),
         }
     }
@@ -347,11 +371,11 @@ pub struct TuneStatus {
     pub seconds: f64,
     /// Cost evaluations made.
     pub evaluations: usize,
-    /// The cost at the start.
+    /// The cost at the start (once it is over).
     pub start_cost: Option<f64>,
-    /// The best cost found.
+    /// The best cost found, so far while it runs.
     pub best_cost: Option<f64>,
-    /// The best gains found.
+    /// The best gains found, so far while it runs.
     pub best: Option<rms_core::Gains>,
     /// Why it failed, if it did.
     pub error: Option<String>,

@@ -2,7 +2,8 @@
 //! polls the gamepad, saves downloads, reports failures on the page, and exposes a
 //! read-only status for tests and scripts (`window.rmsStatus()`, JSON text), and a test
 //! hook that kills the worker (`window.rmsCrashWorker("terminate" | "panic")`) to show
-//! that the run survives it.
+//! that the run survives it, and one that panics the page itself (`window.rmsCrashPage()`)
+//! to show the crash banner.
 
 use crate::SimApp;
 use crate::link::{Crash, WorkerLink};
@@ -18,6 +19,8 @@ thread_local! {
     static UPLOADS: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
     /// A crash of the worker asked for by `rmsCrashWorker`, waiting for the app.
     static CRASH: RefCell<Option<Crash>> = const { RefCell::new(None) };
+    /// A panic of the page's own frame asked for by `rmsCrashPage`.
+    static PAGE_CRASH: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 /// Opens the page's hidden file input; the chosen file's text lands in `UPLOADS`.
@@ -49,13 +52,13 @@ fn pick_replay_file() {
     input.click();
 }
 
-/// Shows `message` in the page's error box, with a restart button.
+/// Shows `message` in the page's error box, with a restart and a dismiss button.
 fn show_error(message: &str) {
     web_sys::console::error_1(&message.into());
     let Some(doc) = web_sys::window().and_then(|w| w.document()) else { return };
     if let Some(el) = doc.get_element_by_id("error") {
         el.set_inner_html(&format!(
-            "<p>{}</p><button onclick=\"location.reload()\">Restart</button>",
+            "<p>{}</p><button onclick=\"location.reload()\">Restart</button> <button onclick=\"this.parentElement.style.display='none'\">Dismiss</button>",
             message.replace('&', "&amp;").replace('<', "&lt;")
         ));
         let _ = el.set_attribute("style", "display:block");
@@ -102,6 +105,8 @@ fn download(name: &str, text: &str) {
 
 /// Where the best attempt per task is kept in the browser's local storage.
 const BEST_KEY: &str = "rms-training-best";
+/// Where every attempt (the trainee's logbook) is kept in the browser's local storage.
+const LOGBOOK_KEY: &str = "rms-training-logbook";
 /// Set in the browser's local storage once the tour was seen.
 const TOUR_KEY: &str = "rms-tour-done";
 
@@ -136,8 +141,11 @@ impl eframe::App for WebApp {
         if let Some(how) = CRASH.with(|c| c.borrow_mut().take()) {
             self.app.crash_runner(how);
         }
+        if PAGE_CRASH.with(|c| c.take()) {
+            panic!("a crash of the page for a test");
+        }
         for text in UPLOADS.with(|u| std::mem::take(&mut *u.borrow_mut())) {
-            self.app.load_replay(&text);
+            self.app.load_file(&text);
         }
         self.app.show(ui);
         if std::mem::take(&mut self.app.wants_upload) {
@@ -160,6 +168,11 @@ impl eframe::App for WebApp {
         {
             let _ = storage.set_item(BEST_KEY, &rms_protocol::to_json(&debrief.best));
         }
+        if std::mem::take(&mut debrief.logbook_changed)
+            && let Some(storage) = local_storage()
+        {
+            let _ = storage.set_item(LOGBOOK_KEY, &rms_protocol::to_json(&debrief.logbook));
+        }
         let json = self.app.status_json();
         STATUS.with(|s| *s.borrow_mut() = json);
     }
@@ -181,6 +194,12 @@ pub fn start() {
     });
     let _ = js_sys::Reflect::set(&window, &"rmsCrashWorker".into(), crash.as_ref());
     crash.forget();
+    let crash_page = Closure::<dyn Fn() -> String>::new(|| {
+        PAGE_CRASH.with(|c| c.set(true));
+        "ok".to_string()
+    });
+    let _ = js_sys::Reflect::set(&window, &"rmsCrashPage".into(), crash_page.as_ref());
+    crash_page.forget();
     let Some(canvas) = window
         .document()
         .and_then(|d| d.get_element_by_id("sim"))
@@ -213,6 +232,13 @@ pub fn start() {
                         && let Some(best) = crate::views::debrief::read_best(&text)
                     {
                         app.debrief().best = best;
+                    }
+                    // The trainee's logbook: every attempt, across sessions.
+                    if let Some(Some(Ok(book))) = local_storage()
+                        .and_then(|s| s.get_item(LOGBOOK_KEY).ok().flatten())
+                        .map(|text| crate::views::logbook::Logbook::read(&text))
+                    {
+                        app.debrief().logbook = book;
                     }
                     // The first visit: the tour.
                     if local_storage().is_none_or(|s| s.get_item(TOUR_KEY).ok().flatten().is_none()) {

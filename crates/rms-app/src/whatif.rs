@@ -112,6 +112,8 @@ pub struct WhatIf {
     pub end: f64,
     /// Both have reached the end (or stopped).
     pub done: bool,
+    /// The commanded axis is linear (x, y: m) rather than angular (θ, a joint: rad).
+    linear: bool,
 }
 
 /// One row of the measures table: name, unit, before, after.
@@ -133,6 +135,8 @@ impl WhatIf {
             change,
             end,
             done: false,
+            linear: scenario
+                .is_some_and(|sc| matches!(sc.command.axis, rms_core::Axis::X | rms_core::Axis::Y)),
         })
     }
 
@@ -158,7 +162,7 @@ impl WhatIf {
     /// The measures before and after (once done).
     pub fn rows(&self) -> Vec<Row> {
         match (&self.before.measurer, &self.after.measurer) {
-            (Some(a), Some(b)) => measure_rows(&a.clone().finish(), &b.clone().finish()),
+            (Some(a), Some(b)) => measure_rows(&a.clone().finish(), &b.clone().finish(), self.linear),
             _ => {
                 let (a, b) = (self.before.deviation, self.after.deviation);
                 let mut rows = Vec::new();
@@ -178,15 +182,18 @@ impl WhatIf {
     }
 }
 
-fn measure_rows(a: &Measures, b: &Measures) -> Vec<Row> {
+/// The report's measures of a scenario's two re-runs, in the commanded axis's units (m and
+/// m/s for x and y, rad and rad/s for θ and the joints).
+fn measure_rows(a: &Measures, b: &Measures, linear: bool) -> Vec<Row> {
     let settle = |m: &Measures| m.settling_time.unwrap_or(f64::INFINITY);
+    let (unit, rate) = if linear { ("m", "m/s") } else { ("rad", "rad/s") };
     vec![
-        ("peak uncommanded".into(), "rad or m", a.peak_uncommanded, b.peak_uncommanded),
-        ("final uncommanded".into(), "rad or m", a.final_uncommanded, b.final_uncommanded),
-        ("peak uncommanded rate".into(), "rad/s or m/s", a.peak_uncommanded_rate, b.peak_uncommanded_rate),
+        ("peak uncommanded".into(), unit, a.peak_uncommanded, b.peak_uncommanded),
+        ("final uncommanded".into(), unit, a.final_uncommanded, b.final_uncommanded),
+        ("peak uncommanded rate".into(), rate, a.peak_uncommanded_rate, b.peak_uncommanded_rate),
         ("overshoot".into(), "", a.overshoot, b.overshoot),
         ("settling time".into(), "s", settle(a), settle(b)),
-        ("final position error".into(), "rad or m", a.final_position_error, b.final_position_error),
+        ("final position error".into(), unit, a.final_position_error, b.final_position_error),
         ("peak torque demand".into(), "N m", a.peak_torque_demand, b.peak_torque_demand),
         ("time at torque limit".into(), "s", a.time_at_torque_limit, b.time_at_torque_limit),
     ]

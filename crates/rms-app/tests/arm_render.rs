@@ -243,17 +243,29 @@ fn the_ghost_shows_the_commanded_configuration_apart_from_the_actual() {
 }
 
 #[test]
-fn a_compared_second_arm_is_drawn_in_its_own_colour_under_the_first() {
+fn a_compared_second_arm_is_drawn_in_its_own_colour_its_centre_lines_over_the_first() {
     let params = Params::default();
     let a = sample(common53(), common53(), [0.0; 3], [false; 3]);
     // B: the elbow bent 0.15 rad more, so that its links lie apart from A's.
     let q = common53();
     let b = sample([q[0], q[1] + 0.15, q[2]], q, [0.0; 3], [false; 3]);
     let (pic, pose) = Picture::render_with("compared", &a, Some(&b), false, wgpu::TextureFormat::Rgba8Unorm);
-    check_links(&pic, &pose);
     let twin = Pose::new(&params, b.ql);
     let (j2, j3) = (twin.joints[2], twin.joints[3]);
     pic.assert_is("B's link 3 middle", [0.5 * (j2[0] + j3[0]), 0.5 * (j2[1] + j3[1])], scene::TWIN);
+    // A's link 3, apart from B's, is A's; link 1, where the two coincide, has B's centre
+    // line over A's body, A's colour beside it: both arms show.
+    let (a2, a3) = (pose.joints[2], pose.joints[3]);
+    pic.assert_is("A's link 3 middle", [0.5 * (a2[0] + a3[0]), 0.5 * (a2[1] + a3[1])], scene::LINK);
+    let (a0, a1) = (pose.joints[0], pose.joints[1]);
+    let mid = [0.5 * (a0[0] + a1[0]), 0.5 * (a0[1] + a1[1])];
+    pic.assert_is("link 1 middle: B's centre line over A", mid, scene::TWIN);
+    let half = LINK_HALF_WIDTH[0].max(pic.px(f64::from(scene::MIN_LINK_PX)));
+    pic.assert_is(
+        "link 1 inside its edge: A's",
+        add(mid, unit_normal(a0, a1), half - pic.px(2.5)),
+        scene::LINK,
+    );
 }
 
 fn common53() -> [f64; 3] {

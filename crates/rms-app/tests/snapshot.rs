@@ -59,3 +59,54 @@ fn a_limited_view_shows_only_a_window_that_follows_the_end_effector() {
         "the window follows the end effector: {ee:?} {centre:?}"
     );
 }
+
+/// θ̇ as the page draws it: egui alone lays the combining dot out as a glyph of its own
+/// beside the θ; the app's text widgets draw it over the θ. Rendered on wgpu, "θ̇" and a
+/// plain "θ" side by side: above the plain θ's top nothing is lit, and above the other's a
+/// dot is, whole, within the θ's width.
+#[test]
+fn the_dot_of_theta_dot_is_drawn_over_the_theta() {
+    use eframe::egui;
+    let render_state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let mut h = Harness::builder()
+        .with_size([240.0, 100.0])
+        .with_pixels_per_point(1.0)
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(render_state))
+        .build_ui_state(
+            |ui, rects: &mut Vec<egui::Rect>| {
+                rms_app::app::install_fonts(ui.ctx());
+                ui.style_mut().text_styles.insert(egui::TextStyle::Body, egui::FontId::proportional(48.0));
+                rects.clear();
+                ui.horizontal(|ui| {
+                    rects.push(rms_app::views::text::label(ui, "θ̇").rect);
+                    ui.add_space(40.0);
+                    rects.push(rms_app::views::text::label(ui, "θ").rect);
+                });
+            },
+            Vec::new(),
+        );
+    h.run_steps(3);
+    let image = h.render().expect("rendered");
+    let rects = h.state().clone();
+    assert_eq!(rects.len(), 2);
+    assert!((rects[0].width() - rects[1].width()).abs() < 0.5, "θ̇ is as wide as θ: {rects:?}");
+    let lit =
+        |r: egui::Rect, x: u32, y: u32| image.get_pixel(r.min.x as u32 + x, r.min.y as u32 + y).0[1] > 128;
+    let (w, h) = (rects[1].width() as u32, rects[1].height() as u32);
+    // The plain θ's lit rows and columns.
+    let theta: Vec<(u32, u32)> =
+        (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| lit(rects[1], x, y)).collect();
+    let top = theta.iter().map(|p| p.1).min().expect("θ drawn");
+    let (left, right) = (theta.iter().map(|p| p.0).min().unwrap(), theta.iter().map(|p| p.0).max().unwrap());
+    // What "θ̇" lights above that top (a row apart: the two θs' edges are smoothed apart).
+    let dot: Vec<(u32, u32)> = (0..top.saturating_sub(1))
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| lit(rects[0], x, y))
+        .collect();
+    assert!(dot.len() >= 6, "a dot above the θ's top row {top}: {} px", dot.len());
+    assert!(dot.iter().all(|p| p.0 >= left && p.0 <= right), "over the θ, columns {left}–{right}: {dot:?}");
+    assert!(dot.iter().all(|p| p.1 > 0), "the dot whole, not cut by the row's top: {dot:?}");
+}

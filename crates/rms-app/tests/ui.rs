@@ -253,6 +253,7 @@ fn tuning_in_the_page_finds_the_cores_gains_and_loads_them() {
         "the worker's result is the core's, bit for bit"
     );
     assert!(found.best.cost <= found.start.cost && found.path.len() > 5);
+    assert_eq!(t.progress, found.path, "every evaluation was streamed before the result, in order");
     assert!(t.best_path().len() >= 2, "the map draws the best so far");
     assert!(h.state().status_json().contains("\"tune\":{\"over\":true"));
     h.run_steps(2);
@@ -286,8 +287,8 @@ fn comparing_with_the_rms_controller_runs_both_side_by_side_on_the_same_input() 
     assert_eq!(*alone.telemetry(), b);
     assert!(h.state().state().twin_history.len() > 10 && h.state().history_len() > 10);
     assert!(h.state().status_json().contains("\"twin_telemetry\":{"));
-    // The plots' legends name the second run's lines.
-    assert!(!h.query_all_by_label_contains("actual (B)").collect::<Vec<_>>().is_empty());
+    // The plots' key names the second run's line style.
+    assert!(h.query_by_label_contains("dotted: B (compared)").is_some());
 }
 
 #[test]
@@ -330,6 +331,11 @@ fn a_task_from_the_menu_flown_with_the_keys_passes_and_opens_its_debrief() {
     let tracks: Vec<u64> =
         v["task"]["tracks"].as_array().unwrap().iter().map(|n| n.as_u64().unwrap()).collect();
     assert!(tracks.iter().all(|&n| n > 10), "{tracks:?}");
+    // The score page lists every deduction; the tracks page says the replay scores the same.
+    assert!(h.query_by_label("Deductions from 100 points").is_some());
+    assert!(h.query_by_label_contains("Maneuvers/Task Performance").is_some(), "the categories");
+    h.get_by_label("Tracks").click();
+    h.run_steps(3);
     assert!(h.query_by_label_contains("scores the same").is_some());
     let best = h.state_mut().debrief().best.get("fast").cloned().unwrap();
     assert!(best.flight.is_some() && best.sheet == sheet, "the best keeps its flight");
@@ -398,4 +404,27 @@ fn the_notice_of_a_replaced_worker_can_be_dismissed() {
     assert!(h.state().state().recovered.is_none(), "stays dismissed while the run goes on");
     let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
     assert_eq!(v["recoveries"].as_array().map(Vec::len), Some(1), "the recovery is still reported: {v}");
+}
+
+#[test]
+fn a_logbook_file_is_imported_once_and_a_malformed_one_is_refused() {
+    use rms_app::views::logbook::{Logbook, Logged};
+    let mut app = SimApp::new(Box::new(rms_app::link::LockstepLink::new(1.0 / 60.0)));
+    let sheet = rms_protocol::reference("fast").unwrap().sheet;
+    let mut book = Logbook::default();
+    book.attempts.push(Logged { task: "fast".into(), sheet, marks: Some([rms_tasks::Mark::Check; 3]) });
+    let text = rms_protocol::to_json(&book);
+    app.load_file(&text);
+    assert_eq!(app.debrief().logbook.attempts.len(), 1);
+    assert!(app.debrief().logbook_changed, "to be saved by the platform layer");
+    app.load_file(&text);
+    assert_eq!(app.debrief().logbook.attempts.len(), 1, "the same attempt is not doubled");
+    assert!(app.status_json().contains("\"imported\":0"));
+    app.load_file("{\"format\":\"rms-logbook-1\",\"attempts\":[{\"task\":3}]}");
+    assert!(
+        app.errors().last().is_some_and(|e| e.contains("logbook file is malformed")),
+        "{:?}",
+        app.errors()
+    );
+    assert_eq!(app.debrief().logbook.attempts.len(), 1, "a bad file changes nothing");
 }

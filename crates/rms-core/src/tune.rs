@@ -100,7 +100,7 @@ struct Problem<'a> {
     /// Per scenario: the starting gains' measures.
     reference: Vec<Measures>,
     evaluate: Evaluate<'a>,
-    progress: &'a dyn Fn(),
+    progress: Progress<'a>,
     path: RefCell<Vec<Step>>,
 }
 
@@ -132,8 +132,9 @@ impl CostFunction for Problem<'_> {
     fn cost(&self, p: &Self::Param) -> Result<Self::Output, Error> {
         let gains = gains_of(p);
         let cost = self.cost_of(gains)?;
-        self.path.borrow_mut().push(Step { gains, cost });
-        (self.progress)();
+        let step = Step { gains, cost };
+        (self.progress)(&step);
+        self.path.borrow_mut().push(step);
         Ok(cost)
     }
 }
@@ -224,10 +225,14 @@ impl TuneError {
     }
 }
 
+/// Called with each evaluation of the optimizer as it is made: its initial simplex's 5,
+/// then at most 4 per iteration (the start's own runs are not counted). The steps come in
+/// the order of [`Tuned::path`], and are the same bits.
+pub type Progress<'a> = &'a dyn Fn(&Step);
+
 /// Tunes as `spec` asks, running the scenarios with `evaluate` and calling `progress` after
-/// every evaluation of the optimizer (its initial simplex's 5, then at most 4 per
-/// iteration; the start's own runs are not counted).
-pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Result<Tuned, TuneError> {
+/// every evaluation of the optimizer.
+pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: Progress<'_>) -> Result<Tuned, TuneError> {
     spec.validate()?;
     let start = spec.start;
     let mut reference = Vec::new();
@@ -287,5 +292,5 @@ pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: &dyn Fn()) -> Re
 
 /// Tunes as `spec` asks, the scenarios run one after another.
 pub fn tune(spec: &Spec) -> Result<Tuned, TuneError> {
-    tune_with(spec, &|scs, g| sequential(&spec.params, scs, g), &|| {})
+    tune_with(spec, &|scs, g| sequential(&spec.params, scs, g), &|_| {})
 }

@@ -232,6 +232,13 @@ pub enum Reply {
         /// `(index, result)` per cell.
         cells: Vec<(u32, Cell)>,
     },
+    /// One evaluation of a [`Command::Tune`] under way, sent as it is made by a runner
+    /// served with a progress sink ([`crate::Runner::serve_text_streaming`]); the steps
+    /// come in the order of the final [`rms_core::tune::Tuned::path`].
+    TuneStep {
+        /// The gains tried and their cost.
+        step: rms_core::tune::Step,
+    },
     /// What a [`Command::Tune`] found.
     Tuned {
         /// The result, with the path of every evaluation.

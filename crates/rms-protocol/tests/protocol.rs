@@ -631,3 +631,63 @@ fn a_replays_scenario_commands_give_way_to_the_operator_as_the_live_runs_do() {
     assert_eq!(fly(true), push(), "the operator's command holds past 10 s");
     assert_eq!(fly(false).rates, [0.0; 3], "the step ends at 10 s");
 }
+
+#[test]
+fn comparing_keeps_the_runs_edited_gains_and_the_recording_has_them() {
+    use rms_protocol::ControllerChoice;
+    let mut r = runner();
+    let mut settings = *r.simulation().settings();
+    settings.gains.kp_link = 8.0;
+    assert!(r.handle(Command::Settings { settings }).is_empty());
+    r.handle(Command::Step { samples: 50 });
+    let with = ControllerChoice { controller: rms_core::ControllerKind::Rms, gains: GainSet::Gain2.gains() };
+    assert!(r.handle(Command::Compare { with: Some(with) }).is_empty());
+    assert_eq!(r.simulation().state().sample, 0, "restarted");
+    r.handle(Command::Step { samples: 200 });
+    let Reply::Batch { status, .. } = r.batch() else { panic!() };
+    assert_eq!(status.settings.gains.kp_link, 8.0, "A keeps K_pℓ = 8, not the scenario's");
+    // The change is logged at the start: the run's recording replays it.
+    let recording = match r.handle(Command::Recording).as_slice() {
+        [Reply::Recording { replay }] => replay.clone(),
+        other => panic!("{other:?}"),
+    };
+    assert!(
+        recording.events.iter().any(|e| e.at == 0.0
+            && matches!(e.action, rms_core::Action::Settings { settings } if settings.gains.kp_link == 8.0)),
+        "{:?}",
+        recording.events
+    );
+    assert_eq!(status.twin.expect("B").settings.controller, rms_core::ControllerKind::Rms);
+}
+
+#[test]
+fn a_tuning_streams_each_evaluation_before_its_result() {
+    let spec = rms_core::tune::Spec {
+        params: Params::default(),
+        scenarios: vec![scenario("fig13").unwrap()],
+        start: rms_core::GainSet::Gain2.gains(),
+        max_limit_time: 0.5,
+        iterations: 2,
+        seed: 1,
+    };
+    let mut r = runner();
+    let streamed = std::cell::RefCell::new(Vec::new());
+    let text = to_json(&Command::Tune { spec: Box::new(spec.clone()) });
+    let replies = r.serve_text_streaming(&text, &|reply| streamed.borrow_mut().push(reply));
+    let [Reply::Tuned { tuned }, Reply::Applied { accepted: true, .. }] = replies.as_slice() else {
+        panic!("{replies:?}")
+    };
+    assert_eq!(**tuned, rms_core::tune::tune(&spec).unwrap(), "the same bits as the core's tuner");
+    let steps: Vec<_> = streamed
+        .into_inner()
+        .into_iter()
+        .map(|reply| match reply {
+            Reply::TuneStep { step } => step,
+            other => panic!("only steps stream: {other:?}"),
+        })
+        .collect();
+    assert!(steps.len() >= 5, "the initial simplex at least: {}", steps.len());
+    assert_eq!(steps, tuned.path, "every evaluation, in order, before the result");
+    let one = Reply::TuneStep { step: steps[0].clone() };
+    assert_eq!(parse_reply(&to_json(&one)).unwrap(), one, "a step goes through JSON and back");
+}

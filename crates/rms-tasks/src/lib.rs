@@ -6,18 +6,22 @@
 //!
 //! - [`spec`]: the task file ([`Task`], [`Goal`], [`Scoring`]);
 //! - [`sheet`]: where a flight stands and its score sheet ([`State`], [`Sheet`]);
+//! - [`grading`]: the score's deductions, the instructors' three categories marked against
+//!   the reference flight, and the evaluation over attempts ([`deductions`], [`categories`]);
 //! - [`monitor`]: the [`Monitor`] that scores a run sample by sample;
 //! - [`flight`]: one sample of a flight ([`step_flight`]) and a flight flown again
 //!   ([`trace_flight`], [`Tracer`]);
 //! - [`pilot`]: the reference pilot ([`pilot()`]).
 
 pub mod flight;
+pub mod grading;
 pub mod monitor;
 pub mod pilot;
 pub mod sheet;
 pub mod spec;
 
 pub use flight::{Sampled, Traced, Tracer, score_flight, step_flight, trace_flight};
+pub use grading::{Category, Deduction, Mark, Marked, categories, deductions, evaluation};
 pub use monitor::Monitor;
 pub use pilot::pilot;
 pub use rms_core::zone::Zone;

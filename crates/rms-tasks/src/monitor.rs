@@ -254,24 +254,8 @@ impl Monitor {
     }
 
     fn score(&mut self) {
-        let sc = &self.task.scoring;
-        let w = sc.weights;
-        let sh = &self.sheet;
-        let ratio = if sh.straight_m > 1e-6 { sh.path_m / sh.straight_m } else { 1.0 };
-        let penalty = w.time * (sh.elapsed_s - sc.par_time).max(0.0)
-            + w.path * (ratio - 1.0).max(0.0)
-            + w.uncommanded * sh.peak_uncommanded_m
-            + w.torque_limit * sh.torque_limit_s
-            + w.rate_limit * sh.rate_limit_s
-            + w.inputs * f64::from(sh.inputs.saturating_sub(sc.par_inputs))
-            + w.final_error * if sh.final_error.is_finite() { sh.final_error.min(100.0) } else { 100.0 };
-        let score = (100.0 - penalty).clamp(0.0, 100.0);
-        let grade = if !matches!(sh.state, State::Passed | State::Flying) {
-            "F"
-        } else {
-            ["A", "B", "C", "D"].iter().zip(sc.grades).find(|(_, g)| score >= *g).map_or("F", |(l, _)| *l)
-        };
+        let score = crate::grading::score(&self.task, &self.sheet);
+        self.sheet.grade = crate::grading::grade(&self.task, &self.sheet.state, score).to_string();
         self.sheet.score = score;
-        self.sheet.grade = grade.to_string();
     }
 }

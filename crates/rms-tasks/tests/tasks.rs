@@ -35,6 +35,13 @@ fn the_reference_pilot_passes_every_task_and_the_recorded_flight_scores_the_same
         assert!(sheet.score > 0.0 && sheet.grade != "F", "{name}: {sheet:?}");
         let again = score_flight(&t, &params, t.start(&params).unwrap(), &events).unwrap();
         assert_eq!(again, sheet, "{name}: scored from its events as it was flown");
+        // The debrief's deductions are what the score is made of, to the bit.
+        let lost: f64 = rms_tasks::deductions(&t, &sheet).iter().map(|d| d.points).sum();
+        assert_eq!((100.0 - lost).clamp(0.0, 100.0).to_bits(), sheet.score.to_bits(), "{name}");
+        // The reference flight is at itself in every category.
+        for m in rms_tasks::categories(&sheet, &sheet) {
+            assert_eq!(m.mark, rms_tasks::Mark::Check, "{name}: {m:?}");
+        }
     }
 }
 

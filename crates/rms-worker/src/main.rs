@@ -54,7 +54,8 @@ mod worker {
                         }
                         return;
                     }
-                    Some(text) => runner.borrow_mut().serve_text(&text),
+                    // A tuning's evaluations are posted as they come, before its result.
+                    Some(text) => runner.borrow_mut().serve_text_streaming(&text, &|r| post(to_json(&r))),
                     None => {
                         vec![rms_protocol::Reply::Error { message: "a command must be JSON text".into() }]
                     }

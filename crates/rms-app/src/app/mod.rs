@@ -63,8 +63,8 @@ pub struct SimApp {
     pub gamepad: Option<[f64; 3]>,
     /// Files the user asked for, to be saved by the platform layer.
     pub downloads: Vec<Download>,
-    /// Set when the user asks to load a replay file; the platform layer opens a picker
-    /// and hands the text to [`SimApp::load_replay`].
+    /// Set when the user asks to load a replay or a logbook file; the platform layer opens
+    /// a picker and hands the text to [`SimApp::load_file`].
     pub wants_upload: bool,
     fonts_installed: bool,
     /// Which panel the centre shows.
@@ -98,6 +98,8 @@ pub enum Tab {
     Plots,
     /// The gain sweep's heat map.
     Sweep,
+    /// The instructor's panel, over the live plots.
+    Instructor,
 }
 
 /// Time between frames while the simulation runs as fast as possible: the platform
@@ -133,31 +135,29 @@ impl SimApp {
         let mut actions = Vec::new();
         let mut change = None;
         let mut instructed = None;
-        egui::Panel::left("controls").resizable(false).default_size(300.0).show(ui, |ui| {
+        let strip = egui::Panel::top("caution")
+            .show(ui, |ui| crate::views::brief::caution_strip(ui, &self.state, &mut self.probes));
+        self.probes.mark("panel_caution", &strip.response);
+        let left = egui::Panel::left("controls").resizable(false).default_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 actions = self.run.show(ui, &self.state, &mut self.link, &mut self.probes);
                 ui.separator();
-                self.hand.show(ui, keys, self.gamepad, self.state.status.as_ref(), &mut self.link);
+                self.hand.show(ui, keys, self.gamepad, &self.state, &mut self.link);
                 ui.separator();
                 change =
                     self.controller.show(ui, self.state.status.as_ref(), &mut self.link, &mut self.probes);
-                ui.separator();
-                instructed = self.instructor.show(ui, self.state.status.as_ref(), &mut self.probes);
             });
         });
+        self.probes.mark("panel_controls", &left.response);
         self.act(actions);
+        if std::mem::take(&mut self.controller.compared) {
+            // The run restarts beside B: a what-if of the run before no longer holds.
+            self.forget_whatif();
+        }
         if let Some(change) = change {
             self.what_if(change);
         }
-        match instructed {
-            Some(InstructorAction::Schedule(f)) => self.send_fault(f),
-            Some(InstructorAction::Clear) => {
-                self.link.send(&Command::Fault { fault: None, at: None });
-                self.faults_sent.clear();
-            }
-            None => {}
-        }
-        egui::Panel::top("readouts").show(ui, |ui| {
+        let top = egui::Panel::top("readouts").show(ui, |ui| {
             if let Some(action) = crate::views::readouts::show(ui, &self.state) {
                 self.readout(action);
             }
@@ -166,25 +166,34 @@ impl SimApp {
             {
                 self.whatif = None;
             }
-            Debrief::heads_up(ui, &self.state);
         });
-        egui::Panel::right("arm").resizable(false).default_size(380.0).show(ui, |ui| {
+        self.probes.mark("readouts", &top.response);
+        // The arm view takes the room there is: a third of the width on a wide screen.
+        let width = (0.3 * ui.available_width()).clamp(360.0, 640.0);
+        let right = egui::Panel::right("arm").resizable(false).exact_size(width).show(ui, |ui| {
+            crate::views::brief::task_brief(ui, &self.state, &mut self.probes);
             self.state.history.prepare();
             self.arm_view(ui)
         });
+        self.probes.mark("panel_arm", &right.response);
         let mut sweep_action = None;
-        egui::CentralPanel::default().show(ui, |ui| {
+        let central = egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
-                for (tab, label, probe) in
-                    [(Tab::Plots, "Plots", "tab_plots"), (Tab::Sweep, "Gain sweep", "tab_sweep")]
-                {
+                for (tab, label, probe) in [
+                    (Tab::Plots, "Plots", "tab_plots"),
+                    (Tab::Sweep, "Gain sweep", "tab_sweep"),
+                    (Tab::Instructor, "Instructor: faults", "instructor"),
+                ] {
                     let r = ui.selectable_value(&mut self.tab, tab, label);
                     self.probes.mark(probe, &r);
                 }
             });
             ui.separator();
+            if self.tab == Tab::Instructor {
+                instructed = self.instructor.show(ui, self.state.status.as_ref(), &mut self.probes);
+            }
             match self.tab {
-                Tab::Plots => {
+                Tab::Plots | Tab::Instructor => {
                     self.state.history.prepare();
                     self.state.twin_history.prepare();
                     if let Some(w) = &mut self.whatif {
@@ -192,7 +201,7 @@ impl SimApp {
                         w.after.history.prepare();
                     }
                     let ghosts = self.whatif.as_ref().map(|w| (&w.before.history, &w.after.history));
-                    self.plots.show(ui, &self.state, ghosts)
+                    self.plots.show(ui, &self.state, ghosts, &mut self.probes)
                 }
                 Tab::Sweep => {
                     sweep_action = self.sweep_view.show(
@@ -206,6 +215,15 @@ impl SimApp {
                 }
             }
         });
+        self.probes.mark("panel_tabs", &central.response);
+        match instructed {
+            Some(InstructorAction::Schedule(f)) => self.send_fault(f),
+            Some(InstructorAction::Clear) => {
+                self.link.send(&Command::Fault { fault: None, at: None });
+                self.faults_sent.clear();
+            }
+            None => {}
+        }
         if let Some(a) = sweep_action {
             self.sweep_action(a);
         }
@@ -217,8 +235,10 @@ impl SimApp {
         self.tour.show(ui.ctx(), &mut self.probes);
         let (action, download) = self.debrief.show(ui.ctx(), &self.state, &mut self.probes);
         self.downloads.extend(download);
-        if let Some(DebriefAction::FlyAgain(name)) = action {
-            self.load_task(&name);
+        match action {
+            Some(DebriefAction::FlyAgain(name)) => self.load_task(&name),
+            Some(DebriefAction::Import) => self.wants_upload = true,
+            None => {}
         }
         if self.whatif.as_ref().is_some_and(|w| !w.done) {
             ui.ctx().request_repaint();

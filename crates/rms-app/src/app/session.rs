@@ -121,6 +121,19 @@ impl SimApp {
         self.link.send(&Command::Run);
     }
 
+    /// Opens a file the user picked: a trainee's logbook is imported (its new attempts
+    /// added), anything else is read as a replay ([`SimApp::load_replay`]).
+    pub fn load_file(&mut self, text: &str) {
+        match crate::views::logbook::Logbook::read(text) {
+            Some(Ok(book)) => {
+                let n = self.debrief.import(book);
+                self.state.imported = Some(n);
+            }
+            Some(Err(e)) => self.state.error(e),
+            None => self.load_replay(text),
+        }
+    }
+
     /// Loads a replay file's text and runs it from its start; a bad file is reported and
     /// changes nothing.
     pub fn load_replay(&mut self, text: &str) {

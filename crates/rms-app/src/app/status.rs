@@ -35,6 +35,10 @@ struct AppStatus<'a> {
     /// The parameters of that link that were not the page's, and were ignored.
     link_note: &'a Option<String>,
     tour: bool,
+    /// The caution-and-warning lamps lit.
+    caution: Vec<&'static str>,
+    /// How many attempts the latest logbook import added.
+    imported: Option<usize>,
     /// Where each control is, `[x, y, w, h]` in points.
     rects: &'a BTreeMap<String, [f32; 4]>,
 }
@@ -68,7 +72,18 @@ struct TaskStatus<'a> {
     reason: Option<&'a str>,
     elapsed_s: f64,
     score: f64,
-    grade: &'a str,
+    /// None while the flight is flying: the grade comes with the debrief.
+    grade: Option<&'a str>,
+    /// While flying: `on track` or `at risk`.
+    outlook: Option<&'static str>,
+    /// Points lost per measure so far.
+    deductions: Vec<(&'static str, f64)>,
+    /// The latest attempt's three categories and marks, once the reference was flown.
+    categories: Option<Vec<(&'static str, rms_tasks::Mark)>>,
+    /// The 1 to 5 evaluation per category over the task's attempts.
+    evaluations: [Option<u8>; 3],
+    /// Attempts at this task in the logbook (all sessions).
+    logbook: usize,
     debrief: bool,
     /// The recording flown again: its score and track points, or why it could not be.
     replayed: Option<Replayed>,
@@ -100,7 +115,23 @@ impl SimApp {
             },
             elapsed_s: s.elapsed_s,
             score: s.score,
-            grade: &s.grade,
+            grade: (s.state != rms_tasks::State::Flying).then_some(s.grade.as_str()),
+            outlook: state
+                .task
+                .as_ref()
+                .filter(|_| s.state == rms_tasks::State::Flying)
+                .map(|t| rms_tasks::grading::outlook(t, s)),
+            deductions: state
+                .task
+                .as_ref()
+                .map(|t| rms_tasks::deductions(t, s).iter().map(|d| (d.measure, d.points)).collect())
+                .unwrap_or_default(),
+            categories: self
+                .debrief
+                .marked(&s.name)
+                .map(|m| m.iter().map(|m| (m.category.title(), m.mark)).collect()),
+            evaluations: self.debrief.logbook.evaluations(&s.name),
+            logbook: self.debrief.logbook.of(&s.name).count(),
             debrief: self.debrief.is_open(),
             replayed: self.debrief.replayed().map(|r| match r {
                 Ok((score, points)) => Replayed::Scored { score, points },
@@ -132,6 +163,8 @@ impl SimApp {
             link_error: &state.link_error,
             link_note: &state.link_note,
             tour: self.tour.is_open(),
+            caution: state.cautions.lit_names(),
+            imported: state.imported,
             rects: self.probes.rects(),
         };
         rms_protocol::to_json(&status)

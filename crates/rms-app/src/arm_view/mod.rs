@@ -39,9 +39,11 @@ pub const NO_WGPU: &str =
 
 /// Height of the view as a fraction of its width: at least, and at most.
 const MIN_ASPECT: f32 = 0.75;
-const MAX_ASPECT: f32 = 1.5;
+const MAX_ASPECT: f32 = 2.2;
 /// Room under the view for the legend, points.
 const LEGEND_HEIGHT: f32 = 90.0;
+/// The least size of a task's goal marker on screen, points.
+pub const GOAL_MIN_PX: f32 = 16.0;
 
 impl ArmView {
     /// A view; `render_state` is eframe's wgpu state, where the renderer's resources are
@@ -107,7 +109,16 @@ impl ArmView {
             self.fitted = None;
         } else if response.double_clicked() || self.fitted.as_ref() != Some(&key) {
             // `fitted` is set together with the camera: none yet means no camera yet.
-            let (min, max) = pose.bounds(payload);
+            // The arm, and the task's goal and zones: the trainee sees where to fly.
+            let (mut min, mut max) = pose.bounds(payload);
+            if let Some((task, _)) = input.task {
+                for p in scene::task_points(task) {
+                    for k in 0..2 {
+                        min[k] = min[k].min(p[k] - 1.0);
+                        max[k] = max[k].max(p[k] + 1.0);
+                    }
+                }
+            }
             self.camera = Some(Camera::fit(min, max, size));
             self.fitted = Some(key);
         }
@@ -200,21 +211,41 @@ impl ArmView {
                         probes.points.push((format!("task_waypoint{}", i + 1), [at.x, at.y]));
                     }
                 }
-                rms_tasks::Goal::Pose { target, .. } => {
+                rms_tasks::Goal::Pose { target, tolerance, .. } => {
                     let p = at([target[1], target[2]]);
                     probes.points.push(("task_target".into(), [p.x, p.y]));
+                    // The tolerance box at least GOAL_MIN_PX across: a ring and a cross
+                    // around it at any zoom, the label beside the ring.
+                    let half = camera.px_per_m as f32 * tolerance[1].max(tolerance[2]) as f32;
+                    let r = half.max(0.5 * GOAL_MIN_PX);
+                    let stroke = egui::Stroke::new(2.0, scene::GOAL);
+                    painter.circle_stroke(p, r, stroke);
+                    for d in [egui::vec2(1.0, 0.0), egui::vec2(0.0, 1.0)] {
+                        painter.line_segment([p - d * (r + 5.0), p - d * (r - 3.0)], stroke);
+                        painter.line_segment([p + d * (r - 3.0), p + d * (r + 5.0)], stroke);
+                    }
+                    painter.text(
+                        p + egui::vec2(r + 7.0, -r - 2.0),
+                        egui::Align2::LEFT_BOTTOM,
+                        "goal",
+                        egui::FontId::proportional(12.0),
+                        scene::GOAL,
+                    );
+                    probes.points.push(("task_goal_ring".into(), [p.x + r, p.y]));
                 }
                 rms_tasks::Goal::Joints { .. } => {}
             }
             for (i, z) in task.keep_out.iter().enumerate() {
                 let p = at([0.5 * (z.min[0] + z.max[0]), 0.5 * (z.min[1] + z.max[1])]);
                 probes.points.push((format!("task_zone{}", i + 1), [p.x, p.y]));
+                // Above the zone, not over it.
+                let top = at([0.5 * (z.min[0] + z.max[0]), z.max[1]]);
                 painter.text(
-                    p,
-                    egui::Align2::CENTER_CENTER,
-                    "keep out",
+                    top - egui::vec2(0.0, 3.0),
+                    egui::Align2::CENTER_BOTTOM,
+                    format!("keep-out zone {}", i + 1),
                     egui::FontId::proportional(11.0),
-                    egui::Color32::WHITE,
+                    scene::KEEP_OUT,
                 );
             }
         }
@@ -245,6 +276,9 @@ fn legend(ui: &mut egui::Ui, twin: bool) {
         swatch(ui, egui::Color32::from_gray(150), "commanded (ghost)");
         swatch(ui, scene::PAYLOAD, "payload");
         swatch(ui, scene::TRAIL, "end-effector trail");
+        if twin {
+            swatch(ui, scene::TWIN, "B's centre lines, over A");
+        }
         swatch(ui, scene::EE_X, "EE x");
         swatch(ui, scene::EE_Y, "EE y");
     });

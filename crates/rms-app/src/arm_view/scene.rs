@@ -284,6 +284,18 @@ fn rect(c: [f64; 2], axis: f64, half: [f64; 2], fill: [f32; 4], stroke: [f32; 4]
     }
 }
 
+/// The points of `task` the view frames at the start: its goal's, and its keep-out zones'
+/// corners, m.
+pub fn task_points(task: &rms_tasks::Task) -> Vec<[f64; 2]> {
+    let mut points: Vec<[f64; 2]> = task.keep_out.iter().flat_map(|z| [z.min, z.max]).collect();
+    match &task.goal {
+        rms_tasks::Goal::Pose { target, .. } => points.push([target[1], target[2]]),
+        rms_tasks::Goal::Waypoints { points: p, .. } => points.extend(p),
+        rms_tasks::Goal::Joints { .. } => {}
+    }
+    points
+}
+
 /// The longest of 1, 2, 5 × 10ⁿ m not over `limit` m.
 pub fn nice_length(limit: f64) -> f64 {
     let decade = 10f64.powf(limit.max(1e-3).log10().floor());
@@ -392,6 +404,13 @@ impl Scene {
         }
         scene.links(&ghost, rgba(GHOST), [0.0; 4]);
         scene.links(&actual, rgba(LINK), rgba(OUTLINE));
+        if let Some(b) = frame.twin {
+            // B's centre lines over A, so that B shows where the two arms coincide.
+            let twin = Pose::new(params, b.ql);
+            for ends in twin.joints.windows(2) {
+                scene.capsules.push(capsule(ends[0], ends[1], 0.0, 2.5, rgba(TWIN), [0.0; 4]));
+            }
+        }
         // End-effector frame: x along link 3 (θ), y across it.
         let ee = actual.joints[3];
         let arrow = 1.6;

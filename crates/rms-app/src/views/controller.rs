@@ -12,6 +12,9 @@ use rms_protocol::{Command, Status};
 pub struct ControllerView {
     editing: ControlSettings,
     seen: Option<ControlSettings>,
+    /// Set when the user chose a comparison (the run restarts: a what-if of the run before
+    /// is stale); the app takes it.
+    pub compared: bool,
 }
 
 impl ControllerView {
@@ -53,6 +56,7 @@ impl ControllerView {
         } else {
             ui.small("The RMS controller has no gains to set here (Table 5 parameters).");
         }
+        self.compared |= compare_with(ui, status, link, probes);
         egui::ComboBox::from_label("filter").selected_text(format!("{:?}", s.filter)).show_ui(ui, |ui| {
             ui.selectable_value(&mut s.filter, TachFilterKind::H, "H (RMS)");
             ui.selectable_value(&mut s.filter, TachFilterKind::H1, "H1 (high-pass)");
@@ -80,12 +84,14 @@ impl ControllerView {
         probes.mark("payload", &r);
         if let Some(st) = status {
             let l = st.limits;
-            ui.small(format!(
-                "Rate limits in force: ẋ {} m/s, ẏ {} m/s, V {} m/s, θ̇ {} rad/s, joints {} rad/s",
-                l.x_dot, l.y_dot, l.v, l.theta_dot, l.joint
-            ));
+            crate::views::text::small(
+                ui,
+                &format!(
+                    "Rate limits in force: ẋ {} m/s, ẏ {} m/s, V {} m/s, θ̇ {} rad/s, joints {} rad/s",
+                    l.x_dot, l.y_dot, l.v, l.theta_dot, l.joint
+                ),
+            );
         }
-        compare_with(ui, status, link, probes);
         if s != self.editing {
             let before = self.editing;
             self.editing = s;
@@ -119,10 +125,17 @@ fn compare_choices() -> Vec<(String, &'static str, Option<rms_protocol::Controll
 }
 
 /// "Compare with": a second controller run side by side (it restarts the run, both from
-/// its start, on the same operator input).
-fn compare_with(ui: &mut egui::Ui, status: Option<&Status>, link: &mut dyn SimLink, probes: &mut Probes) {
+/// its start, on the same operator input, the run keeping its settings); whether one was
+/// chosen.
+fn compare_with(
+    ui: &mut egui::Ui,
+    status: Option<&Status>,
+    link: &mut dyn SimLink,
+    probes: &mut Probes,
+) -> bool {
     let current = status.and_then(|s| s.twin.as_ref()).map(|t| t.with);
     let label = current.map_or("off".to_string(), |w| w.label());
+    let mut sent = false;
     ui.horizontal(|ui| {
         let combo = egui::ComboBox::from_label("compare with").selected_text(label).show_ui(ui, |ui| {
             for (name, probe, with) in compare_choices() {
@@ -130,6 +143,7 @@ fn compare_with(ui: &mut egui::Ui, status: Option<&Status>, link: &mut dyn SimLi
                 probes.mark(probe, &r);
                 if r.clicked() && current != with {
                     link.send(&Command::Compare { with });
+                    sent = true;
                 }
             }
         });
@@ -138,8 +152,9 @@ fn compare_with(ui: &mut egui::Ui, status: Option<&Status>, link: &mut dyn SimLi
     .response
     .on_hover_text(
         "Runs a second controller beside this one, from the same start, on the same hand-controller input: \
-         the arm view draws both, every plot shows both (B dotted). Choosing one restarts the run.",
+         the arm view draws both, every plot shows both (B dotted). Choosing one restarts the run with its settings.",
     );
+    sent
 }
 
 /// The gain set and the four gains (a typed gain outside its range is not taken).

@@ -8,6 +8,8 @@
 //! what the page scored. Flights are flown again on the UI thread a few milliseconds per
 //! frame ([`Debrief::tick`]), so that a long one does not hold a frame up.
 
+use super::logbook::{Logbook, Logged};
+use crate::caution::Caution;
 use crate::link::SimLink;
 use crate::probes::Probes;
 use crate::state::{Download, RunState};
@@ -15,7 +17,7 @@ use eframe::egui;
 use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, Polygon};
 use rms_core::{Action, Params};
 use rms_protocol::{Command, Replay};
-use rms_tasks::{Goal, Sheet, State, Task, Traced, Tracer};
+use rms_tasks::{Goal, Mark, Marked, Sheet, State, Task, Traced, Tracer};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -25,7 +27,7 @@ fn rows(x: &Sheet) -> [(&'static str, String); 11] {
         ("score (grade)", format!("{:.1} ({})", x.score, x.grade)),
         ("time", format!("{:.1} s", x.elapsed_s)),
         ("path / straight line", format!("{:.2} / {:.2} m", x.path_m, x.straight_m)),
-        ("peak uncommanded motion", format!("{:.3} m", x.peak_uncommanded_m)),
+        ("peak uncommanded motion", format!("{:.1} mm", 1e3 * x.peak_uncommanded_m)),
         ("at the torque limit", format!("{:.1} s", x.torque_limit_s)),
         ("rate-limit saturation", format!("{:.1} s", x.rate_limit_s)),
         ("in keep-out zones", format!("{:.2} s", x.keep_out_s)),
@@ -47,6 +49,23 @@ pub struct Attempt {
     pub replay: Option<String>,
     /// The recording flown again: its sheet, track and events (or why it could not be).
     pub traced: Option<Result<Traced, String>>,
+    /// The caution-and-warning lamps of the flight: each lit how many times, for how long
+    /// in all (s).
+    pub cautions: Vec<(Caution, usize, f64)>,
+}
+
+/// The debrief's pages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+enum Page {
+    /// The score's deductions and the sheet against the best and the reference.
+    #[default]
+    Score,
+    /// The three categories, measure by measure.
+    Skills,
+    /// The tracks over the goal and the zones.
+    Tracks,
+    /// Every attempt at the task, across sessions.
+    Progress,
 }
 
 /// The best attempt at a task, as the browser keeps it.
@@ -94,6 +113,8 @@ enum Which {
 pub enum DebriefAction {
     /// Fly the task again from its start.
     FlyAgain(String),
+    /// Open a logbook file to import.
+    Import,
 }
 
 /// The debrief's state.
@@ -123,6 +144,11 @@ pub struct Debrief {
     queue: Vec<(Which, Result<Tracer, String>)>,
     /// The longest a frame spent flying flights again, s.
     pub slowest_frame_s: f64,
+    /// Every attempt across sessions (the platform layer keeps it).
+    pub logbook: Logbook,
+    /// Set when the logbook changed (the platform layer saves it and clears this).
+    pub logbook_changed: bool,
+    page: Page,
 }
 
 impl Debrief {
@@ -192,7 +218,16 @@ impl Debrief {
     fn keep(&mut self, which: Which, traced: Result<Traced, String>) {
         match which {
             Which::Reference(task) => {
-                self.reference.insert(task, traced.ok());
+                let reference = traced.ok();
+                if let Some(r) = &reference {
+                    // Attempts that ended before the reference was flown get their marks now.
+                    for a in self.logbook.attempts.iter_mut().filter(|a| a.task == task && a.marks.is_none())
+                    {
+                        a.marks = Some(marks(&a.sheet, &r.sheet));
+                        self.logbook_changed = true;
+                    }
+                }
+                self.reference.insert(task, reference);
             }
             Which::Best(task) => {
                 self.best_traced.insert(task, traced.ok());
@@ -239,7 +274,18 @@ impl Debrief {
         }
         self.ended = true;
         self.open = true;
-        self.attempts.push(Attempt { task: task.clone(), sheet: sheet.clone(), replay: None, traced: None });
+        self.page = Page::Score;
+        let cautions = state.cautions.summary();
+        self.attempts.push(Attempt {
+            task: task.clone(),
+            sheet: sheet.clone(),
+            replay: None,
+            traced: None,
+            cautions,
+        });
+        let marks = self.reference_sheet(task).map(|r| marks(sheet, r));
+        self.logbook.attempts.push(Logged { task: task.clone(), sheet: sheet.clone(), marks });
+        self.logbook_changed = true;
         link.send(&Command::Recording);
         self.awaiting = true;
         let better = self.best.get(task).is_none_or(|b| sheet.score > b.sheet.score);
@@ -249,6 +295,25 @@ impl Debrief {
             self.queue.retain(|(w, _)| *w != Which::Best(task.clone()));
             self.best_changed = true;
         }
+    }
+
+    /// The reference flight's sheet of `task`, once it has been flown again.
+    pub fn reference_sheet(&self, task: &str) -> Option<&Sheet> {
+        self.reference.get(task)?.as_ref().map(|r| &r.sheet)
+    }
+
+    /// The latest attempt at `task` of this session, marked against the reference flight
+    /// (once it has been flown again).
+    pub fn marked(&self, task: &str) -> Option<[Marked; 3]> {
+        let a = self.attempts.iter().rev().find(|a| a.task == task)?;
+        Some(rms_tasks::categories(&a.sheet, self.reference_sheet(task)?))
+    }
+
+    /// Adds a logbook's attempts (an instructor's file, another browser's): how many were new.
+    pub fn import(&mut self, book: Logbook) -> usize {
+        let n = self.logbook.merge(book);
+        self.logbook_changed |= n > 0;
+        n
     }
 
     /// The latest attempt's recording flown again: its score and the number of points of
@@ -282,32 +347,6 @@ impl Debrief {
         self.best_traced.get(task).cloned().flatten()
     }
 
-    /// The heads-up line: the task's state, time, score so far and hint.
-    pub fn heads_up(ui: &mut egui::Ui, state: &RunState) {
-        let (Some(task), Some(sheet)) = (&state.task, state.sheet()) else { return };
-        let progress = match &task.goal {
-            rms_tasks::Goal::Waypoints { points, .. } => {
-                format!(" · waypoint {} of {}", (sheet.waypoints + 1).min(points.len()), points.len())
-            }
-            _ => String::new(),
-        };
-        ui.horizontal_wrapped(|ui| {
-            ui.colored_label(
-                egui::Color32::from_rgb(120, 220, 140),
-                format!(
-                    "Task: {} · {} · {:.1} of {:.0} s · score {:.0} ({}){progress}",
-                    task.title,
-                    sheet.state.name().replace('_', " "),
-                    sheet.elapsed_s,
-                    task.time_limit(),
-                    sheet.score,
-                    sheet.grade
-                ),
-            );
-            ui.label(format!("Hint: {}", task.hint));
-        });
-    }
-
     /// The debrief window; returns what the user asked for, and a download when they
     /// saved the flight.
     pub fn show(
@@ -328,10 +367,18 @@ impl Debrief {
         let reference_flight = self.reference.get(&task.name).cloned().flatten();
         let reference = reference_flight.as_ref().map(|r| r.sheet.clone());
         let mut open = self.open;
+        let marked = reference.as_ref().map(|r| rms_tasks::categories(&attempt.sheet, r));
+        let evaluations = self.logbook.evaluations(&task.name);
+        let page = &mut self.page;
+        let logbook = &self.logbook;
+        let attempts = &self.attempts;
+        // At most the screen's height, less the strip above: the pages scroll inside.
+        let max_height = (ctx.content_rect().height() - 90.0).max(200.0);
         let response = egui::Window::new(format!("Debrief: {}", task.title))
             .open(&mut open)
             .collapsible(false)
-            .default_width(520.0)
+            .default_width(560.0)
+            .max_height(max_height)
             .show(ctx, |ui| {
                 let s = &attempt.sheet;
                 let verdict = match &s.state {
@@ -341,41 +388,68 @@ impl Debrief {
                     State::Flying => "Flying".to_string(),
                 };
                 ui.heading(format!("{verdict} — score {:.0}, grade {}", s.score, s.grade));
-                let (this, best, reference) =
-                    (rows(s), best.as_ref().map(rows), reference.as_ref().map(rows));
-                egui::Grid::new("debrief").striped(true).num_columns(4).show(ui, |ui| {
-                    for h in ["", "this flight", "your best", "reference flight"] {
-                        ui.strong(h);
-                    }
-                    ui.end_row();
-                    for (i, (name, value)) in this.iter().enumerate() {
-                        ui.label(*name);
-                        ui.label(value);
-                        for other in [&best, &reference] {
-                            ui.label(other.as_ref().map_or("—", |r| r[i].1.as_str()));
-                        }
-                        ui.end_row();
+                categories_line(ui, marked.as_ref(), evaluations);
+                ui.horizontal(|ui| {
+                    for (p, label, probe) in [
+                        (Page::Score, "Score", "debrief_page_score"),
+                        (Page::Skills, "Skills", "debrief_page_skills"),
+                        (Page::Tracks, "Tracks", "debrief_page_tracks"),
+                        (Page::Progress, "Progress", "debrief_page_progress"),
+                    ] {
+                        let r = ui.selectable_value(page, p, label);
+                        probes.mark(probe, &r);
                     }
                 });
-                if !s.faults.is_empty() {
-                    let f: Vec<String> =
-                        s.faults.iter().map(|(t, f)| format!("{} at {t:.1} s", f.label())).collect();
-                    ui.label(format!("Faults: {} (marked in the plots)", f.join(", ")));
-                }
-                let this = attempt.traced.as_ref().and_then(|t| t.as_ref().ok());
-                tracks(ui, task, this, best_flight.as_ref(), reference_flight.as_ref());
-                match &attempt.traced {
-                    None => ui.small("This flight's track comes once its recording is in and flown again."),
-                    Some(Err(e)) => ui.small(format!("This flight could not be flown again: {e}")),
-                    Some(Ok(t)) if t.sheet.score.to_bits() != s.score.to_bits() => ui.colored_label(
-                        egui::Color32::from_rgb(235, 110, 90),
-                        format!("Flown again, this flight scores {:.1}, not {:.1}", t.sheet.score, s.score),
-                    ),
-                    Some(Ok(_)) => ui.small("Flown again from its recording, this flight scores the same."),
-                };
-                ui.small(
-                    "The plots behind this window show the flight over time; the best attempt is kept in this browser.",
-                );
+                ui.separator();
+                egui::ScrollArea::vertical().max_height(max_height - 200.0).show(ui, |ui| match *page {
+                    Page::Score => {
+                        deductions(ui, task, s);
+                        sheets(ui, s, best.as_ref(), reference.as_ref());
+                        cautions(ui, &attempt.cautions);
+                        if !s.faults.is_empty() {
+                            let f: Vec<String> =
+                                s.faults.iter().map(|(t, f)| format!("{} at {t:.1} s", f.label())).collect();
+                            ui.label(format!("Faults: {} (marked in the plots)", f.join(", ")));
+                        }
+                    }
+                    Page::Skills => skills(ui, marked.as_ref()),
+                    Page::Tracks => {
+                        let this = attempt.traced.as_ref().and_then(|t| t.as_ref().ok());
+                        tracks(ui, task, this, best_flight.as_ref(), reference_flight.as_ref());
+                        match &attempt.traced {
+                            None => ui.small("This flight's track comes once its recording is in and flown again."),
+                            Some(Err(e)) => ui.small(format!("This flight could not be flown again: {e}")),
+                            Some(Ok(t)) if t.sheet.score.to_bits() != s.score.to_bits() => ui.colored_label(
+                                egui::Color32::from_rgb(235, 110, 90),
+                                format!("Flown again, this flight scores {:.1}, not {:.1}", t.sheet.score, s.score),
+                            ),
+                            Some(Ok(_)) => ui.small("Flown again from its recording, this flight scores the same."),
+                        };
+                    }
+                    Page::Progress => {
+                        let plot = logbook.plot(ui, &task.name);
+                        probes.mark("debrief_progress", &plot);
+                        ui.horizontal(|ui| {
+                            let export = ui.button("Export the logbook");
+                            probes.mark("logbook_export", &export);
+                            if export.clicked() {
+                                download = Some(Download {
+                                    name: "rms-logbook.json".into(),
+                                    text: rms_protocol::to_json(logbook),
+                                });
+                            }
+                            let import = ui.button("Import a logbook…");
+                            probes.mark("logbook_import", &import);
+                            if import.clicked() {
+                                action = Some(DebriefAction::Import);
+                            }
+                        });
+                        ui.small(
+                            "Every attempt at every task is kept in this browser; the logbook file holds them all, for an instructor to collect.",
+                        );
+                    }
+                });
+                ui.separator();
                 ui.horizontal(|ui| {
                     let again = ui.button("Fly again");
                     probes.mark("debrief_again", &again);
@@ -388,34 +462,162 @@ impl Debrief {
                     if save.clicked()
                         && let Some(text) = &attempt.replay
                     {
-                        let n = self.attempts.iter().filter(|a| a.task == task.name).count();
+                        let n = attempts.iter().filter(|a| a.task == task.name).count();
                         download = Some(Download {
                             name: format!("{}-attempt-{n}.flight.json", task.name),
                             text: text.clone(),
                         });
                     }
+                    let n = logbook.of(&task.name).count();
+                    ui.small(format!("attempt {n} at this task (all sessions)"));
                 });
-                let earlier: Vec<&Attempt> = self.attempts.iter().filter(|a| a.task == task.name).collect();
-                if earlier.len() > 1 {
-                    ui.collapsing(format!("This session's {} attempts", earlier.len()), |ui| {
-                        for (i, a) in earlier.iter().enumerate() {
-                            ui.label(format!(
-                                "{}: {} — {:.0} ({}) in {:.1} s",
-                                i + 1,
-                                a.sheet.state.name(),
-                                a.sheet.score,
-                                a.sheet.grade,
-                                a.sheet.elapsed_s
-                            ));
-                        }
-                    });
-                }
             });
         if let Some(r) = response {
             probes.mark("debrief", &r.response);
         }
-        self.open = open && action.is_none();
+        self.open = open && !matches!(action, Some(DebriefAction::FlyAgain(_)));
         (action, download)
+    }
+}
+
+/// The marks of `this` flight's three categories against the `reference` flight's.
+fn marks(this: &Sheet, reference: &Sheet) -> [Mark; 3] {
+    rms_tasks::categories(this, reference).map(|m| m.mark)
+}
+
+/// The three categories' marks on one line, with the 1 to 5 evaluation over the task's
+/// attempts.
+fn categories_line(ui: &mut egui::Ui, marked: Option<&[Marked; 3]>, evaluations: [Option<u8>; 3]) {
+    let Some(marked) = marked else {
+        ui.small("The categories come once the reference flight has been flown again.");
+        return;
+    };
+    ui.horizontal_wrapped(|ui| {
+        for (m, e) in marked.iter().zip(evaluations) {
+            let color = match m.mark {
+                Mark::Plus => egui::Color32::from_rgb(120, 220, 140),
+                Mark::Check => ui.visuals().text_color(),
+                Mark::Minus => egui::Color32::from_rgb(235, 110, 90),
+            };
+            ui.colored_label(
+                color,
+                egui::RichText::new(format!("{} {}", m.mark.symbol(), m.category.title())).strong(),
+            );
+            if let Some(e) = e {
+                ui.small(format!("evaluation {e}/5"));
+            }
+        }
+    });
+}
+
+/// Every deduction: the measure, its value against its allowance, the weight, the points.
+fn deductions(ui: &mut egui::Ui, task: &Task, s: &Sheet) {
+    ui.strong("Deductions from 100 points");
+    egui::Grid::new("deductions").striped(true).num_columns(4).show(ui, |ui| {
+        for h in ["measure", "this flight (allowed)", "weight", "points lost"] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        let all = rms_tasks::deductions(task, s);
+        for d in &all {
+            ui.label(d.measure);
+            ui.label(format!("{} ({})", value(d.value, d.unit), value(d.allowed, d.unit)));
+            let per = match d.unit {
+                "inputs" => "input",
+                "tolerances" => "tolerance",
+                unit => unit,
+            };
+            ui.label(format!("{} / {per}", d.weight));
+            ui.label(format!("−{:.1}", d.points));
+            ui.end_row();
+        }
+        let lost: f64 = all.iter().map(|d| d.points).sum();
+        ui.strong("score");
+        ui.label("");
+        ui.label("");
+        ui.strong(format!(
+            "{:.1} = 100 − {:.1}{}",
+            s.score,
+            lost,
+            if lost > 100.0 { " (at least 0)" } else { "" }
+        ));
+        ui.end_row();
+    });
+    if !matches!(s.state, State::Passed) {
+        ui.small("A flight that failed or timed out is graded F whatever its score.");
+    }
+}
+
+/// A measure's value in its unit.
+fn value(v: f64, unit: &str) -> String {
+    match unit {
+        "×" => format!("{v:.2}×"),
+        "inputs" => format!("{v:.0}"),
+        "m" => format!("{:.1} mm", 1e3 * v),
+        "tolerances" => format!("{v:.2} tol."),
+        _ => format!("{v:.1} {unit}"),
+    }
+}
+
+/// The sheet against the best attempt and the reference flight.
+fn sheets(ui: &mut egui::Ui, s: &Sheet, best: Option<&Sheet>, reference: Option<&Sheet>) {
+    ui.strong("The sheet");
+    let (this, best, reference) = (rows(s), best.map(rows), reference.map(rows));
+    egui::Grid::new("debrief").striped(true).num_columns(4).show(ui, |ui| {
+        for h in ["", "this flight", "your best", "reference flight"] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for (i, (name, value)) in this.iter().enumerate() {
+            ui.label(*name);
+            ui.label(value);
+            for other in [&best, &reference] {
+                ui.label(other.as_ref().map_or("—", |r| r[i].1.as_str()));
+            }
+            ui.end_row();
+        }
+    });
+}
+
+/// The caution-and-warning lamps lit during the flight.
+fn cautions(ui: &mut egui::Ui, lit: &[(Caution, usize, f64)]) {
+    if lit.is_empty() {
+        ui.small("No caution or warning lamp was lit.");
+        return;
+    }
+    let text: Vec<String> =
+        lit.iter().map(|(c, n, s)| format!("{} ×{n} ({s:.1} s in all)", c.name())).collect();
+    ui.label(format!("Cautions and warnings lit: {}", text.join(" · ")));
+}
+
+/// Each category's measures against the reference flight's, and why it is marked so.
+fn skills(ui: &mut egui::Ui, marked: Option<&[Marked; 3]>) {
+    let Some(marked) = marked else {
+        ui.small("The categories come once the reference flight has been flown again.");
+        return;
+    };
+    ui.small(format!(
+        "Each measure against the reference flight: within {:.0} % of it (and a small slack) is at it; a category is plus with more measures ahead than behind, minus with more behind (docs/TRAINING.md).",
+        100.0 * rms_tasks::grading::MARGIN
+    ));
+    for m in marked {
+        ui.strong(format!("{} {}", m.mark.symbol(), m.category.title()));
+        if let Some(why) = m.overruled {
+            ui.colored_label(egui::Color32::from_rgb(235, 110, 90), format!("minus: {why}"));
+        }
+        egui::Grid::new(("skills", m.category.title())).striped(true).num_columns(4).show(ui, |ui| {
+            for c in &m.measures {
+                ui.label(c.measure);
+                ui.label(value(c.value, c.unit));
+                ui.label(format!("reference {}", value(c.reference, c.unit)));
+                ui.label(match c.standing {
+                    rms_tasks::grading::Standing::Ahead => "ahead",
+                    rms_tasks::grading::Standing::At => "at",
+                    rms_tasks::grading::Standing::Behind => "behind",
+                });
+                ui.end_row();
+            }
+        });
     }
 }
 
@@ -456,19 +658,49 @@ fn tracks(
     ui.small(
         "End-effector tracks (x, y in m): this flight's inputs are white dots, its faults red diamonds.",
     );
+    // Framed on the flights and the goal, with a margin; the zones clipped to the frame.
+    let mut points: Vec<[f64; 2]> = [this, best, reference].into_iter().flatten().flat_map(xy).collect();
+    if let Goal::Pose { target, .. } = &task.goal {
+        points.push([target[1], target[2]]);
+    }
+    if let Goal::Waypoints { points: w, .. } = &task.goal {
+        points.extend(w);
+    }
+    let frame = points.iter().fold(None, |b: Option<([f64; 2], [f64; 2])>, p| {
+        let (lo, hi) = b.unwrap_or((*p, *p));
+        Some(([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])]))
+    });
+    let frame = frame.map(|(lo, hi)| {
+        let margin = 0.15 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.2);
+        ([lo[0] - margin, lo[1] - margin], [hi[0] + margin, hi[1] + margin])
+    });
     Plot::new("debrief_tracks")
         .height(220.0)
         .data_aspect(1.0)
         .legend(Legend::default())
         .allow_scroll(false)
         .show(ui, |p| {
+            if let Some((lo, hi)) = frame {
+                p.set_plot_bounds(egui_plot::PlotBounds::from_min_max(lo, hi));
+            }
             for (i, z) in task.keep_out.iter().enumerate() {
+                // The part of the zone inside the frame.
+                let (min, max) = match frame {
+                    Some((lo, hi)) => (
+                        [z.min[0].max(lo[0]), z.min[1].max(lo[1])],
+                        [z.max[0].min(hi[0]), z.max[1].min(hi[1])],
+                    ),
+                    None => (z.min, z.max),
+                };
+                if min[0] >= max[0] || min[1] >= max[1] {
+                    continue;
+                }
                 p.polygon(
                     Polygon::new(
                         format!("keep-out {}", i + 1),
                         square(
-                            [0.5 * (z.min[0] + z.max[0]), 0.5 * (z.min[1] + z.max[1])],
-                            [0.5 * (z.max[0] - z.min[0]), 0.5 * (z.max[1] - z.min[1])],
+                            [0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1])],
+                            [0.5 * (max[0] - min[0]), 0.5 * (max[1] - min[1])],
                         ),
                     )
                     .fill_color(red.gamma_multiply(0.25))

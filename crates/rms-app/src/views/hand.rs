@@ -1,7 +1,9 @@
 //! The hand controller: keys, on-screen buttons (they spring back) and a gamepad give a
 //! deflection in `[-1, 1]` per axis; full deflection commands the rate limit in force.
 
+use super::text;
 use crate::link::SimLink;
+use crate::state::RunState;
 use eframe::egui;
 use rms_core::{CommandMode, OperatorCommand, Profile};
 use rms_protocol::{Command, Status};
@@ -105,15 +107,55 @@ impl HandController {
         }
     }
 
+    /// What the operator commands against what the arm is given after the rate limits
+    /// (resolved rate scales every axis down together when a joint would exceed its limit),
+    /// per moved axis, in cm/s or mrad/s.
+    fn delivered(&self, ui: &mut egui::Ui, state: &RunState) {
+        if self.mode != CommandMode::Cartesian {
+            return;
+        }
+        // Always the same rows, so that the panel does not move under the pointer.
+        let (command, sample) = match (&state.status, &state.latest) {
+            (Some(st), Some(s)) if st.command.mode == CommandMode::Cartesian => (st.command.rates, Some(s)),
+            _ => ([0.0; 3], None),
+        };
+        let delivered = sample.map_or([0.0; 3], |s| s.pose_rate_ref);
+        let scaled = sample.is_some_and(|s| s.cartesian_scale > 1.0 || s.joint_scale > 1.0);
+        let color = if scaled { crate::views::brief::AMBER } else { ui.visuals().text_color() };
+        egui::Grid::new("delivered").num_columns(3).spacing([10.0, 0.0]).show(ui, |ui| {
+            ui.small("");
+            ui.small("commanded");
+            ui.small("delivered");
+            ui.end_row();
+            for (i, (name, unit, k)) in
+                [("θ̇", "mrad/s", 1e3), ("ẋ", "cm/s", 1e2), ("ẏ", "cm/s", 1e2)].into_iter().enumerate()
+            {
+                text::small(ui, &format!("{name} ({unit})"));
+                ui.small(format!("{:+.2}", k * command[i]));
+                ui.label(egui::RichText::new(format!("{:+.2}", k * delivered[i])).small().color(color));
+                ui.end_row();
+            }
+        });
+        let note = match sample {
+            Some(s) if scaled => format!(
+                "Rate limit: scaled down, Cartesian r {:.2}, joints s {:.2} (a joint would pass its rate limit)",
+                s.cartesian_scale, s.joint_scale
+            ),
+            _ => "Rate limit: not scaling the command".to_string(),
+        };
+        ui.label(egui::RichText::new(note).small().color(color));
+    }
+
     /// The panel: mode, profile, the on-screen buttons and the key help; sends the command.
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
         keys: [f64; 3],
         gamepad: Option<[f64; 3]>,
-        status: Option<&Status>,
+        state: &RunState,
         link: &mut dyn SimLink,
     ) {
+        let status = state.status.as_ref();
         ui.heading("Hand controller");
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.mode, CommandMode::Cartesian, "End effector");
@@ -135,9 +177,9 @@ impl HandController {
         let mut buttons = [0.0; 3];
         egui::Grid::new("hc").num_columns(3).show(ui, |ui| {
             for (i, name) in names.iter().enumerate() {
-                let minus = ui.button(format!("− {name}"));
+                let minus = text::button(ui, &format!("− {name}"));
                 ui.label(format!("{:+.2}", self.deflection[i]));
-                let plus = ui.button(format!("+ {name}"));
+                let plus = text::button(ui, &format!("+ {name}"));
                 if minus.is_pointer_button_down_on() {
                     buttons[i] -= 1.0;
                 }
@@ -153,12 +195,13 @@ impl HandController {
             let held = keys[i] + buttons[i] + pad[i];
             self.deflection[i] = if held.is_nan() { 0.0 } else { rms_core::math::clamp(held, -1.0, 1.0) };
         }
-        for (_, _, text) in KEYS {
-            ui.small(text);
-        }
-        ui.small("Arrow keys: ẋ and ẏ. Full deflection = the rate limit in force.");
+        self.delivered(ui, state);
+        text::small(
+            ui,
+            "Keys: Q/E θ̇ · A/D or ←/→ ẋ · S/W or ↓/↑ ẏ (joints 1–3 in single-joint mode); full deflection is the rate limit in force.",
+        );
         if gamepad.is_some() {
-            ui.small("Gamepad: left stick ẋ/ẏ, right stick θ̇.");
+            text::small(ui, "Gamepad: left stick ẋ/ẏ, right stick θ̇.");
         }
         self.send(status, link);
     }

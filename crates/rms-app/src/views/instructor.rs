@@ -67,7 +67,9 @@ impl InstructorView {
         probes: &mut Probes,
     ) -> Option<InstructorAction> {
         let mut action = None;
-        let header = egui::CollapsingHeader::new("Instructor: faults").id_salt("instructor").show(ui, |ui| {
+        let panel = egui::Frame::group(ui.style()).show(ui, |ui| {
+            ui.set_width(ui.available_width());
+            ui.strong("The instructor's panel: faults and training conditions, now, at a time or when a condition is met");
             let kind =
                 egui::ComboBox::from_label("fault").selected_text(KINDS[self.kind].label).show_ui(ui, |ui| {
                     for (i, kind) in KINDS.iter().enumerate() {
@@ -159,7 +161,7 @@ impl InstructorView {
                 }
             }
         });
-        probes.mark("instructor", &header.header_response);
+        probes.mark("instructor_panel", &panel.response);
         action
     }
 }

@@ -2,11 +2,13 @@
 //! over N per joint, the uncommanded deviations, motor torques against their limits, gear
 //! deflections against the run's backlash band.
 
+use super::text;
 use crate::history::History;
 use crate::history::Quantity;
+use crate::probes::Probes;
 use crate::state::RunState;
 use eframe::egui;
-use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi, VLine};
+use egui_plot::{HLine, Line, LineStyle, Plot, PlotPoints, PlotUi, VLine};
 
 /// The plot window choices in s (`None`: the whole history).
 pub const WINDOWS: [(Option<f64>, &str); 4] =
@@ -34,37 +36,60 @@ impl PlotsView {
     /// The plots (the histories must be prepared: [`History::prepare`]), with a what-if's
     /// two re-runs `ghosts` (before, after) overlaid: before faint, after dashed; and a
     /// side-by-side comparison's second run (`state.twin_history`) dotted, named "(B)".
-    pub fn show(&mut self, ui: &mut egui::Ui, state: &RunState, ghosts: Option<(&History, &History)>) {
-        ui.horizontal(|ui| {
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        state: &RunState,
+        ghosts: Option<(&History, &History)>,
+        probes: &mut Probes,
+    ) {
+        let h = &state.history;
+        let twin = (!state.twin_history.is_empty()).then_some(&state.twin_history);
+        ui.horizontal_wrapped(|ui| {
             ui.label("Window");
             for (i, (_, label)) in WINDOWS.iter().enumerate() {
                 ui.selectable_value(&mut self.window, i, *label);
             }
+            // The line styles, once for every plot: the legends above each plot name the
+            // colours only, so that no legend lies over the data.
+            let mut styles = vec!["solid: this run"];
+            if twin.is_some() {
+                styles.push("dotted: B (compared)");
+            }
+            if ghosts.is_some() {
+                styles.push("faint: what-if before · dashed: after");
+            }
+            ui.small(styles.join(" · "));
         });
-        let h = &state.history;
         let now = h.last_time().unwrap_or(0.0);
         let span = WINDOWS[self.window].0;
         let from = span.map_or(f64::NEG_INFINITY, |w| now - w);
         // A fixed-width window that fills from the left, then scrolls.
         let x0 = span.map_or(0.0, |w| (now - w).max(0.0));
         let x_end = span.map_or(now, |w| x0 + w);
-        let twin = (!state.twin_history.is_empty()).then_some(&state.twin_history);
         let src = Sources { live: h, ghosts, twin, from };
         let blue = egui::Color32::from_rgb(90, 160, 240);
         let orange = egui::Color32::from_rgb(240, 150, 60);
         let gray = egui::Color32::GRAY;
-        let plot_height = ((ui.available_height() - 20.0) / 3.0).max(80.0);
-        let width = (ui.available_width() / 3.0 - 8.0).max(120.0);
+        // Three rows that fit the panel: each a title line (two where the plots are narrow)
+        // with the legend, and its plot.
+        let spacing = ui.spacing().item_spacing;
+        let width = ((ui.available_width() - 2.0 * spacing.x) / 3.0).floor().max(120.0);
+        let title = if width < WIDE { 2.0 * TITLE_HEIGHT } else { TITLE_HEIGHT };
+        let row = ((ui.available_height() - 8.0) / 3.0).floor();
+        let size = egui::vec2(width, (row - title - 2.0 * spacing.y).max(50.0));
         let tau_limit = state.latest.map_or(0.0, |s| s.tau_limit[0]);
         // A task's faults, marked in every plot at their times.
         let marks: Vec<f64> =
             state.sheet().map(|s| s.faults.iter().map(|(t, _)| *t).collect()).unwrap_or_default();
-        let marks = &marks;
+        let frame = Frame { x: (x0, x_end), size, title, marks: &marks };
         let backlash = state.params.servo.backlash;
-        egui::Grid::new("plots").num_columns(3).show(ui, |ui| {
+        let joints = [("j1", gray), ("j2", blue), ("j3", orange)];
+        let grid = egui::Grid::new("plots").num_columns(3).spacing(spacing).show(ui, |ui| {
             let names = ["θ̇ (rad/s)", "ẋ (m/s)", "ẏ (m/s)"];
             for (c, title) in names.iter().enumerate() {
-                plot(ui, &format!("rate{c}"), title, x0, x_end, plot_height, width, marks, |p| {
+                let key = [("commanded", gray), ("actual", blue)];
+                plot(ui, probes, &format!("rate{c}"), title, &key, frame, |p| {
                     src.add(p, "commanded", Quantity::RateRef(c), gray);
                     src.add(p, "actual", Quantity::Rate(c), blue);
                 });
@@ -72,46 +97,58 @@ impl PlotsView {
             ui.end_row();
             for j in 0..3 {
                 let title = format!("joint {} rates (rad/s)", j + 1);
-                plot(ui, &format!("joint{j}"), &title, x0, x_end, plot_height, width, marks, |p| {
+                let key = [("motor / N", orange), ("link", blue)];
+                plot(ui, probes, &format!("joint{j}"), &title, &key, frame, |p| {
                     src.add(p, "motor / N", Quantity::MotorRateOverN(j), orange);
                     src.add(p, "link", Quantity::LinkRate(j), blue);
                 });
             }
             ui.end_row();
-            plot(ui, "dev", "actual − commanded (rad, m)", x0, x_end, plot_height, width, marks, |p| {
-                for (c, (name, color)) in [("θ", gray), ("x", blue), ("y", orange)].into_iter().enumerate() {
+            let axes = [("θ", gray), ("x", blue), ("y", orange)];
+            plot(ui, probes, "dev", "actual − commanded (rad, m)", &axes, frame, |p| {
+                for (c, (name, color)) in axes.into_iter().enumerate() {
                     src.add(p, name, Quantity::Deviation(c), color);
                 }
             });
-            plot(ui, "tau", "motor torques (N m)", x0, x_end, plot_height, width, marks, |p| {
-                for (j, color) in [gray, blue, orange].into_iter().enumerate() {
-                    src.add(p, &format!("joint {}", j + 1), Quantity::Torque(j), color);
+            let red = egui::Color32::RED;
+            let key = [joints[0], joints[1], joints[2], ("limit", red)];
+            plot(ui, probes, "tau", "motor torque (N m)", &key, frame, |p| {
+                for (j, (name, color)) in joints.into_iter().enumerate() {
+                    src.add(p, name, Quantity::Torque(j), color);
                 }
                 if tau_limit > 0.0 {
-                    p.hline(HLine::new("limit", tau_limit).color(egui::Color32::RED));
-                    p.hline(HLine::new("limit", -tau_limit).color(egui::Color32::RED));
+                    p.hline(HLine::new("limit", tau_limit).color(red));
+                    p.hline(HLine::new("limit", -tau_limit).color(red));
                 }
             });
-            plot(
-                ui,
-                "delta",
-                "gear deflection, motor side (rad), band ±Δ",
-                x0,
-                x_end,
-                plot_height,
-                width,
-                marks,
-                |p| {
-                    for (j, color) in [gray, blue, orange].into_iter().enumerate() {
-                        src.add(p, &format!("joint {}", j + 1), Quantity::Deflection(j), color);
-                    }
-                    p.hline(HLine::new("±Δ", backlash).color(egui::Color32::DARK_GREEN));
-                    p.hline(HLine::new("±Δ", -backlash).color(egui::Color32::DARK_GREEN));
-                },
-            );
+            let green = egui::Color32::DARK_GREEN;
+            let key = [joints[0], joints[1], joints[2], ("±Δ", green)];
+            plot(ui, probes, "delta", "gear deflection, motor side (rad)", &key, frame, |p| {
+                for (j, (name, color)) in joints.into_iter().enumerate() {
+                    src.add(p, name, Quantity::Deflection(j), color);
+                }
+                p.hline(HLine::new("±Δ", backlash).color(green));
+                p.hline(HLine::new("±Δ", -backlash).color(green));
+            });
             ui.end_row();
         });
+        probes.mark("plots", &grid.response);
     }
+}
+
+/// Height of a line of a plot's title (its legend beside it), points.
+const TITLE_HEIGHT: f32 = 16.0;
+/// The least plot width whose title and legend fit one line, points.
+const WIDE: f32 = 330.0;
+
+/// What every plot shares: the time axis `x` (s), the plot's size, its title's height,
+/// the faults' times.
+#[derive(Clone, Copy)]
+struct Frame<'a> {
+    x: (f64, f64),
+    size: egui::Vec2,
+    title: f32,
+    marks: &'a [f64],
 }
 
 /// Where a plot's lines come from: the live history and a what-if's two re-runs.
@@ -152,24 +189,38 @@ impl<'a> Sources<'a> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// A plot titled `title` with its legend `key` (name, colour) on the title line, outside
+/// the data; its data area and its legend go into the probes as `plot_ID` and `legend_ID`.
 fn plot<'a>(
     ui: &mut egui::Ui,
+    probes: &mut Probes,
     id: &str,
     title: &str,
-    x0: f64,
-    x1: f64,
-    height: f32,
-    width: f32,
-    marks: &'a [f64],
+    key: &[(&str, egui::Color32)],
+    frame: Frame<'a>,
     build: impl FnOnce(&mut egui_plot::PlotUi<'a>) + 'a,
 ) {
     ui.vertical(|ui| {
-        ui.small(title);
-        Plot::new(id)
-            .height(height - 14.0)
-            .width(width)
-            .legend(Legend::default())
+        ui.set_width(frame.size.x);
+        ui.horizontal_wrapped(|ui| {
+            ui.set_width(frame.size.x);
+            ui.set_height(frame.title);
+            ui.spacing_mut().item_spacing.y = 0.0;
+            text::small(ui, title);
+            let legend = ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = 2.0;
+                for (name, color) in key {
+                    ui.label(egui::RichText::new("■").small().color(*color));
+                    ui.small(*name);
+                }
+            });
+            probes.mark(&format!("legend_{id}"), &legend.response);
+        });
+        let (x0, x1) = frame.x;
+        let marks = frame.marks;
+        let shown = Plot::new(id)
+            .height(frame.size.y)
+            .width(frame.size.x)
             .allow_drag(false)
             .allow_zoom(false)
             .allow_scroll(false)
@@ -181,5 +232,7 @@ fn plot<'a>(
                 }
                 build(p);
             });
+        let data = *shown.transform.frame();
+        probes.insert(format!("plot_{id}"), [data.min.x, data.min.y, data.width(), data.height()]);
     });
 }

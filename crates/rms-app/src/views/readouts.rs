@@ -131,23 +131,26 @@ pub fn whatif(ui: &mut egui::Ui, w: &crate::whatif::WhatIf) -> bool {
         if w.hand_flown() {
             ui.small("A hand-flown run has no single commanded axis: measured against the commanded pose on all three axes.");
         }
-        egui::Grid::new("whatif").num_columns(4).striped(true).show(ui, |ui| {
-            ui.strong("measure");
-            ui.strong("before");
-            ui.strong("after");
-            ui.strong("change");
-            ui.end_row();
-            for (name, unit, a, b) in w.rows() {
-                ui.label(if unit.is_empty() { name } else { format!("{name} ({unit})") });
-                ui.label(format!("{a:.3e}"));
-                ui.label(format!("{b:.3e}"));
-                let change = if a.is_finite() && b.is_finite() && a != 0.0 {
-                    format!("{:+.1} %", 100.0 * (b - a) / a.abs())
-                } else {
-                    "—".to_string()
-                };
-                ui.label(change);
-                ui.end_row();
+        // Two tables side by side: the measures take half the height.
+        let rows = w.rows();
+        let half = rows.len().div_ceil(2);
+        ui.horizontal_top(|ui| {
+            for (k, part) in rows.chunks(half.max(1)).enumerate() {
+                egui::Grid::new(("whatif", k)).num_columns(4).striped(true).show(ui, |ui| {
+                    for h in ["measure", "before", "after", "change"] {
+                        ui.strong(h);
+                    }
+                    ui.end_row();
+                    for (name, unit, a, b) in part {
+                        let (unit, scale) = engineering(unit);
+                        ui.label(if unit.is_empty() { name.clone() } else { format!("{name} ({unit})") });
+                        ui.label(number(scale * a));
+                        ui.label(number(scale * b));
+                        ui.label(change(scale * a, scale * b, unit));
+                        ui.end_row();
+                    }
+                });
+                ui.add_space(16.0);
             }
         });
         for (which, r) in [("before", &w.before), ("after", &w.after)] {
@@ -157,4 +160,70 @@ pub fn whatif(ui: &mut egui::Ui, w: &crate::whatif::WhatIf) -> bool {
         }
     }
     close
+}
+
+/// The engineering unit a measure in `unit` (SI) is shown in, and the factor to it.
+pub fn engineering(unit: &str) -> (&'static str, f64) {
+    match unit {
+        "m" => ("mm", 1e3),
+        "rad" => ("mrad", 1e3),
+        "m/s" => ("mm/s", 1e3),
+        "rad/s" => ("mrad/s", 1e3),
+        "s" => ("s", 1.0),
+        "N m" => ("N m", 1.0),
+        "" => ("%", 100.0),
+        _ => ("", 1.0),
+    }
+}
+
+/// A value with four significant digits, without an exponent between 0.001 and 99 999.
+pub fn number(v: f64) -> String {
+    if !v.is_finite() {
+        return if v.is_nan() { "—".into() } else { "never".into() };
+    }
+    let a = v.abs();
+    if a == 0.0 || (1e-3..1e5).contains(&a) {
+        let decimals = if a == 0.0 { 0 } else { (3 - a.log10().floor() as i32).clamp(0, 6) as usize };
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The change from `a` to `b`: in per cent of `a`, or as the difference in `unit` where
+/// `a` is near zero (under a hundredth of `b`: a percentage of thousands would say nothing).
+pub fn change(a: f64, b: f64, unit: &str) -> String {
+    if !(a.is_finite() && b.is_finite()) {
+        return "—".into();
+    }
+    if a == b {
+        return "no change".into();
+    }
+    if a.abs() < 1e-2 * b.abs() || a == 0.0 {
+        let d = b - a;
+        let sign = if d > 0.0 { "+" } else { "" };
+        return format!("{sign}{} {unit}", number(d)).trim_end().to_string();
+    }
+    format!("{:+.1} %", 100.0 * (b - a) / a.abs())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn measures_read_in_engineering_units_and_a_change_from_near_zero_is_a_difference() {
+        assert_eq!(engineering("m"), ("mm", 1e3));
+        assert_eq!(number(3.308), "3.308");
+        assert_eq!(number(0.0123), "0.01230");
+        assert_eq!(number(12345.0), "12345");
+        assert_eq!(number(2.5e-5), "2.500e-5");
+        assert_eq!(number(f64::INFINITY), "never");
+        assert_eq!(change(2.0, 3.0, "mm"), "+50.0 %");
+        // A micrometre before and a tenth of a millimetre after: not "+9900 %" but the difference.
+        assert_eq!(change(1e-6, 0.2, "mm"), "+0.2000 mm");
+        assert_eq!(change(0.0, -2.0, "s"), "-2.000 s");
+        assert_eq!(change(0.001, 0.955, "mm"), "+0.9540 mm");
+        assert_eq!(change(1.0, 1.0, "s"), "no change");
+    }
 }

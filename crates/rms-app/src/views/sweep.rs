@@ -10,6 +10,31 @@ use eframe::egui;
 use rms_core::sweep::{GAIN_NAMES, GainAxis, Grid, gain_of};
 use rms_core::{ControllerKind, GainSet, Gains};
 
+/// A gain's symbol and unit as the controller panel writes it (`kp_link`: `K_pℓ`, 1/s²).
+pub fn gain_symbol(name: &str) -> (&'static str, &'static str) {
+    match name {
+        "kp_link" => ("K_pℓ", "1/s²"),
+        "kv_link" => ("K_vℓ", "1/s"),
+        "kp_motor" => ("k_p", "V/rad"),
+        "kv_motor" => ("k_v", "V s/rad"),
+        _ => ("?", ""),
+    }
+}
+
+/// A metric's unit on a scenario commanding `axis` (m where it follows a linear axis, rad
+/// where an angular one).
+fn metric_unit(metric: &str, linear: bool) -> &'static str {
+    let unit = rms_core::measures::MEASURES.iter().find(|m| m.name == metric).map_or("", |m| m.unit);
+    match (unit, linear) {
+        ("rad or m", true) => "m",
+        ("rad or m", false) => "rad",
+        ("rad/s or m/s", true) => "m/s",
+        ("rad/s or m/s", false) => "rad/s",
+        ("1", _) => "",
+        (u, _) => u,
+    }
+}
+
 /// What the user asked of the sweep panel.
 pub enum SweepAction {
     /// Start this grid with this metric.
@@ -43,14 +68,17 @@ impl AxisForm {
 
     fn show(&mut self, ui: &mut egui::Ui, label: &str, probes: &mut Probes) {
         ui.horizontal(|ui| {
-            egui::ComboBox::from_label(format!("{label} gain")).selected_text(GAIN_NAMES[self.gain]).show_ui(
-                ui,
-                |ui| {
+            let symbol = |name: &str| {
+                let (s, u) = gain_symbol(name);
+                format!("{s} ({u})")
+            };
+            egui::ComboBox::from_label(format!("{label} gain"))
+                .selected_text(symbol(GAIN_NAMES[self.gain]))
+                .show_ui(ui, |ui| {
                     for (i, name) in GAIN_NAMES.iter().enumerate() {
-                        ui.selectable_value(&mut self.gain, i, *name);
+                        ui.selectable_value(&mut self.gain, i, symbol(name));
                     }
-                },
-            );
+                });
             let speed = |v: f64| (v.abs() * 0.01).max(1e-3);
             let (slo, shi) = (speed(self.lo), speed(self.hi));
             let lo =
@@ -284,7 +312,15 @@ impl SweepView {
                 ui.colored_label(egui::Color32::LIGHT_RED, format!("tune: {e}"));
             }
             (None, None) => {
-                ui.label(format!("Tuning… {seconds:.1} s (Nelder–Mead in a worker of its own)"));
+                let best = t.best_so_far().map_or_else(
+                    || "none yet".to_string(),
+                    |s| format!("cost {:.3} at {}", s.cost, g(&s.gains)),
+                );
+                ui.label(format!(
+                    "Tuning… {seconds:.1} s, {} of at most {} evaluations; best so far: {best} (the pink line on the map; Nelder–Mead in a worker of its own)",
+                    t.path().len(),
+                    5 + 4 * t.spec.iterations,
+                ));
             }
         }
         action
@@ -337,11 +373,22 @@ fn heat_map(
             (v - lo) / (hi - lo)
         }
     };
-    let side = (ui.available_width() - 150.0).min(ui.available_height() - 60.0).max(120.0);
+    let linear = matches!(grid.scenario.command.axis, rms_core::Axis::X | rms_core::Axis::Y);
+    let unit = metric_unit(&job.metric, linear);
+    let unit_text = if unit.is_empty() { String::new() } else { format!(" ({unit})") };
+    ui.label(format!(
+        "{}{unit_text}{} on {}",
+        job.metric,
+        if log_scale { ", colours on a log scale" } else { "" },
+        grid.scenario.name
+    ));
+    // The map, its axes and colour bar, leaving room below for the caption (three lines).
+    let side = (ui.available_width() - 150.0).min(ui.available_height() - 50.0 - 54.0).max(120.0);
     let (outer, response) =
         ui.allocate_exact_size(egui::vec2(side + 150.0, side + 50.0), egui::Sense::click());
     let map = egui::Rect::from_min_size(outer.min + egui::vec2(60.0, 6.0), egui::vec2(side, side));
     probes.insert("sweep_map".into(), [map.min.x, map.min.y, map.width(), map.height()]);
+    probes.insert("sweep_figure".into(), [outer.min.x, outer.min.y, outer.width(), outer.height()]);
     let painter = ui.painter_at(outer);
     let (cw, ch) = (map.width() / nx as f32, map.height() / ny as f32);
     let cell_rect = |i: usize, j: usize| {
@@ -410,21 +457,25 @@ fn heat_map(
     let label = |at: egui::Pos2, align: egui::Align2, t: String| {
         painter.text(at, align, t, small.clone(), text);
     };
-    let log = |l: bool| if l { " (log)" } else { "" };
+    let log = |l: bool| if l { ", log" } else { "" };
+    let axis_name = |g: &str| {
+        let (s, u) = gain_symbol(g);
+        format!("{s} ({u}")
+    };
     let (below, left) = (egui::vec2(0.0, 4.0), egui::vec2(4.0, 0.0));
     label(map.left_bottom() + below, egui::Align2::LEFT_TOP, format!("{x0:.3}"));
     label(map.right_bottom() + below, egui::Align2::RIGHT_TOP, format!("{x1:.3}"));
     label(
         map.center_bottom() + egui::vec2(0.0, 18.0),
         egui::Align2::CENTER_TOP,
-        format!("{}{}", grid.x.gain, log(grid.x.log)),
+        format!("{}{})", axis_name(&grid.x.gain), log(grid.x.log)),
     );
     label(map.left_bottom() - left, egui::Align2::RIGHT_BOTTOM, format!("{y0:.3}"));
     label(map.left_top() - left, egui::Align2::RIGHT_TOP, format!("{y1:.3}"));
     label(
         map.left_center() - left,
         egui::Align2::RIGHT_CENTER,
-        format!("{}{}", grid.y.gain, log(grid.y.log)),
+        format!("{}{})", axis_name(&grid.y.gain), log(grid.y.log)),
     );
     // The colour scale.
     let bar =
@@ -441,23 +492,25 @@ fn heat_map(
         label(bar.right_top() + left, egui::Align2::LEFT_TOP, format!("{hi:.3e}"));
         label(bar.right_bottom() + left, egui::Align2::LEFT_BOTTOM, format!("{lo:.3e}"));
     }
-    label(
-        bar.right_center() + left,
-        egui::Align2::LEFT_CENTER,
-        format!("{}{}", job.metric, if log_scale { "\n(log)" } else { "" }),
-    );
+    if !unit.is_empty() {
+        label(bar.right_center() + left, egui::Align2::LEFT_CENTER, unit.to_string());
+    }
     // What the map holds fixed, and the key to its marks.
     let base = grid.base_gains();
     let others: Vec<String> = GAIN_NAMES
         .iter()
         .filter(|g| **g != grid.x.gain && **g != grid.y.gain)
-        .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
+        .map(|g| {
+            let (s, u) = gain_symbol(g);
+            format!("{s} = {} {u}", gain_of(&base, g).unwrap_or(f64::NAN))
+        })
         .collect();
-    ui.small(format!(
+    let caption = ui.small(format!(
         "{} with {} (the scenario's). Grey ×: stopped; •: reached the torque limit; ▲ the report's gain sets, projected (their other two gains are their own); pink: the tuner's best so far.",
         grid.scenario.name,
         others.join(", ")
     ));
+    probes.mark("sweep_caption", &caption);
     // Hover and click.
     let pointer = response.hover_pos().filter(|p| map.contains(*p))?;
     let i = (((pointer.x - map.min.x) / cw) as usize).min(nx - 1);
@@ -475,13 +528,15 @@ fn heat_map(
         (Some(c), _) if c.stopped.is_some() => {
             format!("stopped: {}", c.stopped.as_ref().map(|r| r.to_string()).unwrap_or_default())
         }
-        (Some(_), Some(v)) => format!("{} = {v:.4e}", job.metric),
+        (Some(_), Some(v)) => format!("{} = {v:.4e}{unit_text}", job.metric),
         (Some(_), None) => format!("{}: no value (never settles)", job.metric),
     };
     let limit = job.cells[k].as_ref().map_or(0.0, |c| c.measures.time_at_torque_limit);
+    let (sx, ux) = gain_symbol(&grid.x.gain);
+    let (sy, uy) = gain_symbol(&grid.y.gain);
     response.clone().on_hover_text(format!(
-        "{} = {:.4}, {} = {:.4}\n{value}\ntime at the torque limit {limit:.2} s\n(kp_link {:.3}, kv_link {:.3}, kp_motor {:.3}, kv_motor {:.3})\nclick: load these gains and run",
-        grid.x.gain, grid.x.values[i], grid.y.gain, grid.y.values[j], gains.kp_link, gains.kv_link, gains.kp_motor, gains.kv_motor
+        "{sx} = {:.4} {ux}, {sy} = {:.4} {uy}\n{value}\ntime at the torque limit {limit:.2} s\n(K_pℓ {:.3} 1/s², K_vℓ {:.3} 1/s, k_p {:.3} V/rad, k_v {:.3} V s/rad)\nclick: load these gains and run",
+        grid.x.values[i], grid.y.values[j], gains.kp_link, gains.kv_link, gains.kp_motor, gains.kv_motor
     ));
     response.clicked().then(|| {
         let mut sc = grid.scenario.clone();

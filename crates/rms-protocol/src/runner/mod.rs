@@ -151,8 +151,14 @@ impl Runner {
     /// Parses and applies a command given as JSON text; a malformed one gets an error
     /// reply and changes nothing.
     pub fn handle_text(&mut self, text: &str) -> Vec<Reply> {
+        self.handle_text_streaming(text, &|_| {})
+    }
+
+    /// As [`Runner::handle_text`], with the progress of a long command (each
+    /// [`Reply::TuneStep`] of a tuning) given to `progress` while it runs.
+    fn handle_text_streaming(&mut self, text: &str, progress: &dyn Fn(Reply)) -> Vec<Reply> {
         match crate::message::parse_command(text) {
-            Ok(c) => self.handle(c),
+            Ok(c) => self.handle_streaming(c, progress),
             Err(e) => vec![Reply::Error { message: e.to_string() }],
         }
     }
@@ -162,8 +168,15 @@ impl Runner {
     /// accepted. Workers serve their UI with this, so that the UI can log what to apply
     /// again, and where, if the worker dies.
     pub fn serve_text(&mut self, text: &str) -> Vec<Reply> {
+        self.serve_text_streaming(text, &|_| {})
+    }
+
+    /// As [`Runner::serve_text`], with the progress of a long command given to `progress`
+    /// while it runs: a worker posts each as it comes, so that the page can show a
+    /// tuning's evaluations and path before it ends.
+    pub fn serve_text_streaming(&mut self, text: &str, progress: &dyn Fn(Reply)) -> Vec<Reply> {
         let sample = self.sim.state().sample;
-        let mut replies = self.handle_text(text);
+        let mut replies = self.handle_text_streaming(text, progress);
         let accepted = !replies.iter().any(|r| matches!(r, Reply::Error { .. }));
         replies.push(Reply::Applied { sample, accepted });
         replies
@@ -171,6 +184,12 @@ impl Runner {
 
     /// Applies a command; a rejected one gets an error reply and changes nothing.
     pub fn handle(&mut self, command: Command) -> Vec<Reply> {
+        self.handle_streaming(command, &|_| {})
+    }
+
+    /// As [`Runner::handle`], with a tuning's evaluations given to `progress` as they are
+    /// made.
+    fn handle_streaming(&mut self, command: Command, progress: &dyn Fn(Reply)) -> Vec<Reply> {
         match command {
             Command::Operator { command } => match self.sim.set_operator_command(command) {
                 Ok(()) => {
@@ -232,9 +251,18 @@ impl Runner {
             Command::Compare { with: Some(with) } => {
                 match (Twin::at(&self.start, with), Simulation::from_snapshot(self.start.clone())) {
                     (Ok(twin), Ok(sim)) => {
+                        // The run restarts with the settings it had (the user's edits kept),
+                        // set at its start as a logged change, B's controller on the rest.
+                        let settings = *self.sim.settings();
                         self.twin = Some(twin);
                         self.sim = sim;
                         self.restart();
+                        if settings != *self.sim.settings()
+                            && self.sim.set_settings(settings).is_ok()
+                            && let Some(t) = &mut self.twin
+                        {
+                            let _ = t.sim.set_settings(t.with.applied_to(settings));
+                        }
                         Vec::new()
                     }
                     (Err(e), _) => vec![err(format!("compare: {e}"))],
@@ -316,7 +344,11 @@ impl Runner {
                 Ok(cells) => Reply::Cells { cells },
                 Err(e) => err(e),
             }],
-            Command::Tune { spec } => vec![match rms_core::tune::tune(&spec) {
+            Command::Tune { spec } => vec![match rms_core::tune::tune_with(
+                &spec,
+                &|scs, g| rms_core::tune::sequential(&spec.params, scs, g),
+                &|step| progress(Reply::TuneStep { step: step.clone() }),
+            ) {
                 Ok(tuned) => Reply::Tuned { tuned: Box::new(tuned) },
                 Err(e) => err(format!("tune: {e}")),
             }],
