@@ -604,14 +604,17 @@ test('a trainee flies berth at 1366×768: the brief and the goal in sight, no gr
     assert.ok(inside(si.rects.instructor_panel, 1366, 768), JSON.stringify(si.rects.instructor_panel));
     checkLayout(si, 1366, 768, ['task_brief', 'instructor_panel']);
     await click('tab_plots');
-    // Fly it at 5× with a gamepad's stick, as a careful trainee would: both axes toward the
-    // berthing pose in proportion to the error (full stick 15 cm out, at most 0.6 of it),
-    // the stick centred (inside its dead zone) once within about 2 cm.
-    await click('speed_5×');
+    // Fly it at 2× with a gamepad's stick, as a careful trainee would: both axes toward the
+    // berthing pose in proportion to the error (full stick 25 cm out, at most half of it),
+    // the stick centred within 2 cm. The page answers a status request only between frames:
+    // on a slow machine a turn of this loop takes more than a second of wall time, and the
+    // gain is low enough to be stable with that delay (the error's time constant is about
+    // 8 s of simulated time however often the loop turns).
+    await click('speed_2×');
     const target = [13.169, 0.593];
-    const stick = (e) => Math.max(-0.6, Math.min(0.6, e / 0.15));
+    const stick = (e) => (Math.abs(e) < 0.02 ? 0 : Math.max(-0.5, Math.min(0.5, e / 0.25)));
     let s = await status();
-    for (let i = 0; i < 600 && s.task.state === 'flying'; i++) {
+    while (s.task.state === 'flying') {
       const [x, y] = [s.telemetry.pose[1], s.telemetry.pose[2]];
       await setGamepad([stick(target[0] - x), -stick(target[1] - y), 0, 0]);
       if (s.task.grade !== null) assert.fail(`a grade while flying: ${JSON.stringify(s.task)}`);
@@ -621,7 +624,7 @@ test('a trainee flies berth at 1366×768: the brief and the goal in sight, no gr
     await setGamepad(null);
     const done = await until('the berth ended', (s) => s.task.state !== 'flying', 60000);
     const d = await until('the debrief with its categories', (s) => s.task.debrief && s.rects.debrief && s.task.categories, 30000);
-    console.log(`training: berth flown with a stick at 5×: ${done.task.state} in ${done.task.elapsed_s.toFixed(1)} s, ` +
+    console.log(`training: berth flown with a stick at 2×: ${done.task.state} in ${done.task.elapsed_s.toFixed(1)} s, ` +
       `score ${d.task.score.toFixed(1)} (${d.task.grade}); ${d.task.categories.map(([c, m]) => `${c} ${m}`).join(', ')}`);
     assert.equal(done.task.state, 'passed', JSON.stringify(done.task));
     assert.ok(d.task.grade, 'graded once ended');
@@ -657,7 +660,7 @@ async function flyFast() {
     const key = x > 10.53 ? 'a' : x < 10.41 ? 'd' : null;
     if (key && s.task.state === 'flying') {
       await page.keyboard.down(key);
-      await sleep(120);
+      await sleep(50);
       await page.keyboard.up(key);
     }
   }
@@ -807,7 +810,9 @@ test('the first visit opens the tour; skipped, it stays closed on the next visit
 
 test('a crash of the page itself is shown in a banner that says why, and the banner can be dismissed', async () => {
   const main = page;
-  page = await main.context().newPage();
+  // A page of its own (the main page's context belongs to it alone: `browser.newPage`).
+  page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  await page.addInitScript(() => localStorage.setItem('rms-tour-done', '1'));
   const errors = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
   try {
