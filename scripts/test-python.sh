@@ -30,7 +30,7 @@ if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7"
+    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2"
 
 # Run alone, the extension's formatting and lints; scripts/test.sh has checked the whole
 # workspace already (RMS_LINTED=1), and `-p rms-py` alone would check its dependencies again
@@ -44,5 +44,9 @@ fi
 # hook) and install it.
 PATH=$venv/bin:$PATH "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
     --force-reinstall ./crates/rms-py
+
+# The stub of the compiled module (rmsim/_core.pyi) against the module built above: every
+# function, class, argument and default of the one in the other.
+(cd "$root/target" && "$venv/bin/python" -m mypy.stubtest rmsim._core)
 
 RMSIM_BIN=$rmsim "$venv/bin/python" -m pytest -p no:cacheprovider crates/rms-py/tests

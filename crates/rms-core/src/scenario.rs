@@ -239,3 +239,42 @@ impl Scenario {
         out
     }
 }
+
+/// The report's scenarios, bundled: `(name, JSON text)` in figure order.
+pub const BUNDLED: [(&str, &str); 30] = [
+    ("fig11", include_str!("../../../assets/scenarios/fig11.json")),
+    ("fig12", include_str!("../../../assets/scenarios/fig12.json")),
+    ("fig13", include_str!("../../../assets/scenarios/fig13.json")),
+    ("fig14", include_str!("../../../assets/scenarios/fig14.json")),
+    ("fig16", include_str!("../../../assets/scenarios/fig16.json")),
+    ("fig17", include_str!("../../../assets/scenarios/fig17.json")),
+    ("fig18", include_str!("../../../assets/scenarios/fig18.json")),
+    ("fig19", include_str!("../../../assets/scenarios/fig19.json")),
+    ("fig20", include_str!("../../../assets/scenarios/fig20.json")),
+    ("fig21", include_str!("../../../assets/scenarios/fig21.json")),
+    ("fig22", include_str!("../../../assets/scenarios/fig22.json")),
+    ("fig23", include_str!("../../../assets/scenarios/fig23.json")),
+    ("fig24", include_str!("../../../assets/scenarios/fig24.json")),
+    ("fig25", include_str!("../../../assets/scenarios/fig25.json")),
+    ("fig26", include_str!("../../../assets/scenarios/fig26.json")),
+    ("fig27", include_str!("../../../assets/scenarios/fig27.json")),
+    ("fig28", include_str!("../../../assets/scenarios/fig28.json")),
+    ("fig29", include_str!("../../../assets/scenarios/fig29.json")),
+    ("fig30", include_str!("../../../assets/scenarios/fig30.json")),
+    ("fig31", include_str!("../../../assets/scenarios/fig31.json")),
+    ("fig32", include_str!("../../../assets/scenarios/fig32.json")),
+    ("fig33", include_str!("../../../assets/scenarios/fig33.json")),
+    ("fig34", include_str!("../../../assets/scenarios/fig34.json")),
+    ("fig35", include_str!("../../../assets/scenarios/fig35.json")),
+    ("fig36", include_str!("../../../assets/scenarios/fig36.json")),
+    ("fig37", include_str!("../../../assets/scenarios/fig37.json")),
+    ("fig38", include_str!("../../../assets/scenarios/fig38.json")),
+    ("fig39", include_str!("../../../assets/scenarios/fig39.json")),
+    ("fig40", include_str!("../../../assets/scenarios/fig40.json")),
+    ("fig41", include_str!("../../../assets/scenarios/fig41.json")),
+];
+
+/// A bundled scenario's JSON text by name (`"fig13"`), or `None`.
+pub fn bundled(name: &str) -> Option<&'static str> {
+    BUNDLED.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}

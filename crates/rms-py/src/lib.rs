@@ -225,9 +225,27 @@ fn scenario_gains<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResul
 }
 
 /// The Python module `rmsim._core`.
+/// The names of the scenarios bundled in the package (the report's runs), in figure order.
+#[pyfunction]
+fn bundled_names() -> Vec<&'static str> {
+    rms_core::scenario::BUNDLED.iter().map(|(name, _)| *name).collect()
+}
+
+/// A bundled scenario's JSON text; `KeyError` naming the bundled ones for another name.
+#[pyfunction]
+fn bundled_scenario(name: &str) -> PyResult<&'static str> {
+    rms_core::scenario::bundled(name).ok_or_else(|| {
+        pyo3::exceptions::PyKeyError::new_err(format!(
+            "no bundled scenario {name:?}: the bundled ones are {}",
+            bundled_names().join(", ")
+        ))
+    })
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("RunStopped", py.get_type::<RunStopped>())?;
     m.add("CSV_COLUMNS", PyList::new(py, columns::names())?)?;
     m.add("MEASURE_COLUMNS", PyList::new(py, MEASURE_COLUMNS)?)?;
@@ -239,6 +257,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params_json, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(bundled_names, m)?)?;
+    m.add_function(wrap_pyfunction!(bundled_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(histogram::histogram_png, m)?)?;
     m.add_class::<sweep::Grid>()?;
     m.add_class::<simulation::PySimulation>()?;

@@ -189,3 +189,34 @@ def test_columns_give_every_run_column_with_its_unit():
     assert units["tau3"] == "N m"
     assert units["torque_sat1"] == "1"
     assert all(c["what"] for c in info)
+
+
+def test_the_package_is_typed_and_versioned():
+    """The wheel carries its types (PEP 561's marker, the compiled module's stub) and the
+    workspace's version."""
+    import importlib.resources
+    import re
+
+    package = importlib.resources.files("rmsim")
+    assert package.joinpath("py.typed").is_file()
+    assert "class Simulation" in package.joinpath("_core.pyi").read_text()
+    cargo = Path("Cargo.toml").read_text()
+    assert rmsim.__version__ == re.search(r'^version = "([^"]+)"', cargo, re.M).group(1)
+
+
+def test_the_scenarios_are_inside_the_package(tmp_path, monkeypatch):
+    """`rmsim.scenarios` gives the 30 bundled scenarios without the checkout: from another
+    directory, `load("fig13")` is the checkout's file and runs to the same bits."""
+    here = Path.cwd()
+    expected = rmsim.run(FIG13)
+    monkeypatch.chdir(tmp_path)
+    names = rmsim.scenarios.names()
+    assert len(names) == 30 and names[0] == "fig11" and names[-1] == "fig41"
+    fig13 = rmsim.scenarios.load("fig13")
+    assert fig13 == json.loads((here / FIG13).read_text())
+    assert_same_bits(rmsim.run(fig13), expected)
+    assert rmsim.scenarios.load(here / FIG13) == fig13
+    with pytest.raises(KeyError, match="fig11, fig12"):
+        rmsim.scenarios.load("fig99")
+    with pytest.raises(FileNotFoundError):
+        rmsim.scenarios.load("missing.json")

@@ -4,7 +4,7 @@ The simulation core is the Rust crate the command-line tool ``rmsim`` uses; thes
 functions give its numbers to the bit::
 
     import rmsim
-    t = rmsim.run("assets/scenarios/fig13.json")          # {column: numpy.ndarray}
+    t = rmsim.run(rmsim.scenarios.load("fig13"))          # {column: numpy.ndarray}
     m = rmsim.measures("assets/scenarios/fig13.json")     # the section-5 measures
     g = rmsim.sweep("assets/scenarios/fig13.json", x="kp_motor=0.5:8:8", y="kp_link=0.5:10:8")
     sim = rmsim.Simulation("assets/scenarios/fig13.json", params={"payload": {"mass": 1000.0}})
@@ -27,10 +27,12 @@ from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 
-from rmsim import _core
+from rmsim import _core, scenarios
+from rmsim._core import __version__
 from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, RunStopped, Simulation, columns
 
 __all__ = [
+    "__version__",
     "CSV_COLUMNS",
     "GAIN_NAMES",
     "MEASURE_COLUMNS",
@@ -40,6 +42,7 @@ __all__ = [
     "columns",
     "measures",
     "run",
+    "scenarios",
     "sweep",
     "sweep_columns",
 ]
