@@ -645,25 +645,32 @@ test('a trainee flies berth at 1366×768: the brief and the goal in sight, no gr
 });
 
 // Flies the `fast` task with the keys: full stick in −x, released short of the target
-// (x = 10.469 m ± 10 cm), then taps to bring it in, as a trainee would.
+// (x = 10.469 m ± 10 cm), then taps to bring it in, as a trainee would. The taps go at
+// 0.25×: a tap's length and the time between two looks at the arm are then simulated
+// seconds of about a quarter of what the page takes to answer, short on any machine (at 1×
+// a slow machine's late key-up made a tap move the arm farther than the tolerance).
 async function flyFast() {
   await page.mouse.click(1000, 600);
   await page.keyboard.down('a');
   await until('close to the target', (s) => s.telemetry && s.telemetry.pose[1] < 10.75, 60000);
   await page.keyboard.up('a');
+  await click('speed_0.25×');
   let s = await status();
-  for (let i = 0; i < 60 && s.task.state === 'flying'; i++) {
-    await sleep(800);
+  // A status read as the speed changes may come without the task's sheet: still flying.
+  const flying = (s) => !s.task || s.task.state === 'flying';
+  for (let i = 0; i < 400 && flying(s); i++) {
+    await sleep(400);
     s = await status();
-    assert.equal(s.task.state === 'flying' ? s.task.grade : null, null, 'no grade while flying');
+    if (s.task) assert.equal(s.task.state === 'flying' ? s.task.grade : null, null, 'no grade while flying');
     const x = s.telemetry.pose[1];
-    const key = x > 10.53 ? 'a' : x < 10.41 ? 'd' : null;
-    if (key && s.task.state === 'flying') {
+    const key = x > 10.54 ? 'a' : x < 10.40 ? 'd' : null;
+    if (key && flying(s)) {
       await page.keyboard.down(key);
       await sleep(50);
       await page.keyboard.up(key);
     }
   }
+  await click('speed_1×');
 }
 
 test('a task opened by its URL, flown with key presses, reaches its debrief', async () => {
