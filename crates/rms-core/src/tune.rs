@@ -292,5 +292,11 @@ pub fn tune_with(spec: &Spec, evaluate: Evaluate<'_>, progress: Progress<'_>) ->
 
 /// Tunes as `spec` asks, the scenarios run one after another.
 pub fn tune(spec: &Spec) -> Result<Tuned, TuneError> {
-    tune_with(spec, &|scs, g| sequential(&spec.params, scs, g), &|_| {})
+    tune_reporting(spec, &|_| {})
+}
+
+/// As [`tune`], with each evaluation given to `progress` as it is made (before the
+/// result's path holds it): the same evaluations, so the same bits.
+pub fn tune_reporting(spec: &Spec, progress: Progress<'_>) -> Result<Tuned, TuneError> {
+    tune_with(spec, &|scs, g| sequential(&spec.params, scs, g), progress)
 }

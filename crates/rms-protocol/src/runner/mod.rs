@@ -344,11 +344,9 @@ impl Runner {
                 Ok(cells) => Reply::Cells { cells },
                 Err(e) => err(e),
             }],
-            Command::Tune { spec } => vec![match rms_core::tune::tune_with(
-                &spec,
-                &|scs, g| rms_core::tune::sequential(&spec.params, scs, g),
-                &|step| progress(Reply::TuneStep { step: step.clone() }),
-            ) {
+            Command::Tune { spec } => vec![match rms_core::tune::tune_reporting(&spec, &|step| {
+                progress(Reply::TuneStep { step: step.clone() })
+            }) {
                 Ok(tuned) => Reply::Tuned { tuned: Box::new(tuned) },
                 Err(e) => err(format!("tune: {e}")),
             }],
