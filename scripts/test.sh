@@ -28,7 +28,8 @@ rustup target add wasm32-unknown-unknown >/dev/null
 step "cargo fmt --check"
 cargo fmt --all -- --check
 step "cargo clippy -D warnings (native, wasm32)"
-cargo clippy --workspace --all-targets -- -D warnings
+# The benchmarks build with their feature (criterion is no dev-dependency: see Cargo.toml).
+cargo clippy --workspace --all-targets --features rmsim/bench,rms-app/bench -- -D warnings
 cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 step "cargo test"
 ./scripts/setup-gpu.sh

@@ -49,6 +49,26 @@ fn err(e: impl std::fmt::Debug) -> String {
     format!("drawing failed: {e:?}")
 }
 
+/// Draws with `draw` on an RGB bitmap of `size` pixels in memory and writes it to `path` as
+/// a PNG file; returns what `draw` returns.
+pub(crate) fn png_file<T>(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<T, String>,
+) -> Result<T, String> {
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    let out = draw(&BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area())?;
+    let failed = |e: &dyn std::fmt::Display| format!("writing {} failed: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(|e| failed(&e))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| failed(&e))?;
+    writer.write_image_data(&pixels).map_err(|e| failed(&e))?;
+    writer.finish().map_err(|e| failed(&e))?;
+    Ok(out)
+}
+
 /// Registers the bundled font once, under the family name the figures use.
 pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
@@ -305,14 +325,9 @@ pub fn run_figure(dir: &Path, scenario: &Scenario, samples: &[Telemetry]) -> Res
     let subtitle = [describe(scenario)];
     let png = dir.join(format!("{}.png", scenario.name));
     let svg = dir.join(format!("{}.svg", scenario.name));
-    draw_panels(
-        &BitMapBackend::new(&png, SIZE).into_drawing_area(),
-        &scenario.title,
-        &subtitle,
-        &panels,
-        scenario.duration,
-        true,
-    )?;
+    png_file(&png, SIZE, |root| {
+        draw_panels(root, &scenario.title, &subtitle, &panels, scenario.duration, true)
+    })?;
     draw_panels(
         &SVGBackend::new(&svg, SIZE).into_drawing_area(),
         &scenario.title,
@@ -341,14 +356,9 @@ pub fn pair_figure(
     ];
     let stem = format!("{}_vs_{}", a.0.name, b.0.name);
     let duration = a.0.duration.max(b.0.duration);
-    draw_panels(
-        &BitMapBackend::new(&dir.join(format!("{stem}.png")), SIZE).into_drawing_area(),
-        &title,
-        &subtitle,
-        &panels,
-        duration,
-        true,
-    )?;
+    png_file(&dir.join(format!("{stem}.png")), SIZE, |root| {
+        draw_panels(root, &title, &subtitle, &panels, duration, true)
+    })?;
     draw_panels(
         &SVGBackend::new(&dir.join(format!("{stem}.svg")), SIZE).into_drawing_area(),
         &title,
@@ -407,7 +417,7 @@ pub fn configuration_figure(
     let size = (1000, 700);
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    draw_configuration(&BitMapBackend::new(&png, size).into_drawing_area(), title, q, payload, &params)?;
+    png_file(&png, size, |root| draw_configuration(root, title, q, payload, &params))?;
     draw_configuration(&SVGBackend::new(&svg, size).into_drawing_area(), title, q, payload, &params)
 }
 

@@ -116,140 +116,142 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
         e
     };
     let (ex, ey) = (edges(&s.x), edges(&s.y));
-    let root = BitMapBackend::new(path, (1000, 820)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (main, bar) = root.split_horizontally(860);
-    let others: Vec<String> = ["kp_link", "kv_link", "kp_motor", "kv_motor"]
-        .iter()
-        .filter(|g| **g != s.x.gain && **g != s.y.gain)
-        .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
-        .collect();
-    let caption = format!(
-        "{}: {} over {} and {} ({})",
-        s.scenario.name,
-        s.metric,
-        s.x.gain,
-        s.y.gain,
-        others.join(", ")
-    );
-    let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
-    macro_rules! draw {
-        ($chart:expr) => {{
-            let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(s.x.gain.as_str())
-                .y_desc(s.y.gain.as_str())
-                .disable_mesh()
-                .label_style(("sans-serif", 13))
-                .draw()
-                .map_err(|e| err(&e))?;
-            let n = s.x.values.len();
-            chart
-                .draw_series(cells.iter().enumerate().map(|(k, _)| {
-                    let (i, j) = (k % n, k / n);
-                    let color = match values[k] {
-                        Some(v) if v.is_finite() => ViridisRGB::get_color(scale(v).clamp(0.0, 1.0)),
-                        _ => RGBColor(60, 60, 60),
-                    };
-                    Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], color.filled())
-                }))
-                .map_err(|e| err(&e))?;
-            // Stopped runs crossed, runs that reached the torque limit dotted.
-            for c in cells {
-                if c.stopped.is_some() {
+    crate::figures::png_file(path, (1000, 820), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (main, bar) = root.split_horizontally(860);
+        let others: Vec<String> = ["kp_link", "kv_link", "kp_motor", "kv_motor"]
+            .iter()
+            .filter(|g| **g != s.x.gain && **g != s.y.gain)
+            .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
+            .collect();
+        let caption = format!(
+            "{}: {} over {} and {} ({})",
+            s.scenario.name,
+            s.metric,
+            s.x.gain,
+            s.y.gain,
+            others.join(", ")
+        );
+        let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
+        macro_rules! draw {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(s.x.gain.as_str())
+                    .y_desc(s.y.gain.as_str())
+                    .disable_mesh()
+                    .label_style(("sans-serif", 13))
+                    .draw()
+                    .map_err(|e| err(&e))?;
+                let n = s.x.values.len();
+                chart
+                    .draw_series(cells.iter().enumerate().map(|(k, _)| {
+                        let (i, j) = (k % n, k / n);
+                        let color = match values[k] {
+                            Some(v) if v.is_finite() => ViridisRGB::get_color(scale(v).clamp(0.0, 1.0)),
+                            _ => RGBColor(60, 60, 60),
+                        };
+                        Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], color.filled())
+                    }))
+                    .map_err(|e| err(&e))?;
+                // Stopped runs crossed, runs that reached the torque limit dotted.
+                for c in cells {
+                    if c.stopped.is_some() {
+                        chart
+                            .draw_series(std::iter::once(Cross::new(
+                                (c.x, c.y),
+                                5,
+                                RGBColor(230, 40, 40).stroke_width(2),
+                            )))
+                            .map_err(|e| err(&e))?;
+                    } else if c.measures.time_at_torque_limit > 0.0 {
+                        chart
+                            .draw_series(std::iter::once(Circle::new((c.x, c.y), 2, WHITE.filled())))
+                            .map_err(|e| err(&e))?;
+                    }
+                }
+                for set in GainSet::ALL {
+                    let g = set.gains();
+                    let (gx, gy) =
+                        (gain_of(&g, &s.x.gain).unwrap_or(0.0), gain_of(&g, &s.y.gain).unwrap_or(0.0));
+                    if gx < x0.min(x1) || gx > x0.max(x1) || gy < y0.min(y1) || gy > y0.max(y1) {
+                        continue;
+                    }
                     chart
-                        .draw_series(std::iter::once(Cross::new(
-                            (c.x, c.y),
-                            5,
-                            RGBColor(230, 40, 40).stroke_width(2),
+                        .draw_series(std::iter::once(TriangleMarker::new(
+                            (gx, gy),
+                            8,
+                            RGBColor(255, 90, 60).filled(),
                         )))
                         .map_err(|e| err(&e))?;
-                } else if c.measures.time_at_torque_limit > 0.0 {
                     chart
-                        .draw_series(std::iter::once(Circle::new((c.x, c.y), 2, WHITE.filled())))
+                        .draw_series(std::iter::once(Text::new(
+                            set.label().to_string(),
+                            (gx, gy),
+                            ("sans-serif", 15).into_font().color(&WHITE),
+                        )))
                         .map_err(|e| err(&e))?;
                 }
-            }
-            for set in GainSet::ALL {
-                let g = set.gains();
-                let (gx, gy) = (gain_of(&g, &s.x.gain).unwrap_or(0.0), gain_of(&g, &s.y.gain).unwrap_or(0.0));
-                if gx < x0.min(x1) || gx > x0.max(x1) || gy < y0.min(y1) || gy > y0.max(y1) {
-                    continue;
-                }
-                chart
-                    .draw_series(std::iter::once(TriangleMarker::new(
-                        (gx, gy),
-                        8,
-                        RGBColor(255, 90, 60).filled(),
-                    )))
-                    .map_err(|e| err(&e))?;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        set.label().to_string(),
-                        (gx, gy),
-                        ("sans-serif", 15).into_font().color(&WHITE),
-                    )))
-                    .map_err(|e| err(&e))?;
-            }
-        }};
-    }
-    let builder = |area| {
-        let mut b = ChartBuilder::on(area);
-        b.caption(&caption, ("sans-serif", 17))
-            .margin(14)
-            .margin_bottom(24)
-            .x_label_area_size(42)
-            .y_label_area_size(62);
-        b
-    };
-    match (s.x.log, s.y.log) {
-        (false, false) => draw!(builder(&main).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?),
-        (true, false) => {
-            draw!(builder(&main).build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(|e| err(&e))?)
+            }};
         }
-        (false, true) => {
-            draw!(builder(&main).build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| err(&e))?)
+        let builder = |area| {
+            let mut b = ChartBuilder::on(area);
+            b.caption(&caption, ("sans-serif", 17))
+                .margin(14)
+                .margin_bottom(24)
+                .x_label_area_size(42)
+                .y_label_area_size(62);
+            b
+        };
+        match (s.x.log, s.y.log) {
+            (false, false) => draw!(builder(&main).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?),
+            (true, false) => {
+                draw!(builder(&main).build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(|e| err(&e))?)
+            }
+            (false, true) => {
+                draw!(builder(&main).build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| err(&e))?)
+            }
+            (true, true) => draw!(
+                builder(&main)
+                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .map_err(|e| err(&e))?
+            ),
         }
-        (true, true) => draw!(
-            builder(&main)
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|e| err(&e))?
-        ),
-    }
-    main.draw_text(
-        "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)",
-        &("sans-serif", 12).into_font().color(&RGBColor(70, 70, 70)),
-        (76, 800),
-    )
-    .map_err(|e| err(&e))?;
-    // The colour scale.
-    let mut chart = ChartBuilder::on(&bar)
-        .margin_top(50)
-        .margin_bottom(56)
-        .margin_right(10)
-        .y_label_area_size(70)
-        .caption(if log_scale { "log scale" } else { "" }, ("sans-serif", 12))
-        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+        main.draw_text(
+            "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)",
+            &("sans-serif", 12).into_font().color(&RGBColor(70, 70, 70)),
+            (76, 800),
+        )
         .map_err(|e| err(&e))?;
-    let label = |f: f64| {
-        let v = if log_scale { (lo.ln() + f * (hi.ln() - lo.ln())).exp() } else { lo + f * (hi - lo) };
-        format!("{v:.3e}")
-    };
-    chart
-        .configure_mesh()
-        .disable_x_axis()
-        .disable_mesh()
-        .y_labels(6)
-        .y_label_formatter(&|f| if finite.is_empty() { String::new() } else { label(*f) })
-        .label_style(("sans-serif", 11))
-        .draw()
-        .map_err(|e| err(&e))?;
-    chart
-        .draw_series((0..100).map(|k| {
-            let f = k as f64 / 100.0;
-            Rectangle::new([(0.0, f), (1.0, f + 0.01)], ViridisRGB::get_color(f).filled())
-        }))
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+        // The colour scale.
+        let mut chart = ChartBuilder::on(&bar)
+            .margin_top(50)
+            .margin_bottom(56)
+            .margin_right(10)
+            .y_label_area_size(70)
+            .caption(if log_scale { "log scale" } else { "" }, ("sans-serif", 12))
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(|e| err(&e))?;
+        let label = |f: f64| {
+            let v = if log_scale { (lo.ln() + f * (hi.ln() - lo.ln())).exp() } else { lo + f * (hi - lo) };
+            format!("{v:.3e}")
+        };
+        chart
+            .configure_mesh()
+            .disable_x_axis()
+            .disable_mesh()
+            .y_labels(6)
+            .y_label_formatter(&|f| if finite.is_empty() { String::new() } else { label(*f) })
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series((0..100).map(|k| {
+                let f = k as f64 / 100.0;
+                Rectangle::new([(0.0, f), (1.0, f + 0.01)], ViridisRGB::get_color(f).filled())
+            }))
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))
+    })
 }

@@ -3,102 +3,19 @@
 // the page's read-only window.rmsStatus() returns the latest status, telemetry and the
 // screen rectangles of the main controls as JSON.
 //
-// Run: (cd tests/browser && npm test) after `trunk build --release`.
+// Run: (cd tests/browser && npm test) after `trunk build --release`; the page's measurements
+// (a large sweep, the worker's speed) are in bench.mjs: `npm run bench`.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import http from 'node:http';
 import fs from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
+import { openPage, browser, page, url, consoleErrors, artifacts, status, sleep, until, click, typeInto } from './support.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '../..');
-const dist = path.join(root, 'dist');
-const artifacts = path.join(root, 'target', 'browser');
 const RELIABILITY_WALL_S = Number(process.env.RMS_RELIABILITY_S ?? 20);
 
-const types = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm', '.css': 'text/css' };
-let server, browser, page, url;
-const consoleErrors = [];
-
-before(async () => {
-  assert.ok(fs.existsSync(path.join(dist, 'index.html')), 'build the page first: trunk build --release');
-  fs.mkdirSync(artifacts, { recursive: true });
-  server = http.createServer((req, res) => {
-    const name = decodeURIComponent(new URL(req.url, 'http://x').pathname);
-    const file = path.join(dist, name === '/' ? 'index.html' : name);
-    if (!file.startsWith(dist) || !fs.existsSync(file)) { res.writeHead(404); res.end(); return; }
-    res.writeHead(200, { 'content-type': types[path.extname(file)] ?? 'application/octet-stream' });
-    fs.createReadStream(file).pipe(res);
-  });
-  await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-  url = `http://127.0.0.1:${server.address().port}/`;
-  browser = await chromium.launch({
-    executablePath: '/usr/bin/chromium',
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-  });
-  page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
-  // The tour was seen (a test of its own checks the first visit's).
-  await page.addInitScript(() => localStorage.setItem('rms-tour-done', '1'));
-  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
-  page.on('pageerror', (e) => consoleErrors.push(String(e)));
-  await page.goto(url);
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
-
-const status = async () => JSON.parse(await page.evaluate(() => (window.rmsStatus ? window.rmsStatus() : 'null')));
-const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
-
-async function until(what, predicate, timeoutMs = 60000) {
-  const t0 = Date.now();
-  for (;;) {
-    const s = await status();
-    if (s && predicate(s)) return s;
-    if (Date.now() - t0 > timeoutMs) {
-      // The run's status, and what else the page knows that could explain it.
-      const more = s && { recoveries: s.recoveries, errors: s.errors, link_error: s.link_error, hand: s.hand };
-      throw new Error(`timed out waiting for ${what}: ${JSON.stringify(s?.status ?? s)} ${JSON.stringify(more)}`);
-    }
-    await sleep(200);
-  }
-}
-
-// Scrolls the panel a control is in until the control lies inside the viewport (the
-// left panel scrolls inside itself where the window is short).
-async function scrollIntoView(name) {
-  const vh = page.viewportSize().height;
-  for (let i = 0; i < 20; i++) {
-    const s = await until(`control ${name} laid out`, (s) => s.rects && s.rects[name]);
-    const [x, y, w, h] = s.rects[name];
-    if (y >= 0 && y + h <= vh) return;
-    await page.mouse.move(Math.max(5, Math.min(x + w / 2, 250)), vh / 2);
-    await page.mouse.wheel(0, y + h > vh ? 200 : -200);
-    await sleep(150);
-  }
-}
-
-// Clicks a control once its rectangle has stayed put over two readings (a popup is laid
-// out in one frame and can move in the next).
-async function click(name) {
-  await scrollIntoView(name);
-  let last = null;
-  const s = await until(`control ${name} on screen, settled`, (s) => {
-    const r = s.rects && s.rects[name];
-    const settled = r && last && r.every((v, k) => Math.abs(v - last[k]) < 0.5);
-    last = r ?? null;
-    return settled;
-  });
-  const [x, y, w, h] = s.rects[name];
-  await page.mouse.click(x + w / 2, y + h / 2);
-}
+openPage();
 
 test('the page loads, the simulation runs, no console error', async () => {
   const s1 = await until('the simulation to start', (s) => s.status && s.status.t > 0.5);
@@ -353,15 +270,6 @@ for (const how of ['terminate', 'panic']) {
 }
 
 
-// Types a number into an egui DragValue: a click opens its text edit.
-async function typeInto(name, value) {
-  await click(name);
-  await sleep(400);
-  await page.keyboard.press('Control+A');
-  await page.keyboard.type(String(value));
-  await page.keyboard.press('Enter');
-  await sleep(400);
-}
 
 test('a gain sweep runs in the page on a pool of workers; a click on a cell loads its gains', async () => {
   await click('tab_sweep');
@@ -393,45 +301,10 @@ test('a gain sweep runs in the page on a pool of workers; a click on a cell load
   await until('the tuned gains running', (s) => s.status.settings.gains.kp_link === g.kp_link &&
     s.status.settings.gains.kv_motor === g.kv_motor, 20000);
   await page.screenshot({ path: path.join(artifacts, 'sweep.png') });
-  assert.deepEqual(consoleErrors, []);
-});
-
-test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', async () => {
-  await typeInto('sweep_x_n', 32);
-  await typeInto('sweep_y_n', 32);
-  await click('sweep_run');
-  const s = await until('the 32 × 32 sweep done', (s) => s.sweep && s.sweep.over && s.sweep.total === 1024, 300000);
-  console.log(`page sweep: 32 × 32 cells of fig13 (1024 runs of 40 s) in ${s.sweep.seconds.toFixed(1)} s on ` +
-    `${s.sweep.workers} pool workers, the live run going at 1× beside them (headless Chromium, 2 cores)`);
-  assert.equal(s.sweep.done, 1024);
-  assert.deepEqual(s.sweep.errors, []);
   await click('tab_plots');
   assert.deepEqual(consoleErrors, []);
 });
 
-// The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
-// --all` (fig34): printed for the README's table, never asserted beyond > 0.
-for (const [name, what, atFoot] of [['fig11', 'loaded θ̇ step', false], ['fig34', 'unloaded ẏ step', true]]) {
-  test(`worker speed at "as fast as possible", ${name} (measured, printed, not asserted)`, async () => {
-    await click('scenario');
-    if (atFoot) {
-      // The menu scrolls: the unloaded runs are at its foot, below what it shows at first.
-      const top = (await until('the scenario menu open', (s) => s.rects && s.rects.scenario_fig11)).rects.scenario_fig11;
-      await page.mouse.move(top[0] + top[2] / 2, top[1] + 3 * top[3]);
-      await page.mouse.wheel(0, 5000);
-      await sleep(1000);
-    }
-    await click(`scenario_${name}`);
-    await until(`${name} loaded`, (s) => s.status.scenario === name, 10000);
-    await click('speed_max');
-    await sleep(4000);
-    const s = await status();
-    console.log(`worker speed, ${what} (${name}), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
-      `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering)`);
-    assert.ok(s.status.achieved > 0);
-    await click('speed_1×');
-  });
-}
 
 test(`reliability: random operator input at 10× for ${RELIABILITY_WALL_S} s of wall time`, async () => {
   await click('speed_10×');

@@ -9,8 +9,11 @@
 //! divided by N; `tau`: applied motor torques). More columns follow. Numbers are written
 //! in the shortest form that reads back to the same bits.
 
+use crate::sim::Simulation;
 use crate::sim::telemetry::Telemetry;
 use std::fmt::Write;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 
 /// One column of the CSV.
 #[derive(Debug, Clone, Copy)]
@@ -109,6 +112,59 @@ pub fn row(s: &Telemetry) -> String {
         let _ = write!(out, "{}", (column.value)(s));
     }
     out
+}
+
+/// Whether `a` and `b` name the same file (`b` may not exist yet).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let canonical = |p: &Path| {
+        p.canonicalize().ok().or_else(|| {
+            let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            Some(parent.canonicalize().ok()?.join(p.file_name()?))
+        })
+    };
+    matches!((canonical(a), canonical(b)), (Some(x), Some(y)) if x == y)
+}
+
+/// `OUT.partial` beside `OUT`: where a run writes until it completes.
+pub fn partial_path(out: &Path) -> PathBuf {
+    let mut name = out.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".partial");
+    out.with_file_name(name)
+}
+
+/// Runs `sim` to `duration` (s, simulated) into the CSV file `out`, [`HEADER`] then one
+/// [`row`] per sample: the rows go to [`partial_path`]`(out)`, renamed to `out` only when
+/// the run completes; a run that stops or cannot be written leaves its rows there and the
+/// error names that file. `inputs` are the files the run was read from, which `out` must
+/// not overwrite. What `rmsim run --csv` and Python's `python -m rmsim run` write.
+pub fn write_run(sim: &mut Simulation, duration: f64, out: &Path, inputs: &[&Path]) -> Result<(), String> {
+    let partial = partial_path(out);
+    for input in inputs {
+        if same_file(input, out) || same_file(input, &partial) {
+            return Err(format!(
+                "--csv {} is the input file {}: refusing to overwrite it",
+                out.display(),
+                input.display()
+            ));
+        }
+    }
+    let file =
+        std::fs::File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    let io = |e: std::io::Error| format!("cannot write {}: {e}", partial.display());
+    writeln!(w, "{HEADER}").map_err(io)?;
+    let mut written = Ok(());
+    let stopped = sim.run_until(duration, |s| {
+        if written.is_ok() {
+            written = writeln!(w, "{}", row(s)).map_err(io);
+        }
+    });
+    let flushed = written.and_then(|()| w.flush().map_err(io));
+    let kept = |e: String| format!("{e}; the rows so far are in {}", partial.display());
+    flushed.map_err(kept)?;
+    stopped.map_err(|e| kept(e.to_string()))?;
+    std::fs::rename(&partial, out)
+        .map_err(|e| format!("cannot rename {} to {}: {e}", partial.display(), out.display()))
 }
 
 #[cfg(test)]

@@ -28,6 +28,8 @@ pub enum InputError {
         path: PathBuf,
         /// The system's reason.
         message: String,
+        /// Its kind (`NotFound` for a file that does not exist).
+        kind: std::io::ErrorKind,
     },
     /// Not a valid parameter set (the error names the field).
     #[error("{}{error}", at(path))]
@@ -78,8 +80,11 @@ impl Source<'_> {
 
 /// A file's text; `cannot read PATH: …` when it cannot be read.
 pub fn read(path: &Path) -> Result<String, InputError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| InputError::Read { path: path.to_path_buf(), message: e.to_string() })
+    std::fs::read_to_string(path).map_err(|e| InputError::Read {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+        kind: e.kind(),
+    })
 }
 
 /// A parameter set: the report's values (Tables 1–5) when `source` is `None`.

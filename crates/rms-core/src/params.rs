@@ -368,13 +368,13 @@ pub struct Params {
 pub enum ParamError {
     /// The text is not valid JSON for a parameter set (unknown field, wrong type, …); the
     /// error names the field's path.
-    #[error("invalid parameter file: {0}")]
+    #[error("invalid parameter set: {0}")]
     Parse(JsonError),
     /// A group written as an array where it must be an object of named fields (serde
     /// would read its fields in order).
     #[error(
-        "invalid parameter file: {} is an array: it must be an object of named fields",
-        path.as_ref().map(|p| format!("`{p}`")).unwrap_or_else(|| "the file".into())
+        "invalid parameter set: {} is an array: it must be an object of named fields",
+        path.as_ref().map(|p| format!("`{p}`")).unwrap_or_else(|| "the whole set".into())
     )]
     Array {
         /// The group's path (`servo`), or none for the whole file.

@@ -49,7 +49,7 @@ fn malformed_files_say_what_is_wrong() {
         (r#"{"servo": {"n": "big"}}"#, "invalid type"),
         ("{", "EOF"),
         // serde would read these as the defaults, or fields in order.
-        ("[]", "the file is an array"),
+        ("[]", "the whole set is an array"),
         (r#"{"servo": []}"#, "`servo` is an array"),
         (r#"{"arm": [[1, 2, 3]]}"#, "`arm` is an array"),
     ] {

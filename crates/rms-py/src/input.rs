@@ -1,13 +1,55 @@
 //! Scenarios and parameter sets from Python: a path (read by the core's loader,
 //! [`rms_core::inputs`], so that a bad or missing file reads exactly as in `rmsim`) or a
-//! dict (as JSON).
+//! dict (as JSON). A refused input raises the package's own errors (`rmsim.errors`):
+//! `InputNotFound` (a `FileNotFoundError`) for a file that does not exist, `InputError`
+//! (a `ValueError`) for anything else, with the message `rmsim` prints.
 
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use rms_core::inputs::{self, Source};
+use rms_core::inputs::{self, InputError as CoreInputError, Source};
 use rms_core::{Params, Scenario};
 use std::path::PathBuf;
+
+pyo3::import_exception!(rmsim.errors, InputError);
+pyo3::import_exception!(rmsim.errors, InputNotFound);
+
+/// Why an input was refused.
+#[derive(Debug)]
+pub enum Refused {
+    /// The file does not exist: the core's message and the path as given.
+    NotFound(String, PathBuf),
+    /// Anything else: the message `rmsim` prints.
+    Invalid(String),
+}
+
+impl From<String> for Refused {
+    fn from(message: String) -> Self {
+        Refused::Invalid(message)
+    }
+}
+
+impl From<CoreInputError> for Refused {
+    fn from(e: CoreInputError) -> Self {
+        match &e {
+            CoreInputError::Read { path, kind: std::io::ErrorKind::NotFound, .. } => {
+                Refused::NotFound(e.to_string(), path.clone())
+            }
+            _ => Refused::Invalid(e.to_string()),
+        }
+    }
+}
+
+impl From<Refused> for PyErr {
+    fn from(r: Refused) -> Self {
+        match r {
+            Refused::NotFound(message, path) => {
+                InputNotFound::new_err((message, path.to_string_lossy().into_owned()))
+            }
+            Refused::Invalid(message) => InputError::new_err(message),
+        }
+    }
+}
 
 /// Where an input comes from.
 #[derive(Debug, Clone)]
@@ -43,18 +85,18 @@ impl Input {
 }
 
 /// A parameter set: the report's values when `input` is `None`.
-pub fn load_params(input: Option<&Input>) -> Result<Params, String> {
-    inputs::load_params(input.map(Input::source)).map_err(|e| e.to_string())
+pub fn load_params(input: Option<&Input>) -> Result<Params, Refused> {
+    Ok(inputs::load_params(input.map(Input::source))?)
 }
 
 /// A scenario.
-pub fn load_scenario(input: &Input) -> Result<Scenario, String> {
-    inputs::load_scenario(input.source()).map_err(|e| e.to_string())
+pub fn load_scenario(input: &Input) -> Result<Scenario, Refused> {
+    Ok(inputs::load_scenario(input.source())?)
 }
 
 /// A scenario with the link friction overridden where `link_friction` names one.
-pub fn load_scenario_with(input: &Input, link_friction: Option<&str>) -> Result<Scenario, String> {
-    inputs::load_scenario_with(input.source(), link_friction).map_err(|e| e.to_string())
+pub fn load_scenario_with(input: &Input, link_friction: Option<&str>) -> Result<Scenario, Refused> {
+    Ok(inputs::load_scenario_with(input.source(), link_friction)?)
 }
 
 /// The two arguments every entry point takes, converted.
@@ -70,7 +112,7 @@ pub fn inputs(
     Ok((scenario, params))
 }
 
-/// A bad input as Python's `ValueError`.
+/// A bad input as `rmsim.InputError` (a `ValueError`).
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    InputError::new_err(e.to_string())
 }

@@ -30,16 +30,44 @@ mod simulation;
 mod sweep;
 
 use columns::Columns;
-use input::{Input, inputs, load_params, load_scenario, load_scenario_with, value_error};
+use input::{Input, Refused, inputs, load_params, load_scenario, load_scenario_with, value_error};
 
-pyo3::create_exception!(
-    _core,
-    RunStopped,
-    PyRuntimeError,
-    "A run stopped before its end: a non-finite or runaway value (the message names the \
-     quantity, joint and time). `reason` holds the core's stop reason as a dict (`t` in s, \
-     `quantity`, `value`, `limit`); `columns` the telemetry up to the stop, as `run` returns it."
-);
+// A run stopped before its end: a non-finite or runaway value. The class is the package's
+// (`rmsim/errors.py`: picklable, under `rmsim.Error`), made here with the message, the
+// core's stop reason as a dict and the telemetry up to the stop.
+pyo3::import_exception!(rmsim.errors, RunStopped);
+pyo3::import_exception!(rmsim.errors, Error);
+
+/// Runs a scenario to its end into the CSV file `out`, as `rmsim run --csv` writes it (the
+/// same text): the rows go to `OUT.partial`, renamed to `out` when the run completes. Raises
+/// `InputError` or `InputNotFound` for bad input, and `rmsim.Error` with the message
+/// `rmsim run` prints when `out` is an input file, cannot be written, or the run stops (its
+/// rows then stay in `OUT.partial`, which the message names).
+#[pyfunction]
+#[pyo3(signature = (scenario, out, params=None, link_friction=None))]
+fn write_run_csv(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    out: std::path::PathBuf,
+    params: Option<&Bound<'_, PyAny>>,
+    link_friction: Option<String>,
+) -> PyResult<()> {
+    let (scenario, params) = inputs(scenario, params)?;
+    no_panic(|| {
+        let loaded = load_params(params.as_ref())?;
+        let sc = load_scenario_with(&scenario, link_friction.as_deref())?;
+        let mut sim = Simulation::new(loaded, &sc).map_err(value_error)?;
+        let files: Vec<&std::path::Path> = [Some(&scenario), params.as_ref()]
+            .into_iter()
+            .flatten()
+            .filter_map(|i| match i {
+                Input::File(path) => Some(path.as_path()),
+                Input::Json(_) => None,
+            })
+            .collect();
+        py.detach(|| rms_core::csv::write_run(&mut sim, sc.duration, &out, &files)).map_err(Error::new_err)
+    })
+}
 
 /// Runs `f`, turning a panic into a `RuntimeError` (a panic is a bug of the simulator,
 /// never the answer to bad input).
@@ -71,11 +99,9 @@ fn to_json<T: serde::Serialize>(value: &T) -> PyResult<String> {
 
 /// The `RunStopped` error of a run that stopped: its message, `reason` and `columns`.
 fn run_stopped(py: Python<'_>, reason: &StopReason, columns: Columns) -> PyResult<PyErr> {
-    let err = RunStopped::new_err(reason.to_string());
-    let value = err.value(py);
-    value.setattr("reason", from_json(py, &to_json(reason)?)?)?;
-    value.setattr("columns", columns.into_dict(py)?)?;
-    Ok(err)
+    let reason_dict = from_json(py, &to_json(reason)?)?.unbind();
+    let columns = columns.into_dict(py)?.unbind();
+    Ok(RunStopped::new_err((reason.to_string(), reason_dict, columns)))
 }
 
 /// Runs a scenario to its end and returns its telemetry: `{column: numpy.ndarray}` with
@@ -101,9 +127,8 @@ fn run<'py>(
             let params = load_params(params.as_ref())?;
             let scenario = load_scenario_with(&scenario, link_friction.as_deref())?;
             let sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
-            Ok::<_, String>((sim, scenario.duration))
-        })()
-        .map_err(value_error)?;
+            Ok::<_, Refused>((sim, scenario.duration))
+        })()?;
         let (columns, stopped) = py.detach(|| no_panic(|| run_collecting(sim, duration)))?;
         match stopped {
             None => columns.into_dict(py),
@@ -133,13 +158,13 @@ fn measured_run(
     scenario: &Input,
     params: Option<&Input>,
     link_friction: Option<&str>,
-) -> Result<(rms_core::Measures, Option<StopReason>), String> {
+) -> Result<(rms_core::Measures, Option<StopReason>), Refused> {
     let params = load_params(params)?;
     let sc = load_scenario_with(scenario, link_friction)?;
-    rms_core::sweep::measured(&params, &sc).map_err(|e| match scenario {
+    Ok(rms_core::sweep::measured(&params, &sc).map_err(|e| match scenario {
         Input::File(path) => format!("{}: {e}", path.display()),
         Input::Json(_) => e.to_string(),
-    })
+    })?)
 }
 
 /// The section-5 measures of a run, by the core's names (as `rmsim compare --json`
@@ -162,9 +187,9 @@ fn measures<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
-        let (m, stopped) = py
-            .detach(|| no_panic(|| Ok(measured_run(&scenario, params.as_ref(), link_friction.as_deref()))))?
-            .map_err(value_error)?;
+        let (m, stopped) = py.detach(|| {
+            no_panic(|| Ok(measured_run(&scenario, params.as_ref(), link_friction.as_deref())))
+        })??;
         let mut value = serde_json::to_value(&m).map_err(internal)?;
         let stopped = serde_json::to_value(&stopped).map_err(internal)?;
         if let Some(object) = value.as_object_mut() {
@@ -179,17 +204,18 @@ fn measures<'py>(
 /// number in the shortest text that reads back to the same bits. What a Monte Carlo row
 /// holds.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None))]
 fn measure_fields(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     params: Option<&Bound<'_, PyAny>>,
+    link_friction: Option<String>,
 ) -> PyResult<String> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
-        let (m, stopped) = py
-            .detach(|| no_panic(|| Ok(measured_run(&scenario, params.as_ref(), None))))?
-            .map_err(value_error)?;
+        let (m, stopped) = py.detach(|| {
+            no_panic(|| Ok(measured_run(&scenario, params.as_ref(), link_friction.as_deref())))
+        })??;
         Ok(rms_core::sweep::measure_fields(&m, stopped.as_ref()))
     })
 }
@@ -203,14 +229,14 @@ fn params_json(params: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         Some(p) if !p.is_none() => Some(Input::from_py(p, "params")?),
         _ => None,
     };
-    no_panic(|| to_json(&load_params(params.as_ref()).map_err(value_error)?))
+    no_panic(|| to_json(&load_params(params.as_ref())?))
 }
 
 /// The scenario, checked, as JSON text with every field.
 #[pyfunction]
 fn scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
     let scenario = Input::from_py(scenario, "scenario")?;
-    no_panic(|| to_json(&load_scenario(&scenario).map_err(value_error)?))
+    no_panic(|| to_json(&load_scenario(&scenario)?))
 }
 
 /// The scenario's four gains of the modified controller (a named set resolved), as a
@@ -219,7 +245,7 @@ fn scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
 fn scenario_gains<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
     let scenario = Input::from_py(scenario, "scenario")?;
     no_panic(|| {
-        let sc = load_scenario(&scenario).map_err(value_error)?;
+        let sc = load_scenario(&scenario)?;
         from_json(py, &to_json(&sc.gains.gains())?)
     })
 }
@@ -246,11 +272,11 @@ fn bundled_scenario(name: &str) -> PyResult<&'static str> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("RunStopped", py.get_type::<RunStopped>())?;
     m.add("CSV_COLUMNS", PyList::new(py, columns::names())?)?;
     m.add("MEASURE_COLUMNS", PyList::new(py, MEASURE_COLUMNS)?)?;
     m.add("GAIN_NAMES", PyList::new(py, rms_core::sweep::GAIN_NAMES)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(write_run_csv, m)?)?;
     m.add_function(wrap_pyfunction!(columns::columns, m)?)?;
     m.add_function(wrap_pyfunction!(measures, m)?)?;
     m.add_function(wrap_pyfunction!(measure_fields, m)?)?;

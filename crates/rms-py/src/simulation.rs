@@ -4,7 +4,7 @@
 //! itself as a JSON snapshot that continues with the same bits.
 
 use crate::columns::{self, Columns};
-use crate::input::{inputs, load_params, load_scenario_with, value_error};
+use crate::input::{Refused, inputs, load_params, load_scenario_with, value_error};
 use crate::{from_json, internal, no_panic, run_stopped, to_json};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -70,9 +70,8 @@ impl PySimulation {
             let sim = (|| {
                 let params = load_params(params.as_ref())?;
                 let scenario = load_scenario_with(&scenario, link_friction.as_deref())?;
-                Simulation::new(params, &scenario).map_err(|e| e.to_string())
-            })()
-            .map_err(value_error)?;
+                Ok::<_, Refused>(Simulation::new(params, &scenario).map_err(|e| e.to_string())?)
+            })()?;
             Ok(Self { sim })
         })
     }

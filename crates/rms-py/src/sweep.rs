@@ -2,7 +2,7 @@
 //! same arguments with the same messages, its cells run in any order and on any machine
 //! (Ray ships the grid as JSON), each cell's result as the CSV row `rmsim sweep` writes.
 
-use crate::input::{inputs, load_params, load_scenario, value_error};
+use crate::input::{Refused, inputs, load_params, load_scenario, value_error};
 use crate::{internal, no_panic};
 use pyo3::prelude::*;
 use rms_core::sweep::{self, GainAxis};
@@ -36,9 +36,9 @@ impl Grid {
                 let params = load_params(params.as_ref())?;
                 let x = GainAxis::parse(x, log_x).map_err(|e| e.to_string())?;
                 let y = GainAxis::parse(y, log_y).map_err(|e| e.to_string())?;
-                sweep::Grid::new(scenario, params, x, y).map_err(|e| e.flagged())
+                Ok::<_, Refused>(sweep::Grid::new(scenario, params, x, y).map_err(|e| e.flagged())?)
             })();
-            Ok(Self { grid: built.map_err(value_error)? })
+            Ok(Self { grid: built? })
         })
     }
 

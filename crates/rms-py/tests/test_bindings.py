@@ -5,6 +5,7 @@ stepped `Simulation` against a whole run."""
 from __future__ import annotations
 
 import json
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -124,6 +125,13 @@ def test_a_stopped_run_raises_run_stopped_with_the_rows_rmsim_keeps(tmp_path):
     assert caught.value.reason["quantity"] == "motor rate of joint 1"
     assert_same_bits(caught.value.columns, read_csv_columns(tmp_path / "out.csv.partial"))
     assert rmsim.measures(scenario)["stopped"] == caught.value.reason
+    assert isinstance(caught.value, rmsim.Error) and isinstance(caught.value, RuntimeError)
+    assert caught.value.run.samples == len(caught.value.columns["t"]) > 0
+    # Pickled whole (as a Ray task's error reaches the driver): message, reason, rows.
+    again = pickle.loads(pickle.dumps(caught.value))
+    assert type(again) is rmsim.RunStopped and str(again) == str(caught.value)
+    assert again.reason == caught.value.reason
+    assert_same_bits(again.columns, caught.value.columns)
 
 
 def test_stepping_a_simulation_gives_the_whole_run():

@@ -4,17 +4,18 @@ The simulation core is the Rust crate the command-line tool ``rmsim`` uses; thes
 functions give its numbers to the bit::
 
     import rmsim
-    t = rmsim.run(rmsim.scenarios.load("fig13"))          # {column: numpy.ndarray}
+    r = rmsim.run(rmsim.scenarios.load("fig13"))          # a Run: r.t, r.ql (N, 3), r["x_dot"]
     m = rmsim.measures("assets/scenarios/fig13.json")     # the section-5 measures
     g = rmsim.sweep("assets/scenarios/fig13.json", x="kp_motor=0.5:8:8", y="kp_link=0.5:10:8")
     sim = rmsim.Simulation("assets/scenarios/fig13.json", params={"payload": {"mass": 1000.0}})
     sim.step(100); sim.set_operator_command([0.0, 0.01, 0.0]); sim.run_for(2.0)
 
 Scenarios and parameter sets are paths to JSON files or dicts of the same JSON (a
-parameter set may give any subset of fields; the rest keep the report's values). Bad
-input raises ``ValueError`` with the message ``rmsim`` prints; a run that stops on a
-non-finite or runaway value raises :class:`RunStopped`. All quantities are SI; angles
-are in radians.
+parameter set may give any subset of fields; the rest keep the report's values). Every
+error is an :class:`Error` (:mod:`rmsim.errors`): bad input raises :class:`InputError` (a
+``ValueError``) with the message ``rmsim`` prints, a missing file :class:`InputNotFound`
+(a ``FileNotFoundError``), a run that stops on a non-finite or runaway value
+:class:`RunStopped` (with its samples so far). All quantities are SI; angles are in radians.
 
 ``python -m rmsim.montecarlo`` runs parameter spreads and gain sweeps on Ray.
 """
@@ -27,41 +28,50 @@ from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 
-from rmsim import _core, scenarios
+from rmsim import _core, errors, scenarios
 from rmsim._core import __version__
-from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, RunStopped, Simulation, columns
+from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, Simulation, columns
+from rmsim.errors import Error, InputError, InputNotFound, MissingDependency, RunStopped
+from rmsim.results import Run, units
 
 __all__ = [
     "__version__",
     "CSV_COLUMNS",
     "GAIN_NAMES",
     "MEASURE_COLUMNS",
+    "Error",
     "Grid",
+    "InputError",
+    "InputNotFound",
+    "MissingDependency",
+    "Run",
     "RunStopped",
     "Simulation",
     "columns",
+    "errors",
     "measures",
     "run",
     "scenarios",
     "sweep",
     "sweep_columns",
+    "units",
 ]
 
 Source = Union[str, "os.PathLike[str]", Dict[str, Any]]
 
 
-def run(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, np.ndarray]:
-    """Runs a scenario to its end and returns its telemetry, one float64 array per column
-    of ``rmsim run``'s CSV (``t`` in s, then poses, rates, angles, torques, flags as 0/1,
-    scale factors, singularity, energy; see :data:`CSV_COLUMNS`), one element per 8.75 ms
-    controller sample, bit for bit the numbers of that CSV.
+def run(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Run:
+    """Runs a scenario to its end and returns its telemetry as a :class:`Run`: one sample
+    per 8.75 ms controller sample, ``(N, 3)`` arrays per joint and per axis, booleans for
+    flags, :attr:`Run.units`; its flat columns (``run["x_dot"]``, :attr:`Run.columns`) are
+    those of ``rmsim run``'s CSV (see :data:`CSV_COLUMNS`), bit for bit its numbers.
 
     ``link_friction`` (``"sticking"`` or ``"discontinuous"``) overrides the scenario's, as
-    ``rmsim run --link-friction`` does. Raises ``ValueError`` on bad input and
-    :class:`RunStopped` (with ``.reason`` and ``.columns``, the samples so far) when the
-    run stops before its end.
+    ``rmsim run --link-friction`` does. Raises :class:`InputError` on bad input,
+    :class:`InputNotFound` for a missing file, and :class:`RunStopped` (with ``.reason`` and
+    ``.run``, the samples so far) when the run stops before its end.
     """
-    return _core.run(scenario, params, link_friction)
+    return Run(_core.run(scenario, params, link_friction))
 
 
 def measures(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, Any]:
@@ -104,7 +114,7 @@ def sweep(
     kv_link, kp_motor, kv_motor; ``log_x``/``log_y`` for logarithmic spacing), run here on
     ``threads`` threads (default: every core). Returns :func:`sweep_columns` of the cells
     in the CSV's order (x fastest): the same numbers as ``rmsim sweep``'s CSV to the last
-    digit. Raises ``ValueError`` with ``rmsim sweep``'s messages.
+    digit. Raises :class:`InputError` with ``rmsim sweep``'s messages.
     """
     grid = Grid(scenario, x, y, log_x, log_y, params)
     threads = threads or os.cpu_count() or 1

@@ -13,7 +13,6 @@ from typing import final
 
 __all__ = [
     "__version__",
-    "RunStopped",
     "CSV_COLUMNS",
     "MEASURE_COLUMNS",
     "GAIN_NAMES",
@@ -21,6 +20,7 @@ __all__ = [
     "columns",
     "measures",
     "measure_fields",
+    "write_run_csv",
     "params_json",
     "scenario_json",
     "scenario_gains",
@@ -45,20 +45,18 @@ MEASURE_COLUMNS: List[str]
 GAIN_NAMES: List[str]
 """The modified controller's gains a sweep can vary: kp_link, kv_link, kp_motor, kv_motor."""
 
-class RunStopped(RuntimeError):
-    """A run stopped before its end on a non-finite or runaway value."""
-
-    reason: Dict[str, Any]
-    """The core's stop reason: ``t`` (s), ``quantity``, ``value``, ``limit``."""
-    columns: _Columns
-    """The telemetry up to the stop, as :func:`run` returns it."""
-
 def run(scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None) -> _Columns: ...
 def columns() -> List[Dict[str, str]]: ...
 def measures(
     scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None
 ) -> Dict[str, Any]: ...
-def measure_fields(scenario: _Source, params: Optional[_Source] = None) -> str: ...
+def measure_fields(scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None) -> str: ...
+def write_run_csv(
+    scenario: _Source,
+    out: Union[str, "os.PathLike[str]"],
+    params: Optional[_Source] = None,
+    link_friction: Optional[str] = None,
+) -> None: ...
 def params_json(params: Optional[_Source] = None) -> str: ...
 def scenario_json(scenario: _Source) -> str: ...
 def scenario_gains(scenario: _Source) -> Dict[str, float]: ...

@@ -38,7 +38,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from rmsim import _core, _ray, _tasks, spread
+from rmsim import _core, _ray, _tasks, errors, spread
 
 #: Percentiles printed for each measure.
 PERCENTILES = (5, 50, 95)
@@ -261,6 +261,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Runs the command; the exit status (0, or 1 after printing the error)."""
     a = parse_args(argv)
     try:
+        for module in ("ray", "tqdm", "psutil"):
+            errors.require(module, "ray", "python -m rmsim.montecarlo", load=False)
         check_args(a)
         if a.sweep:
             work: Any = _core.Grid(a.scenario, a.x, a.y, a.log_x, a.log_y, a.params)
@@ -271,7 +273,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if a.seed is None:
                 print(f"seed {work.seed} (pass --seed {work.seed} to draw the same samples)")
         started, cpus = start_ray(a)
-    except (ValueError, ConnectionError, _ray.NotLoopbackError) as e:
+    except (ValueError, ConnectionError, _ray.NotLoopbackError, errors.Error) as e:
         print(f"rmsim.montecarlo: {e}", file=sys.stderr)
         return 1
     import ray

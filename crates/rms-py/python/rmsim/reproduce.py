@@ -4,8 +4,9 @@
 
 writes ``case17/scenario.json`` (the scenario with the row's gains) and
 ``case17/params.json`` (the parameter set with the row's values) from ``mc.csv`` and the
-``mc.inputs.json`` beside it, and prints the two commands; ``rmsim compare --csv`` then
-writes the row's measure fields to the last digit, and ``rmsim run`` the run itself.
+``mc.inputs.json`` beside it, and prints the two commands (``python -m rmsim``, from the
+package; ``rmsim`` writes the same files); ``compare --csv`` then writes the row's measure
+fields to the last digit, and ``run`` the run itself.
 """
 
 from __future__ import annotations
@@ -59,8 +60,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"rmsim.reproduce: {e}", file=sys.stderr)
         return 1
     sc, pa = files["scenario"], files["params"]
-    print(f"rmsim run {sc} --params {pa} --csv {os.path.join(a.dir, 'run.csv')}")
-    print(f"rmsim compare {sc} --params {pa} --csv {os.path.join(a.dir, 'measures.csv')}")
+    # `rmsim` (the checkout's tool) and `python -m rmsim` (the package's) write the same files.
+    print(f"python -m rmsim run {sc} --params {pa} --csv {os.path.join(a.dir, 'run.csv')}")
+    print(f"python -m rmsim compare {sc} --params {pa} --csv {os.path.join(a.dir, 'measures.csv')}")
     return 0
 
 
