@@ -14,6 +14,9 @@ use std::path::Path;
 #[serde(deny_unknown_fields)]
 pub struct Claims {
     pub(crate) words: Vec<Word>,
+    /// What each quality the report names covers: a claim whose words name one checks all
+    /// of its measures.
+    pub(crate) qualities: Vec<Quality>,
     /// What changed in the verdicts and why, newest first: printed under the tally.
     pub(crate) changes: Vec<String>,
     pub(crate) diagrams: Vec<Diagram>,
@@ -93,6 +96,20 @@ pub(crate) struct Word {
     pub(crate) meaning: String,
 }
 
+/// A quality of a run the report names ("uncommanded motion", "steady state error"): the
+/// measures it covers. A check may name it for all of them, and a claim whose words contain
+/// one of its phrases must check, in each of its cases, all of its measures or none.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Quality {
+    /// Its name as a check's `metric`, e.g. `uncommanded_motion`.
+    pub(crate) quality: String,
+    /// The report's words for it, lower case, as they appear in a claim's `report`.
+    pub(crate) phrases: Vec<String>,
+    /// The measures it covers.
+    pub(crate) measures: Vec<String>,
+}
+
 /// `run.metric op factor × (of.metric | value | param)`, for one case of the claim.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,7 +118,7 @@ pub(crate) struct Check {
     #[serde(default)]
     pub(crate) case: Option<String>,
     pub(crate) run: String,
-    /// A measure, or `stated_measures` for every measure of the report's section 5.
+    /// A measure, or a quality of the claims file's `qualities` for each of its measures.
     pub(crate) metric: String,
     pub(crate) op: String,
     /// A word of the claims file's `words`, whose factor multiplies the right side.
@@ -115,20 +132,6 @@ pub(crate) struct Check {
     #[serde(default)]
     pub(crate) param: Option<String>,
 }
-
-/// The report's "stated measures" (section 5): uncommanded motion (peak and steady-state
-/// position and rate deviation), transient (settling time, overshoot), steady state (rate
-/// and position error).
-pub(crate) const STATED_MEASURES: [&str; 8] = [
-    "peak_uncommanded",
-    "final_uncommanded",
-    "peak_uncommanded_rate",
-    "final_uncommanded_rate",
-    "settling_time",
-    "overshoot",
-    "final_rate_error",
-    "final_position_error",
-];
 
 /// A named measure of a run, as the checks use it, and its resolution: two values both
 /// under the resolution are equal (neither side of a comparison is worse).
@@ -153,7 +156,25 @@ pub(crate) struct Outcome {
 }
 
 impl Check {
-    fn evaluate(&self, runs: &BTreeMap<String, Measures>, words: &[Word]) -> Result<Vec<Outcome>, String> {
+    /// The measures this check compares: its metric, or every measure of the quality it names.
+    fn measures<'a>(&'a self, qualities: &'a [Quality]) -> Vec<&'a str> {
+        match qualities.iter().find(|q| q.quality == self.metric) {
+            Some(q) => q.measures.iter().map(String::as_str).collect(),
+            None => vec![self.metric.as_str()],
+        }
+    }
+
+    /// The case this check belongs to.
+    fn case(&self) -> &str {
+        self.case.as_deref().unwrap_or(&self.run)
+    }
+
+    fn evaluate(
+        &self,
+        runs: &BTreeMap<String, Measures>,
+        words: &[Word],
+        qualities: &[Quality],
+    ) -> Result<Vec<Outcome>, String> {
         let get = |name: &str| runs.get(name).ok_or_else(|| format!("claims: no run `{name}`"));
         let (factor, word) = match &self.word {
             None => (1.0, String::new()),
@@ -163,13 +184,8 @@ impl Check {
                 (entry.factor, format!(" (\"{w}\")"))
             }
         };
-        let metrics: Vec<&str> = if self.metric == "stated_measures" {
-            STATED_MEASURES.to_vec()
-        } else {
-            vec![self.metric.as_str()]
-        };
         let mut out = Vec::new();
-        for name in metrics {
+        for name in self.measures(qualities) {
             let (lhs, resolution) = metric(get(&self.run)?, name)?;
             let (rhs, rhs_text) = match (&self.of, self.value, &self.param) {
                 (Some(of), None, None) => {
@@ -183,27 +199,37 @@ impl Check {
                 }
                 _ => return Err("claims: a check needs exactly one of `of`, `value` and `param`".into()),
             };
-            let bound = factor * rhs;
-            // Equal within the resolution, or both never settling: neither side is worse.
-            let tie = (lhs <= resolution && bound <= resolution) || (lhs.is_infinite() && lhs == bound);
-            let holds = match self.op.as_str() {
-                "<" => lhs < bound || tie,
-                ">" => lhs > bound,
-                other => return Err(format!("claims: unknown comparison `{other}`")),
-            };
-            let tie_text = match (tie && lhs >= bound, lhs.is_infinite()) {
-                (false, _) => "",
-                (true, false) => " (both under the resolution: a tie)",
-                (true, true) => " (neither settles: a tie)",
-            };
+            let (holds, tie_text) = compare(lhs, &self.op, factor * rhs, resolution)?;
             out.push(Outcome {
-                case: self.case.clone().unwrap_or_else(|| self.run.clone()),
+                case: self.case().to_string(),
                 holds,
                 text: format!("{} {name} = {} {} {rhs_text}{word}{tie_text}", self.run, show(lhs), self.op),
             });
         }
         Ok(out)
     }
+}
+
+/// Whether `lhs op bound` holds (`op` is `<` or `>`), and the text that marks a tie: two
+/// values both under the measure's `resolution`, or two runs that never settle, are a tie,
+/// and a comparison that cannot tell its sides apart never holds.
+pub(crate) fn compare(
+    lhs: f64,
+    op: &str,
+    bound: f64,
+    resolution: f64,
+) -> Result<(bool, &'static str), String> {
+    let strictly = match op {
+        "<" => lhs < bound,
+        ">" => lhs > bound,
+        other => return Err(format!("claims: unknown comparison `{other}`")),
+    };
+    let tie = (lhs <= resolution && bound <= resolution) || (lhs.is_infinite() && lhs == bound);
+    Ok(match (tie, lhs.is_infinite()) {
+        (false, _) => (strictly, ""),
+        (true, false) => (false, " (both under the resolution: a tie, which is no pass)"),
+        (true, true) => (false, " (neither settles: a tie, which is no pass)"),
+    })
 }
 
 /// A measure in short form (`∞` for a run that never settles).
@@ -215,11 +241,11 @@ pub(crate) fn show(v: f64) -> String {
 pub(crate) fn judge(
     claim: &Claim,
     runs: &BTreeMap<String, Measures>,
-    words: &[Word],
+    claims: &Claims,
 ) -> Result<(Verdict, String, Vec<Outcome>), String> {
     let mut outcomes = Vec::new();
     for check in &claim.checks {
-        outcomes.extend(check.evaluate(runs, words)?);
+        outcomes.extend(check.evaluate(runs, &claims.words, &claims.qualities)?);
     }
     let mut cases: Vec<(String, bool)> = Vec::new();
     for o in &outcomes {
@@ -298,7 +324,46 @@ pub(crate) fn run_all(scenarios_dir: &Path) -> Result<Runs, String> {
 }
 
 pub(crate) fn parse_claims(text: &str) -> Result<Claims, String> {
-    rms_core::json::from_str(text).map_err(|e| format!("invalid claims file: {e}"))
+    let claims: Claims = rms_core::json::from_str(text).map_err(|e| format!("invalid claims file: {e}"))?;
+    match partial_qualities(&claims).as_slice() {
+        [] => Ok(claims),
+        found => Err(format!("invalid claims file: {}", found.join("; "))),
+    }
+}
+
+/// The claims that check part of a quality their words name: for each, the case and the
+/// measures of the quality it leaves out. A claim cannot pick the measures of "uncommanded
+/// motion" that favour it.
+pub(crate) fn partial_qualities(claims: &Claims) -> Vec<String> {
+    let mut found = Vec::new();
+    for claim in claims.groups.iter().flat_map(|g| &g.claims) {
+        let words = claim.report.to_lowercase();
+        for quality in &claims.qualities {
+            let Some(phrase) = quality.phrases.iter().find(|p| words.contains(p.as_str())) else { continue };
+            let mut cases: Vec<&str> = claim.checks.iter().map(Check::case).collect();
+            cases.sort_unstable();
+            cases.dedup();
+            for case in cases {
+                let checked: Vec<&str> = claim
+                    .checks
+                    .iter()
+                    .filter(|c| c.case() == case)
+                    .flat_map(|c| c.measures(&claims.qualities))
+                    .collect();
+                let (covered, left): (Vec<&String>, Vec<&String>) =
+                    quality.measures.iter().partition(|m| checked.contains(&m.as_str()));
+                if !covered.is_empty() && !left.is_empty() {
+                    let left: Vec<&str> = left.iter().map(|m| m.as_str()).collect();
+                    found.push(format!(
+                        "the claim \"{}…\" names \"{phrase}\" and checks only part of it for {case} (without {})",
+                        claim.report.chars().take(60).collect::<String>(),
+                        left.join(", ")
+                    ));
+                }
+            }
+        }
+    }
+    found
 }
 
 /// Every claim judged on the runs of `scenarios_dir`.
@@ -308,7 +373,7 @@ pub fn claims(scenarios_dir: &Path, claims_text: &str) -> Result<Vec<Judged>, St
     let mut out = Vec::new();
     for g in &claims.groups {
         for c in &g.claims {
-            let (verdict, reason, outcomes) = judge(c, &runs.measures, &claims.words)?;
+            let (verdict, reason, outcomes) = judge(c, &runs.measures, &claims)?;
             out.push(Judged {
                 report: c.report.clone(),
                 verdict,
@@ -339,5 +404,68 @@ pub(crate) fn judge_claims(scenarios: &Path, text: &str, json: bool) -> Result<(
     match changed {
         0 => Ok(()),
         n => Err(format!("{n} verdict(s) differ from the claims file's expected ones")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{compare, parse_claims};
+
+    const CLAIMS: &str = include_str!("../assets/report_claims.json");
+
+    #[test]
+    fn the_claims_file_checks_every_quality_it_names_whole() {
+        let claims = parse_claims(CLAIMS).unwrap();
+        assert!(claims.qualities.iter().any(|q| q.quality == "uncommanded_motion" && q.measures.len() == 4));
+    }
+
+    #[test]
+    fn a_claim_that_checks_part_of_a_quality_is_refused() {
+        // Fig. 14's "uncommanded motion … much improved" on the peak deviation alone, leaving
+        // out the uncommanded rates (the measures it fails on).
+        let mut v: serde_json::Value = serde_json::from_str(CLAIMS).unwrap();
+        let claim = v["groups"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .flat_map(|g| g["claims"].as_array_mut().unwrap())
+            .find(|c| c["report"].as_str().unwrap().contains("shown in Fig. 14"))
+            .unwrap();
+        for check in claim["checks"].as_array_mut().unwrap() {
+            if check["metric"] == "uncommanded_motion" {
+                check["metric"] = "peak_uncommanded".into();
+            }
+        }
+        let e = parse_claims(&v.to_string()).err().unwrap();
+        assert!(
+            e.contains("names \"uncommanded motion\" and checks only part of it for Gain 2, torque limit"),
+            "{e}"
+        );
+        assert!(
+            e.contains("without steady_uncommanded, peak_uncommanded_rate, steady_uncommanded_rate"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_tie_is_never_a_pass_either_way() {
+        // Both rate errors zero (a step read after its command stopped): no side is better.
+        for op in ["<", ">"] {
+            let (holds, text) = compare(0.0, op, 0.0, 1e-6).unwrap();
+            assert!(!holds && text.contains("a tie"), "{op}");
+            let (holds, text) = compare(4e-7, op, 2e-7, 1e-6).unwrap();
+            assert!(!holds && text.contains("a tie"), "{op} under the resolution");
+        }
+        let (holds, text) = compare(f64::INFINITY, "<", f64::INFINITY, 0.00875).unwrap();
+        assert!(!holds && text.contains("neither settles"));
+    }
+
+    #[test]
+    fn distinct_values_compare_as_written() {
+        assert_eq!(compare(1.0, "<", 2.0, 1e-3).unwrap(), (true, ""));
+        assert_eq!(compare(3.0, "<", 2.0, 1e-3).unwrap(), (false, ""));
+        assert_eq!(compare(3.0, ">", 2.0, 1e-3).unwrap(), (true, ""));
+        assert_eq!(compare(1.0, "<", f64::INFINITY, 0.00875).unwrap(), (true, ""));
+        assert!(compare(1.0, "<=", 2.0, 1e-3).is_err());
     }
 }

@@ -268,7 +268,7 @@ fn write_report(
         measures_table(&mut body, &g.runs, runs);
         body.push('\n');
         for claim in &g.claims {
-            let (verdict, reason, outcomes) = judge(claim, runs, &claims.words)?;
+            let (verdict, reason, outcomes) = judge(claim, runs, claims)?;
             *tally.entry(verdict.label()).or_insert(0) += 1;
             let lines: Vec<String> =
                 outcomes.iter().map(|o| format!("{} {}", if o.holds { "✓" } else { "✗" }, o.text)).collect();
@@ -307,10 +307,11 @@ fn write_report(
          checks of some of the cases it names (a controller, an axis, a run) hold and those of others do not (the \
          verdict says which), *not reproduced* otherwise. A check compares one measure of a run with another run's, \
          a value or a parameter, times the factor of the report's word it stands for; two values both under the \
-         measure's resolution, or two runs that both never settle, are a tie (\"less\" then holds). A claim that says \
+         measure's resolution, or two runs that both never settle, are a tie, and a tie is no pass. A claim that says \
          several things of one case (\"the uncommanded motion and steady state error\") holds for it only when all \
-         hold. Final values are at the end of the run (40 s), after the command has ended in the step runs, where the \
-         rate errors are zero for both controllers (a tie). The words and their factors, stated once:\n\n\
+         hold, and a claim that names a quality (below) checks every measure of it: the claims file is refused \
+         otherwise. Steady-state errors are read in the last second of the command (before a step's command stops); \
+         final values at the end of the run (40 s). The words and their factors, stated once:\n\n\
          | The report's word | Factor | Read as |\n|---|---|---|\n",
     );
     for w in &claims.words {
@@ -322,11 +323,14 @@ fn write_report(
             let _ = writeln!(out, "- {c}");
         }
     }
+    out.push_str("\nThe qualities the report names, and the measures each covers:\n\n| Quality | The report's words | Measures |\n|---|---|---|\n");
+    for q in &claims.qualities {
+        let phrases: Vec<String> = q.phrases.iter().map(|p| format!("\"{p}\"")).collect();
+        let _ = writeln!(out, "| {} | {} | {} |", q.quality, phrases.join(", "), q.measures.join(", "));
+    }
     let _ = writeln!(
         out,
-        "\n\"The stated measures\" (section 5) are all of: {}. The high-frequency measures are the RMS of θ̇ and of θ \
-         above {} Hz (second-order Butterworth high-pass).\n",
-        STATED_MEASURES.join(", "),
+        "\nThe high-frequency measures are the RMS of θ̇ and of θ above {} Hz (second-order Butterworth high-pass).\n",
         rms_core::metrics::HF_CUTOFF
     );
     out.push_str(&body);

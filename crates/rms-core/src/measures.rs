@@ -21,7 +21,7 @@ pub struct Measure {
 
 /// Every measure: first the ten a sweep writes ([`MEASURE_COLUMNS`], in its columns'
 /// order), then those only the report reads.
-pub const MEASURES: [Measure; 15] = [
+pub const MEASURES: [Measure; 19] = [
     Measure {
         name: "peak_uncommanded",
         unit: "rad or m",
@@ -91,6 +91,30 @@ pub const MEASURES: [Measure; 15] = [
         unit: "1",
         value: |m| Some(m.hf_theta_rate_relative),
         resolution: 1e-4,
+    },
+    Measure {
+        name: "steady_uncommanded",
+        unit: "rad or m",
+        value: |m| Some(m.steady_uncommanded),
+        resolution: 1e-5,
+    },
+    Measure {
+        name: "steady_uncommanded_rate",
+        unit: "rad/s or m/s",
+        value: |m| Some(m.steady_uncommanded_rate),
+        resolution: 1e-6,
+    },
+    Measure {
+        name: "steady_rate_error",
+        unit: "rad/s or m/s",
+        value: |m| Some(m.steady_rate_error),
+        resolution: 1e-6,
+    },
+    Measure {
+        name: "steady_position_error",
+        unit: "rad or m",
+        value: |m| Some(m.steady_position_error),
+        resolution: 1e-5,
     },
 ];
 

@@ -26,6 +26,11 @@ pub struct Deviation {
     pub peak_rate: f64,
     /// `|rate − commanded rate|` at the end of the run (rad/s or m/s).
     pub last_rate: f64,
+    /// Steady-state `|actual − commanded|`: its mean over the last [`STEADY_WINDOW`] of the
+    /// command (rad or m).
+    pub steady: f64,
+    /// Steady-state `|rate − commanded rate|` over the same window (rad/s or m/s).
+    pub steady_rate: f64,
 }
 
 /// The section-5 measures of one run.
@@ -46,6 +51,13 @@ pub struct Measures {
     pub peak_uncommanded_rate: f64,
     /// Largest final rate deviation of the uncommanded coordinates (rad/s or m/s).
     pub final_uncommanded_rate: f64,
+    /// Largest steady-state position deviation of the uncommanded coordinates
+    /// ([`Deviation::steady`], rad or m): the report's "steady-state" uncommanded motion,
+    /// read while the command is still on.
+    pub steady_uncommanded: f64,
+    /// Largest steady-state rate deviation of the uncommanded coordinates
+    /// ([`Deviation::steady_rate`], rad/s or m/s).
+    pub steady_uncommanded_rate: f64,
     /// Commanded rate level after the rate limits (rad/s or m/s): the largest commanded
     /// rate of the command phase.
     pub commanded_rate: f64,
@@ -60,6 +72,15 @@ pub struct Measures {
     /// `|position − commanded position|` of the commanded coordinate at the end of the run
     /// (rad or m).
     pub final_position_error: f64,
+    /// Steady-state rate error of the commanded coordinate: the mean `|rate − commanded
+    /// rate|` over the last [`STEADY_WINDOW`] of the command (before a held command stops;
+    /// the run's last second for a command held to the end), rad/s or m/s. The report's
+    /// "steady state error" of a step: read at 40 s, after the command has stopped, both
+    /// controllers' rate errors are zero.
+    pub steady_rate_error: f64,
+    /// Steady-state position error of the commanded coordinate, the mean `|position −
+    /// commanded position|` over the same window (rad or m).
+    pub steady_position_error: f64,
     /// Peak demanded motor torque over all joints, N m.
     pub peak_torque_demand: f64,
     /// Peak applied motor torque over all joints, N m.
@@ -134,6 +155,9 @@ impl HighPassRms {
     }
 }
 
+/// The window at the end of the command in which the steady-state errors are read, s.
+pub const STEADY_WINDOW: f64 = 1.0;
+
 /// Band around the commanded rate for the settling time, as a fraction of the level.
 pub const SETTLING_BAND: f64 = 0.05;
 
@@ -196,6 +220,11 @@ pub struct Measurer {
     demand_above_samples: u64,
     hf_rate: HighPassRms,
     hf_angle: HighPassRms,
+    /// The steady-state window `[from, to)`, s, and the sums of the commanded coordinate's
+    /// rate and position errors and the number of samples in it.
+    steady: (f64, f64),
+    steady_sums: [f64; 2],
+    steady_samples: u64,
 }
 
 impl Measurer {
@@ -205,13 +234,15 @@ impl Measurer {
         let joint = mode == crate::command::CommandMode::Joint;
         let name = |c: usize| if joint { format!("joint {}", c + 1) } else { NAMES[c].to_string() };
         let start = scenario.command.start;
+        let end = scenario.command.hold.map_or(f64::INFINITY, |h| start + h);
+        let steady_to = end.min(scenario.duration);
         Self {
             name: scenario.name.clone(),
             axis: scenario.command.axis,
             joint,
             index,
             start,
-            end: scenario.command.hold.map_or(f64::INFINITY, |h| start + h),
+            end,
             uncommanded: (0..3)
                 .filter(|&c| c != index)
                 .map(|c| {
@@ -223,6 +254,8 @@ impl Measurer {
                             last: 0.0,
                             peak_rate: 0.0,
                             last_rate: 0.0,
+                            steady: 0.0,
+                            steady_rate: 0.0,
                         },
                     )
                 })
@@ -240,6 +273,9 @@ impl Measurer {
             demand_above_samples: 0,
             hf_rate: HighPassRms::new(params.numerics.sample_period),
             hf_angle: HighPassRms::new(params.numerics.sample_period),
+            steady: ((steady_to - STEADY_WINDOW).max(start), steady_to),
+            steady_sums: [0.0; 2],
+            steady_samples: 0,
         }
     }
 
@@ -288,6 +324,18 @@ impl Measurer {
         self.demand_above_samples += u64::from(s.tau_demand.iter().any(|t| t.abs() > self.t_f));
         self.hf_rate.push(s.pose_rate[0]);
         self.hf_angle.push(s.pose[0]);
+        if s.t >= self.steady.0 && s.t < self.steady.1 {
+            let (p, r, pr, rr) = coordinate(s, self.joint, self.index);
+            self.steady_sums[0] += (r - rr).abs();
+            self.steady_sums[1] += (p - pr).abs();
+            self.steady_samples += 1;
+            // Summed here, divided by the sample count in `finish`.
+            for (c, d) in &mut self.uncommanded {
+                let (p, r, pr, rr) = coordinate(s, self.joint, *c);
+                d.steady += (p - pr).abs();
+                d.steady_rate += (r - rr).abs();
+            }
+        }
         self.last = Some(*s);
     }
 
@@ -314,7 +362,16 @@ impl Measurer {
             [Some(a), Some(b)] => b - a,
             _ => 0.0,
         };
-        let uncommanded: Vec<Deviation> = self.uncommanded.into_iter().map(|(_, d)| d).collect();
+        let steady = |k: usize| {
+            if self.steady_samples == 0 { 0.0 } else { self.steady_sums[k] / self.steady_samples as f64 }
+        };
+        let (steady_rate_error, steady_position_error) = (steady(0), steady(1));
+        let n = self.steady_samples.max(1) as f64;
+        let uncommanded: Vec<Deviation> = self
+            .uncommanded
+            .into_iter()
+            .map(|(_, d)| Deviation { steady: d.steady / n, steady_rate: d.steady_rate / n, ..d })
+            .collect();
         let largest = |f: fn(&Deviation) -> f64| uncommanded.iter().map(f).fold(0.0, f64::max);
         Measures {
             name: self.name,
@@ -323,12 +380,16 @@ impl Measurer {
             final_uncommanded: largest(|d| d.last),
             peak_uncommanded_rate: largest(|d| d.peak_rate),
             final_uncommanded_rate: largest(|d| d.last_rate),
+            steady_uncommanded: largest(|d| d.steady),
+            steady_uncommanded_rate: largest(|d| d.steady_rate),
             uncommanded,
             commanded_rate: self.commanded_rate,
             overshoot,
             settling_time,
             final_rate_error,
             final_position_error,
+            steady_rate_error,
+            steady_position_error,
             peak_torque_demand: self.peak_torque_demand,
             peak_torque: self.peak_torque,
             time_at_torque_limit: self.saturated_samples as f64 * period,
@@ -365,6 +426,34 @@ mod tests {
             m.push(&s);
         }
         m.finish().settling_time
+    }
+
+    /// A 10 s θ̇ step (fig13) sampled every 10 ms for 40 s: the steady-state errors are the
+    /// means over 9–10 s, before the command stops; the final ones are at the last sample.
+    #[test]
+    fn steady_state_is_read_in_the_last_second_of_the_command() {
+        let sc = Scenario::from_json(include_str!("../../../assets/scenarios/fig13.json")).unwrap();
+        let mut m = Measurer::new(&sc, &Params::default());
+        for i in 0..4000 {
+            let t = f64::from(i) * 0.01;
+            let commanded = t < 10.0;
+            let mut s = Telemetry { t, ..Telemetry::default() };
+            // θ̇ lags its command by 2e-4 rad/s while it is on, x drifts 3e-3 m at 1e-4 m/s.
+            s.pose_rate_ref[0] = if commanded { 0.003 } else { 0.0 };
+            s.pose_rate[0] = if commanded { 0.0028 } else { 0.0 };
+            s.pose_ref[0] = 0.003 * t.min(10.0);
+            s.pose[0] = s.pose_ref[0] - if commanded { 0.001 } else { 0.0005 };
+            s.pose[1] = if commanded { 3e-3 } else { 1e-3 };
+            s.pose_rate[1] = if commanded { 1e-4 } else { 0.0 };
+            m.push(&s);
+        }
+        let m = m.finish();
+        assert!((m.steady_rate_error - 2e-4).abs() < 1e-12, "{}", m.steady_rate_error);
+        assert!((m.steady_position_error - 0.001).abs() < 1e-12);
+        assert_eq!(m.final_rate_error, 0.0);
+        assert!((m.final_position_error - 0.0005).abs() < 1e-12);
+        assert!((m.steady_uncommanded - 3e-3).abs() < 1e-12 && (m.final_uncommanded - 1e-3).abs() < 1e-12);
+        assert!((m.steady_uncommanded_rate - 1e-4).abs() < 1e-12 && m.final_uncommanded_rate == 0.0);
     }
 
     #[test]
