@@ -199,7 +199,7 @@ impl Check {
                 }
                 _ => return Err("claims: a check needs exactly one of `of`, `value` and `param`".into()),
             };
-            let (holds, tie_text) = compare(lhs, &self.op, factor * rhs, resolution)?;
+            let (holds, tie_text) = compare(lhs, &self.op, factor, rhs, resolution)?;
             out.push(Outcome {
                 case: self.case().to_string(),
                 holds,
@@ -210,21 +210,24 @@ impl Check {
     }
 }
 
-/// Whether `lhs op bound` holds (`op` is `<` or `>`), and the text that marks a tie: two
-/// values both under the measure's `resolution`, or two runs that never settle, are a tie,
-/// and a comparison that cannot tell its sides apart never holds.
+/// Whether `lhs op factor × rhs` holds (`op` is `<` or `>`), and the text that marks a tie:
+/// two values (`lhs` and `rhs` themselves, before the factor) both under the measure's
+/// `resolution`, or two runs that never settle, are a tie, and a comparison that cannot
+/// tell its sides apart never holds.
 pub(crate) fn compare(
     lhs: f64,
     op: &str,
-    bound: f64,
+    factor: f64,
+    rhs: f64,
     resolution: f64,
 ) -> Result<(bool, &'static str), String> {
+    let bound = factor * rhs;
     let strictly = match op {
         "<" => lhs < bound,
         ">" => lhs > bound,
         other => return Err(format!("claims: unknown comparison `{other}`")),
     };
-    let tie = (lhs <= resolution && bound <= resolution) || (lhs.is_infinite() && lhs == bound);
+    let tie = (lhs <= resolution && rhs <= resolution) || (lhs.is_infinite() && lhs == rhs);
     Ok(match (tie, lhs.is_infinite()) {
         (false, _) => (strictly, ""),
         (true, false) => (false, " (both under the resolution: a tie, which is no pass)"),
@@ -451,21 +454,24 @@ mod tests {
     fn a_tie_is_never_a_pass_either_way() {
         // Both rate errors zero (a step read after its command stopped): no side is better.
         for op in ["<", ">"] {
-            let (holds, text) = compare(0.0, op, 0.0, 1e-6).unwrap();
+            let (holds, text) = compare(0.0, op, 0.5, 0.0, 1e-6).unwrap();
             assert!(!holds && text.contains("a tie"), "{op}");
-            let (holds, text) = compare(4e-7, op, 2e-7, 1e-6).unwrap();
+            let (holds, text) = compare(4e-7, op, 1.0, 2e-7, 1e-6).unwrap();
             assert!(!holds && text.contains("a tie"), "{op} under the resolution");
         }
-        let (holds, text) = compare(f64::INFINITY, "<", f64::INFINITY, 0.00875).unwrap();
+        let (holds, text) = compare(f64::INFINITY, "<", 1.0, f64::INFINITY, 0.00875).unwrap();
         assert!(!holds && text.contains("neither settles"));
+        // The tie is of the two values, not of the scaled bound: 3e-8 against half of 1.2e-6
+        // (above the resolution) is a comparison, and holds.
+        assert_eq!(compare(3e-8, "<", 0.5, 1.2e-6, 1e-6).unwrap(), (true, ""));
     }
 
     #[test]
     fn distinct_values_compare_as_written() {
-        assert_eq!(compare(1.0, "<", 2.0, 1e-3).unwrap(), (true, ""));
-        assert_eq!(compare(3.0, "<", 2.0, 1e-3).unwrap(), (false, ""));
-        assert_eq!(compare(3.0, ">", 2.0, 1e-3).unwrap(), (true, ""));
-        assert_eq!(compare(1.0, "<", f64::INFINITY, 0.00875).unwrap(), (true, ""));
-        assert!(compare(1.0, "<=", 2.0, 1e-3).is_err());
+        assert_eq!(compare(1.0, "<", 1.0, 2.0, 1e-3).unwrap(), (true, ""));
+        assert_eq!(compare(3.0, "<", 1.0, 2.0, 1e-3).unwrap(), (false, ""));
+        assert_eq!(compare(3.0, ">", 0.5, 2.0, 1e-3).unwrap(), (true, ""));
+        assert_eq!(compare(1.0, "<", 1.0, f64::INFINITY, 0.00875).unwrap(), (true, ""));
+        assert!(compare(1.0, "<=", 1.0, 2.0, 1e-3).is_err());
     }
 }

@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { PNG } from 'pngjs';
-import { openPage, browser, page, url, consoleErrors, artifacts, status, sleep, until, click, typeInto } from './support.mjs';
+import { openPage, browser, page, url, consoleErrors, artifacts, status, sleep, until, click, typeInto, usePage } from './support.mjs';
 
 const RELIABILITY_WALL_S = Number(process.env.RMS_RELIABILITY_S ?? 20);
 
@@ -666,8 +666,7 @@ test('the page load: transferred size and time to the first drawn frame (measure
 
 test('the first visit opens the tour; skipped, it stays closed on the next visit', async () => {
   const context = await browser.newContext({ viewport: { width: 1400, height: 900 } });
-  const main = page;
-  page = await context.newPage();
+  const main = usePage(await context.newPage());
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   try {
     await page.goto(url);
@@ -683,15 +682,14 @@ test('the first visit opens the tour; skipped, it stays closed on the next visit
     await until('Help replays it', (s) => s.tour, 10000);
     assert.deepEqual(consoleErrors, []);
   } finally {
-    page = main;
+    usePage(main);
     await context.close();
   }
 });
 
 test('a crash of the page itself is shown in a banner that says why, and the banner can be dismissed', async () => {
-  const main = page;
   // A page of its own (the main page's context belongs to it alone: `browser.newPage`).
-  page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const main = usePage(await browser.newPage({ viewport: { width: 1400, height: 900 } }));
   await page.addInitScript(() => localStorage.setItem('rms-tour-done', '1'));
   const errors = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
@@ -709,6 +707,6 @@ test('a crash of the page itself is shown in a banner that says why, and the ban
     await banner.waitFor({ state: 'hidden', timeout: 5000 });
   } finally {
     await page.close();
-    page = main;
+    usePage(main);
   }
 });

@@ -54,6 +54,13 @@ after(async () => {
 });
 }
 
+/** Makes `p` the page the helpers (and importers' `page`) drive; returns the one before. */
+export function usePage(p) {
+  const before = page;
+  page = p;
+  return before;
+}
+
 export const status = async () => JSON.parse(await page.evaluate(() => (window.rmsStatus ? window.rmsStatus() : 'null')));
 export const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 

@@ -12,7 +12,8 @@ pub struct Measure {
     pub name: &'static str,
     /// The unit of its numbers; `rad or m` (and rates alike) where it follows the axis.
     pub unit: &'static str,
-    /// Its number in a run's measures; `None` for a run that never settles.
+    /// Its number in a run's measures; `None` for a run that never settles (or, for a
+    /// steady-state measure, stopped before the command's last second).
     pub value: fn(&Measures) -> Option<f64>,
     /// Differences below this are no difference when the report compares two runs, in the
     /// measure's unit.
@@ -95,25 +96,25 @@ pub const MEASURES: [Measure; 19] = [
     Measure {
         name: "steady_uncommanded",
         unit: "rad or m",
-        value: |m| Some(m.steady_uncommanded),
+        value: |m| m.steady_uncommanded,
         resolution: 1e-5,
     },
     Measure {
         name: "steady_uncommanded_rate",
         unit: "rad/s or m/s",
-        value: |m| Some(m.steady_uncommanded_rate),
+        value: |m| m.steady_uncommanded_rate,
         resolution: 1e-6,
     },
     Measure {
         name: "steady_rate_error",
         unit: "rad/s or m/s",
-        value: |m| Some(m.steady_rate_error),
+        value: |m| m.steady_rate_error,
         resolution: 1e-6,
     },
     Measure {
         name: "steady_position_error",
         unit: "rad or m",
-        value: |m| Some(m.steady_position_error),
+        value: |m| m.steady_position_error,
         resolution: 1e-5,
     },
 ];

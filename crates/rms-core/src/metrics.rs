@@ -27,10 +27,10 @@ pub struct Deviation {
     /// `|rate − commanded rate|` at the end of the run (rad/s or m/s).
     pub last_rate: f64,
     /// Steady-state `|actual − commanded|`: its mean over the last [`STEADY_WINDOW`] of the
-    /// command (rad or m).
-    pub steady: f64,
+    /// command (rad or m); `None` for a run with no sample in that window (it stopped before).
+    pub steady: Option<f64>,
     /// Steady-state `|rate − commanded rate|` over the same window (rad/s or m/s).
-    pub steady_rate: f64,
+    pub steady_rate: Option<f64>,
 }
 
 /// The section-5 measures of one run.
@@ -54,10 +54,10 @@ pub struct Measures {
     /// Largest steady-state position deviation of the uncommanded coordinates
     /// ([`Deviation::steady`], rad or m): the report's "steady-state" uncommanded motion,
     /// read while the command is still on.
-    pub steady_uncommanded: f64,
+    pub steady_uncommanded: Option<f64>,
     /// Largest steady-state rate deviation of the uncommanded coordinates
     /// ([`Deviation::steady_rate`], rad/s or m/s).
-    pub steady_uncommanded_rate: f64,
+    pub steady_uncommanded_rate: Option<f64>,
     /// Commanded rate level after the rate limits (rad/s or m/s): the largest commanded
     /// rate of the command phase.
     pub commanded_rate: f64,
@@ -76,11 +76,11 @@ pub struct Measures {
     /// rate|` over the last [`STEADY_WINDOW`] of the command (before a held command stops;
     /// the run's last second for a command held to the end), rad/s or m/s. The report's
     /// "steady state error" of a step: read at 40 s, after the command has stopped, both
-    /// controllers' rate errors are zero.
-    pub steady_rate_error: f64,
+    /// controllers' rate errors are zero. `None` for a run with no sample in the window.
+    pub steady_rate_error: Option<f64>,
     /// Steady-state position error of the commanded coordinate, the mean `|position −
     /// commanded position|` over the same window (rad or m).
-    pub steady_position_error: f64,
+    pub steady_position_error: Option<f64>,
     /// Peak demanded motor torque over all joints, N m.
     pub peak_torque_demand: f64,
     /// Peak applied motor torque over all joints, N m.
@@ -254,8 +254,8 @@ impl Measurer {
                             last: 0.0,
                             peak_rate: 0.0,
                             last_rate: 0.0,
-                            steady: 0.0,
-                            steady_rate: 0.0,
+                            steady: None,
+                            steady_rate: None,
                         },
                     )
                 })
@@ -332,8 +332,8 @@ impl Measurer {
             // Summed here, divided by the sample count in `finish`.
             for (c, d) in &mut self.uncommanded {
                 let (p, r, pr, rr) = coordinate(s, self.joint, *c);
-                d.steady += (p - pr).abs();
-                d.steady_rate += (r - rr).abs();
+                d.steady = Some(d.steady.unwrap_or(0.0) + (p - pr).abs());
+                d.steady_rate = Some(d.steady_rate.unwrap_or(0.0) + (r - rr).abs());
             }
         }
         self.last = Some(*s);
@@ -362,16 +362,23 @@ impl Measurer {
             [Some(a), Some(b)] => b - a,
             _ => 0.0,
         };
-        let steady = |k: usize| {
-            if self.steady_samples == 0 { 0.0 } else { self.steady_sums[k] / self.steady_samples as f64 }
-        };
+        let steady =
+            |k: usize| (self.steady_samples > 0).then(|| self.steady_sums[k] / self.steady_samples as f64);
         let (steady_rate_error, steady_position_error) = (steady(0), steady(1));
-        let n = self.steady_samples.max(1) as f64;
+        let n = self.steady_samples as f64;
         let uncommanded: Vec<Deviation> = self
             .uncommanded
             .into_iter()
-            .map(|(_, d)| Deviation { steady: d.steady / n, steady_rate: d.steady_rate / n, ..d })
+            .map(|(_, d)| Deviation {
+                steady: d.steady.map(|v| v / n),
+                steady_rate: d.steady_rate.map(|v| v / n),
+                ..d
+            })
             .collect();
+        // The largest of the coordinates' values; none when the window had no sample.
+        let largest_steady = |f: fn(&Deviation) -> Option<f64>| {
+            uncommanded.iter().map(f).try_fold(0.0, |m: f64, v| v.map(|v| m.max(v)))
+        };
         let largest = |f: fn(&Deviation) -> f64| uncommanded.iter().map(f).fold(0.0, f64::max);
         Measures {
             name: self.name,
@@ -380,8 +387,8 @@ impl Measurer {
             final_uncommanded: largest(|d| d.last),
             peak_uncommanded_rate: largest(|d| d.peak_rate),
             final_uncommanded_rate: largest(|d| d.last_rate),
-            steady_uncommanded: largest(|d| d.steady),
-            steady_uncommanded_rate: largest(|d| d.steady_rate),
+            steady_uncommanded: largest_steady(|d| d.steady),
+            steady_uncommanded_rate: largest_steady(|d| d.steady_rate),
             uncommanded,
             commanded_rate: self.commanded_rate,
             overshoot,
@@ -448,12 +455,18 @@ mod tests {
             m.push(&s);
         }
         let m = m.finish();
-        assert!((m.steady_rate_error - 2e-4).abs() < 1e-12, "{}", m.steady_rate_error);
-        assert!((m.steady_position_error - 0.001).abs() < 1e-12);
+        let near = |v: Option<f64>, x: f64| v.is_some_and(|v| (v - x).abs() < 1e-12);
+        assert!(near(m.steady_rate_error, 2e-4), "{:?}", m.steady_rate_error);
+        assert!(near(m.steady_position_error, 0.001));
         assert_eq!(m.final_rate_error, 0.0);
         assert!((m.final_position_error - 0.0005).abs() < 1e-12);
-        assert!((m.steady_uncommanded - 3e-3).abs() < 1e-12 && (m.final_uncommanded - 1e-3).abs() < 1e-12);
-        assert!((m.steady_uncommanded_rate - 1e-4).abs() < 1e-12 && m.final_uncommanded_rate == 0.0);
+        assert!(near(m.steady_uncommanded, 3e-3) && (m.final_uncommanded - 1e-3).abs() < 1e-12);
+        assert!(near(m.steady_uncommanded_rate, 1e-4) && m.final_uncommanded_rate == 0.0);
+        // A run that stopped before the window has no steady state (compared as the worst).
+        let mut short = Measurer::new(&sc, &Params::default());
+        short.push(&Telemetry::default());
+        let short = short.finish();
+        assert_eq!((short.steady_rate_error, short.steady_uncommanded), (None, None));
     }
 
     #[test]

@@ -171,7 +171,10 @@ fn measured_run(
 /// prints them and `assets/report_claims.json` names them): `peak_uncommanded` (rad or
 /// m), `final_uncommanded`, `peak_uncommanded_rate` (rad/s or m/s), `overshoot` (a
 /// fraction of the level), `settling_time` (s, `None` if it never settles),
-/// `final_rate_error`, `final_position_error`, `peak_torque` and `peak_torque_demand`
+/// `final_rate_error`, `final_position_error` (at the run's end), the steady-state
+/// `steady_uncommanded`, `steady_uncommanded_rate`, `steady_rate_error` and
+/// `steady_position_error` (means over the command's last second, `None` for a run that
+/// stopped before it), `peak_torque` and `peak_torque_demand`
 /// (N m), `time_at_torque_limit` (s), the high-frequency measures, the per-coordinate
 /// `uncommanded` deviations, and `stopped`: `None`, or the reason (a dict) for a run
 /// that stopped, whose measures then cover the samples before the stop.

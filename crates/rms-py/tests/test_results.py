@@ -66,12 +66,16 @@ def test_arrays_are_read_only_views_and_a_run_pickles_whole(run):
         run["t"][0] = 1.0
     again = pickle.loads(pickle.dumps(run))
     assert_same_bits(again.columns, run.columns)
+    assert again == run and again != rmsim.Run({**run.columns, "x": run["x"] + 1.0})
 
 
 def test_a_run_from_stepped_columns_and_bad_columns():
     sim = rmsim.Simulation("assets/scenarios/fig13.json")
-    part = rmsim.Run(sim.step(10))
+    rows = sim.step(10)
+    part = rmsim.Run(rows)
     assert part.samples == 10 and part.ql.shape == (10, 3)
+    rows["t"][0] = -1.0  # the caller's arrays stay theirs, writable
+    assert part.t[0] != -1.0
     with pytest.raises(ValueError, match="not a run's columns: .*energy missing"):
         rmsim.Run({"t": np.zeros(3)})
 

@@ -79,7 +79,9 @@ def measures(scenario: Source, params: Optional[Source] = None, link_friction: O
     ``rmsim compare --json`` and ``assets/report_claims.json``): ``peak_uncommanded``,
     ``final_uncommanded`` (rad or m), ``peak_uncommanded_rate`` (rad/s or m/s),
     ``overshoot`` (fraction), ``settling_time`` (s, ``None`` if it never settles),
-    ``final_rate_error``, ``final_position_error``, ``peak_torque``,
+    ``final_rate_error``, ``final_position_error`` (at the run's end), ``steady_uncommanded``,
+    ``steady_uncommanded_rate``, ``steady_rate_error``, ``steady_position_error`` (means over the
+    command's last second; ``None`` for a run that stopped before it), ``peak_torque``,
     ``peak_torque_demand`` (N m), ``time_at_torque_limit`` (s), the high-frequency
     measures, per-coordinate ``uncommanded`` deviations, and ``stopped`` (``None`` or the
     stop reason: a stopped run is measured up to its stop).

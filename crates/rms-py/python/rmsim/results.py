@@ -61,14 +61,16 @@ class Run(Mapping[str, Floats]):
     """The telemetry of one run (or of its samples up to a stop), built from the flat
     columns that :func:`rmsim.run`, :meth:`rmsim.Simulation.step` and
     :attr:`rmsim.RunStopped.columns` give. A mapping of those columns (``run["x_dot"]``,
-    ``list(run)``, ``dict(run)``), with the grouped attributes above; arrays are views of
-    the columns' values, read-only."""
+    ``list(run)``, ``dict(run)``), with the grouped attributes above. Its arrays are its own
+    copies of the columns given, read-only; two runs are equal when every column has the
+    same bits."""
 
     def __init__(self, columns: Mapping[str, Floats]) -> None:
         missing = [c for c in _core.CSV_COLUMNS if c not in columns]
         if missing:
             raise ValueError(f"not a run's columns: {', '.join(missing)} missing")
-        self._columns: Dict[str, Floats] = {name: np.asarray(columns[name], dtype=np.float64) for name in _core.CSV_COLUMNS}
+        # Copies: freezing them must not freeze the caller's arrays.
+        self._columns: Dict[str, Floats] = {name: np.array(columns[name], dtype=np.float64) for name in _core.CSV_COLUMNS}
         for array in self._columns.values():
             array.flags.writeable = False
         n = {a.shape for a in self._columns.values()}
@@ -92,6 +94,17 @@ class Run(Mapping[str, Floats]):
 
     def __reduce__(self) -> Any:
         return (type(self), (self._columns,))
+
+    def __eq__(self, other: object) -> bool:
+        """The same columns with the same bits in every element."""
+        if not isinstance(other, Run):
+            return NotImplemented
+        return all(
+            np.array_equal(a.view(np.uint64), b.view(np.uint64)) and a.shape == b.shape
+            for a, b in zip(self._columns.values(), other._columns.values())
+        )
+
+    __hash__ = None  # type: ignore[assignment]
 
     @property
     def columns(self) -> Dict[str, Floats]:
