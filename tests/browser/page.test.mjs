@@ -404,7 +404,9 @@ test('at 1366×768 and 1920×1080, compared side by side with the RMS controller
       await typeInto('sweep_x_n', 3);
       await typeInto('sweep_y_n', 2);
       await click('sweep_run');
-      await until('the small sweep done', (s) => s.sweep && s.sweep.over, 60000);
+      // Its pool's Web Workers start beside the two compared runs and the what-if: slow on a
+      // loaded 2-core machine (a fresh-clone run once took over 60 s here).
+      await until('the small sweep done', (s) => s.sweep && s.sweep.over, 180000);
     }
     const w = await until('the sweep tab laid out', (s) => s.rects.sweep_figure && s.rects.sweep_caption, 10000);
     for (const n of ['sweep_x_n', 'sweep_y_log', 'sweep_run', 'tune_run', 'sweep_figure', 'sweep_caption']) {

@@ -71,7 +71,8 @@ export async function until(what, predicate, timeoutMs = 60000) {
     if (s && predicate(s)) return s;
     if (Date.now() - t0 > timeoutMs) {
       // The run's status, and what else the page knows that could explain it.
-      const more = s && { recoveries: s.recoveries, errors: s.errors, link_error: s.link_error, hand: s.hand };
+      const more = s && { recoveries: s.recoveries, errors: s.errors, link_error: s.link_error, hand: s.hand,
+        sweep: s.sweep && { ...s.sweep, cells: undefined }, tune: s.tune && { over: s.tune.over, error: s.tune.error } };
       throw new Error(`timed out waiting for ${what}: ${JSON.stringify(s?.status ?? s)} ${JSON.stringify(more)}`);
     }
     await sleep(200);
