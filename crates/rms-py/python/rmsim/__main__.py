@@ -26,7 +26,7 @@ from rmsim import _core, errors, scenarios
 
 def _scenario(name_or_path: str) -> Union[str, Dict[str, Any]]:
     """A path as given when it exists or names a file; otherwise a bundled scenario."""
-    if os.path.exists(name_or_path) or name_or_path.endswith(".json") or os.sep in name_or_path:
+    if os.path.exists(name_or_path) or scenarios.is_path(name_or_path):
         return name_or_path
     if name_or_path in scenarios.names():
         return scenarios.load(name_or_path)

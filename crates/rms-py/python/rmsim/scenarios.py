@@ -18,7 +18,13 @@ from typing import Any, Dict, List, Union
 
 from rmsim import _core
 
-__all__ = ["load", "names"]
+__all__ = ["load", "names", "is_path"]
+
+
+def is_path(text: str) -> bool:
+    """Whether ``text`` names a file rather than a bundled scenario: it ends in ``.json``,
+    has a directory separator, or is an existing file."""
+    return Path(text).suffix == ".json" or "/" in text or os.sep in text or Path(text).is_file()
 
 
 def names() -> List[str]:
@@ -33,10 +39,8 @@ def load(scenario: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
     file either, and ``FileNotFoundError`` for a path (a name with a ``/`` or ending in
     ``.json``) that does not exist."""
     text = os.fspath(scenario)
-    path = Path(text)
-    is_path = path.suffix == ".json" or "/" in text or os.sep in text or path.is_file()
-    if text not in _core.bundled_names() and is_path:
-        with path.open(encoding="utf-8") as f:
+    if text not in _core.bundled_names() and is_path(text):
+        with Path(text).open(encoding="utf-8") as f:
             loaded: Dict[str, Any] = json.load(f)
         return loaded
     bundled: Dict[str, Any] = json.loads(_core.bundled_scenario(text))  # KeyError: not bundled
