@@ -35,9 +35,14 @@ if ! wasm-pack --version 2>/dev/null | grep -qx "wasm-pack $WASM_PACK_VERSION"; 
   ./scripts/tool-install.sh wasm-pack --version "$WASM_PACK_VERSION" --locked
 fi
 
-echo "== rms-js: rustfmt, clippy -D warnings for wasm32"
-cargo fmt -p rms-js -- --check
-cargo clippy -p rms-js --no-deps --all-targets --target wasm32-unknown-unknown -- -D warnings
+# Run alone, the crate's formatting and lints. scripts/test.sh (RMS_LINTED=1) has checked
+# the formatting and builds with clippy-driver as the workspace's compiler wrapper: the
+# wasm-pack builds below are linted as they compile.
+if [ "${RMS_LINTED:-}" != 1 ]; then
+  echo "== rms-js: rustfmt, clippy -D warnings for wasm32"
+  cargo fmt -p rms-js -- --check
+  cargo clippy -p rms-js --no-deps --all-targets --target wasm32-unknown-unknown -- -D warnings
+fi
 
 echo "== rms-js: wasm-pack build (nodejs, web)"
 wasm-pack build crates/rms-js --release --target nodejs --out-dir pkg --mode no-install

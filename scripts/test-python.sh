@@ -32,9 +32,9 @@ fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
     "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2"
 
-# Run alone, the extension's formatting and lints; scripts/test.sh has checked the whole
-# workspace already (RMS_LINTED=1), and `-p rms-py` alone would check its dependencies again
-# with other features (about 25 s).
+# Run alone, the extension's formatting and lints. scripts/test.sh (RMS_LINTED=1) has
+# checked the formatting and builds with clippy-driver as the workspace's compiler wrapper:
+# the extension's build below is linted as it compiles.
 if [ "${RMS_LINTED:-}" != 1 ]; then
     cargo fmt -p rms-py -- --check
     cargo clippy -p rms-py --all-targets -- -D warnings

@@ -27,16 +27,25 @@ rustup target add wasm32-unknown-unknown >/dev/null
 
 step "cargo fmt --check"
 cargo fmt --all -- --check
-step "cargo clippy -D warnings (native, wasm32)"
-# The benchmarks build with their feature (criterion is no dev-dependency: see Cargo.toml).
-cargo clippy --workspace --all-targets --features rmsim/bench,rms-app/bench -- -D warnings
-cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
-step "cargo test"
+# Clippy lints every workspace crate while it is compiled for the tests, instead of a
+# `cargo clippy` that type-checks every dependency a second time (about 7 min on 2 cores):
+# clippy-driver is rustc with clippy's lints, as `cargo clippy` runs it
+# (RUSTC_WORKSPACE_WRAPPER: the workspace's crates only; CLIPPY_ARGS carries `-D warnings`
+# in the form cargo-clippy gives it). The native crates are linted by `cargo test` (every
+# target, the benchmarks with their feature: criterion runs each once), the wasm32 ones by
+# Trunk's build of the page and wasm-pack's of rms-js, rms-py by its build for Python.
+# Compiled code is rustc's; the golden digests check the bits.
+export RUSTC_WORKSPACE_WRAPPER="$(rustup which clippy-driver)"
+export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
+export RMS_LINTED=1
+step "cargo test, linted by clippy -D warnings"
 ./scripts/setup-gpu.sh
 # Vulkan's window-system layer complains on every device without a runtime directory.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
-# rms-py's harness links only inside Python: its tests are pytest's, below.
-cargo test --workspace --exclude rms-py
+# rms-py's harness links only inside Python: its tests are pytest's, below. `--all-targets`
+# leaves out the documentation's examples: `--doc` runs them.
+cargo test --workspace --exclude rms-py --all-targets --features rmsim/bench,rms-app/bench
+cargo test --workspace --exclude rms-py --doc
 step "the page, built by Trunk (tools built once)"
 ./scripts/setup-web.sh
 trunk build --release
@@ -47,8 +56,6 @@ step "the core from Python (PyO3, Ray on loopback)"
 # The Python and npm tests compare the bindings with the CLI: the one `cargo test` built
 # (the same bits as a release build; the bindings are release builds).
 export RMSIM_BIN="$PWD/target/debug/rmsim" RMSIM="$PWD/target/debug/rmsim"
-# The workspace's formatting and clippy are checked above, rms-py's with them.
-export RMS_LINTED=1
 ./scripts/test-python.sh
 step "the core for JavaScript (wasm-pack, Node, the core's wasm tests in Chromium)"
 ./scripts/test-npm.sh
