@@ -30,7 +30,7 @@ if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2"
+    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2" "matplotlib>=3.5"
 
 # Run alone, the extension's formatting and lints. scripts/test.sh (RMS_LINTED=1) has
 # checked the formatting and builds with clippy-driver as the workspace's compiler wrapper:
@@ -40,13 +40,18 @@ if [ "${RMS_LINTED:-}" != 1 ]; then
     cargo clippy -p rms-py --all-targets -- -D warnings
 fi
 
-# Build the wheel in place with the environment's maturin (on the PATH for pip's build
-# hook) and install it.
-PATH=$venv/bin:$PATH "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
-    --force-reinstall ./crates/rms-py
+# Build the wheel once with the environment's maturin (on the PATH for pip's build hook),
+# into target/wheels, and install that file: the test outside the checkout installs the
+# same one into a fresh environment.
+wheels=$root/target/wheels
+rm -f "$wheels"/rmsim-*.whl
+PATH=$venv/bin:$PATH "$venv/bin/python" -m pip wheel -q --disable-pip-version-check --no-build-isolation --no-deps \
+    -w "$wheels" ./crates/rms-py
+wheel=$(ls "$wheels"/rmsim-*.whl)
+"$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps --force-reinstall "$wheel"
 
 # The stub of the compiled module (rmsim/_core.pyi) against the module built above: every
 # function, class, argument and default of the one in the other.
 (cd "$root/target" && "$venv/bin/python" -m mypy.stubtest rmsim._core)
 
-RMSIM_BIN=$rmsim "$venv/bin/python" -m pytest -p no:cacheprovider crates/rms-py/tests
+RMSIM_BIN=$rmsim RMSIM_WHEEL=$wheel "$venv/bin/python" -m pytest -p no:cacheprovider crates/rms-py/tests

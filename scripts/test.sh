@@ -27,14 +27,15 @@ rustup target add wasm32-unknown-unknown >/dev/null
 
 step "cargo fmt --check"
 cargo fmt --all -- --check
-# Clippy lints every workspace crate while it is compiled for the tests, instead of a
-# `cargo clippy` that type-checks every dependency a second time (about 7 min on 2 cores):
-# clippy-driver is rustc with clippy's lints, as `cargo clippy` runs it
+# Clippy lints the native workspace crates while they are compiled for the tests, instead
+# of a `cargo clippy` that type-checks every dependency a second time (about 5 min on 2
+# cores): clippy-driver is rustc with clippy's lints, as `cargo clippy` runs it
 # (RUSTC_WORKSPACE_WRAPPER: the workspace's crates only; CLIPPY_ARGS carries `-D warnings`
-# in the form cargo-clippy gives it). The native crates are linted by `cargo test` (every
-# target, the benchmarks with their feature: criterion runs each once), the wasm32 ones by
-# Trunk's build of the page and wasm-pack's of rms-js, rms-py by its build for Python.
-# Compiled code is rustc's; the golden digests check the bits.
+# in the form cargo-clippy gives it). `cargo test` lints every native target (the
+# benchmarks with their feature: criterion runs each once), the Python build rms-py, the
+# wasm-pack builds rms-js. The page's build is not wrapped: clippy-driver turns off rustc's
+# MIR optimizations, which made Trunk's single-unit release build of the app 3 min slower
+# than a `cargo clippy` for wasm32 costs. The golden digests check the compiled bits.
 export RUSTC_WORKSPACE_WRAPPER="$(rustup which clippy-driver)"
 export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 export RMS_LINTED=1
@@ -46,9 +47,10 @@ export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 # leaves out the documentation's examples: `--doc` runs them.
 cargo test --workspace --exclude rms-py --all-targets --features rmsim/bench,rms-app/bench
 cargo test --workspace --exclude rms-py --doc
-step "the page, built by Trunk (tools built once)"
+step "clippy -D warnings for wasm32; the page, built by Trunk (tools built once)"
+cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 ./scripts/setup-web.sh
-trunk build --release
+env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS trunk build --release
 step "the page in Chromium"
 ./scripts/setup-browser.sh
 (cd tests/browser && npm test)

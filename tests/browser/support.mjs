@@ -118,3 +118,16 @@ export async function typeInto(name, value) {
   await page.keyboard.press('Enter');
   await sleep(400);
 }
+
+// A synthetic gamepad: an object on Gamepad.prototype with its own axes, returned by
+// navigator.getGamepads (the app reads the attributes as properties).
+export async function setGamepad(axes) {
+  await page.evaluate((axes) => {
+    const pad = Object.create(Gamepad.prototype, {
+      connected: { value: true }, axes: { value: axes }, buttons: { value: [] },
+      id: { value: 'synthetic pad' }, index: { value: 0 }, mapping: { value: 'standard' },
+      timestamp: { value: performance.now() },
+    });
+    navigator.getGamepads = () => (axes ? [pad, null, null, null] : [null, null, null, null]);
+  }, axes);
+}

@@ -41,7 +41,7 @@ def time_rmsim(rmsim: str, csv: str, threads: int) -> float:
 def time_ray(csv: str, batch: int | None) -> float:
     """Wall time of one ``--sweep`` of the grid through the command's own ``main`` on the
     running Ray instance, in s."""
-    from rmsim import montecarlo
+    from rmsim import _montecarlo_command as montecarlo
 
     args = [SCENARIO, "--sweep", "--x", X, "--y", Y, "--out", csv]
     args += ["--batch", str(batch)] if batch else []

@@ -24,7 +24,6 @@ use pyo3::types::{PyDict, PyList};
 use rms_core::{Simulation, StopReason, sweep::MEASURE_COLUMNS};
 
 mod columns;
-mod histogram;
 mod input;
 mod simulation;
 mod sweep;
@@ -288,7 +287,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_gains, m)?)?;
     m.add_function(wrap_pyfunction!(bundled_names, m)?)?;
     m.add_function(wrap_pyfunction!(bundled_scenario, m)?)?;
-    m.add_function(wrap_pyfunction!(histogram::histogram_png, m)?)?;
     m.add_class::<sweep::Grid>()?;
     m.add_class::<simulation::PySimulation>()?;
     Ok(())

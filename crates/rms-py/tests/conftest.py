@@ -54,3 +54,16 @@ def assert_same_bits(ours: dict, theirs: dict) -> None:
         assert a.dtype == np.float64 and a.shape == b.shape, name
         different = np.flatnonzero(a.view(np.uint64) != b.view(np.uint64))
         assert different.size == 0, f"{name} differs first at row {different[:1]}: {a[different[:1]]} vs {b[different[:1]]}"
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """A local Ray instance with two CPUs on loopback (rmsim's own start), shut down after
+    the module's tests (a test of another module may start or join Ray itself)."""
+    from rmsim import _ray
+
+    _ray.start_local(2)
+    import ray
+
+    yield ray
+    ray.shutdown()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rmsim import montecarlo
+from rmsim import _montecarlo_command as montecarlo
 
 FIG13 = "assets/scenarios/fig13.json"
 
@@ -42,7 +42,7 @@ def test_a_cluster_that_is_not_there_is_named_at_once(tmp_path, capsys):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    for address, message in [(f"127.0.0.1:{port}", "no Ray head node answers there"), ("nohost", "expected HOST:PORT")]:
+    for address, message in [(f"127.0.0.1:{port}", "nothing answers there"), ("nohost", "expected HOST:PORT")]:
         args = [FIG13, "--samples", "2", "--vary", "payload.mass=uniform:0.9:1.1", "--address", address]
         assert montecarlo.main([*args, "--out", str(tmp_path / "x.csv")]) == 1
         assert message in capsys.readouterr().err

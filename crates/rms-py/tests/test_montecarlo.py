@@ -12,7 +12,8 @@ import pytest
 
 import rmsim
 from conftest import assert_same_bits, cli, read_csv_columns
-from rmsim import _ray, montecarlo, reproduce
+from rmsim import _montecarlo_command as montecarlo
+from rmsim import reproduce
 
 FIG13 = "assets/scenarios/fig13.json"
 VARY = [
@@ -21,16 +22,6 @@ VARY = [
     "--vary", "arm.masses[2]=uniform:0.5:1.5",
     "--vary", "gains.kp_link=uniform:0.8:1.2",
 ]  # fmt: skip
-
-
-@pytest.fixture(scope="module")
-def local_ray():
-    """A local Ray instance with two CPUs on loopback, shut down after the module."""
-    _ray.start_local(2)
-    import ray
-
-    yield ray
-    ray.shutdown()
 
 
 def rows(path) -> list:

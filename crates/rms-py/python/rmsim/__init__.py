@@ -6,29 +6,29 @@ functions give its numbers to the bit::
     import rmsim
     r = rmsim.run(rmsim.scenarios.load("fig13"))          # a Run: r.t, r.ql (N, 3), r["x_dot"]
     m = rmsim.measures("assets/scenarios/fig13.json")     # the section-5 measures
-    g = rmsim.sweep("assets/scenarios/fig13.json", x="kp_motor=0.5:8:8", y="kp_link=0.5:10:8")
+    g = rmsim.sweep("fig13", x="kp_motor=0.5:8:8", y="kp_link=0.5:10:8")   # g.grid("overshoot"): (8, 8)
+    mc = rmsim.montecarlo("fig13", {"payload.mass": "uniform:0.9:1.1"}, samples=100, seed=1)
     sim = rmsim.Simulation("assets/scenarios/fig13.json", params={"payload": {"mass": 1000.0}})
     sim.step(100); sim.set_operator_command([0.0, 0.01, 0.0]); sim.run_for(2.0)
 
-Scenarios and parameter sets are paths to JSON files or dicts of the same JSON (a
-parameter set may give any subset of fields; the rest keep the report's values). Every
+Scenarios are a bundled scenario's name (``"fig13"``, :mod:`rmsim.scenarios`), paths to
+JSON files or dicts of the same JSON; parameter sets are paths or dicts (a parameter set may give any subset of fields; the rest keep the report's values). Every
 error is an :class:`Error` (:mod:`rmsim.errors`): bad input raises :class:`InputError` (a
 ``ValueError``) with the message ``rmsim`` prints, a missing file :class:`InputNotFound`
 (a ``FileNotFoundError``), a run that stops on a non-finite or runaway value
 :class:`RunStopped` (with its samples so far). All quantities are SI; angles are in radians.
 
-``python -m rmsim.montecarlo`` runs parameter spreads and gain sweeps on Ray.
+:func:`montecarlo` and :func:`sweep` (:mod:`rmsim.analysis`) return arrays, run on every
+core here or on Ray; ``python -m rmsim.montecarlo`` is their command.
 """
 
 from __future__ import annotations
 
-import csv
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, Optional, Union
 
-import numpy as np
-
-from rmsim import _core, errors, scenarios
+from rmsim import _core, analysis, errors, scenarios
+from rmsim.analysis import MonteCarlo, Sweep, montecarlo, sweep
 from rmsim._core import __version__
 from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, Simulation, columns
 from rmsim.errors import Error, InputError, InputNotFound, MissingDependency, RunStopped
@@ -41,19 +41,22 @@ __all__ = [
     "MEASURE_COLUMNS",
     "Error",
     "Grid",
+    "MonteCarlo",
     "InputError",
     "InputNotFound",
     "MissingDependency",
     "Run",
     "RunStopped",
     "Simulation",
+    "Sweep",
+    "analysis",
     "columns",
     "errors",
     "measures",
+    "montecarlo",
     "run",
     "scenarios",
     "sweep",
-    "sweep_columns",
     "units",
 ]
 
@@ -71,7 +74,7 @@ def run(scenario: Source, params: Optional[Source] = None, link_friction: Option
     :class:`InputNotFound` for a missing file, and :class:`RunStopped` (with ``.reason`` and
     ``.run``, the samples so far) when the run stops before its end.
     """
-    return Run(_core.run(scenario, params, link_friction))
+    return Run(_core.run(scenarios.resolve(scenario), params, link_friction))
 
 
 def measures(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, Any]:
@@ -86,38 +89,4 @@ def measures(scenario: Source, params: Optional[Source] = None, link_friction: O
     measures, per-coordinate ``uncommanded`` deviations, and ``stopped`` (``None`` or the
     stop reason: a stopped run is measured up to its stop).
     """
-    return _core.measures(scenario, params, link_friction)
-
-
-def sweep_columns(grid: Grid, rows: List[str]) -> Dict[str, Any]:
-    """The CSV rows of a sweep (as :meth:`Grid.rows` gives them) as columns: the two gains
-    and each measure as float64 arrays (``nan`` for a run that never settles), ``stopped``
-    as a list of the stop reasons (``None`` for a run that reached its end)."""
-    names = grid.header.split(",")
-    table = list(csv.reader(rows))
-    out: Dict[str, Any] = {}
-    for i, name in enumerate(names[:-1]):
-        out[name] = np.array([float(r[i]) if r[i] else np.nan for r in table], dtype=np.float64)
-    out["stopped"] = [r[-1] or None for r in table]
-    return out
-
-
-def sweep(
-    scenario: Source,
-    x: str,
-    y: str,
-    log_x: bool = False,
-    log_y: bool = False,
-    params: Optional[Source] = None,
-    threads: Optional[int] = None,
-) -> Dict[str, Any]:
-    """The gain grid of ``rmsim sweep``: every cell a full run of ``scenario`` with two of
-    the modified controller's gains set (axes ``"GAIN=LO:HI:N"``, GAIN one of kp_link,
-    kv_link, kp_motor, kv_motor; ``log_x``/``log_y`` for logarithmic spacing), run here on
-    ``threads`` threads (default: every core). Returns :func:`sweep_columns` of the cells
-    in the CSV's order (x fastest): the same numbers as ``rmsim sweep``'s CSV to the last
-    digit. Raises :class:`InputError` with ``rmsim sweep``'s messages.
-    """
-    grid = Grid(scenario, x, y, log_x, log_y, params)
-    threads = threads or os.cpu_count() or 1
-    return sweep_columns(grid, grid.rows(list(range(len(grid))), threads))
+    return _core.measures(scenarios.resolve(scenario), params, link_friction)

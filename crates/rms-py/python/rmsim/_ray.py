@@ -24,7 +24,7 @@ import logging
 import os
 import socket
 import sys
-from typing import List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 #: Environment for a local instance; set before Ray is imported (Ray reads some of it
 #: when it is imported).
@@ -84,17 +84,20 @@ def beyond_loopback(processes=None) -> List[Tuple[str, str, int, str]]:
     return [s for s in listening_sockets(processes or own_processes()) if not is_loopback(s[1])]
 
 
-def start_local(num_cpus: int) -> None:
+def start_local(num_cpus: int, runtime_env: Optional[Dict[str, Any]] = None) -> None:
     """Starts a local Ray instance with ``num_cpus`` CPUs on loopback only (see the module
-    docs) and checks it; raises :class:`NotLoopbackError` (after shutting it down) if it
+    docs) and checks it (``runtime_env`` is Ray's, passed on); raises :class:`NotLoopbackError` (after shutting it down) if it
     listens anywhere else, or if Ray was imported before the environment could be set."""
     for key, value in LOCAL_ENVIRONMENT.items():
         os.environ[key] = value
     os.environ.setdefault("RAY_AUTH_MODE", "token")
     import ray
 
+    # An address in RAY_ADDRESS would make ray.init join that cluster instead.
+    os.environ.pop("RAY_ADDRESS", None)
     ray.init(
         num_cpus=num_cpus,
+        runtime_env=runtime_env,
         _node_ip_address="127.0.0.1",
         include_dashboard=False,
         logging_level=logging.WARNING,
@@ -116,35 +119,45 @@ def start_local(num_cpus: int) -> None:
 CONNECT_TIMEOUT_S = 5.0
 
 
+#: The scheme of a Ray client address (``ray://HOST:PORT``, the Ray Client server's port).
+CLIENT_SCHEME = "ray://"
+
+
 def reachable(address: str) -> None:
     """Raises :class:`ConnectionError` unless something accepts a TCP connection at
-    ``address`` (``HOST:PORT``) within :data:`CONNECT_TIMEOUT_S`: Ray itself waits for an
-    absent head node without end, printing a warning every few seconds."""
-    host, sep, port = address.rpartition(":")
+    ``address`` (``HOST:PORT``, or ``ray://HOST:PORT``) within :data:`CONNECT_TIMEOUT_S`: Ray
+    itself waits for an absent head node without end, printing a warning every few seconds."""
+    host_port = address[len(CLIENT_SCHEME) :] if address.startswith(CLIENT_SCHEME) else address
+    host, sep, port = host_port.rpartition(":")
     if not sep or not host or not port.isdigit():
-        raise ConnectionError(f"--address `{address}`: expected HOST:PORT of the head node, or auto")
+        raise ConnectionError(
+            f"Ray address `{address}`: expected HOST:PORT of the head node, ray://HOST:PORT of its client"
+            " server, or auto"
+        )
     try:
         socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT_S).close()
     except OSError as e:
         raise ConnectionError(
-            f"--address `{address}`: no Ray head node answers there ({e}); start one with `ray start --head`"
+            f"Ray address `{address}`: nothing answers there ({e}); start a head node with `ray start --head`"
         ) from e
 
 
-def connect(address: str) -> None:
-    """Joins the Ray cluster at ``address`` (``HOST:PORT`` of its head node, or ``auto``),
-    with the caller's environment (``RAY_AUTH_MODE=token`` and the cluster's token for an
-    authenticated cluster)."""
+def connect(address: str, runtime_env: Optional[Dict[str, Any]] = None) -> None:
+    """Joins the Ray cluster at ``address`` (``HOST:PORT`` of its head node, ``ray://HOST:PORT``
+    of its client server, or ``auto``), with the caller's environment (``RAY_AUTH_MODE=token``
+    and the cluster's token for an authenticated cluster) and Ray's ``runtime_env`` (e.g.
+    ``{"py_modules": [rmsim.analysis.package_dir()]}`` for nodes without rmsim)."""
     if address != "auto":
         reachable(address)
-    host = address.rsplit(":", 1)[0].strip("[]")
+    host_port = address[len(CLIENT_SCHEME) :] if address.startswith(CLIENT_SCHEME) else address
+    host = host_port.rsplit(":", 1)[0].strip("[]")
     if host == "localhost" or is_loopback(host):
         # A head node on this machine's loopback: keep Ray from swapping 127.0.0.1 for the
         # machine's address (as for the local instance).
         os.environ.update(LOCAL_ENVIRONMENT)
     import ray
 
-    ray.init(address=address, logging_level=logging.WARNING)
+    ray.init(address=address, runtime_env=runtime_env, logging_level=logging.WARNING)
     if "RAY_AUTH_MODE" not in os.environ:
         print(
             "rmsim: note: RAY_AUTH_MODE is not set; a cluster without token authentication runs whatever"

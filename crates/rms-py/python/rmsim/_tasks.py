@@ -33,6 +33,18 @@ def measure_samples(
     return out
 
 
+def measure_sample_numbers(
+    scenario: Dict[str, Any],
+    params: Dict[str, Any],
+    paths: Sequence[str],
+    values: Sequence[Sequence[float]],
+    samples: Sequence[int],
+) -> List[Tuple[int, str, str]]:
+    """:func:`measure_samples` of the samples numbered ``samples`` out of every sample's
+    ``values`` (shipped once to the cluster, each task naming its part)."""
+    return measure_samples(scenario, params, paths, [(k, values[k]) for k in samples])
+
+
 def sweep_cells(grid_json: str, ks: Sequence[int]) -> List[Tuple[int, str]]:
     """Runs the cells ``ks`` of the grid (``Grid.to_json``'s text) on this worker's one
     thread: ``(k, CSV row as rmsim sweep writes it)``."""

@@ -18,7 +18,7 @@ from typing import Any, Dict, List, Union
 
 from rmsim import _core
 
-__all__ = ["load", "names", "is_path"]
+__all__ = ["load", "names", "is_path", "resolve"]
 
 
 def is_path(text: str) -> bool:
@@ -45,3 +45,11 @@ def load(scenario: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
         return loaded
     bundled: Dict[str, Any] = json.loads(_core.bundled_scenario(text))  # KeyError: not bundled
     return bundled
+
+
+def resolve(source: Any) -> Any:
+    """``source`` as the core takes it: a bundled scenario's name (``"fig13"``, not a file
+    here) as its dict, anything else (a path, a dict) unchanged."""
+    if isinstance(source, str) and source in _core.bundled_names() and not Path(source).is_file():
+        return load(source)
+    return source

@@ -7,19 +7,22 @@ the base value times the factor. ``PATH`` is a field of the parameter set
 of the modified controller's gains in the scenario (``gains.kp_link``, ``gains.kv_link``,
 ``gains.kp_motor``, ``gains.kv_motor``).
 
-Samples are drawn from Python's Mersenne Twister (``random.Random(seed).random()``, whose
-sequence Python keeps from version to version), normal factors by the Box–Muller
-transform of two such draws: the same seed gives the same samples anywhere.
+Factors are drawn from NumPy's ``Generator`` (``numpy.random.default_rng(seed)``): a
+uniform factor is ``LO + (HI - LO) * rng.random()``, a normal one
+``MEAN + SD * rng.standard_normal()``, sample by sample and spread by spread in order. The
+values drawn are written with the results, so a row is reproduced from its values
+(``python -m rmsim.reproduce``), not by drawing again.
 """
 
 from __future__ import annotations
 
 import copy
 import math
-import random
 import re
 from dataclasses import dataclass
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Sequence, Tuple, Union
+
+import numpy as np
 
 #: Paths of the scenario's gains, by their prefix.
 GAINS_PREFIX = "gains."
@@ -57,12 +60,11 @@ class Spread:
             raise ValueError(f"--vary `{text}`: normal needs SD >= 0")
         return Spread(path, parts[0], a, b)
 
-    def factor(self, rng: random.Random) -> float:
+    def factor(self, rng: np.random.Generator) -> float:
         """One factor drawn from ``rng``."""
         if self.kind == "uniform":
-            return self.a + (self.b - self.a) * rng.random()
-        u1, u2 = rng.random(), rng.random()
-        return self.a + self.b * math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
+            return self.a + (self.b - self.a) * float(rng.random())
+        return self.a + self.b * float(rng.standard_normal())
 
 
 def _steps(path: str) -> List[Tuple[str, Any]]:
@@ -108,10 +110,13 @@ def base_values(spreads: Sequence[Spread], scenario: Dict[str, Any], params: Dic
     return out
 
 
-def samples(spreads: Sequence[Spread], bases: Sequence[float], count: int, seed: int) -> List[List[float]]:
+def samples(
+    spreads: Sequence[Spread], bases: Sequence[float], count: int, rng: Union[int, np.random.Generator]
+) -> List[List[float]]:
     """``count`` samples of the values (base times factor), sample by sample, spread by
-    spread in order, from ``random.Random(seed)``."""
-    rng = random.Random(seed)
+    spread in order, from ``rng`` (a ``Generator``, or a seed for ``default_rng``)."""
+    if not isinstance(rng, np.random.Generator):
+        rng = np.random.default_rng(rng)
     return [[base * s.factor(rng) for s, base in zip(spreads, bases)] for _ in range(count)]
 
 
