@@ -37,7 +37,7 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
-from rmsim import _core, _ray, analysis, errors
+from rmsim import _core, _ray, analysis, errors, scenarios
 
 #: Percentiles printed for each measure.
 PERCENTILES = (5, 50, 95)
@@ -114,7 +114,7 @@ def inputs_path(out: str) -> str:
     return os.path.splitext(out)[0] + ".inputs.json"
 
 
-def print_percentiles(table: Dict[str, np.ndarray], chosen: str) -> None:
+def print_percentiles(table: Dict[str, "np.typing.NDArray[np.float64]"], chosen: str) -> None:
     """The percentiles of every measure over the runs that have it; the chosen one
     marked."""
     head = "".join(f"{'p' + str(q):>12}" for q in PERCENTILES)
@@ -156,13 +156,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             table = dict(work.measures)
             stopped = sum(s is not None for s in work.stopped)
             refused = sum(r is not None for r in work.refused)
-    except (ValueError, ConnectionError, _ray.NotLoopbackError, errors.Error) as e:
+    except (ValueError, OSError, _ray.NotLoopbackError, errors.Error) as e:
         print(f"rmsim.montecarlo: {e}", file=sys.stderr)
         return 1
-    except OSError as e:
-        print(f"rmsim.montecarlo: cannot write {a.out}: {e}", file=sys.stderr)
-        return 1
-    scenario = json.loads(_core.scenario_json(a.scenario))
+    scenario = json.loads(_core.scenario_json(scenarios.resolve(a.scenario)))
     n = len(table[_core.MEASURE_COLUMNS[0]])
     print(
         f"{n} runs of {scenario['name']} ({scenario['duration']:.0f} s each) in {work.seconds:.1f} s on"
@@ -170,18 +167,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     )
     print_percentiles(table, a.measure)
     if a.hist:
-        if a.sweep:
-            print("rmsim.montecarlo: --hist is for Monte Carlo runs (a sweep's map: Sweep.heatmap)", file=sys.stderr)
-            return 1
         import matplotlib
 
         matplotlib.use("Agg")
-        ax = work.hist(a.measure, bins=30)
+        import matplotlib.pyplot as plt
+
+        values = table[a.measure][np.isfinite(table[a.measure])]
+        fig, ax = plt.subplots()
+        ax.hist(values, bins=30)
+        ax.set_xlabel(a.measure)
+        ax.set_ylabel("runs")
+        ax.set_title(f"{scenario['name']}: {a.measure} ({values.size} of {n} runs)")
         try:
-            ax.figure.savefig(a.hist, dpi=100)
+            fig.savefig(a.hist, dpi=100)
         except (ValueError, OSError) as e:
             print(f"rmsim.montecarlo: {e}", file=sys.stderr)
             return 1
+        finally:
+            plt.close(fig)
     return 0
 
 

@@ -127,6 +127,11 @@ def reachable(address: str) -> None:
     """Raises :class:`ConnectionError` unless something accepts a TCP connection at
     ``address`` (``HOST:PORT``, or ``ray://HOST:PORT``) within :data:`CONNECT_TIMEOUT_S`: Ray
     itself waits for an absent head node without end, printing a warning every few seconds."""
+    if "://" in address and not address.startswith(CLIENT_SCHEME):
+        raise ConnectionError(
+            f"Ray address `{address}`: a web address (the dashboard's, for `ray job submit`) is not one to run"
+            " tasks on: give HOST:PORT of the head node (its GCS), ray://HOST:PORT of its client server, or auto"
+        )
     host_port = address[len(CLIENT_SCHEME) :] if address.startswith(CLIENT_SCHEME) else address
     host, sep, port = host_port.rpartition(":")
     if not sep or not host or not port.isdigit():

@@ -32,10 +32,11 @@ from __future__ import annotations
 import copy
 import json
 import math
+import numbers
 import os
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -61,7 +62,7 @@ def package_dir() -> str:
     return os.path.dirname(os.path.abspath(__file__))
 
 
-def _array(values: Sequence[float]) -> npt.NDArray[np.float64]:
+def _array(values: Any) -> npt.NDArray[np.float64]:
     out = np.asarray(values, dtype=np.float64)
     out.setflags(write=False)
     return out
@@ -128,6 +129,8 @@ def _bar(total: int, progress: Optional[bool]) -> Any:
     try:
         from tqdm.auto import tqdm
     except ImportError:
+        if progress:
+            raise errors.MissingDependency("progress=True needs tqdm: install it with `pip install 'rmsim[ray]'`") from None
         return None
     if progress is None and not (sys.stderr.isatty() or "ipykernel" in sys.modules):
         return None
@@ -139,18 +142,18 @@ def _batches(n: int, size: int) -> List[List[int]]:
 
 
 def _run_batches(
-    work: Callable[[List[int]], list],
+    work: Callable[[List[int]], List[Any]],
     n: int,
     *,
-    ray_task: Optional[Callable[..., Any]],
-    ray_args: Callable[[], tuple],
+    ray_task: Callable[..., Any],
+    ray_args: Callable[[], Tuple[Any, ...]],
     ray: Optional[bool],
     address: Optional[str],
     runtime_env: Optional[Dict[str, Any]],
     threads: Optional[int],
     batch: Optional[int],
     progress: Optional[bool],
-) -> Tuple[list, str, float]:
+) -> Tuple[List[Any], str, float]:
     """Runs ``work`` over ``range(n)`` in batches, here on threads or as Ray tasks; the
     results of every batch concatenated in batch order, where they ran, and the seconds
     the runs took (Ray's start left out)."""
@@ -166,31 +169,39 @@ def _run_batches(
                 import ray as ray_module
 
                 remote = ray_module.remote(num_cpus=1)(ray_task)
+                if runtime_env is not None:
+                    # Also when this process was connected before: the tasks carry it.
+                    remote = remote.options(runtime_env=runtime_env)
                 shared = [ray_module.put(a) for a in ray_args()]
                 size = batch or max(1, math.ceil(n / (32 * cpus)))
                 began = time.perf_counter()
                 parts = _batches(n, size)
                 futures = {remote.remote(*shared, ks): i for i, ks in enumerate(parts)}
-                done: Dict[int, list] = {}
+                done: Dict[int, List[Any]] = {}
                 pending = list(futures)
                 while pending:
                     ready, pending = ray_module.wait(pending, num_returns=1)
                     done[futures[ready[0]]] = ray_module.get(ready[0])
                     if bar is not None:
                         bar.update(len(done[futures[ready[0]]]))
-                where = f"Ray ({cpus} CPUs, {len(parts)} tasks, {at or 'a local instance'})"
+                gcs = ray_module.get_runtime_context().gcs_address
+                where = f"Ray ({cpus} CPUs, {len(parts)} tasks, {gcs})"
         else:
             workers = threads or os.cpu_count() or 1
             size = batch or max(1, min(16, math.ceil(n / (4 * workers))))
             parts = _batches(n, size)
             began = time.perf_counter()
             done = {}
-            with ThreadPoolExecutor(max_workers=workers) as pool:
+            pool = ThreadPoolExecutor(max_workers=workers)
+            try:
                 futures_here = {pool.submit(work, ks): i for i, ks in enumerate(parts)}
-                for f in futures_here:
+                for f in as_completed(futures_here):
                     done[futures_here[f]] = f.result()
                     if bar is not None:
                         bar.update(len(done[futures_here[f]]))
+            finally:
+                # An error or an interrupt drops the batches not started yet.
+                pool.shutdown(wait=True, cancel_futures=True)
             where = f"this process ({workers} threads)"
         seconds = time.perf_counter() - began
     finally:
@@ -486,7 +497,7 @@ def montecarlo(
     Runs here on ``threads`` threads or on Ray (see the module). Raises
     :class:`rmsim.InputError` for bad input; a sample whose values the core refuses is a
     result with its message in :attr:`MonteCarlo.refused`, not an error."""
-    if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 10_000_000:
+    if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or not 1 <= samples <= 10_000_000:
         raise errors.InputError(f"samples={samples!r}: an integer in [1, 10000000]")
     spreads, texts = _spreads(vary)
     paths = [s.path for s in spreads]
@@ -507,10 +518,11 @@ def montecarlo(
     if isinstance(seed, np.random.Generator):
         rng, kept = seed, None
     else:
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0):
             raise errors.InputError(f"seed={seed!r}: a non-negative integer or a numpy.random.Generator")
-        kept = int(np.random.SeedSequence().entropy % 2**32) if seed is None else seed
+        kept = int(np.random.SeedSequence().generate_state(1)[0]) if seed is None else int(seed)
         rng = np.random.default_rng(kept)
+    samples = int(samples)
     values = spread.samples(spreads, bases, samples, rng)
     results, where, seconds = _run_batches(
         lambda ks: _tasks.measure_samples(base_scenario, base_params, paths, [(k, values[k]) for k in ks]),
