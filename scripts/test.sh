@@ -46,7 +46,7 @@ export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 # rms-py's harness links only inside Python: its tests are pytest's, below. `--all-targets`
 # leaves out the documentation's examples: `--doc` runs them.
 cargo test --workspace --exclude rms-py --all-targets --features rmsim/bench,rms-app/bench
-cargo test --workspace --exclude rms-py --doc --features rmsim/bench,rms-app/bench
+cargo test --workspace --exclude rms-py --doc
 step "clippy -D warnings for wasm32; the page, built by Trunk (tools built once)"
 cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 ./scripts/setup-web.sh
