@@ -40,7 +40,7 @@ import numpy as np
 from rmsim import _core, _ray, analysis, errors, scenarios
 
 #: Percentiles printed for each measure.
-PERCENTILES = (5, 50, 95)
+PERCENTILES = analysis.PERCENTILES
 
 
 def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
@@ -106,12 +106,6 @@ def check_args(a: argparse.Namespace) -> None:
         folder = os.path.dirname(os.path.abspath(path)) if path else None
         if folder and not os.path.isdir(folder):
             raise ValueError(f"{option} {path}: no directory {folder}")
-
-
-def inputs_path(out: str) -> str:
-    """Where the inputs of a Monte Carlo run are kept beside its CSV: ``OUT``'s stem plus
-    ``.inputs.json``."""
-    return os.path.splitext(out)[0] + ".inputs.json"
 
 
 def print_percentiles(table: Dict[str, "np.typing.NDArray[np.float64]"], chosen: str) -> None:

@@ -142,11 +142,10 @@ def _batches(n: int, size: int) -> List[List[int]]:
 
 
 def _run_batches(
-    work: Callable[[List[int]], List[Any]],
+    task: Callable[..., List[Any]],
+    args: Tuple[Any, ...],
     n: int,
     *,
-    ray_task: Callable[..., Any],
-    ray_args: Callable[[], Tuple[Any, ...]],
     ray: Optional[bool],
     address: Optional[str],
     runtime_env: Optional[Dict[str, Any]],
@@ -154,9 +153,10 @@ def _run_batches(
     batch: Optional[int],
     progress: Optional[bool],
 ) -> Tuple[List[Any], str, float]:
-    """Runs ``work`` over ``range(n)`` in batches, here on threads or as Ray tasks; the
-    results of every batch concatenated in batch order, where they ran, and the seconds
-    the runs took (Ray's start left out)."""
+    """Runs ``task(*args, batch)`` over ``range(n)`` in batches (a function of
+    :mod:`rmsim._tasks`, which Ray's workers import by name), here on threads or as Ray
+    tasks; the results of every batch concatenated in batch order, where they ran, and the
+    seconds the runs took (Ray's start left out)."""
     use_ray, at = _ray_address(ray, address)
     if threads is not None and threads < 1:
         raise errors.InputError(f"threads={threads}: must be at least 1")
@@ -168,11 +168,11 @@ def _run_batches(
             with _ray_session(at, threads, runtime_env) as cpus:
                 import ray as ray_module
 
-                remote = ray_module.remote(num_cpus=1)(ray_task)
+                remote = ray_module.remote(num_cpus=1)(task)
                 if runtime_env is not None:
                     # Also when this process was connected before: the tasks carry it.
                     remote = remote.options(runtime_env=runtime_env)
-                shared = [ray_module.put(a) for a in ray_args()]
+                shared = [ray_module.put(a) for a in args]
                 size = batch or max(1, math.ceil(n / (32 * cpus)))
                 began = time.perf_counter()
                 parts = _batches(n, size)
@@ -194,7 +194,7 @@ def _run_batches(
             done = {}
             pool = ThreadPoolExecutor(max_workers=workers)
             try:
-                futures_here = {pool.submit(work, ks): i for i, ks in enumerate(parts)}
+                futures_here = {pool.submit(task, *args, ks): i for i, ks in enumerate(parts)}
                 for f in as_completed(futures_here):
                     done[futures_here[f]] = f.result()
                     if bar is not None:
@@ -319,12 +319,10 @@ def sweep(
     ``rmsim sweep``'s CSV to the last digit either way. Raises :class:`rmsim.InputError` with
     ``rmsim sweep``'s messages."""
     grid = _core.Grid(scenarios.resolve(scenario), x, y, log_x, log_y, params)
-    text = grid.to_json()
     results, where, seconds = _run_batches(
-        lambda ks: list(zip(ks, grid.rows(ks, 1))),
+        _tasks.sweep_cells,
+        (grid.to_json(),),
         len(grid),
-        ray_task=_tasks.sweep_cells,
-        ray_args=lambda: (text,),
         ray=ray,
         address=address,
         runtime_env=runtime_env,
@@ -433,7 +431,7 @@ class MonteCarlo:
         latter's path."""
         with open(path, "w", newline="") as f:
             f.write(self.header + "\n" + "".join(r + "\n" for r in self.rows))
-        inputs = os.path.splitext(os.fspath(path))[0] + ".inputs.json"
+        inputs = inputs_path(os.fspath(path))
         with open(inputs, "w") as f:
             json.dump(self.inputs(), f, indent=1)
             f.write("\n")
@@ -465,6 +463,12 @@ class MonteCarlo:
 
     def __repr__(self) -> str:
         return f"<rmsim.MonteCarlo {len(self)} samples of {', '.join(self.paths)}, {self.where}>"
+
+
+def inputs_path(out: str) -> str:
+    """Where the inputs of a Monte Carlo run are kept beside its CSV: ``OUT``'s stem plus
+    ``.inputs.json``."""
+    return os.path.splitext(out)[0] + ".inputs.json"
 
 
 def _quoted(message: str) -> str:
@@ -525,10 +529,9 @@ def montecarlo(
     samples = int(samples)
     values = spread.samples(spreads, bases, samples, rng)
     results, where, seconds = _run_batches(
-        lambda ks: _tasks.measure_samples(base_scenario, base_params, paths, [(k, values[k]) for k in ks]),
+        _tasks.measure_sample_numbers,
+        (base_scenario, base_params, paths, values),
         samples,
-        ray_task=_tasks.measure_sample_numbers,
-        ray_args=lambda: (base_scenario, base_params, paths, values),
         ray=ray,
         address=address,
         runtime_env=runtime_env,

@@ -19,7 +19,7 @@ import sys
 from typing import Any, Dict, Optional, Sequence, Tuple
 
 from rmsim import spread
-from rmsim._montecarlo_command import inputs_path
+from rmsim.analysis import inputs_path
 
 
 def row_inputs(results: str, sample: int) -> Tuple[Dict[str, Any], Dict[str, Any]]:
