@@ -19,9 +19,35 @@ pub struct Claims {
     pub(crate) qualities: Vec<Quality>,
     /// What changed in the verdicts and why, newest first: printed under the tally.
     pub(crate) changes: Vec<String>,
+    /// The report's caption of each run's figure, by run (`fig11` …), as its text prints
+    /// it; a run without one (Fig. 30: its caption is missing from the text) shows its
+    /// scenario's title, marked as ours.
+    pub(crate) captions: BTreeMap<String, String>,
+    /// Runs the report describes but does not show (e.g. the RMS controller with its gains
+    /// raised): a scenario of the directory under changed parameters.
+    #[serde(default)]
+    pub(crate) variants: Vec<Variant>,
     pub(crate) diagrams: Vec<Diagram>,
     pub(crate) configurations: Vec<Configuration>,
     pub(crate) groups: Vec<Group>,
+}
+
+/// A scenario run under changed parameters, named as a run of its own.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Variant {
+    /// The run's name, e.g. `fig11_rms_gains_x2`.
+    pub(crate) name: String,
+    /// The scenario it changes, e.g. `fig11`.
+    pub(crate) scenario: String,
+    /// Its title (figures and the report).
+    pub(crate) title: String,
+    /// The parameters that differ from the defaults, as in a parameter file.
+    #[serde(default)]
+    pub(crate) params: serde_json::Map<String, serde_json::Value>,
+    /// Other gains for the modified controller, as in a scenario.
+    #[serde(default)]
+    pub(crate) gains: Option<rms_core::scenario::GainChoice>,
 }
 
 #[derive(Deserialize)]
@@ -49,6 +75,20 @@ pub(crate) struct Group {
     pub(crate) runs: Vec<String>,
     pub(crate) pairs: Vec<[String; 2]>,
     pub(crate) claims: Vec<Claim>,
+    /// The group's sentences without a claim of their own (a statement of the setup, a plan,
+    /// an explanation whose outcome another claim checks), each with the reason.
+    #[serde(default)]
+    pub(crate) unchecked: Vec<Unchecked>,
+}
+
+/// A sentence of the report without a claim of its own, and why.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Unchecked {
+    /// The report's words.
+    pub(crate) report: String,
+    /// Why it has none.
+    pub(crate) reason: String,
 }
 
 #[derive(Deserialize)]
@@ -131,13 +171,29 @@ pub(crate) struct Check {
     /// A parameter's dotted path, e.g. `servo.t_f`, taken from the default parameter set.
     #[serde(default)]
     pub(crate) param: Option<String>,
+    /// A comparative sentence ("even more striking", "even more pronounced"): the run's
+    /// measure divided by this run's (the contrast between two controllers) …
+    #[serde(default)]
+    pub(crate) over: Option<String>,
+    /// … against `of`'s divided by this one's (the contrast it is compared with).
+    #[serde(default)]
+    pub(crate) of_over: Option<String>,
 }
 
-/// A named measure of a run, as the checks use it, and its resolution: two values both
-/// under the resolution are equal (neither side of a comparison is worse).
-pub(crate) fn metric(m: &Measures, name: &str) -> Result<(f64, f64), String> {
+/// The numbers of a named measure of a run, each with its uncommanded coordinate (empty for
+/// a measure of the whole run) and its resolution. The uncommanded-motion measures give one
+/// number per uncommanded coordinate, each in its own unit (rad for θ, m for x and y), so
+/// that no comparison takes one maximum across units.
+pub(crate) fn values(m: &Measures, name: &str) -> Result<Vec<(String, f64, f64)>, String> {
     let measure = Measure::named(name).ok_or_else(|| format!("claims: unknown metric `{name}`"))?;
-    Ok(((measure.value)(m).unwrap_or(f64::INFINITY), measure.resolution))
+    Ok(match measure.per_coordinate {
+        Some(f) => m
+            .uncommanded
+            .iter()
+            .map(|d| (d.coordinate.clone(), f(d).unwrap_or(f64::INFINITY), measure.resolution))
+            .collect(),
+        None => vec![(String::new(), (measure.value)(m).unwrap_or(f64::INFINITY), measure.resolution)],
+    })
 }
 
 /// A number of the default parameter set by its dotted path.
@@ -184,27 +240,60 @@ impl Check {
                 (entry.factor, format!(" (\"{w}\")"))
             }
         };
+        // One side's number for a coordinate: a run's, or a contrast (the ratio of two runs')
+        // with whether its denominator is under the resolution (then it says nothing).
+        let side = |run: &str, over: Option<&String>, name: &str, coordinate: &str| {
+            let pick = |run: &str| -> Result<(f64, f64), String> {
+                values(get(run)?, name)?
+                    .into_iter()
+                    .find(|(c, ..)| c == coordinate)
+                    .map(|(_, v, r)| (v, r))
+                    .ok_or_else(|| format!("claims: {run} has no uncommanded {coordinate}"))
+            };
+            let (v, resolution) = pick(run)?;
+            match over {
+                None => Ok::<_, String>((v, format!("{run} ({})", show(v)), false)),
+                Some(o) => {
+                    let (d, _) = pick(o)?;
+                    Ok((
+                        v / d,
+                        format!("{run}/{o} ({}/{} = {:.3})", show(v), show(d), v / d),
+                        d <= resolution,
+                    ))
+                }
+            }
+        };
         let mut out = Vec::new();
         for name in self.measures(qualities) {
-            let (lhs, resolution) = metric(get(&self.run)?, name)?;
-            let (rhs, rhs_text) = match (&self.of, self.value, &self.param) {
-                (Some(of), None, None) => {
-                    let v = metric(get(of)?, name)?.0;
-                    (v, format!("{factor} × {of} ({})", show(v)))
-                }
-                (None, Some(v), None) => (v, format!("{factor} × {v}")),
-                (None, None, Some(p)) => {
-                    let v = param(p)?;
-                    (v, format!("{factor} × {p} ({v})"))
-                }
-                _ => return Err("claims: a check needs exactly one of `of`, `value` and `param`".into()),
-            };
-            let (holds, tie_text) = compare(lhs, &self.op, factor, rhs, resolution)?;
-            out.push(Outcome {
-                case: self.case().to_string(),
-                holds,
-                text: format!("{} {name} = {} {} {rhs_text}{word}{tie_text}", self.run, show(lhs), self.op),
-            });
+            let ratio = self.over.is_some();
+            if ratio != self.of_over.is_some() || (ratio && self.of.is_none()) {
+                return Err("claims: a comparison of contrasts needs `over`, `of` and `of_over`".into());
+            }
+            for (coordinate, _, resolution) in values(get(&self.run)?, name)? {
+                let (l, l_text, l_void) = side(&self.run, self.over.as_ref(), name, &coordinate)?;
+                let (r, r_text, r_void) = match (&self.of, self.value, &self.param) {
+                    (Some(of), None, None) => side(of, self.of_over.as_ref(), name, &coordinate)?,
+                    (None, Some(v), None) => (v, format!("{v}"), false),
+                    (None, None, Some(p)) => {
+                        let v = param(p)?;
+                        (v, format!("{p} ({v})"), false)
+                    }
+                    _ => return Err("claims: a check needs exactly one of `of`, `value` and `param`".into()),
+                };
+                // Contrasts compare as written: their resolution is that of their denominators.
+                let (holds, tie_text) = if l_void || r_void {
+                    (false, " (a contrast over a value under the resolution: a tie, which is no pass)")
+                } else {
+                    compare(l, &self.op, factor, r, if ratio { 0.0 } else { resolution })?
+                };
+                let of_what = if coordinate.is_empty() { String::new() } else { format!(" of {coordinate}") };
+                let lhs = if ratio { l_text } else { format!("{} = {}", self.run, show(l)) };
+                out.push(Outcome {
+                    case: self.case().to_string(),
+                    holds,
+                    text: format!("{name}{of_what}: {lhs} {} {factor} × {r_text}{word}{tie_text}", self.op),
+                });
+            }
         }
         Ok(out)
     }
@@ -297,7 +386,7 @@ pub(crate) struct Runs {
     pub(crate) measures: BTreeMap<String, Measures>,
 }
 
-pub(crate) fn run_all(scenarios_dir: &Path) -> Result<Runs, String> {
+pub(crate) fn run_all(scenarios_dir: &Path, variants: &[Variant]) -> Result<Runs, String> {
     let mut names: Vec<String> = std::fs::read_dir(scenarios_dir)
         .map_err(|e| format!("cannot read {}: {e}", scenarios_dir.display()))?
         .filter_map(|e| e.ok())
@@ -307,19 +396,34 @@ pub(crate) fn run_all(scenarios_dir: &Path) -> Result<Runs, String> {
         })
         .collect();
     names.sort_by_key(|n| n.trim_start_matches("fig").parse::<u32>().unwrap_or(u32::MAX));
+    let mut cases = Vec::new();
+    for name in &names {
+        cases.push((load_scenario(scenarios_dir, name)?, Params::default()));
+    }
+    for v in variants {
+        let mut sc = load_scenario(scenarios_dir, &v.scenario)?;
+        (sc.name, sc.title) = (v.name.clone(), v.title.clone());
+        if let Some(g) = v.gains {
+            sc.gains = g;
+        }
+        let text = serde_json::Value::Object(v.params.clone()).to_string();
+        let params = rms_core::inputs::load_params(Some(rms_core::inputs::Source::Json(&text)))
+            .map_err(|e| format!("claims: variant {}: {e}", v.name))?;
+        cases.push((sc, params));
+    }
     let mut runs = Runs {
-        names: names.clone(),
+        names: cases.iter().map(|(sc, _)| sc.name.clone()).collect(),
         scenarios: BTreeMap::new(),
         traces: BTreeMap::new(),
         measures: BTreeMap::new(),
     };
-    let progress = crate::progress(names.len() as u64, "runs");
-    for name in &names {
-        let sc = load_scenario(scenarios_dir, name)?;
-        let samples = crate::simulate(Params::default(), &sc).map_err(|e| format!("{name}: {e}"))?;
-        runs.measures.insert(name.clone(), measure(&sc, &Params::default(), &samples));
+    let progress = crate::progress(cases.len() as u64, "runs");
+    for (sc, params) in cases {
+        let name = sc.name.clone();
+        let samples = crate::simulate(params.clone(), &sc).map_err(|e| format!("{name}: {e}"))?;
+        runs.measures.insert(name.clone(), measure(&sc, &params, &samples));
         runs.traces.insert(name.clone(), samples);
-        runs.scenarios.insert(name.clone(), sc);
+        runs.scenarios.insert(name, sc);
         progress.inc(1);
     }
     progress.finish_and_clear();
@@ -372,7 +476,7 @@ pub(crate) fn partial_qualities(claims: &Claims) -> Vec<String> {
 /// Every claim judged on the runs of `scenarios_dir`.
 pub fn claims(scenarios_dir: &Path, claims_text: &str) -> Result<Vec<Judged>, String> {
     let claims = parse_claims(claims_text)?;
-    let runs = run_all(scenarios_dir)?;
+    let runs = run_all(scenarios_dir, &claims.variants)?;
     let mut out = Vec::new();
     for g in &claims.groups {
         for c in &g.claims {
@@ -432,7 +536,7 @@ mod tests {
             .unwrap()
             .iter_mut()
             .flat_map(|g| g["claims"].as_array_mut().unwrap())
-            .find(|c| c["report"].as_str().unwrap().contains("shown in Fig. 14"))
+            .find(|c| c["report"].as_str().unwrap().contains("steady state error are much improved"))
             .unwrap();
         for check in claim["checks"].as_array_mut().unwrap() {
             if check["metric"] == "uncommanded_motion" {

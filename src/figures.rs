@@ -5,6 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rms_core::kinematics::joint_positions;
 use rms_core::{Params, Scenario, Telemetry};
+use std::ops::Range;
 use std::path::Path;
 
 /// One line of a panel.
@@ -12,6 +13,8 @@ struct Series {
     label: String,
     color: RGBColor,
     dashed: bool,
+    /// Drawn 1 px wide (over a wider line it follows, so that both show where they meet).
+    thin: bool,
     points: Vec<(f64, f64)>,
 }
 
@@ -89,6 +92,7 @@ fn line(
         label: label.to_string(),
         color,
         dashed,
+        thin: dashed,
         points: samples.iter().step_by(DECIMATE).map(|s| (s.t, f(s))).collect(),
     }
 }
@@ -148,9 +152,10 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
                 line(o, &format!("link, {label}"), OTHER, false, move |s| s.qld[j]),
                 line(run, &format!("link, {run_label}"), ACTUAL, false, move |s| s.qld[j]),
             ],
+            // The motor's thin line over the link's: where they coincide both show.
             None => vec![
-                line(run, "motor / N", OTHER, false, move |s| s.qmd_over_n[j]),
                 line(run, "link", ACTUAL, false, move |s| s.qld[j]),
+                Series { thin: true, ..line(run, "motor / N", OTHER, false, move |s| s.qmd_over_n[j]) },
             ],
         };
         out.push(Panel { name: format!("joint {} rates", j + 1), unit: "rad/s", series });
@@ -248,6 +253,8 @@ fn draw_panels<DB: DrawingBackend>(
         let mut chart = ChartBuilder::on(&plot_area)
             .margin(8)
             .margin_top(2)
+            // Room for half of the last time label ("40.0") beyond the plot's right edge.
+            .margin_right(22)
             .x_label_area_size(28)
             .y_label_area_size(62)
             .build_cartesian_2d(0.0..duration, lo..hi)
@@ -273,7 +280,7 @@ fn draw_panels<DB: DrawingBackend>(
             .map_err(err)?;
         let (xs, ys) = chart.plotting_area().get_pixel_range();
         for s in &panel.series {
-            let style = ShapeStyle::from(&s.color).stroke_width(if s.dashed { 1 } else { 2 });
+            let style = ShapeStyle::from(&s.color).stroke_width(if s.thin { 1 } else { 2 });
             let points: Vec<(f64, f64)> = s.points.iter().map(|&(t, v)| (t, v * scale)).collect();
             if s.dashed {
                 chart.draw_series(DashedLineSeries::new(points, 6, 4, style)).map_err(err)?;
@@ -404,6 +411,42 @@ fn describe(s: &Scenario) -> String {
     )
 }
 
+/// The payload's corners in m at link angles `q`: the cylinder side-on, its length along the
+/// end effector's y axis (across link 3), its diameter along link 3, centred at its radius
+/// beyond the end effector.
+fn payload_outline(q: [f64; 3], params: &Params) -> Vec<(f64, f64)> {
+    let joints = joint_positions(&nalgebra::Vector3::from(q), &params.arm.lengths);
+    let phi = q[0] + q[1] + q[2];
+    let (c, s) = (phi.cos(), phi.sin());
+    let d = params.payload.diameter;
+    let half_len = params.payload.length / 2.0;
+    let centre = (joints[2][0] + c * d / 2.0, joints[2][1] + s * d / 2.0);
+    let corner = |a: f64, b: f64| (centre.0 + c * a - s * b, centre.1 + s * a + c * b);
+    vec![
+        corner(-d / 2.0, -half_len),
+        corner(d / 2.0, -half_len),
+        corner(d / 2.0, half_len),
+        corner(-d / 2.0, half_len),
+    ]
+}
+
+/// The axes' ranges in m of a configuration figure: every point with 1.5 m around it, widened
+/// to 24 m by 14.5 m of plot at least and to equal metres per pixel on both axes (the plot of
+/// 1000 × 700 px is about 1.655 times as wide as high).
+fn configuration_ranges<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> (Range<f64>, Range<f64>) {
+    const ASPECT: f64 = 24.0 / 14.5;
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in points {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let pad = 1.5;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let width = (x1 - x0 + 2.0 * pad).max(24.0).max((y1 - y0 + 2.0 * pad) * ASPECT);
+    let height = width / ASPECT;
+    (cx - width / 2.0..cx + width / 2.0, cy - height / 2.0..cy + height / 2.0)
+}
+
 /// The arm at link angles `q`, loaded or not, to scale: `DIR/STEM.png` and `.svg`.
 pub fn configuration_figure(
     dir: &Path,
@@ -431,14 +474,17 @@ fn draw_configuration<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(err)?;
     let l = params.arm.lengths;
     let joints = joint_positions(&nalgebra::Vector3::from(q), &l);
+    let mut points = vec![(0.0, 0.0)];
+    points.extend(joints.iter().map(|p| (p[0], p[1])));
+    let outline = payload.then(|| payload_outline(q, params));
+    let (xs, ys) = configuration_ranges(points.iter().chain(outline.iter().flatten()));
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 22))
         .margin(20)
         .margin_bottom(45)
         .x_label_area_size(35)
         .y_label_area_size(45)
-        // Equal metres per pixel on both axes (about 38 px/m at 1000 × 700).
-        .build_cartesian_2d(-3.0..21.0f64, -7.2..7.3f64)
+        .build_cartesian_2d(xs, ys)
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -447,27 +493,11 @@ fn draw_configuration<DB: DrawingBackend>(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(err)?;
-    if payload {
-        // The cylinder side-on: length along the end-effector's y axis (across link 3),
-        // diameter along link 3, centred l_pl/2 beyond the end effector.
-        let phi = q[0] + q[1] + q[2];
-        let (c, s) = (phi.cos(), phi.sin());
-        let d = params.payload.diameter;
-        let half_len = params.payload.length / 2.0;
-        let centre = (joints[2][0] + c * d / 2.0, joints[2][1] + s * d / 2.0);
-        let corner = |a: f64, b: f64| (centre.0 + c * a - s * b, centre.1 + s * a + c * b);
-        let outline = vec![
-            corner(-d / 2.0, -half_len),
-            corner(d / 2.0, -half_len),
-            corner(d / 2.0, half_len),
-            corner(-d / 2.0, half_len),
-        ];
+    if let Some(outline) = outline {
         chart
             .draw_series(std::iter::once(Polygon::new(outline, RGBColor(250, 200, 120).filled())))
             .map_err(err)?;
     }
-    let mut points = vec![(0.0, 0.0)];
-    points.extend(joints.iter().map(|p| (p[0], p[1])));
     chart
         .draw_series(LineSeries::new(points.iter().copied(), ShapeStyle::from(&ACTUAL).stroke_width(6)))
         .map_err(err)?;
@@ -549,6 +579,61 @@ mod tests {
     }
 
     #[test]
+    fn nothing_is_cut_at_the_right_edge() {
+        // The longest title of the report's pairs, and time labels to 40.0 s in the last
+        // column: the image's last four pixel columns stay white (once "40.0" was cut to "40.(").
+        let (sc, samples) = run(include_str!("../assets/scenarios/fig41.json"));
+        let title = format!("{} against RMS", sc.title);
+        register_font();
+        let mut pixels = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area();
+            draw_panels(
+                &root,
+                &title,
+                &[describe(&sc)],
+                &panels(&samples, None, "actual"),
+                sc.duration,
+                true,
+            )
+            .unwrap();
+        }
+        let width = SIZE.0 as usize;
+        let marked: Vec<(usize, usize)> = pixels
+            .chunks(3)
+            .enumerate()
+            .map(|(i, rgb)| (i % width, i / width, rgb))
+            .filter(|&(x, _, rgb)| x >= width - 4 && rgb.iter().any(|&c| c < 200))
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        assert!(
+            marked.is_empty(),
+            "{} dark pixels at the right edge, first {:?}",
+            marked.len(),
+            marked.first()
+        );
+        // The title ends inside the image too: dark pixels in its band, none at the edge.
+        let band_dark = pixels[..44 * width * 3].chunks(3).filter(|rgb| rgb.iter().any(|&c| c < 100)).count();
+        assert!(band_dark > 500, "the title band has {band_dark} dark pixels");
+    }
+
+    #[test]
+    fn a_configuration_figure_holds_the_whole_payload() {
+        // Configurations (53) and (57): the payload reaches x ≈ 21 m and y ≈ ±7 m (it was cut
+        // at the top and the right of Fig. 15 once).
+        for q in [[-0.6242, 1.3002, -0.626], [0.0, 0.05, 0.0]] {
+            let corners = payload_outline(q, &Params::default());
+            let (xs, ys) = configuration_ranges(corners.iter().chain(&[(0.0, 0.0)]));
+            for (x, y) in corners {
+                assert!(xs.contains(&x) && ys.contains(&y), "({x}, {y}) outside {xs:?} × {ys:?}");
+            }
+        }
+        let (xs, ys) = configuration_ranges([(0.0, 0.0), (16.0, 0.5)].iter());
+        let aspect = (xs.end - xs.start) / (ys.end - ys.start);
+        assert!((aspect - 24.0 / 14.5).abs() < 1e-9, "{aspect}");
+    }
+
+    #[test]
     fn small_values_are_drawn_in_milli_units() {
         let panel = |v: f64, unit| Panel {
             name: "p".into(),
@@ -557,6 +642,7 @@ mod tests {
                 label: String::new(),
                 color: ACTUAL,
                 dashed: false,
+                thin: false,
                 points: vec![(0.0, v)],
             }],
         };

@@ -74,6 +74,20 @@ impl ArmInertia {
         Matrix3::new(r11, r12, r13, r12, r22, r23, r13, r23, r33)
     }
 
+    /// The arm's natural frequencies in Hz with the motors held and every link swinging on
+    /// a gear spring of link-side stiffness `link_stiffness` N m/rad (`N² K_G` engaged),
+    /// ascending: the square roots of the eigenvalues of `M(θℓ)⁻¹ k I`, which are `k/μ` for
+    /// the eigenvalues `μ` of `M`. The high-frequency measures' cut-off sits between them
+    /// ([`crate::metrics::HF_CUTOFF`]).
+    pub fn locked_motor_modes(&self, q: &Vector3<f64>, link_stiffness: f64) -> [f64; 3] {
+        let mut hz = self
+            .mass_matrix(q)
+            .symmetric_eigenvalues()
+            .map(|mu| (link_stiffness / mu).sqrt() / (2.0 * std::f64::consts::PI));
+        hz.as_mut_slice().sort_by(f64::total_cmp);
+        [hz[0], hz[1], hz[2]]
+    }
+
     /// The centrifugal/Coriolis torque vector `C(θℓ, θ̇ℓ) θ̇ℓ` in N m.
     ///
     /// The first entry of the velocity vector in (3) is printed `(θℓ1)`; it is `φ̇1²`.

@@ -90,10 +90,12 @@ pub struct Measures {
     /// Seconds during which any joint's demanded torque exceeded the forward-drive limit
     /// `T_F` (whether or not the limit is on).
     pub time_demand_above_t_f: f64,
-    /// RMS of the end-effector orientation rate `θ̇` above [`HF_CUTOFF`], over the run
-    /// (rad/s): its high-frequency oscillation.
+    /// High-frequency oscillation of the end-effector orientation rate: the RMS of `θ̇` above
+    /// [`HF_CUTOFF`] in the run's worst [`HF_WINDOW`] (rad/s). The commands (steps, 10 s
+    /// ramps) have no content there but the edge of a step, which the arm's `θ̇` does not
+    /// follow (its error `θ̇ − θ̇_cmd` would count the edge as an oscillation).
     pub hf_theta_rate_rms: f64,
-    /// RMS of the end-effector orientation `θ` above [`HF_CUTOFF`], over the run (rad).
+    /// The same of the orientation `θ` (rad): how much of the oscillation shows in θ.
     pub hf_theta_rms: f64,
     /// [`Measures::hf_theta_rate_rms`] over the commanded rate level `|commanded_rate|`
     /// (dimensionless where θ̇ is the commanded coordinate): the oscillation relative to
@@ -101,57 +103,110 @@ pub struct Measures {
     pub hf_theta_rate_relative: f64,
 }
 
-/// Cut-off of the high-frequency measures in Hz: above the commanded motion (a 10 s step or
-/// a ramp, under 0.1 Hz) and below the unloaded arm's first structural mode (about 2 Hz);
-/// the loaded arm's modes are slower, so for it these measures keep only the faster part.
-pub const HF_CUTOFF: f64 = 1.0;
+/// Cut-off of the high-frequency measures in Hz, fixed from the arm's physics before any run
+/// was graded: above the unloaded arm's two lowest modes with the motors held (links 1 and 2
+/// swinging on the gear springs: 1.2 and 3.7 Hz at configuration (53) with the engaged
+/// stiffness `N² K_G`, 0.9 and 2.8 Hz at the backlash edge, [`ArmInertia::locked_motor_modes`];
+/// the RMS controller's slow 0.5–0.7 Hz swing lies below them), and well below link 3's mode
+/// (26–35 Hz). What passes is an oscillation the arm's own swing does not explain, and one
+/// whose angle the link inertia keeps small: at `f` a θ̇ amplitude `a` moves θ by `a/(2πf)`.
+/// The loaded arm's modes are all under 0.6 Hz.
+///
+/// [`ArmInertia::locked_motor_modes`]: crate::dynamics::ArmInertia::locked_motor_modes
+pub const HF_CUTOFF: f64 = 5.0;
 
-/// A second-order Butterworth high-pass filter at [`HF_CUTOFF`] (bilinear transform at
-/// the sample period), started in steady state on its first input, and the running sum of
-/// the squares of its output.
+/// The window of the high-frequency measures, s: their value is the RMS in the run's worst
+/// window, so that a burst of a few seconds is not averaged away over a 40 s run.
+pub const HF_WINDOW: f64 = 1.0;
+
+/// A fourth-order Butterworth high-pass filter at [`HF_CUTOFF`] (two biquad sections,
+/// bilinear transform at the sample period, started at rest on its first input) and the
+/// largest mean square of its output over [`HF_WINDOW`].
+#[derive(Debug, Clone)]
+struct BurstRms {
+    sections: [Biquad; 2],
+    /// The squared outputs of the last window, a ring; `next` the slot to overwrite.
+    squares: Vec<f64>,
+    next: usize,
+    sum: f64,
+    count: usize,
+    peak_mean_square: f64,
+}
+
+/// One second-order high-pass section (direct form I).
 #[derive(Debug, Clone, Copy)]
-struct HighPassRms {
+struct Biquad {
     b: [f64; 3],
     a: [f64; 2],
     x: [f64; 2],
     y: [f64; 2],
-    started: bool,
-    sum_squares: f64,
-    count: u64,
 }
 
-impl HighPassRms {
-    fn new(period: f64) -> Self {
-        let w = (std::f64::consts::PI * HF_CUTOFF * period).tan();
-        let r2 = std::f64::consts::SQRT_2;
-        let k = 1.0 / (1.0 + r2 * w + w * w);
+impl Biquad {
+    /// A high-pass section of quality factor `q` at the cut-off `cutoff` Hz.
+    fn high_pass(cutoff: f64, q: f64, period: f64) -> Self {
+        let w = (std::f64::consts::PI * cutoff * period).tan();
+        let k = 1.0 / (1.0 + w / q + w * w);
         Self {
             b: [k, -2.0 * k, k],
-            a: [2.0 * (w * w - 1.0) * k, (1.0 - r2 * w + w * w) * k],
+            a: [2.0 * (w * w - 1.0) * k, (1.0 - w / q + w * w) * k],
             x: [0.0; 2],
             y: [0.0; 2],
-            started: false,
-            sum_squares: 0.0,
-            count: 0,
         }
     }
 
-    fn push(&mut self, v: f64) {
-        if !self.started {
-            self.x = [v; 2];
-            self.started = true;
-        }
+    fn push(&mut self, v: f64) -> f64 {
         let y = self.b[0] * v + self.b[1] * self.x[0] + self.b[2] * self.x[1]
             - self.a[0] * self.y[0]
             - self.a[1] * self.y[1];
         self.x = [v, self.x[0]];
         self.y = [y, self.y[0]];
-        self.sum_squares += y * y;
-        self.count += 1;
+        y
+    }
+}
+
+impl BurstRms {
+    fn new(period: f64) -> Self {
+        // The quality factors of a fourth-order Butterworth: 1 / (2 cos(π/8)), 1 / (2 cos(3π/8)).
+        let q = |k: f64| 1.0 / (2.0 * (k * std::f64::consts::PI / 8.0).cos());
+        let window = ((HF_WINDOW / period).round() as usize).max(1);
+        Self {
+            sections: [
+                Biquad::high_pass(HF_CUTOFF, q(1.0), period),
+                Biquad::high_pass(HF_CUTOFF, q(3.0), period),
+            ],
+            squares: vec![0.0; window],
+            next: 0,
+            sum: 0.0,
+            count: 0,
+            peak_mean_square: 0.0,
+        }
     }
 
+    fn push(&mut self, v: f64) {
+        if self.count == 0 {
+            // At rest on the first input: a constant offset passes nothing.
+            self.sections[0].x = [v; 2];
+        }
+        let first = self.sections[0].push(v);
+        let y = self.sections[1].push(first);
+        let window = self.squares.len();
+        self.sum += y * y - self.squares[self.next];
+        self.squares[self.next] = y * y;
+        self.next = (self.next + 1) % window;
+        self.count += 1;
+        if self.count >= window {
+            self.peak_mean_square = self.peak_mean_square.max(self.sum.max(0.0) / window as f64);
+        }
+    }
+
+    /// The RMS in the worst window (in a run shorter than the window, over the whole run).
     fn rms(&self) -> f64 {
-        if self.count == 0 { 0.0 } else { (self.sum_squares / self.count as f64).sqrt() }
+        match self.count {
+            0 => 0.0,
+            n if n < self.squares.len() => (self.sum.max(0.0) / n as f64).sqrt(),
+            _ => self.peak_mean_square.sqrt(),
+        }
     }
 }
 
@@ -218,8 +273,8 @@ pub struct Measurer {
     saturated_samples: u64,
     t_f: f64,
     demand_above_samples: u64,
-    hf_rate: HighPassRms,
-    hf_angle: HighPassRms,
+    hf_rate: BurstRms,
+    hf_angle: BurstRms,
     /// The steady-state window `[from, to)`, s, and the sums of the commanded coordinate's
     /// rate and position errors and the number of samples in it.
     steady: (f64, f64),
@@ -271,8 +326,8 @@ impl Measurer {
             saturated_samples: 0,
             t_f: params.servo.t_f,
             demand_above_samples: 0,
-            hf_rate: HighPassRms::new(params.numerics.sample_period),
-            hf_angle: HighPassRms::new(params.numerics.sample_period),
+            hf_rate: BurstRms::new(params.numerics.sample_period),
+            hf_angle: BurstRms::new(params.numerics.sample_period),
             steady: ((steady_to - STEADY_WINDOW).max(start), steady_to),
             steady_sums: [0.0; 2],
             steady_samples: 0,
@@ -322,6 +377,8 @@ impl Measurer {
         self.peak_torque = max_abs(self.peak_torque, &s.tau);
         self.saturated_samples += u64::from(s.torque_saturated.iter().any(|&b| b));
         self.demand_above_samples += u64::from(s.tau_demand.iter().any(|t| t.abs() > self.t_f));
+        // The arm's own θ̇ and θ, not their errors: above the cut-off they are the same but at
+        // a step of the command, whose edge is no oscillation of the arm.
         self.hf_rate.push(s.pose_rate[0]);
         self.hf_angle.push(s.pose[0]);
         if s.t >= self.steady.0 && s.t < self.steady.1 {
@@ -411,6 +468,53 @@ impl Measurer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The worst-window RMS above the cut-off of `signal(t)`, sampled at 8.75 ms for 40 s.
+    fn burst_rms(signal: impl Fn(f64) -> f64) -> f64 {
+        let period = 0.00875;
+        let mut b = BurstRms::new(period);
+        (0..4572).for_each(|k| b.push(signal(k as f64 * period)));
+        b.rms()
+    }
+
+    #[test]
+    fn the_burst_measure_sees_a_burst_and_not_a_slower_larger_swing() {
+        use std::f64::consts::TAU;
+        // A smooth ramp from rest, and the RMS controller's kind of swing: 0.7 Hz, three times
+        // the burst's amplitude, also from rest.
+        let swing = |t: f64| 1e-5 * t * t + 3e-3 * (1.0 - (TAU * 0.7 * t).cos());
+        // A 15 Hz burst of 1e-3 for 2 s (the unloaded ramps' link-3 bursts), on top.
+        let burst = |t: f64| if (20.0..22.0).contains(&t) { 1e-3 * (TAU * 15.0 * t).sin() } else { 0.0 };
+        let with = burst_rms(|t| swing(t) + burst(t));
+        let without = burst_rms(swing);
+        let expected = 1e-3 / 2f64.sqrt();
+        assert!((with - expected).abs() < 0.05 * expected, "burst {with:e} against {expected:e}");
+        assert!(without < 0.02 * expected, "swing {without:e}");
+        // Averaged over the whole run the burst would read 4.5 times smaller.
+        assert!(with > 4.0 * expected * (2.0f64 / 40.0).sqrt());
+        // A constant offset passes nothing.
+        assert!(burst_rms(|_| 0.3) < 1e-12);
+    }
+
+    #[test]
+    fn the_cut_off_lies_between_the_unloaded_arms_swing_and_link_3() {
+        use crate::dynamics::ArmInertia;
+        let p = Params::default();
+        let q = nalgebra::Vector3::new(-0.6242, 1.3002, -0.626);
+        let n2 = p.servo.n * p.servo.n;
+        let engaged = n2 * p.servo.k_g;
+        let edge = n2 * 2.0 * p.servo.t_delta / p.servo.backlash;
+        let unloaded = ArmInertia::new(&p, false);
+        for (k, documented) in [(engaged, [1.2, 3.7, 34.6]), (edge, [0.9, 2.8, 26.3])] {
+            let modes = unloaded.locked_motor_modes(&q, k);
+            for (m, d) in modes.iter().zip(documented) {
+                assert!((m - d).abs() < 0.05, "{modes:?} against the documented {documented:?}");
+            }
+            assert!(modes[1] < HF_CUTOFF && HF_CUTOFF < modes[2], "{modes:?}");
+        }
+        let loaded = ArmInertia::new(&p, true).locked_motor_modes(&q, engaged);
+        assert!(loaded[2] < 0.6, "{loaded:?}");
+    }
 
     /// The settling time of rates `r` against a constant commanded rate 1, by the
     /// definition: after the last phase sample outside the band.
