@@ -86,6 +86,7 @@ pub fn figures(
             .map_or(2.0, |w| w.factor);
         link_friction_section(&mut text, &runs, factor)?;
         tuning_section(&mut text, &runs)?;
+        unloaded_tuning_section(&mut text, &runs)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
@@ -134,6 +135,85 @@ fn tuning_section(out: &mut String, runs: &Runs) -> Result<(), String> {
     out.push_str(
         "\nWhat the tuner finds is a local minimum of this cost from this start, not the best gains overall; with the \
          torque limit on (fig14) the time at the limit weighs most in it.\n",
+    );
+    Ok(())
+}
+
+/// The report's explanation of the oscillation ("likely caused by the feedback gains which
+/// are tuned for the loaded case") tested: Gain 2 tuned on the three unloaded ramps by the
+/// tuner's cost, which does not contain the high-frequency measures (else the finding would be
+/// circular), and those measures compared with Gain 2's and the RMS controller's.
+fn unloaded_tuning_section(out: &mut String, runs: &Runs) -> Result<(), String> {
+    let pairs = [("fig36", "fig37"), ("fig38", "fig39"), ("fig40", "fig41")];
+    if pairs.iter().any(|(a, b)| !runs.scenarios.contains_key(*a) || !runs.scenarios.contains_key(*b)) {
+        return Ok(());
+    }
+    let (bound, iterations, seed) = (0.5, 40, 1);
+    let scenarios: Vec<Scenario> = pairs.iter().map(|(_, b)| runs.scenarios[*b].clone()).collect();
+    let t = crate::tune::tune(
+        &Params::default(),
+        scenarios.clone(),
+        rms_core::GainSet::Gain2.gains(),
+        bound,
+        iterations,
+        seed,
+    )?;
+    let g = &t.best.gains;
+    let _ = write!(
+        out,
+        "\n## The report's explanation tested: gains tuned for the unloaded arm (ours)\n\n\
+         The report: \"This oscillation is likely caused by the feedback gains which are tuned for the loaded case.\" \
+         `rmsim tune` from Gain 2 on the three unloaded ramps (figs. 37, 39, 41; the same cost as above, which has no \
+         high-frequency term, seed {seed}, {iterations} iterations at most, {} evaluations) finds K_pℓ {:.3}, K_vℓ {:.3}, \
+         k_p {:.3}, k_v {:.3} (cost {:.3} against Gain 2's {:.3}). With them:\n\n\
+         | ramp | θ̇ above {} Hz: RMS | Gain 2 | tuned | θ above {} Hz: Gain 2 → tuned | peak uncommanded: Gain 2 → tuned |\n\
+         |---|---|---|---|---|---|\n",
+        t.path.len(),
+        g.kp_link,
+        g.kv_link,
+        g.kp_motor,
+        g.kv_motor,
+        t.best.cost,
+        t.start.cost,
+        rms_core::metrics::HF_CUTOFF,
+        rms_core::metrics::HF_CUTOFF
+    );
+    let mut ratios = Vec::new();
+    for ((rms, modified), sc) in pairs.iter().zip(&scenarios) {
+        let mut tuned = sc.clone();
+        tuned.gains = rms_core::scenario::GainChoice::Custom(*g);
+        let m = measure(&tuned, &Params::default(), &crate::simulate(Params::default(), &tuned)?);
+        let (r, g2) = (&runs.measures[*rms], &runs.measures[*modified]);
+        ratios.push(m.hf_theta_rate_rms / g2.hf_theta_rate_rms);
+        let _ = writeln!(
+            out,
+            "| {modified} | {:.2e} | {:.2e} | {:.2e} | {:.2e} → {:.2e} | {:.3e} → {:.3e} |",
+            r.hf_theta_rate_rms,
+            g2.hf_theta_rate_rms,
+            m.hf_theta_rate_rms,
+            g2.hf_theta_rms,
+            m.hf_theta_rms,
+            g2.peak_uncommanded,
+            m.peak_uncommanded
+        );
+    }
+    let (lo, hi) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    let _ = writeln!(
+        out,
+        "\nWith the gains tuned for the unloaded ramps, θ̇ above {} Hz is {lo:.2}–{hi:.2} times Gain 2's. {} This is a \
+         finding of ours on our model, beside the report's sentence, not a check of it: our runs show no oscillation \
+         of the modified controller's own to explain (the claim above), and the tuner finds a local minimum of its \
+         cost from Gain 2.",
+        rms_core::metrics::HF_CUTOFF,
+        if hi < 0.8 {
+            "The high-frequency content falls with gains tuned for the unloaded arm, as the report supposes."
+        } else if lo > 1.25 {
+            "The high-frequency content grows with gains tuned for the unloaded arm: the report's explanation does not \
+             hold here."
+        } else {
+            "Within a quarter either way on every ramp: the gains tuned for the loaded case are not what sets the \
+             high-frequency content here."
+        }
     );
     Ok(())
 }
