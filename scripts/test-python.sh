@@ -30,7 +30,7 @@ if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2" "matplotlib>=3.5"
+    "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2" "matplotlib>=3.5" "gymnasium>=1.0,<2"
 
 # Run alone, the extension's formatting and lints. scripts/test.sh (RMS_LINTED=1) has
 # checked the formatting and builds with clippy-driver as the workspace's compiler wrapper:
@@ -53,5 +53,7 @@ wheel=$(ls "$wheels"/rmsim-*.whl)
 # The stub of the compiled module (rmsim/_core.pyi) against the module built above: every
 # function, class, argument and default of the one in the other.
 (cd "$root/target" && "$venv/bin/python" -m mypy.stubtest rmsim._core)
+# The gymnasium environment, typed strictly against the stub and gymnasium's own types.
+(cd "$root/target" && "$venv/bin/python" -m mypy --strict -p rmsim.gym)
 
 RMSIM_BIN=$rmsim RMSIM_WHEEL=$wheel "$venv/bin/python" -m pytest -p no:cacheprovider crates/rms-py/tests

@@ -44,9 +44,10 @@ step "cargo test, linted by clippy -D warnings"
 # Vulkan's window-system layer complains on every device without a runtime directory.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 # rms-py's harness links only inside Python: its tests are pytest's, below. `--all-targets`
-# leaves out the documentation's examples: `--doc` runs them.
+# leaves out the documentation's examples: `--doc` runs them, with the same features (other
+# features would build serde, nalgebra and the workspace's libraries once more: 90 s).
 cargo test --workspace --exclude rms-py --all-targets --features rmsim/bench,rms-app/bench
-cargo test --workspace --exclude rms-py --doc
+cargo test --workspace --exclude rms-py --doc --features rmsim/bench,rms-app/bench
 step "clippy -D warnings for wasm32; the page, built by Trunk (tools built once)"
 cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
 ./scripts/setup-web.sh

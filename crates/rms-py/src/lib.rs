@@ -24,6 +24,7 @@ use pyo3::types::{PyDict, PyList};
 use rms_core::{Simulation, StopReason, sweep::MEASURE_COLUMNS};
 
 mod columns;
+mod flight;
 mod input;
 mod simulation;
 mod sweep;
@@ -289,5 +290,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bundled_scenario, m)?)?;
     m.add_class::<sweep::Grid>()?;
     m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<flight::PyFlight>()?;
+    m.add_function(wrap_pyfunction!(flight::task_names, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::task_reference, m)?)?;
     Ok(())
 }

@@ -166,21 +166,23 @@ impl PySimulation {
         mode: &str,
         profile: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let step = PyDict::new(py);
-        step.set_item("kind", "step")?;
-        let profile = match profile {
-            Some(p) if !p.is_none() => p.clone(),
-            _ => step.into_any(),
-        };
-        let command = PyDict::new(py);
-        command.set_item("mode", mode)?;
-        command.set_item("rates", rates.to_vec())?;
-        command.set_item("profile", profile)?;
-        let text = json_text(command.as_any())?;
+        let text = command_json(py, rates, mode, profile)?;
         no_panic(|| {
             let command: OperatorCommand =
                 rms_core::json::from_str(&text).map_err(|e| value_error(format!("operator command: {e}")))?;
             self.sim.set_operator_command(command).map_err(|e| value_error(e.to_string()))
+        })
+    }
+
+    /// Injects a fault from the next sample on: a dict as a task's faults have it, e.g.
+    /// `{"kind": "joint_locked", "joint": 1}` (joints 0 to 2) (`docs/TRAINING.md` lists them). Raises
+    /// `ValueError` for a bad one.
+    fn inject(&mut self, fault: &Bound<'_, PyAny>) -> PyResult<()> {
+        let text = json_text(fault)?;
+        no_panic(|| {
+            let fault: rms_core::Fault =
+                rms_core::json::from_str(&text).map_err(|e| value_error(format!("fault: {e}")))?;
+            self.sim.inject(fault).map_err(|e| value_error(e.to_string()))
         })
     }
 
@@ -212,6 +214,26 @@ impl PySimulation {
 }
 
 /// `json.dumps(value)` (a `TypeError` for a value JSON cannot hold).
+/// An operator command's JSON text: `rates` in `mode`, along `profile` (a step when `None`).
+pub fn command_json(
+    py: Python<'_>,
+    rates: [f64; 3],
+    mode: &str,
+    profile: Option<&Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    let step = PyDict::new(py);
+    step.set_item("kind", "step")?;
+    let profile = match profile {
+        Some(p) if !p.is_none() => p.clone(),
+        _ => step.into_any(),
+    };
+    let command = PyDict::new(py);
+    command.set_item("mode", mode)?;
+    command.set_item("rates", rates.to_vec())?;
+    command.set_item("profile", profile)?;
+    json_text(command.as_any())
+}
+
 fn json_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
     value.py().import("json")?.call_method1("dumps", (value,))?.extract()
 }

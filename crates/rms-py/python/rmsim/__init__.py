@@ -10,6 +10,7 @@ functions give its numbers to the bit::
     mc = rmsim.montecarlo("fig13", {"payload.mass": "uniform:0.9:1.1"}, samples=100, seed=1)
     sim = rmsim.Simulation("assets/scenarios/fig13.json", params={"payload": {"mass": 1000.0}})
     sim.step(100); sim.set_operator_command([0.0, 0.01, 0.0]); sim.run_for(2.0)
+    f = rmsim.task("berth"); f.command([0.0, -0.02, 0.02]); f.step(400); f.score, f.state
 
 Scenarios are a bundled scenario's name (``"fig13"``, :mod:`rmsim.scenarios`), paths to
 JSON files or dicts of the same JSON; parameter sets are paths or dicts (a parameter set may give any subset of fields; the rest keep the report's values). Every
@@ -19,18 +20,21 @@ error is an :class:`Error` (:mod:`rmsim.errors`): bad input raises :class:`Input
 :class:`RunStopped` (with its samples so far). All quantities are SI; angles are in radians.
 
 :func:`montecarlo` and :func:`sweep` (:mod:`rmsim.analysis`) return arrays, run on every
-core here or on Ray; ``python -m rmsim.montecarlo`` is their command.
+core here or on Ray; ``python -m rmsim.montecarlo`` is their command. The training tasks
+fly from :func:`task` (a :class:`Flight`, scored as the page scores a trainee) and, for
+agents, :class:`rmsim.gym.TaskEnv` (the ``[gym]`` extra); :meth:`Simulation.inject` injects
+a fault.
 """
 
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, List, Optional, Union
 
 from rmsim import _core, analysis, errors, scenarios
 from rmsim.analysis import MonteCarlo, Sweep, montecarlo, sweep
 from rmsim._core import __version__
-from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Grid, Simulation, columns
+from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Flight, Grid, Simulation, columns
 from rmsim.errors import Error, InputError, InputNotFound, MissingDependency, RunStopped
 from rmsim.results import Run, units
 
@@ -40,6 +44,7 @@ __all__ = [
     "GAIN_NAMES",
     "MEASURE_COLUMNS",
     "Error",
+    "Flight",
     "Grid",
     "MonteCarlo",
     "InputError",
@@ -57,6 +62,8 @@ __all__ = [
     "run",
     "scenarios",
     "sweep",
+    "task",
+    "task_names",
     "units",
 ]
 
@@ -90,3 +97,16 @@ def measures(scenario: Source, params: Optional[Source] = None, link_friction: O
     stop reason: a stopped run is measured up to its stop).
     """
     return _core.measures(scenarios.resolve(scenario), params, link_friction)
+
+
+def task(name: Any, params: Optional[Source] = None) -> Flight:
+    """A flight of a training task at its start: a bundled task's name (:func:`task_names`)
+    or a task as a dict. Command the hand controller with :meth:`Flight.command`, fly with
+    :meth:`Flight.step`; :attr:`Flight.score`, :attr:`Flight.state` and :attr:`Flight.sheet`
+    say how it goes. Raises ``KeyError`` for an unknown name."""
+    return Flight(name, params)
+
+
+def task_names() -> List[str]:
+    """The bundled training tasks' names."""
+    return list(_core.task_names())

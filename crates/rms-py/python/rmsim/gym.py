@@ -1,0 +1,110 @@
+"""The training tasks as gymnasium environments (the ``[gym]`` extra)::
+
+    import rmsim.gym
+    env = rmsim.gym.TaskEnv("berth")
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+One step flies one 8.75 ms controller sample (``action_repeat`` samples if given) of the
+task's flight, scored by the task's own monitor as the page scores a trainee
+(:class:`rmsim._core.Flight`, the same loop as the page's runner and ``rmsim task``).
+
+- **Action**: the hand controller, ``[θ̇, ẋ, ẏ]`` in rad/s and m/s (Cartesian tasks) or the
+  three joint rates in rad/s (the ``joints`` task, single-joint mode), each within ± the
+  rate limit in force (Table 4; loaded or unloaded as the task's payload). A changed action
+  is commanded as the page's hand controller commands it: reached along a 0.5 s ramp.
+- **Observation**: what a trainee's displays show, as float64: the end-effector pose
+  ``[θ, x, y]`` (rad, m, m) and rates, the link angles and rates (rad, rad/s), the
+  commanded rates after the rate limits, and the time left of the task's limit (s).
+- **Reward**: the task's score (0 to 100, ``docs/TRAINING.md``) at the step that passes
+  the task, 0 at every other step, also when it fails or runs out of time.
+- **terminated** when the task is passed or failed (a keep-out zone entered, or the run
+  stopped); **truncated** when its time limit passes first.
+
+The simulation is deterministic: ``reset(seed=...)`` seeds only :attr:`np_random` (for
+an agent's use); every episode starts at the task's start.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+from rmsim import _core, errors
+
+gymnasium = errors.require("gymnasium", "gym", "rmsim.gym")
+spaces = errors.require("gymnasium.spaces", "gym", "rmsim.gym")
+
+__all__ = ["TaskEnv", "OBSERVATION"]
+
+#: The observation's entries, in order: telemetry columns and ``time_left`` (s).
+OBSERVATION = (
+    "theta", "x", "y", "theta_dot", "x_dot", "y_dot",
+    "ql1", "ql2", "ql3", "qld1", "qld2", "qld3",
+    "theta_dot_ref", "x_dot_ref", "y_dot_ref", "time_left",
+)  # fmt: skip
+
+#: The hand controller's ramp to a new deflection, as on the page.
+RAMP = {"kind": "ramp", "time": 0.5}
+
+
+class TaskEnv(gymnasium.Env):  # type: ignore[misc,name-defined]
+    """A training task (a bundled task's name such as ``"berth"``, or a task dict) as a
+    gymnasium environment; ``params`` as elsewhere in :mod:`rmsim` (a path or a dict)."""
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, task: Any = "berth", params: Any = None, action_repeat: int = 1) -> None:
+        if not isinstance(action_repeat, int) or action_repeat < 1:
+            raise errors.InputError(f"action_repeat = {action_repeat!r}: a whole number of samples, at least 1")
+        self._task, self._params, self.action_repeat = task, params, action_repeat
+        flight = _core.Flight(task, params)
+        spec = flight.task
+        self.mode = "joint" if spec["goal"]["kind"] == "joints" else "cartesian"
+        limits = flight.params["rate_limits"]["loaded" if spec["setup"]["payload"] else "unloaded"]
+        if self.mode == "joint":
+            high = np.full(3, limits["joint"])
+        else:
+            high = np.array([limits["theta_dot"], limits["x_dot"], limits["y_dot"]])
+        self.action_space = spaces.Box(-high, high, dtype=np.float64)
+        # Bounds no flight reaches: angles within ±4π, positions within ±20 m (the arm
+        # reaches 16.5 m), rates within ±10 (the rate limits cap commands far below).
+        angle, reach, rate = 4 * np.pi, 20.0, 10.0
+        high_obs = np.array([angle, reach, reach] + [rate] * 3 + [angle] * 3 + [rate] * 6 + [flight.time_limit])
+        low_obs = -high_obs
+        low_obs[-1] = 0.0
+        self.observation_space = spaces.Box(low_obs, high_obs, dtype=np.float64)
+        self._flight = flight
+        self._rates: Optional[Tuple[float, ...]] = None
+
+    def _observe(self) -> npt.NDArray[np.float64]:
+        s = self._flight.telemetry
+        left = max(self._flight.time_limit - self._flight.time, 0.0)
+        return np.array([s[k] for k in OBSERVATION[:-1]] + [left], dtype=np.float64)
+
+    def _info(self) -> Dict[str, Any]:
+        return {"score": self._flight.score, "state": self._flight.state, "sheet": self._flight.sheet}
+
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[npt.NDArray[np.float64], Dict[str, Any]]:
+        super().reset(seed=seed)
+        self._flight = _core.Flight(self._task, self._params)
+        self._rates = None
+        return self._observe(), self._info()
+
+    def step(self, action: Any) -> Tuple[npt.NDArray[np.float64], float, bool, bool, Dict[str, Any]]:
+        clipped = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
+        rates = tuple(float(v) for v in clipped.reshape(-1))
+        if len(rates) != 3:
+            raise errors.InputError(f"action: three rates, got {len(rates)}")
+        if rates != self._rates:
+            self._flight.command(list(rates), self.mode, RAMP)
+            self._rates = rates
+        self._flight.step(self.action_repeat)
+        state = self._flight.state
+        reward = self._flight.score if state == "passed" else 0.0
+        return self._observe(), reward, state in ("passed", "failed"), state == "timed_out", self._info()
+

@@ -1,0 +1,123 @@
+"""The training tasks from Python: rmsim.task (a Flight scored as the page scores it),
+Simulation.inject, and rmsim.gym.TaskEnv checked by gymnasium's own check_env; the
+reference flights flown through both score what `rmsim task --replay` scores."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import rmsim
+from rmsim import _core
+
+from conftest import REPO, cli
+
+gym_env_checker = pytest.importorskip("gymnasium.utils.env_checker")
+import rmsim.gym  # noqa: E402  (after the skip: the [gym] extra)
+
+PERIOD = 0.00875
+
+
+def replay_score(name: str) -> float:
+    o = cli("task", f"assets/tasks/{name}.json", "--replay", f"assets/tasks/{name}.flight.json", "--json")
+    assert o.returncode == 0, o.stderr
+    return json.loads(o.stdout)["score"]
+
+
+def operator_commands(name: str):
+    """The reference flight's hand-controller commands as (sample, command), in order."""
+    events = _core.task_reference(name)["events"]
+    out = []
+    for e in events:
+        if e["action"]["kind"] == "operator":
+            out.append((round(e["at"] / PERIOD), e["action"]["command"]))
+    return out
+
+
+def test_every_bundled_task_is_there():
+    assert rmsim.task_names() == ["joints", "berth", "waypoints", "keep_out", "fast", "drive_lost", "joint_lock"]
+    with pytest.raises(KeyError, match='no bundled task "nope"'):
+        rmsim.task("nope")
+
+
+@pytest.mark.parametrize("name", ["berth", "joints", "drive_lost"])
+def test_a_reference_flight_flown_from_python_scores_as_the_replay(name):
+    reference = _core.task_reference(name)
+    assert reference["score"] == pytest.approx(replay_score(name), abs=1e-9)
+    flight = rmsim.task(name)
+    commands = operator_commands(name)
+    sample = 0
+    while flight.state == "flying":
+        for _, command in [c for c in commands if c[0] == sample]:
+            flight.command(command["rates"], command["mode"], command["profile"])
+        flight.step(1)
+        sample += 1
+    assert flight.state == reference["state"]
+    assert flight.score == reference["score"], (flight.sheet, reference["score"])
+
+
+def test_a_task_as_a_dict_and_bad_input():
+    task = json.loads((REPO / "assets/tasks/berth.json").read_text())
+    flight = rmsim.task(task)
+    assert flight.state == "flying" and flight.time == 0.0 and flight.time_limit > 0
+    assert flight.step(10) == 10 and flight.time == pytest.approx(10 * PERIOD)
+    with pytest.raises(ValueError, match="operator command"):
+        flight.command([0.0, 0.0, 0.0], "sideways")
+    task["goal"]["tolerance"] = [-1.0, 0.05, 0.05]
+    with pytest.raises(ValueError, match="task"):
+        rmsim.task(task)
+
+
+def test_inject_a_fault():
+    sim = rmsim.Simulation(rmsim.scenarios.load("fig13"))
+    sim.inject({"kind": "drive_lost", "joint": 0})
+    sim.step(200)
+    torque = sim.telemetry["tau1"]
+    assert torque == 0.0
+    with pytest.raises(ValueError, match="fault"):
+        sim.inject({"kind": "drive_lost", "joint": 7})
+    with pytest.raises(ValueError, match="fault"):
+        sim.inject({"kind": "melted"})
+
+
+@pytest.mark.parametrize("name", rmsim.task_names())
+def test_every_task_passes_gymnasiums_check_env(name):
+    env = rmsim.gym.TaskEnv(name)
+    gym_env_checker.check_env(env, skip_render_check=True)
+
+
+def test_the_environment_flies_the_reference_to_its_score():
+    # The berth's reference flight as actions: each command's rates held from its sample on
+    # (the environment ramps to them over 0.5 s, as the reference's commands do).
+    name = "berth"
+    env = rmsim.gym.TaskEnv(name)
+    obs, info = env.reset(seed=3)
+    assert obs.shape == (len(rmsim.gym.OBSERVATION),) and info["state"] == "flying"
+    changes = {s: c["rates"] for s, c in operator_commands(name) if c["profile"].get("kind") == "ramp"}
+    rates = [0.0, 0.0, 0.0]
+    total, steps, terminated, truncated = 0.0, 0, False, False
+    while not (terminated or truncated):
+        rates = changes.get(steps, rates)
+        obs, reward, terminated, truncated, info = env.step(np.array(rates))
+        total += reward
+        steps += 1
+    assert info["state"] == "passed" and terminated and not truncated
+    assert total == pytest.approx(_core.task_reference(name)["score"], abs=1e-9)
+    # Deterministic: the same actions give the same episode.
+    env.reset(seed=4)
+    first = env.step(np.array(changes[min(changes)]))[0]
+    env.reset()
+    assert np.array_equal(env.step(np.array(changes[min(changes)]))[0], first)
+
+
+def test_time_out_truncates_and_the_action_is_clipped():
+    env = rmsim.gym.TaskEnv("berth", action_repeat=400)
+    env.reset()
+    truncated = terminated = False
+    while not (terminated or truncated):
+        _, reward, terminated, truncated, info = env.step(np.zeros(3))
+    assert truncated and not terminated and info["state"] == "timed_out" and reward == 0.0
+    with pytest.raises(rmsim.InputError, match="action_repeat"):
+        rmsim.gym.TaskEnv("berth", action_repeat=0)
