@@ -9,15 +9,16 @@
 # arguments) it first runs clippy-driver on the same arguments emitting only metadata into
 # a directory of its own (RMS_LINT_DIR), with `CLIPPY_ARGS` as cargo-clippy passes them
 # (e.g. `-D warnings`), and stops on its errors; then it runs rustc. Cargo's own probes
-# (`rustc -vV`) go to rustc directly.
+# (`rustc -vV`, `--print`) go to rustc directly.
 set -euo pipefail
 rustc="$1"
 shift
 case " $* " in
+  *" --print"* | *" - "*) exec "$rustc" "$@" ;;
   *" --crate-name "*) ;;
   *) exec "$rustc" "$@" ;;
 esac
-: "${RMS_LINT_DIR:?the directory for clippy's metadata}"
+: "${RMS_LINT_DIR:?set RMS_LINT_DIR: where the lint pass writes its metadata}"
 mkdir -p "$RMS_LINT_DIR"
 original=("$@")
 lint=()
@@ -32,7 +33,12 @@ while [ $# -gt 0 ]; do
       ;;
     # Cargo reads "artifact" notices from rustc to start dependent crates early: the lint
     # pass must not announce metadata that is not where cargo looks for it.
-    --json=*) lint+=("$(sed -e 's/,artifacts//; s/artifacts,//; s/=artifacts$/=diagnostic-short/' <<<"$arg")") ;;
+    --json=*)
+      json="${arg//,artifacts/}"
+      json="${json//artifacts,/}"
+      [ "$json" = "--json=artifacts" ] && json="--json=diagnostic-short"
+      lint+=("$json")
+      ;;
     -C)
       case "${1:-}" in
         incremental=*) shift ;;
@@ -42,6 +48,8 @@ while [ $# -gt 0 ]; do
     *) lint+=("$arg") ;;
   esac
 done
-clippy="${CLIPPY_DRIVER:-$(rustup which clippy-driver)}"
+# The clippy-driver of rustc's own toolchain.
+clippy="$(dirname "$rustc")/clippy-driver"
+[ -x "$clippy" ] || clippy="$(rustup which clippy-driver)"
 "$clippy" "$rustc" "${lint[@]}"
 exec "$rustc" "${original[@]}"

@@ -33,9 +33,10 @@ cargo fmt --all -- --check
 # (RUSTC_WORKSPACE_WRAPPER: the workspace's crates only; CLIPPY_ARGS carries `-D warnings`
 # in the form cargo-clippy gives it). `cargo test` lints every native target (the
 # benchmarks with their feature: criterion runs each once), the Python build rms-py, the
-# wasm-pack builds rms-js. The page's build is not wrapped: clippy-driver turns off rustc's
-# MIR optimizations, which made Trunk's single-unit release build of the app 3 min slower
-# than a `cargo clippy` for wasm32 costs. The golden digests check the compiled bits.
+# wasm-pack builds rms-js. The page's build is linted by scripts/lint-then-rustc.sh, which
+# runs clippy-driver for metadata only beside the real rustc: clippy-driver compiling the
+# code itself turns off rustc's MIR optimizations, which made Trunk's single-unit release
+# build of the app 3 min slower. The golden digests check the compiled bits.
 export RUSTC_WORKSPACE_WRAPPER="$(rustup which clippy-driver)"
 export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 export RMS_LINTED=1
@@ -48,10 +49,10 @@ export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 # features would build serde, nalgebra and the workspace's libraries once more: 90 s).
 cargo test --workspace --exclude rms-py --all-targets --features rmsim/bench,rms-app/bench
 cargo test --workspace --exclude rms-py --doc --features rmsim/bench,rms-app/bench
-step "clippy -D warnings for wasm32; the page, built by Trunk (tools built once)"
-cargo clippy -p rms-core -p rms-tasks -p rms-protocol -p rms-app -p rms-worker --target wasm32-unknown-unknown -- -D warnings
+step "the page, built by Trunk and linted by clippy -D warnings for wasm32 (tools built once)"
 ./scripts/setup-web.sh
-env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS trunk build --release
+RUSTC_WORKSPACE_WRAPPER="$PWD/scripts/lint-then-rustc.sh" RMS_LINT_DIR="$PWD/target/lint-wasm" \
+    trunk build --release
 step "the page in Chromium"
 ./scripts/setup-browser.sh
 (cd tests/browser && npm test)
