@@ -255,11 +255,10 @@ impl Check {
                 None => Ok::<_, String>((v, format!("{run} ({})", show(v)), false)),
                 Some(o) => {
                     let (d, _) = pick(o)?;
-                    Ok((
-                        v / d,
-                        format!("{run}/{o} ({}/{} = {:.3})", show(v), show(d), v / d),
-                        d <= resolution,
-                    ))
+                    // A contrast says nothing over a denominator under the resolution or with a
+                    // side that never settles.
+                    let void = d <= resolution || !v.is_finite() || !d.is_finite();
+                    Ok((v / d, format!("{run}/{o} ({}/{} = {:.3})", show(v), show(d), v / d), void))
                 }
             }
         };
@@ -268,6 +267,13 @@ impl Check {
             let ratio = self.over.is_some();
             if ratio != self.of_over.is_some() || (ratio && self.of.is_none()) {
                 return Err("claims: a comparison of contrasts needs `over`, `of` and `of_over`".into());
+            }
+            let per_coordinate = Measure::named(name).is_some_and(|m| m.per_coordinate.is_some());
+            if per_coordinate && self.of.is_none() {
+                return Err(format!(
+                    "claims: `{name}` is compared per coordinate (θ in rad, x and y in m): compare it with a run, \
+                     not with one value for every unit"
+                ));
             }
             for (coordinate, _, resolution) in values(get(&self.run)?, name)? {
                 let (l, l_text, l_void) = side(&self.run, self.over.as_ref(), name, &coordinate)?;
@@ -282,7 +288,10 @@ impl Check {
                 };
                 // Contrasts compare as written: their resolution is that of their denominators.
                 let (holds, tie_text) = if l_void || r_void {
-                    (false, " (a contrast over a value under the resolution: a tie, which is no pass)")
+                    (
+                        false,
+                        " (a contrast over a value under the resolution or one that never settles: a tie, which is no pass)",
+                    )
                 } else {
                     compare(l, &self.op, factor, r, if ratio { 0.0 } else { resolution })?
                 };

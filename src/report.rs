@@ -210,9 +210,11 @@ fn unloaded_tuning_section(out: &mut String, runs: &Runs) -> Result<(), String> 
         } else if lo > 1.25 {
             "The high-frequency content grows with gains tuned for the unloaded arm: the report's explanation does not \
              hold here."
-        } else {
+        } else if lo >= 0.8 && hi <= 1.25 {
             "Within a quarter either way on every ramp: the gains tuned for the loaded case are not what sets the \
              high-frequency content here."
+        } else {
+            "It falls on some ramps and not on others: no single answer to the report's explanation here."
         }
     );
     Ok(())
@@ -225,7 +227,12 @@ const FINE_SUBSTEPS: u32 = 64;
 /// sub-steps and at [`FINE_SUBSTEPS`], beside the sticking default: the high-frequency θ̇
 /// measure and the transient.
 fn link_friction_section(out: &mut String, runs: &Runs, oscillation_factor: f64) -> Result<(), String> {
-    let unloaded: Vec<&String> = runs.names.iter().filter(|n| !runs.scenarios[*n].payload).collect();
+    // The report's runs only: a variant's changed parameters are not carried here.
+    let unloaded: Vec<&String> = runs
+        .names
+        .iter()
+        .filter(|n| n.trim_start_matches("fig").parse::<u32>().is_ok() && !runs.scenarios[*n].payload)
+        .collect();
     out.push_str(
         "## The report's link friction\n\nThe report's links have no stick logic (sec. 2.3: \"the friction function without \
          the logic is used for the links\"); ours stick by default. With `link_friction: discontinuous` (scenario field, \

@@ -108,9 +108,11 @@ pub struct Measures {
 /// swinging on the gear springs: 1.2 and 3.7 Hz at configuration (53) with the engaged
 /// stiffness `N² K_G`, 0.9 and 2.8 Hz at the backlash edge, [`ArmInertia::locked_motor_modes`];
 /// the RMS controller's slow 0.5–0.7 Hz swing lies below them), and well below link 3's mode
-/// (26–35 Hz). What passes is an oscillation the arm's own swing does not explain, and one
-/// whose angle the link inertia keeps small: at `f` a θ̇ amplitude `a` moves θ by `a/(2πf)`.
-/// The loaded arm's modes are all under 0.6 Hz.
+/// (26–35 Hz). What passes is mostly faster than the arm's swing (the fourth-order filter
+/// keeps about 30 % of the 3.7 Hz mode's amplitude, under 0.1 % of a 0.7 Hz swing), and its
+/// angle the link inertia keeps small: at `f` a θ̇ amplitude `a` moves θ by `a/(2πf)`. The
+/// loaded arm's modes are all under 0.6 Hz; the motor side's modes with the motors free
+/// (4.4–6.8 Hz) straddle the cut-off.
 ///
 /// [`ArmInertia::locked_motor_modes`]: crate::dynamics::ArmInertia::locked_motor_modes
 pub const HF_CUTOFF: f64 = 5.0;

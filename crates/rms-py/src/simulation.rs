@@ -213,7 +213,6 @@ impl PySimulation {
     }
 }
 
-/// `json.dumps(value)` (a `TypeError` for a value JSON cannot hold).
 /// An operator command's JSON text: `rates` in `mode`, along `profile` (a step when `None`).
 pub fn command_json(
     py: Python<'_>,
@@ -234,6 +233,7 @@ pub fn command_json(
     json_text(command.as_any())
 }
 
+/// `json.dumps(value)` (a `TypeError` for a value JSON cannot hold).
 fn json_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
     value.py().import("json")?.call_method1("dumps", (value,))?.extract()
 }

@@ -121,3 +121,13 @@ def test_time_out_truncates_and_the_action_is_clipped():
     assert truncated and not terminated and info["state"] == "timed_out" and reward == 0.0
     with pytest.raises(rmsim.InputError, match="action_repeat"):
         rmsim.gym.TaskEnv("berth", action_repeat=0)
+    # Past the rate limits the hand controller is at its stop: the same flight.
+    a, b = rmsim.gym.TaskEnv("berth"), rmsim.gym.TaskEnv("berth")
+    a.reset()
+    b.reset()
+    high = a.action_space.high
+    for _ in range(50):
+        assert np.array_equal(a.step(high * 5.0)[0], b.step(high)[0])
+    for bad in ([0.0], [0.0, np.nan, 0.0], [[0.0, 0.0, 0.0, 0.0]]):
+        with pytest.raises(rmsim.InputError, match="three finite rates"):
+            a.step(np.array(bad))

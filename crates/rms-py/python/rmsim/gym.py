@@ -96,15 +96,18 @@ class TaskEnv(gymnasium.Env):  # type: ignore[misc,name-defined]
         return self._observe(), self._info()
 
     def step(self, action: Any) -> Tuple[npt.NDArray[np.float64], float, bool, bool, Dict[str, Any]]:
-        clipped = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
-        rates = tuple(float(v) for v in clipped.reshape(-1))
-        if len(rates) != 3:
-            raise errors.InputError(f"action: three rates, got {len(rates)}")
+        given = np.asarray(action, dtype=np.float64).reshape(-1)
+        if given.shape != (3,) or not np.all(np.isfinite(given)):
+            raise errors.InputError(f"action: three finite rates, got {np.asarray(action).tolist()!r}")
+        # Beyond the rate limits the hand controller is at its stop.
+        rates = tuple(float(v) for v in np.clip(given, self.action_space.low, self.action_space.high))
         if rates != self._rates:
             self._flight.command(list(rates), self.mode, RAMP)
             self._rates = rates
+        ended = self._flight.state != "flying"
         self._flight.step(self.action_repeat)
         state = self._flight.state
-        reward = self._flight.score if state == "passed" else 0.0
+        # The score once, at the step that passes the task (none after the episode ended).
+        reward = self._flight.score if state == "passed" and not ended else 0.0
         return self._observe(), reward, state in ("passed", "failed"), state == "timed_out", self._info()
 
