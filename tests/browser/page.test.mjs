@@ -148,8 +148,15 @@ test('the arm view zooms with the wheel, pans by dragging and fits on a double-c
   await page.mouse.move(cx, cy);
   await page.mouse.wheel(0, -300);
   const s1 = await until('zoomed in', (s) => ready(s) && span(s) > 1.5 * span(s0), 20000);
-  await sleep(1000);
-  const s2 = await status();
+  // egui spreads a wheel's scroll over frames: on a slow machine the zoom was still easing
+  // in a second later (268.3 → 270.7 px across the pan). Pan once the scale holds still.
+  let last = span(s1);
+  const s2 = await until('the zoom settled', (s) => {
+    if (!ready(s)) return false;
+    const still = Math.abs(span(s) - last) < 0.05;
+    last = span(s);
+    return still;
+  }, 20000);
   await page.mouse.move(cx, cy);
   await page.mouse.down();
   await page.mouse.move(cx + 40, cy + 25, { steps: 8 });
