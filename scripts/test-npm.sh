@@ -60,6 +60,9 @@ echo "== the core's WebAssembly tests through wasm-pack test, headless Chromium"
 # wasm-pack test builds every test target of the crate it is given for wasm32, and some of
 # the core's native tests need dev-dependencies that exist only natively: the core's
 # WebAssembly tests are compiled into rms-js (tests/core_wasm_determinism.rs) and run there.
+# wasm-bindgen-test gives up on a test after 20 s by default; the 60 runs of the digest test
+# took about 12 s and were cut off once at 20 s on this 2-core machine: two minutes are time enough.
+WASM_BINDGEN_TEST_TIMEOUT="${WASM_BINDGEN_TEST_TIMEOUT:-120}" \
 WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/crates/rms-core/webdriver.json" \
   wasm-pack test --release --headless --chrome --chromedriver "$CHROMEDRIVER" --mode no-install crates/rms-js
 
