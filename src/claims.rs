@@ -262,12 +262,12 @@ impl Check {
                 }
             }
         };
+        let ratio = self.over.is_some();
+        if ratio != self.of_over.is_some() || (ratio && self.of.is_none()) {
+            return Err("claims: a comparison of contrasts needs `over`, `of` and `of_over`".into());
+        }
         let mut out = Vec::new();
         for name in self.measures(qualities) {
-            let ratio = self.over.is_some();
-            if ratio != self.of_over.is_some() || (ratio && self.of.is_none()) {
-                return Err("claims: a comparison of contrasts needs `over`, `of` and `of_over`".into());
-            }
             let per_coordinate = Measure::named(name).is_some_and(|m| m.per_coordinate.is_some());
             if per_coordinate && self.of.is_none() {
                 return Err(format!(

@@ -7,7 +7,7 @@ use crate::input::{Input, load_params, value_error};
 use crate::{from_json, internal, no_panic, to_json};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rms_core::{OperatorCommand, Params, Simulation};
+use rms_core::{Params, Simulation};
 use rms_protocol::TASKS;
 use rms_tasks::{Monitor, State, Task};
 
@@ -72,12 +72,8 @@ impl PyFlight {
         mode: &str,
         profile: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let text = crate::simulation::command_json(py, rates, mode, profile)?;
-        no_panic(|| {
-            let command: OperatorCommand =
-                rms_core::json::from_str(&text).map_err(|e| value_error(format!("operator command: {e}")))?;
-            self.sim.set_operator_command(command).map_err(|e| value_error(e.to_string()))
-        })
+        let command = crate::simulation::operator_command(py, rates, mode, profile)?;
+        no_panic(|| self.sim.set_operator_command(command).map_err(|e| value_error(e.to_string())))
     }
 
     /// Flies up to `n` samples of 8.75 ms, fewer once the task has ended (passed, failed,

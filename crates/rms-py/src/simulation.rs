@@ -166,12 +166,8 @@ impl PySimulation {
         mode: &str,
         profile: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let text = command_json(py, rates, mode, profile)?;
-        no_panic(|| {
-            let command: OperatorCommand =
-                rms_core::json::from_str(&text).map_err(|e| value_error(format!("operator command: {e}")))?;
-            self.sim.set_operator_command(command).map_err(|e| value_error(e.to_string()))
-        })
+        let command = operator_command(py, rates, mode, profile)?;
+        no_panic(|| self.sim.set_operator_command(command).map_err(|e| value_error(e.to_string())))
     }
 
     /// Injects a fault from the next sample on: a dict as a task's faults have it, e.g.
@@ -213,13 +209,14 @@ impl PySimulation {
     }
 }
 
-/// An operator command's JSON text: `rates` in `mode`, along `profile` (a step when `None`).
-pub fn command_json(
+/// The operator command `rates` in `mode`, along `profile` (a step when `None`), read as a
+/// scenario's command is; `ValueError` for a bad one.
+pub fn operator_command(
     py: Python<'_>,
     rates: [f64; 3],
     mode: &str,
     profile: Option<&Bound<'_, PyAny>>,
-) -> PyResult<String> {
+) -> PyResult<OperatorCommand> {
     let step = PyDict::new(py);
     step.set_item("kind", "step")?;
     let profile = match profile {
@@ -230,7 +227,8 @@ pub fn command_json(
     command.set_item("mode", mode)?;
     command.set_item("rates", rates.to_vec())?;
     command.set_item("profile", profile)?;
-    json_text(command.as_any())
+    let text = json_text(command.as_any())?;
+    no_panic(|| rms_core::json::from_str(&text).map_err(|e| value_error(format!("operator command: {e}"))))
 }
 
 /// `json.dumps(value)` (a `TypeError` for a value JSON cannot hold).
