@@ -1,16 +1,21 @@
 #!/usr/bin/env bash
-# The npm package of the core (crates/rms-js), built by wasm-pack and tested: clippy -D
-# warnings for wasm32 and rustfmt; the package built for Node (pkg/) and for web pages
-# (pkg-web/) with its .d.ts; its Node tests (fig13 against `rmsim run`'s CSV to the bit,
-# snapshots, commands, errors); and the core's WebAssembly tests through `wasm-pack test`
-# in Debian's headless Chromium.
+# The npm package of the core, `@rmsim/core` (crates/rms-js), built and tested: clippy -D
+# warnings for wasm32 and rustfmt (unless scripts/test.sh did them); the package built as
+# it ships (`npm run build`: wasm-pack's web target into dist/web, then build.mjs writes
+# the declarations); tsc over its declarations, a TypeScript example and the declarations
+# against what the package returns (`npm run typecheck`); its Node tests (fig13 against
+# `rmsim run`'s CSV to the bit through the Node and the browser entries, snapshots,
+# commands, errors, the packed tarball installed outside the checkout, the example page
+# examples/web in Chromium); and the core's WebAssembly tests through `wasm-pack test` in
+# Debian's headless Chromium.
 #
 # Needs what scripts/test.sh sets up and builds before it calls this: scripts/setup-web.sh
 # (the wasm32 target and the wasm-bindgen CLI of Cargo.lock's version; called again here,
-# a no-op once done), scripts/setup-browser.sh (Chromium and ChromeDriver), and
+# a no-op once done), scripts/setup-browser.sh (Chromium, ChromeDriver and playwright-core), and
 # an `rmsim` to compare with (RMSIM=path, or target/release/rmsim from `cargo build
 # --release`; scripts/test.sh passes the one its `cargo test` built). Installs wasm-pack with
-# cargo when missing. Nothing is downloaded at build or test time: `--mode no-install`
+# cargo when missing, and TypeScript (the lock file's version) with npm. Nothing is
+# downloaded at build or test time: `--mode no-install`
 # makes wasm-pack fail rather than fetch a tool, the wasm-bindgen CLI on the PATH is
 # Cargo.lock's version, wasm-opt is off (crates/rms-js/Cargo.toml) and ChromeDriver is
 # Debian's.
@@ -44,14 +49,11 @@ if [ "${RMS_LINTED:-}" != 1 ]; then
   cargo clippy -p rms-js --no-deps --all-targets --target wasm32-unknown-unknown -- -D warnings
 fi
 
-echo "== rms-js: wasm-pack build (nodejs, web)"
-wasm-pack build crates/rms-js --release --target nodejs --out-dir pkg --mode no-install
-wasm-pack build crates/rms-js --release --target web --out-dir pkg-web --mode no-install
-for dts in crates/rms-js/pkg/rms_js.d.ts crates/rms-js/pkg-web/rms_js.d.ts; do
-  for declaration in "export class Simulation" "export type Telemetry" "export type Column" "export function columnNames"; do
-    grep -q "$declaration" "$dts" || { echo "test-npm: $dts lacks \`$declaration\`" >&2; exit 1; }
-  done
-done
+echo "== rms-js: the package built as it ships (npm run build), TypeScript from the lock file"
+(cd crates/rms-js && npm ci --no-audit --no-fund --loglevel=error && npm run --silent build)
+
+echo "== rms-js: tsc over the declarations, the TypeScript example, the declarations against the package"
+(cd crates/rms-js && npm run --silent typecheck)
 
 echo "== rms-js: Node tests"
 node --test crates/rms-js/tests/*.test.mjs

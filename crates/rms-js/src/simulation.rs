@@ -12,8 +12,8 @@ use wasm_bindgen::prelude::{JsValue, wasm_bindgen};
 
 /// A running simulation of the arm, at rest at its scenario's initial angles with the
 /// scenario's commands scheduled. Each call that steps returns the `Telemetry` of the
-/// samples it stepped; a run that stops (a non-finite or runaway value) throws an `Error`
-/// named `RunStopped`, again on every later step.
+/// samples it stepped; a run that stops (a non-finite or runaway value) throws
+/// `RunStopped`, again on every later step.
 #[wasm_bindgen]
 pub struct Simulation {
     sim: rms_core::Simulation,
@@ -24,13 +24,14 @@ pub struct Simulation {
 #[wasm_bindgen]
 impl Simulation {
     /// A simulation of `scenario` under `params` (the report's values when left out). Each
-    /// is JSON text or an object of the same form, as in `assets/scenarios/` and `rmsim
-    /// run --params`; missing parameter fields keep the report's values. Throws an `Error`
+    /// is an object or its JSON text, as in `assets/scenarios/` (or `scenario(name)`, a
+    /// bundled one) and `rmsim run --params`; missing parameter fields keep the report's
+    /// values. Throws an `Error`
     /// with the core's message on a bad one, as `rmsim run` prints it after the file name.
     #[wasm_bindgen(constructor)]
     pub fn new(
-        #[wasm_bindgen(unchecked_param_type = "string | object")] scenario: JsValue,
-        #[wasm_bindgen(unchecked_optional_param_type = "string | object | null")] params: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Scenario | string")] scenario: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "ParamsInput | string | null")] params: JsValue,
     ) -> Result<Simulation, JsValue> {
         let scenario = Scenario::from_json(&json_text(&scenario, "scenario")?).map_err(error::input)?;
         let params = if params.is_undefined() || params.is_null() {
@@ -132,11 +133,13 @@ impl Simulation {
     }
 
     /// The settings in force (controller, gains, filter, fidelity, torque limit, payload,
-    /// brake, friction compensation, inverse spring, link friction) as JSON text: parse
-    /// it, change a field and give it to `setSettings`.
-    #[wasm_bindgen(getter)]
-    pub fn settings(&self) -> Result<String, JsValue> {
-        serde_json::to_string(self.sim.settings()).map_err(|e| error::input(format!("settings: {e}")))
+    /// brake, friction compensation, inverse spring, link friction) as a fresh object:
+    /// change a field and give it to `setSettings`.
+    #[wasm_bindgen(getter, unchecked_return_type = "Settings")]
+    pub fn settings(&self) -> Result<JsValue, JsValue> {
+        let text =
+            serde_json::to_string(self.sim.settings()).map_err(|e| error::input(format!("settings: {e}")))?;
+        JSON::parse(&text)
     }
 
     /// Changes the settings from the next sample on: every field of `settings` (as that
@@ -144,7 +147,7 @@ impl Simulation {
     #[wasm_bindgen(js_name = setSettings)]
     pub fn set_settings(
         &mut self,
-        #[wasm_bindgen(unchecked_param_type = "string | object")] settings: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Settings | string")] settings: JsValue,
     ) -> Result<(), JsValue> {
         let settings: ControlSettings = rms_core::json::from_str(&json_text(&settings, "settings")?)
             .map_err(|e| error::input(format!("settings: {e}")))?;
@@ -176,10 +179,20 @@ impl Simulation {
         self.duration
     }
 
-    /// Why the run stopped, as the core says it (quantity, joint, value, limit, time), or
-    /// `undefined` while it runs.
-    #[wasm_bindgen(getter)]
-    pub fn stopped(&self) -> Option<String> {
+    /// Why the run stopped (`t` in s, `quantity` with its joint, `value`, `limit`), or
+    /// `undefined` while it runs; `stoppedMessage` says it in the core's words.
+    #[wasm_bindgen(getter, unchecked_return_type = "StopReason | undefined")]
+    pub fn stopped(&self) -> Result<JsValue, JsValue> {
+        match self.sim.stopped() {
+            Some(reason) => Ok(error::stop_reason(reason)?.into()),
+            None => Ok(JsValue::UNDEFINED),
+        }
+    }
+
+    /// Why the run stopped as the core and `rmsim` say it (the `RunStopped` error's
+    /// message), or `undefined` while it runs.
+    #[wasm_bindgen(getter, js_name = stoppedMessage)]
+    pub fn stopped_message(&self) -> Option<String> {
         self.sim.stopped().map(ToString::to_string)
     }
 }

@@ -106,3 +106,153 @@ export interface OperatorCommand {
   profile?: Profile;
 }
 "#;
+
+#[wasm_bindgen(typescript_custom_section)]
+const MODEL_TYPES: &str = r#"
+/** The joint controller: the existing RMS controller, the report's modified controller, or none (amplifier off). */
+export type Controller = "rms" | "modified" | "off";
+/** Model fidelity: the MATLAB model of the report's comparisons, or the FORTRAN truth model. */
+export type Fidelity = "simplified" | "full";
+/** The high-frequency tachometer filter: H (40), the SPAR high-pass H1, or the band-pass H2. */
+export type Filter = "h" | "h1" | "h2";
+/** How the links' friction acts: sticking at rest (default), or the report's discontinuous function. */
+export type LinkFriction = "sticking" | "discontinuous";
+/** The commanded coordinate of a scenario: an end-effector rate or one joint's rate. */
+export type Axis = "theta" | "x" | "y" | "joint1" | "joint2" | "joint3";
+/** The report's named gain sets (55), (56), (58). */
+export type GainSetName = "gain1" | "gain2" | "gain3";
+
+/** The modified controller's four gains (motor-side angles, amplifier-output volts). */
+export interface Gains {
+  /** Link position gain K_pℓ, 1/s². */
+  kp_link: number;
+  /** Link rate gain K_vℓ, 1/s. */
+  kv_link: number;
+  /** Motor position gain k_p, V/rad. */
+  kp_motor: number;
+  /** Motor rate gain k_v, V s/rad. */
+  kv_motor: number;
+}
+
+/** A scenario's command: a rate on one axis from `start` s, back to zero `hold` s later. */
+export interface ScenarioCommand {
+  axis: Axis;
+  /** Target rate, rad/s or m/s. */
+  level: number;
+  /** How the rate moves to the target (default a step). */
+  profile?: Profile;
+  /** Time of the command, s (default 0). */
+  start?: number;
+  /** Seconds after `start` at which the command returns to zero (absent or null: held to the end). */
+  hold?: number | null;
+}
+
+/** A scenario, as in `assets/scenarios/*.json` and `scenario(name)`. */
+export interface Scenario {
+  /** Short name, e.g. `fig13`. */
+  name: string;
+  /** The report's caption. */
+  title: string;
+  /** The baseline payload held. */
+  payload: boolean;
+  /** Initial link angles θℓ(0), rad. */
+  initial_angles: [number, number, number];
+  /** Initial gear deflections θm(0) − N θℓ(0), rad, motor side (default zero). */
+  initial_gear_deflection?: [number, number, number];
+  command: ScenarioCommand;
+  controller: Controller;
+  /** The modified controller's gains: a named set (default Gain 2) or the four gains. */
+  gains?: GainSetName | Gains;
+  fidelity: Fidelity;
+  /** Motor torque saturation on (default true). */
+  torque_limit?: boolean;
+  /** Default "h". */
+  filter?: Filter;
+  /** Default "sticking". */
+  link_friction?: LinkFriction;
+  /** Duration, s. */
+  duration: number;
+}
+
+/**
+ * The controller and plant choices in force, changeable between samples (`settings`,
+ * `setSettings`): every field is required but `link_friction` (a partial set is refused).
+ */
+export interface Settings {
+  controller: Controller;
+  gains: Gains;
+  filter: Filter;
+  fidelity: Fidelity;
+  torque_limit: boolean;
+  /** The baseline payload held; the rate limits follow it. */
+  payload: boolean;
+  /** Motor brake applied (Full model). */
+  brake: boolean;
+  /** The rate the link friction compensation T_ℓ is evaluated at. */
+  friction_compensation: "measured" | "desired" | "off";
+  /** The form of the inverse spring in (49). */
+  inverse_spring: "printed" | "exact";
+  link_friction?: LinkFriction;
+}
+
+/** Why a run stopped: a non-finite value, or one beyond its runaway limit. */
+export interface StopReason {
+  /** Simulated time, s. */
+  t: number;
+  /** The quantity, e.g. `motor rate of joint 2`. */
+  quantity: string;
+  /** Its value (NaN or ±Infinity for a non-finite one). */
+  value: number;
+  /** The runaway limit passed, or null for a non-finite value. */
+  limit: number | null;
+}
+
+/** One set of rate limits (Table 4): m/s for `x_dot`, `y_dot`, `v`; rad/s for `theta_dot`, `joint`. */
+export interface RateLimitSet {
+  x_dot: number;
+  y_dot: number;
+  v: number;
+  theta_dot: number;
+  joint: number;
+}
+
+/**
+ * The model's parameters (Tables 1–5, friction, filters, numerics), SI units, angles in
+ * radians, motor-side gear quantities: the fields of `rmsim run --params` and of the Rust
+ * core's `Params` (see its documentation for each field's meaning and default).
+ */
+export interface Params {
+  /** Links (Table 1): m, kg, kg m², and the centre of mass as a fraction of each length. */
+  arm: { lengths: [number, number, number]; masses: [number, number, number]; inertias: [number, number, number]; com_fraction: number };
+  /** The baseline payload (Table 2): kg, kg m², m, m. */
+  payload: { mass: number; inertia: number; length: number; diameter: number };
+  /** The joint servo (Table 3). */
+  servo: {
+    jm: number; kt_over_rl: number; kb: number; t_mf: number; t_br: number; t_f: number; t_b: number;
+    torque_mode_speed: number; ka: number; l_a: number; t_of: number; n: number; k_g: number;
+    backlash: number; t_delta: number; eta_f: number; eta_b: number; k_da: number; l_d: number; k_d: number;
+  };
+  /** Friction's shape and stick logic. */
+  friction: { stiction_ratio: number; nu_motor: number; nu_link: number; motor_band: number; link_band: number };
+  /** The existing RMS controller (Table 5). */
+  rms: { l_t: number; k_tr: number; tau_f: number; k_i: number; tau_1: number; tau_2: number; l_i: number; k1: number; k2: number; l_shape: number };
+  /** Rate limits (Table 4), unloaded and with the payload. */
+  rate_limits: { unloaded: RateLimitSet; loaded: RateLimitSet };
+  /** The band-pass filter H2: gain, zeros and poles in 1/s. */
+  band_pass: { gain: number; zeros: [number, number, number]; poles: [number, number, number, number] };
+  /** The modified controller's friction-compensation bands, rad/s. */
+  modified: { link_comp_band: number; motor_comp_band: number };
+  /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */
+  numerics: {
+    sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;
+    singularity_threshold: number; singularity_damping: number; max_motor_rate: number;
+    max_link_rate: number; max_gear_deflection: number;
+  };
+}
+
+/** Any subset of a type's fields, at every level (arrays whole). */
+export type DeepPartial<T> = T extends readonly unknown[] ? T : T extends object ? { [K in keyof T]?: DeepPartial<T[K]> } : T;
+
+/** A parameter set as `new Simulation` takes it: any subset of `Params`' fields, the rest the report's values. */
+export type ParamsInput = DeepPartial<Params>;
+"#;

@@ -8,7 +8,7 @@ import { readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { asset, assertSameTelemetry, inTempDir, loadPackage, parseCsv, rmsim, root } from "./support.mjs";
 
-const { Simulation } = loadPackage();
+const { RunStopped, Simulation, scenario, scenarioNames } = await loadPackage();
 const fig13Path = join(root, "assets/scenarios/fig13.json");
 const fig13 = asset("assets/scenarios/fig13.json");
 
@@ -65,15 +65,17 @@ test("a run that stops throws RunStopped with the core's reason and rmsim's rows
   let stopped;
   assert.throws(() => sim.run(), (e) => {
     stopped = e;
-    return e instanceof Error;
+    return e instanceof RunStopped && e instanceof Error;
   });
   assert.equal(stopped.name, "RunStopped");
   assert.equal(stopped.message, cli.message);
   assert.equal(stopped.stop.quantity, "link rate of joint 3");
   assert.ok(stopped.stop.t > 0 && stopped.stop.limit === 0.001, JSON.stringify(stopped.stop));
   assertSameTelemetry(stopped.telemetry, cli.rows.columns, "the rows before the stop");
-  assert.equal(sim.stopped, cli.message);
-  assert.throws(() => sim.step(), (e) => e.name === "RunStopped" && e.telemetry.t.length === 0);
+  assert.equal(sim.stoppedMessage, cli.message);
+  assert.deepEqual(sim.stopped, stopped.stop);
+  assert.equal(typeof sim.stopped.value, "number");
+  assert.throws(() => sim.step(), (e) => e instanceof RunStopped && e.telemetry.t.length === 0);
 });
 
 test("a bad operator command or setting throws the core's message and changes nothing", () => {
@@ -116,4 +118,11 @@ test("a bad snapshot throws the core's message", () => {
   const snapshot = JSON.parse(sim.snapshot());
   snapshot.state.sample = 1e9;
   assert.throws(() => Simulation.restore(snapshot), { message: /^snapshot: sample 1000000000 is beyond the longest run/ });
+});
+
+test("a bundled scenario is an object, and an unknown name is named with the bundled ones", () => {
+  assert.equal(scenarioNames().length, 30);
+  assert.deepEqual(scenario("fig13"), JSON.parse(fig13));
+  assert.notEqual(scenario("fig13"), scenario("fig13"), "a fresh copy each call");
+  assert.throws(() => scenario("fig99"), { message: /^no bundled scenario "fig99": the bundled ones are fig11, fig12, / });
 });

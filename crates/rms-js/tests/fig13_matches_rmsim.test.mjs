@@ -6,7 +6,7 @@ import { test } from "node:test";
 import { join } from "node:path";
 import { asset, assertSameBits, assertSameTelemetry, concat, loadPackage, root, runCsv } from "./support.mjs";
 
-const { Simulation, columnNames } = loadPackage();
+const { Simulation, columnNames } = await loadPackage();
 const fig13Path = join(root, "assets/scenarios/fig13.json");
 const fig13 = asset("assets/scenarios/fig13.json");
 const csv = runCsv(fig13Path);

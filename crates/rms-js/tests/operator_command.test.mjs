@@ -6,7 +6,7 @@ import { test } from "node:test";
 import { join } from "node:path";
 import { asset, assertSameTelemetry, concat, loadPackage, root, runCsv } from "./support.mjs";
 
-const { Simulation } = loadPackage();
+const { Simulation } = await loadPackage();
 const fig13 = JSON.parse(asset("assets/scenarios/fig13.json"));
 /** Fig. 13 with the hand controller at rest: its commands are to come from the test. */
 const atRest = { ...fig13, command: { ...fig13.command, level: 0, hold: null } };
@@ -64,12 +64,12 @@ test("a ramp reaches half the target rate halfway through its time; every profil
 
 test("settings changed from JavaScript take effect at the next sample", () => {
   const sim = new Simulation(fig13);
-  const settings = JSON.parse(sim.settings);
+  const settings = sim.settings;
   assert.equal(settings.controller, "modified");
   const before = new Simulation(fig13).runUntil(3);
   sim.setSettings({ ...settings, controller: "rms" });
-  assert.equal(JSON.parse(sim.settings).controller, "modified", "not before the next sample");
+  assert.equal(sim.settings.controller, "modified", "not before the next sample");
   const after = sim.runUntil(3);
-  assert.equal(JSON.parse(sim.settings).controller, "rms");
+  assert.equal(sim.settings.controller, "rms");
   assert.notDeepEqual(after.qld1, before.qld1, "the RMS controller flies differently");
 });

@@ -6,7 +6,7 @@ import { writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { asset, assertSameTelemetry, inTempDir, loadPackage, root, runCsv } from "./support.mjs";
 
-const { Simulation } = loadPackage();
+const { Simulation } = await loadPackage();
 const fig13Path = join(root, "assets/scenarios/fig13.json");
 
 test("fig13 under another payload and backlash is rmsim run --params's CSV, to the bit", () => {

@@ -5,7 +5,7 @@ import assert from "node:assert/strict";
 import { test } from "node:test";
 import { asset, assertSameTelemetry, concat, loadPackage } from "./support.mjs";
 
-const { Simulation } = loadPackage();
+const { Simulation } = await loadPackage();
 const fig13 = asset("assets/scenarios/fig13.json");
 
 test("a run restored from its snapshot continues with the same bits", () => {

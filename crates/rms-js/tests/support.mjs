@@ -1,10 +1,10 @@
-// What the package's Node tests share: the package (built by wasm-pack), `rmsim` (the CLI
-// whose CSV the package must match to the bit), and comparisons of numbers by their bits.
+// What the package's Node tests share: the package (`@rmsim/core`, this folder's parent,
+// built by `npm run build`), `rmsim` (the CLI whose CSV the package must match to the bit),
+// and comparisons of numbers by their bits.
 
 import assert from "node:assert/strict";
 import { spawnSync } from "node:child_process";
 import { existsSync, mkdtempSync, readFileSync, rmSync } from "node:fs";
-import { createRequire } from "node:module";
 import { tmpdir } from "node:os";
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
@@ -14,11 +14,11 @@ const here = dirname(fileURLToPath(import.meta.url));
 /** The repository's root. */
 export const root = resolve(here, "../../..");
 
-/** The package built for Node (`wasm-pack build --target nodejs`), `RMS_JS_PKG` or `pkg/`. */
-export const pkgDir = resolve(process.env.RMS_JS_PKG ?? join(here, "../pkg"));
+/** The package's folder (crates/rms-js). */
+export const pkgDir = resolve(here, "..");
 
-/** The package built for web pages (`--target web`), `RMS_JS_PKG_WEB` or `pkg-web/`. */
-export const webPkgDir = resolve(process.env.RMS_JS_PKG_WEB ?? join(here, "../pkg-web"));
+/** The WebAssembly build in it (`npm run build`: wasm-pack's web target). */
+export const wasmDir = join(pkgDir, "dist/web");
 
 /** The CLI, `RMSIM` or `target/release/rmsim`. */
 export const rmsimPath = resolve(process.env.RMSIM ?? join(root, "target/release/rmsim"));
@@ -28,13 +28,18 @@ export function asset(path) {
   return readFileSync(join(root, path), "utf8");
 }
 
-/** The Node package (CommonJS); fails naming the build command when it is missing. */
-export function loadPackage() {
+/** Fails naming the build command when the WebAssembly build is missing. */
+export function assertBuilt() {
   assert.ok(
-    existsSync(join(pkgDir, "rms_js.js")),
-    `no package at ${pkgDir}: build it with wasm-pack build crates/rms-js --target nodejs`,
+    existsSync(join(wasmDir, "rms_js_bg.wasm")) && existsSync(join(pkgDir, "dist/api.d.ts")),
+    `no build in ${wasmDir}: run \`npm run build\` in crates/rms-js`,
   );
-  return createRequire(import.meta.url)(join(pkgDir, "rms_js.js"));
+}
+
+/** The package as Node imports it by its name (`@rmsim/core`: its exports' "node" entry). */
+export async function loadPackage() {
+  assertBuilt();
+  return import("@rmsim/core");
 }
 
 /** Runs `rmsim` with `args`; its exit status, standard output and error. */

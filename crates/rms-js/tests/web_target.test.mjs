@@ -1,22 +1,22 @@
-// The package built for web pages (`wasm-pack build --target web`), loaded as a page would
-// load it but from bytes (`initSync`), gives fig13's CSV to the bit as the Node build does.
+// The package's browser entry (js/index.js: what pages, workers and bundlers get from its
+// exports), instantiated from bytes as a worker may (`initSync`), gives fig13's CSV to the
+// bit as the Node entry does, and throws its own RunStopped class.
 
 import assert from "node:assert/strict";
 import { test } from "node:test";
-import { existsSync, readFileSync } from "node:fs";
+import { readFileSync } from "node:fs";
 import { join } from "node:path";
 import { pathToFileURL } from "node:url";
-import { asset, assertSameTelemetry, root, runCsv, webPkgDir } from "./support.mjs";
+import { asset, assertBuilt, assertSameTelemetry, pkgDir, root, runCsv, wasmDir } from "./support.mjs";
 
-test("the web build runs fig13 to rmsim run's CSV, to the bit", async () => {
-  const entry = join(webPkgDir, "rms_js.js");
-  assert.ok(
-    existsSync(entry),
-    `no web package at ${webPkgDir}: build it with wasm-pack build crates/rms-js --target web --out-dir pkg-web`,
-  );
-  const web = await import(pathToFileURL(entry).href);
-  web.initSync({ module: readFileSync(join(webPkgDir, "rms_js_bg.wasm")) });
+test("the browser entry runs fig13 to rmsim run's CSV, to the bit", async () => {
+  assertBuilt();
+  const web = await import(pathToFileURL(join(pkgDir, "js/index.js")).href);
+  web.initSync(readFileSync(join(wasmDir, "rms_js_bg.wasm")));
+  await web.default(); // init() after initSync: resolves, instantiates nothing twice
   const csv = runCsv(join(root, "assets/scenarios/fig13.json"));
   assert.deepEqual(web.columnNames(), csv.names);
-  assertSameTelemetry(new web.Simulation(asset("assets/scenarios/fig13.json")).run(), csv.columns, "web build");
+  assertSameTelemetry(new web.Simulation(asset("assets/scenarios/fig13.json")).run(), csv.columns, "browser entry");
+  const sim = new web.Simulation(web.scenario("fig13"), { numerics: { max_link_rate: 0.001 } });
+  assert.throws(() => sim.run(), (e) => e instanceof web.RunStopped && e.stop.limit === 0.001);
 });
