@@ -253,7 +253,6 @@ fn scenario_gains<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResul
     })
 }
 
-/// The Python module `rmsim._core`.
 /// The names of the scenarios bundled in the package (the report's runs), in figure order.
 #[pyfunction]
 fn bundled_names() -> Vec<&'static str> {
@@ -271,6 +270,7 @@ fn bundled_scenario(name: &str) -> PyResult<&'static str> {
     })
 }
 
+/// The Python module `rmsim._core`.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
