@@ -24,6 +24,9 @@ struct Panel {
     /// SI unit of the values (`rad`, `m`, `rad/s`, `m/s`, `N m`): small values are drawn in
     /// milli-units (`mrad`, `mm`, `mrad/s`, `mm/s`) so that the ticks read at a glance.
     unit: &'static str,
+    /// The end of its time axis in s, where it shows only the first seconds of the run
+    /// (a step run's transient); `None`: the whole run.
+    span: Option<f64>,
     series: Vec<Series>,
 }
 
@@ -47,6 +50,9 @@ const RATE_UNITS: [&str; 3] = ["rad/s", "m/s", "m/s"];
 const POSE_UNITS: [&str; 3] = ["rad", "m", "m"];
 /// Plot every `DECIMATE`-th sample (35 ms), enough for the slowest plotted dynamics.
 const DECIMATE: usize = 4;
+/// A step run's figure repeats the end-effector rates over its first `TRANSIENT` s, where
+/// the step's transients are (they settle within about 10 s), drawn at every sample.
+pub const TRANSIENT: f64 = 15.0;
 
 fn err(e: impl std::fmt::Debug) -> String {
     format!("drawing failed: {e:?}")
@@ -81,6 +87,7 @@ pub(crate) fn register_font() {
     });
 }
 
+/// A line of `f` over every [`DECIMATE`]-th sample.
 fn line(
     samples: &[Telemetry],
     label: &str,
@@ -88,12 +95,24 @@ fn line(
     dashed: bool,
     f: impl Fn(&Telemetry) -> f64,
 ) -> Series {
+    line_every(samples, label, color, dashed, DECIMATE, f)
+}
+
+/// A line of `f` over every `decimate`-th sample.
+fn line_every(
+    samples: &[Telemetry],
+    label: &str,
+    color: RGBColor,
+    dashed: bool,
+    decimate: usize,
+    f: impl Fn(&Telemetry) -> f64,
+) -> Series {
     Series {
         label: label.to_string(),
         color,
         dashed,
         thin: dashed,
-        points: samples.iter().step_by(DECIMATE).map(|s| (s.t, f(s))).collect(),
+        points: samples.iter().step_by(decimate).map(|s| (s.t, f(s))).collect(),
     }
 }
 
@@ -124,19 +143,47 @@ fn band_lines(samples: &[Telemetry], backlash: f64) -> Vec<Series> {
         .collect()
 }
 
-/// The five rows of panels for one run, or for two runs compared (`other` drawn in orange):
-/// end-effector rates, uncommanded deviations, joint rates, motor torques with their
-/// limits, gear deflections with the backlash band.
-fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &str) -> Vec<Panel> {
+/// The first `seconds` s of a series, every sample of them.
+fn first(samples: &[Telemetry], seconds: f64) -> &[Telemetry] {
+    &samples[..samples.partition_point(|s| s.t <= seconds)]
+}
+
+/// Whether a scenario's figure gets the transient row: a step command in a run longer than
+/// [`TRANSIENT`].
+pub fn shows_transient(s: &Scenario) -> bool {
+    matches!(s.command.profile, rms_core::Profile::Step) && s.duration > TRANSIENT
+}
+
+/// The rows of panels for one run, or for two runs compared (`other` drawn in orange):
+/// end-effector rates, with `transient` (s) those rates again over the run's first seconds,
+/// uncommanded deviations, joint rates, motor torques with their limits, gear deflections
+/// with the backlash band.
+fn panels(
+    run: &[Telemetry],
+    other: Option<(&str, &[Telemetry])>,
+    run_label: &str,
+    transient: Option<f64>,
+) -> Vec<Panel> {
     let mut out = Vec::new();
-    for c in 0..3 {
+    let rates = |run: &[Telemetry], other: Option<(&str, &[Telemetry])>, decimate: usize, c: usize| {
         let mut series = Vec::new();
         if let Some((label, o)) = other {
-            series.push(line(o, label, OTHER, false, move |s| s.pose_rate[c]));
+            series.push(line_every(o, label, OTHER, false, decimate, move |s| s.pose_rate[c]));
         }
-        series.push(line(run, run_label, ACTUAL, false, move |s| s.pose_rate[c]));
-        series.push(line(run, "commanded", COMMAND, true, move |s| s.pose_rate_ref[c]));
-        out.push(Panel { name: format!("{} rate", COORDS[c]), unit: RATE_UNITS[c], series });
+        series.push(line_every(run, run_label, ACTUAL, false, decimate, move |s| s.pose_rate[c]));
+        series.push(line_every(run, "commanded", COMMAND, true, decimate, move |s| s.pose_rate_ref[c]));
+        series
+    };
+    for c in 0..3 {
+        let series = rates(run, other, DECIMATE, c);
+        out.push(Panel { name: format!("{} rate", COORDS[c]), unit: RATE_UNITS[c], span: None, series });
+    }
+    if let Some(seconds) = transient {
+        for c in 0..3 {
+            let series = rates(first(run, seconds), other.map(|(l, o)| (l, first(o, seconds))), 1, c);
+            let name = format!("{} rate, first {seconds} s", COORDS[c]);
+            out.push(Panel { name, unit: RATE_UNITS[c], span: Some(seconds), series });
+        }
     }
     for c in 0..3 {
         let mut series = Vec::new();
@@ -144,7 +191,12 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
             series.push(line(o, label, OTHER, false, move |s| s.pose[c] - s.pose_ref[c]));
         }
         series.push(line(run, run_label, ACTUAL, false, move |s| s.pose[c] - s.pose_ref[c]));
-        out.push(Panel { name: format!("{} − commanded", COORDS[c]), unit: POSE_UNITS[c], series });
+        out.push(Panel {
+            name: format!("{} − commanded", COORDS[c]),
+            unit: POSE_UNITS[c],
+            span: None,
+            series,
+        });
     }
     for j in 0..3 {
         let series = match other {
@@ -158,7 +210,7 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
                 Series { thin: true, ..line(run, "motor / N", OTHER, false, move |s| s.qmd_over_n[j]) },
             ],
         };
-        out.push(Panel { name: format!("joint {} rates", j + 1), unit: "rad/s", series });
+        out.push(Panel { name: format!("joint {} rates", j + 1), unit: "rad/s", span: None, series });
     }
     for j in 0..3 {
         let mut series = Vec::new();
@@ -186,7 +238,7 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
                 series.extend(theirs);
             }
         }
-        out.push(Panel { name: format!("motor torque {}", j + 1), unit: "N m", series });
+        out.push(Panel { name: format!("motor torque {}", j + 1), unit: "N m", span: None, series });
     }
     let backlash = Params::default().servo.backlash;
     for j in 0..3 {
@@ -196,7 +248,12 @@ fn panels(run: &[Telemetry], other: Option<(&str, &[Telemetry])>, run_label: &st
         }
         series.push(line(run, run_label, ACTUAL, false, move |s| s.gear_deflection[j]));
         series.extend(band_lines(run, backlash));
-        out.push(Panel { name: format!("gear deflection {} (motor side)", j + 1), unit: "rad", series });
+        out.push(Panel {
+            name: format!("gear deflection {} (motor side)", j + 1),
+            unit: "rad",
+            span: None,
+            series,
+        });
     }
     out
 }
@@ -257,7 +314,7 @@ fn draw_panels<DB: DrawingBackend>(
             .margin_right(22)
             .x_label_area_size(28)
             .y_label_area_size(62)
-            .build_cartesian_2d(0.0..duration, lo..hi)
+            .build_cartesian_2d(0.0..panel.span.unwrap_or(duration), lo..hi)
             .map_err(err)?;
         // Tick labels with as many decimals as the tick spacing needs, no exponents.
         let step = (hi - lo) / 8.0;
@@ -323,20 +380,29 @@ fn draw_panels<DB: DrawingBackend>(
     Ok(layouts)
 }
 
+/// The size of a figure of five rows of panels, in pixels.
 const SIZE: (u32, u32) = (1350, 1400);
+
+/// The size of a figure of `panels` (three to a row): each row past five adds a fifth of
+/// [`SIZE`]'s height but the title band's share.
+fn size(panels: &[Panel]) -> (u32, u32) {
+    let rows = panels.len().div_ceil(3) as u32;
+    (SIZE.0, SIZE.1 + rows.saturating_sub(5) * 260)
+}
 
 /// Figure of one run: `DIR/NAME.png` and `.svg`.
 pub fn run_figure(dir: &Path, scenario: &Scenario, samples: &[Telemetry]) -> Result<(), String> {
     register_font();
-    let panels = panels(samples, None, "actual");
+    let transient = shows_transient(scenario).then_some(TRANSIENT);
+    let panels = panels(samples, None, "actual", transient);
     let subtitle = [describe(scenario)];
     let png = dir.join(format!("{}.png", scenario.name));
     let svg = dir.join(format!("{}.svg", scenario.name));
-    png_file(&png, SIZE, |root| {
+    png_file(&png, size(&panels), |root| {
         draw_panels(root, &scenario.title, &subtitle, &panels, scenario.duration, true)
     })?;
     draw_panels(
-        &SVGBackend::new(&svg, SIZE).into_drawing_area(),
+        &SVGBackend::new(&svg, size(&panels)).into_drawing_area(),
         &scenario.title,
         &subtitle,
         &panels,
@@ -355,7 +421,8 @@ pub fn pair_figure(
     register_font();
     let label_a = controller_label(a.0);
     let label_b = controller_label(b.0);
-    let panels = panels(b.1, Some((&label_a, a.1)), &label_b);
+    let transient = (shows_transient(a.0) && shows_transient(b.0)).then_some(TRANSIENT);
+    let panels = panels(b.1, Some((&label_a, a.1)), &label_b, transient);
     let title = format!("{} against {}", b.0.title, label_a);
     let subtitle = [
         format!("{} (orange): {}", a.0.name, describe(a.0)),
@@ -363,11 +430,11 @@ pub fn pair_figure(
     ];
     let stem = format!("{}_vs_{}", a.0.name, b.0.name);
     let duration = a.0.duration.max(b.0.duration);
-    png_file(&dir.join(format!("{stem}.png")), SIZE, |root| {
+    png_file(&dir.join(format!("{stem}.png")), size(&panels), |root| {
         draw_panels(root, &title, &subtitle, &panels, duration, true)
     })?;
     draw_panels(
-        &SVGBackend::new(&dir.join(format!("{stem}.svg")), SIZE).into_drawing_area(),
+        &SVGBackend::new(&dir.join(format!("{stem}.svg")), size(&panels)).into_drawing_area(),
         &title,
         &subtitle,
         &panels,
@@ -524,9 +591,10 @@ mod tests {
     /// A figure drawn in memory: its RGB pixels and where its panels are.
     fn rendered(panels: &[Panel], subtitles: &[String], duration: f64) -> (Vec<u8>, Vec<PanelLayout>) {
         register_font();
-        let mut pixels = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+        let (w, h) = size(panels);
+        let mut pixels = vec![0u8; (w * h * 3) as usize];
         let layouts = {
-            let root = BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area();
+            let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
             draw_panels(&root, "test", subtitles, panels, duration, true).unwrap()
         };
         (pixels, layouts)
@@ -551,7 +619,7 @@ mod tests {
                 continue;
             }
             series += 1;
-            let (x, y) = ((i as u32 % SIZE.0) as i32, (i as u32 / SIZE.0) as i32);
+            let (x, y) = ((i as u32 % SIZE.0) as i32, (i as u32 / SIZE.0) as i32); // every figure is SIZE.0 wide
             if !layouts.iter().any(|l| inside(&l.plot, x, y, 1) || inside(&l.legend, x, y, 0)) {
                 stray += 1;
             }
@@ -566,16 +634,44 @@ mod tests {
         let (sc38, s38) = run(include_str!("../assets/scenarios/fig38.json"));
         let (_, s36) = run(include_str!("../assets/scenarios/fig36.json"));
         let (_, s37) = run(include_str!("../assets/scenarios/fig37.json"));
-        for (name, panels) in [
-            ("fig38", panels(&s38, None, "actual")),
-            ("fig36_vs_fig37", panels(&s37, Some(("RMS", &s36)), "modified")),
+        let (_, s11) = run(include_str!("../assets/scenarios/fig11.json"));
+        let (_, s13) = run(include_str!("../assets/scenarios/fig13.json"));
+        for (name, panels, count) in [
+            ("fig38", panels(&s38, None, "actual", None), 15),
+            ("fig36_vs_fig37", panels(&s37, Some(("RMS", &s36)), "modified", None), 15),
+            // A step pair with its transient row: six rows on a taller figure.
+            ("fig11_vs_fig13", panels(&s13, Some(("RMS", &s11)), "modified", Some(TRANSIENT)), 18),
         ] {
             let (pixels, layouts) = rendered(&panels, &[describe(&sc38)], sc38.duration);
-            assert_eq!(layouts.len(), 15);
+            assert_eq!(layouts.len(), count, "{name}");
             let (series, stray) = strays(&pixels, &layouts);
             assert!(series > 20_000, "{name}: only {series} series pixels drawn");
             assert_eq!(stray, 0, "{name}: {stray} series pixels outside the plot areas");
         }
+    }
+
+    #[test]
+    fn a_step_runs_figure_shows_its_first_seconds_again_at_every_sample() {
+        let (sc11, s11) = run(include_str!("../assets/scenarios/fig11.json"));
+        let fig36: Scenario = Scenario::from_json(include_str!("../assets/scenarios/fig36.json")).unwrap();
+        assert!(shows_transient(&sc11), "fig11 is a step run");
+        assert!(!shows_transient(&fig36), "fig36 is a ramp run");
+        let panels = panels(&s11, None, "actual", Some(TRANSIENT));
+        assert_eq!(panels.len(), 18);
+        let samples_in = s11.iter().filter(|s| s.t <= TRANSIENT).count();
+        assert!(samples_in > 1700, "{samples_in} samples in the first 15 s");
+        for panel in &panels[3..6] {
+            assert_eq!(panel.span, Some(TRANSIENT), "{}", panel.name);
+            assert!(panel.name.ends_with("first 15 s"), "{}", panel.name);
+            for series in &panel.series {
+                assert_eq!(series.points.len(), samples_in, "{}: {}", panel.name, series.label);
+                assert!(series.points.last().unwrap().0 <= TRANSIENT);
+            }
+        }
+        // The whole-run panels keep the decimated whole run.
+        assert_eq!(panels[0].span, None);
+        assert_eq!(panels[0].series[0].points.len(), s11.len().div_ceil(DECIMATE));
+        assert_eq!(size(&panels), (SIZE.0, SIZE.1 + 260));
     }
 
     #[test]
@@ -592,7 +688,7 @@ mod tests {
                 &root,
                 &title,
                 &[describe(&sc)],
-                &panels(&samples, None, "actual"),
+                &panels(&samples, None, "actual", None),
                 sc.duration,
                 true,
             )

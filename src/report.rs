@@ -319,7 +319,11 @@ fn write_report(
          (section 5): uncommanded motion is `actual − commanded` of the uncommanded coordinates (rad for θ, m for \
          x, y), overshoot and settling (5 % band) are of the commanded rate during the command, final errors are \
          at 40 s, torque is the motor torque. The captions are the report's, as its text prints them (those of Figs. 30–41 \
-         do not say \"unloaded\": the section's heading does), but for Fig. 30, whose caption the text does not have.\n\n",
+         do not say \"unloaded\": the section's heading does), but for Fig. 30, whose caption the text does not have. \
+         Each figure's rows: the end-effector rates with the command, then (for a step command) the same rates \
+         over the first 15 s at every sample, where the step's transients are; the uncommanded deviations; each \
+         joint's link rate with its motor rate over N; the motor torques with their limits; the gear deflections \
+         with the backlash band.\n\n",
     );
     let mut tally: BTreeMap<&str, usize> = BTreeMap::new();
     let mut body = String::new();
