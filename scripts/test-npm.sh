@@ -14,11 +14,11 @@
 # a no-op once done), scripts/setup-browser.sh (Chromium, ChromeDriver and playwright-core), and
 # an `rmsim` to compare with (RMSIM=path, or target/release/rmsim from `cargo build
 # --release`; scripts/test.sh passes the one its `cargo test` built). Installs wasm-pack with
-# cargo when missing, and TypeScript (the lock file's version) with npm. Nothing is
+# cargo when missing, and TypeScript and Binaryen (the lock file's versions) with npm. Nothing is
 # downloaded at build or test time: `--mode no-install`
 # makes wasm-pack fail rather than fetch a tool, the wasm-bindgen CLI on the PATH is
-# Cargo.lock's version, wasm-opt is off (crates/rms-js/Cargo.toml) and ChromeDriver is
-# Debian's.
+# Cargo.lock's version, wasm-opt is the npm package binaryen's (crates/rms-js/build.mjs)
+# and ChromeDriver is Debian's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

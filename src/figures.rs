@@ -734,6 +734,7 @@ mod tests {
         let panel = |v: f64, unit| Panel {
             name: "p".into(),
             unit,
+            span: None,
             series: vec![Series {
                 label: String::new(),
                 color: ACTUAL,
