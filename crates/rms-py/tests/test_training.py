@@ -112,6 +112,26 @@ def test_the_environment_flies_the_reference_to_its_score():
     assert np.array_equal(env.step(np.array(changes[min(changes)]))[0], first)
 
 
+def test_the_observation_holds_the_way_to_the_goal():
+    goal = slice(rmsim.gym.OBSERVATION.index("to_goal_1"), None)
+    # A pose: the berthing pose less the pose (the brief's 0.30 m in -x, 0.20 m in +y).
+    obs, _ = rmsim.gym.TaskEnv("berth").reset()
+    berth = rmsim.task("berth").task["goal"]
+    assert np.array_equal(obs[goal], np.array(berth["target"]) - obs[0:3])
+    assert obs[goal][1:] == pytest.approx([-0.30, 0.20], abs=1e-3)
+    # Joints: the target link angles less the link angles.
+    obs, _ = rmsim.gym.TaskEnv("joints").reset()
+    joints = rmsim.task("joints").task["goal"]
+    wanted = [0.0 if t is None else t - q for t, q in zip(joints["target"], obs[6:9])]
+    assert None in joints["target"] and np.array_equal(obs[goal], np.array(wanted))
+    # Waypoints: x and y to the first waypoint, none reached yet.
+    env = rmsim.gym.TaskEnv("waypoints")
+    obs, _ = env.reset()
+    first = rmsim.task("waypoints").task["goal"]["points"][0]
+    assert np.array_equal(obs[goal], np.array([0.0, first[0] - obs[1], first[1] - obs[2]]))
+    assert env.observation_space.contains(obs)
+
+
 def test_time_out_truncates_and_the_action_is_clipped():
     env = rmsim.gym.TaskEnv("berth", action_repeat=400)
     env.reset()
