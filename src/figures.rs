@@ -24,9 +24,9 @@ struct Panel {
     /// SI unit of the values (`rad`, `m`, `rad/s`, `m/s`, `N m`): small values are drawn in
     /// milli-units (`mrad`, `mm`, `mrad/s`, `mm/s`) so that the ticks read at a glance.
     unit: &'static str,
-    /// The end of its time axis in s, where it shows only the first seconds of the run
-    /// (a step run's transient); `None`: the whole run.
-    span: Option<f64>,
+    /// Its time axis in s, where it shows only some seconds of the run (a step run's
+    /// transient); `None`: the whole run.
+    span: Option<Range<f64>>,
     series: Vec<Series>,
 }
 
@@ -50,7 +50,7 @@ const RATE_UNITS: [&str; 3] = ["rad/s", "m/s", "m/s"];
 const POSE_UNITS: [&str; 3] = ["rad", "m", "m"];
 /// Plot every `DECIMATE`-th sample (35 ms), enough for the slowest plotted dynamics.
 const DECIMATE: usize = 4;
-/// A step run's figure repeats the end-effector rates over its first `TRANSIENT` s, where
+/// A step run's figure repeats the end-effector rates over `TRANSIENT` s from its command's start, where
 /// the step's transients are (they settle within about 10 s), drawn at every sample.
 pub const TRANSIENT: f64 = 15.0;
 
@@ -143,26 +143,33 @@ fn band_lines(samples: &[Telemetry], backlash: f64) -> Vec<Series> {
         .collect()
 }
 
-/// The first `seconds` s of a series, every sample of them.
-fn first(samples: &[Telemetry], seconds: f64) -> &[Telemetry] {
-    &samples[..samples.partition_point(|s| s.t <= seconds)]
+/// The samples in the time span `span` (s), every one of them.
+fn within<'a>(samples: &'a [Telemetry], span: &Range<f64>) -> &'a [Telemetry] {
+    let from = samples.partition_point(|s| s.t < span.start);
+    let to = samples.partition_point(|s| s.t <= span.end);
+    &samples[from..to.max(from)]
 }
 
-/// Whether a scenario's figure gets the transient row: a step command in a run longer than
-/// [`TRANSIENT`].
+/// The transient row's span for a scenario: [`TRANSIENT`] s from its command's start.
+pub fn transient_span(s: &Scenario) -> Range<f64> {
+    s.command.start..s.command.start + TRANSIENT
+}
+
+/// Whether a scenario's figure gets the transient row: a step command in a run that goes
+/// on past [`TRANSIENT`] s after the command's start.
 pub fn shows_transient(s: &Scenario) -> bool {
-    matches!(s.command.profile, rms_core::Profile::Step) && s.duration > TRANSIENT
+    matches!(s.command.profile, rms_core::Profile::Step) && s.duration > s.command.start + TRANSIENT
 }
 
 /// The rows of panels for one run, or for two runs compared (`other` drawn in orange):
-/// end-effector rates, with `transient` (s) those rates again over the run's first seconds,
+/// end-effector rates, with `transient` (a span in s) those rates again over that span,
 /// uncommanded deviations, joint rates, motor torques with their limits, gear deflections
 /// with the backlash band.
 fn panels(
     run: &[Telemetry],
     other: Option<(&str, &[Telemetry])>,
     run_label: &str,
-    transient: Option<f64>,
+    transient: Option<Range<f64>>,
 ) -> Vec<Panel> {
     let mut out = Vec::new();
     let rates = |run: &[Telemetry], other: Option<(&str, &[Telemetry])>, decimate: usize, c: usize| {
@@ -178,11 +185,15 @@ fn panels(
         let series = rates(run, other, DECIMATE, c);
         out.push(Panel { name: format!("{} rate", COORDS[c]), unit: RATE_UNITS[c], span: None, series });
     }
-    if let Some(seconds) = transient {
+    if let Some(span) = transient {
         for c in 0..3 {
-            let series = rates(first(run, seconds), other.map(|(l, o)| (l, first(o, seconds))), 1, c);
-            let name = format!("{} rate, first {seconds} s", COORDS[c]);
-            out.push(Panel { name, unit: RATE_UNITS[c], span: Some(seconds), series });
+            let series = rates(within(run, &span), other.map(|(l, o)| (l, within(o, &span))), 1, c);
+            let name = if span.start == 0.0 {
+                format!("{} rate, first {} s", COORDS[c], span.end)
+            } else {
+                format!("{} rate, {} to {} s", COORDS[c], span.start, span.end)
+            };
+            out.push(Panel { name, unit: RATE_UNITS[c], span: Some(span.clone()), series });
         }
     }
     for c in 0..3 {
@@ -314,7 +325,7 @@ fn draw_panels<DB: DrawingBackend>(
             .margin_right(22)
             .x_label_area_size(28)
             .y_label_area_size(62)
-            .build_cartesian_2d(0.0..panel.span.unwrap_or(duration), lo..hi)
+            .build_cartesian_2d(panel.span.clone().unwrap_or(0.0..duration), lo..hi)
             .map_err(err)?;
         // Tick labels with as many decimals as the tick spacing needs, no exponents.
         let step = (hi - lo) / 8.0;
@@ -393,7 +404,7 @@ fn size(panels: &[Panel]) -> (u32, u32) {
 /// Figure of one run: `DIR/NAME.png` and `.svg`.
 pub fn run_figure(dir: &Path, scenario: &Scenario, samples: &[Telemetry]) -> Result<(), String> {
     register_font();
-    let transient = shows_transient(scenario).then_some(TRANSIENT);
+    let transient = shows_transient(scenario).then(|| transient_span(scenario));
     let panels = panels(samples, None, "actual", transient);
     let subtitle = [describe(scenario)];
     let png = dir.join(format!("{}.png", scenario.name));
@@ -421,7 +432,9 @@ pub fn pair_figure(
     register_font();
     let label_a = controller_label(a.0);
     let label_b = controller_label(b.0);
-    let transient = (shows_transient(a.0) && shows_transient(b.0)).then_some(TRANSIENT);
+    // Both commands start together in the report's pairs; the later start frames the row.
+    let transient = (shows_transient(a.0) && shows_transient(b.0))
+        .then(|| transient_span(if a.0.command.start > b.0.command.start { a.0 } else { b.0 }));
     let panels = panels(b.1, Some((&label_a, a.1)), &label_b, transient);
     let title = format!("{} against {}", b.0.title, label_a);
     let subtitle = [
@@ -640,7 +653,7 @@ mod tests {
             ("fig38", panels(&s38, None, "actual", None), 15),
             ("fig36_vs_fig37", panels(&s37, Some(("RMS", &s36)), "modified", None), 15),
             // A step pair with its transient row: six rows on a taller figure.
-            ("fig11_vs_fig13", panels(&s13, Some(("RMS", &s11)), "modified", Some(TRANSIENT)), 18),
+            ("fig11_vs_fig13", panels(&s13, Some(("RMS", &s11)), "modified", Some(0.0..TRANSIENT)), 18),
         ] {
             let (pixels, layouts) = rendered(&panels, &[describe(&sc38)], sc38.duration);
             assert_eq!(layouts.len(), count, "{name}");
@@ -656,12 +669,12 @@ mod tests {
         let fig36: Scenario = Scenario::from_json(include_str!("../assets/scenarios/fig36.json")).unwrap();
         assert!(shows_transient(&sc11), "fig11 is a step run");
         assert!(!shows_transient(&fig36), "fig36 is a ramp run");
-        let panels = panels(&s11, None, "actual", Some(TRANSIENT));
+        let panels = panels(&s11, None, "actual", Some(transient_span(&sc11)));
         assert_eq!(panels.len(), 18);
         let samples_in = s11.iter().filter(|s| s.t <= TRANSIENT).count();
         assert!(samples_in > 1700, "{samples_in} samples in the first 15 s");
         for panel in &panels[3..6] {
-            assert_eq!(panel.span, Some(TRANSIENT), "{}", panel.name);
+            assert_eq!(panel.span, Some(0.0..TRANSIENT), "{}", panel.name);
             assert!(panel.name.ends_with("first 15 s"), "{}", panel.name);
             for series in &panel.series {
                 assert_eq!(series.points.len(), samples_in, "{}: {}", panel.name, series.label);

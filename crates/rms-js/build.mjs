@@ -15,10 +15,22 @@
 // from the repository's root.
 
 import { execFileSync } from "node:child_process";
-import { copyFileSync, readFileSync, renameSync, rmSync, writeFileSync } from "node:fs";
+import { copyFileSync, existsSync, readFileSync, renameSync, rmSync, writeFileSync } from "node:fs";
 import { fileURLToPath } from "node:url";
 
 const here = new URL("./", import.meta.url);
+
+// `npm pack` and `npm publish` (prepack): the package is built, or they stop (npm would
+// otherwise pack a package without its module, silently skipping the missing files).
+if (process.argv.includes("--check")) {
+  for (const file of ["dist/web/rms_js.js", "dist/web/rms_js_bg.wasm", "dist/api.d.ts", "dist/LICENSE-MIT"]) {
+    if (!existsSync(new URL(file, here))) {
+      console.error(`${file} is missing: run \`npm run build\` first`);
+      process.exit(1);
+    }
+  }
+  process.exit(0);
+}
 
 // The features Rust's wasm32-unknown-unknown target enables by default; wasm-opt refuses a
 // module that uses one not listed, so a new default shows here as a build error.

@@ -17,15 +17,21 @@ let ready;
  * Call it, and await it, before anything else.
  */
 export default function init(input) {
-  ready ??= wasmInit(input === undefined ? undefined : { module_or_path: input }).then(() => {
-    __registerRunStopped(RunStopped);
-  });
+  // wasm-bindgen's own form, `{ module_or_path }`, is taken as it is.
+  const given = input === undefined || (typeof input === "object" && "module_or_path" in input) ? input : { module_or_path: input };
+  ready ??= wasmInit(given).then(
+    () => __registerRunStopped(RunStopped),
+    (error) => {
+      ready = undefined; // a failed fetch may be retried
+      throw error;
+    },
+  );
   return ready;
 }
 
 /** Instantiates the module from its bytes or a compiled `WebAssembly.Module`, at once. */
 export function initSync(module) {
-  wasmInitSync({ module });
+  wasmInitSync(typeof module === "object" && module !== null && "module" in module ? module : { module });
   __registerRunStopped(RunStopped);
-  ready ??= Promise.resolve();
+  ready = Promise.resolve();
 }

@@ -253,6 +253,12 @@ export interface Params {
 /** Any subset of a type's fields, at every level (arrays whole). */
 export type DeepPartial<T> = T extends readonly unknown[] ? T : T extends object ? { [K in keyof T]?: DeepPartial<T[K]> } : T;
 
-/** A parameter set as `new Simulation` takes it: any subset of `Params`' fields, the rest the report's values. */
-export type ParamsInput = DeepPartial<Params>;
+/**
+ * A parameter set as `new Simulation` takes it: any subset of `Params`' fields, the rest the
+ * report's values; but a set of rate limits is given whole (its loaded and unloaded
+ * defaults differ, so a partial set has nothing to complete it from).
+ */
+export type ParamsInput = Omit<DeepPartial<Params>, "rate_limits"> & {
+  rate_limits?: { unloaded?: RateLimitSet; loaded?: RateLimitSet };
+};
 "#;

@@ -1,6 +1,7 @@
 // The example page (examples/web/index.html) in Debian's headless Chromium, served from the
 // repository's root on loopback: it imports the package by name through its import map,
-// runs fig13 in WebAssembly and plots it. Its numbers are the Node entry's, to the bit.
+// runs fig13 in WebAssembly and plots it. Its sample count and final orientation are the
+// Node entry's, to the last digit (the shortest text of the same bits).
 
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
@@ -62,11 +63,14 @@ test("the example page runs fig13 and plots it, with the Node entry's numbers", 
   await page.screenshot({ path: join(root, "target/browser/example-web.png") });
   // Every trace is drawn: pixels of each line's colour on the canvas.
   const counts = await page.evaluate(() => {
-    const plots = { rate: { commanded: [0x77, 0x77, 0x77], theta: [0x1f, 0x6f, 0xd1] }, joint: { link: [0x2a, 0x9d, 0x4b], motor: [0xd1, 0x53, 0x1f] } };
+    const plots = { rate: { commanded: [0x11, 0x11, 0x11], theta: [0x1f, 0x6f, 0xd1] }, joint: { link: [0x2a, 0x9d, 0x4b], motor: [0xd1, 0x53, 0x1f] } };
     const out = {};
     for (const [id, colours] of Object.entries(plots)) {
       const canvas = document.getElementById(id);
-      const { data } = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height);
+      // Inside the plot area only (the page's margins: 56 px left, 12 right, 14 top, 30 bottom),
+      // where no tick label is.
+      const [x0, y0] = [60, 16];
+      const { data } = canvas.getContext("2d").getImageData(x0, y0, canvas.width - 12 - x0, canvas.height - 30 - y0);
       for (const [name, [r, g, b]] of Object.entries(colours)) {
         out[name] = 0;
         for (let i = 0; i < data.length; i += 4) {

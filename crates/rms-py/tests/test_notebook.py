@@ -42,10 +42,9 @@ def test_the_notebook_runs_headless_and_shows_the_packages_numbers(tmp_path):
     assert len(images) == 3, f"{len(images)} figures"
     assert f"{rmsim.__version__} 30 bundled scenarios" in text
     # The comparison table prints what rmsim.measures gives here.
-    rms = rmsim.measures(rmsim.scenarios.load("fig11"))
-    modified = rmsim.measures(rmsim.scenarios.load("fig13"))
+    overshoots = [f"{rmsim.measures(rmsim.scenarios.load(n))['overshoot']:.3g}" for n in ("fig11", "fig14", "fig13")]
     row = next(line for line in text.splitlines() if line.startswith("overshoot "))
-    assert row.split()[1:] == [f"{rms['overshoot']:.3g}", f"{modified['overshoot']:.3g}"], row
+    assert row.split()[1:] == overshoots, row
     # The sweep's best cell is the grid's.
     grid = rmsim.sweep("fig13", x="kp_motor=0.5:8:8", y="kp_link=0.5:10:8", progress=False)
     best = float(np.nanmin(grid.grid("peak_uncommanded")))

@@ -43,6 +43,8 @@ sim.setOperatorCommand({ rates: [0, 0.01] });
 sim.setSettings({ ...settings, controller: "pid" });
 // @ts-expect-error: a parameter set's fields are the model's
 new Simulation(fig13, { payload: { colour: 1 } });
+// @ts-expect-error: a set of rate limits is given whole (the core would refuse the missing fields)
+new Simulation(fig13, { rate_limits: { loaded: { x_dot: 0.1 } } });
 // @ts-expect-error: no such column
 first.theta_dott;
 // @ts-expect-error: settings are an object, not JSON text to parse
