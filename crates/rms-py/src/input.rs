@@ -75,6 +75,19 @@ impl Input {
         Err(PyTypeError::new_err(format!("{what}: expected a path or a dict, got {type_name}")))
     }
 
+    /// A scenario: as [`Input::from_py`], and a bundled scenario's name (`"fig13"`) where no
+    /// file of that name is here, as that scenario.
+    pub fn scenario_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if obj.is_instance_of::<PyString>() {
+            let name: String = obj.extract()?;
+            let here = std::path::Path::new(&name).is_file();
+            if let Some(text) = rms_core::scenario::bundled(&name).filter(|_| !here) {
+                return Ok(Input::Json(text.to_string()));
+            }
+        }
+        Self::from_py(obj, "scenario")
+    }
+
     /// The core's view of it.
     fn source(&self) -> Source<'_> {
         match self {
@@ -104,7 +117,7 @@ pub fn inputs(
     scenario: &Bound<'_, PyAny>,
     params: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(Input, Option<Input>)> {
-    let scenario = Input::from_py(scenario, "scenario")?;
+    let scenario = Input::scenario_from_py(scenario)?;
     let params = match params {
         Some(p) if !p.is_none() => Some(Input::from_py(p, "params")?),
         _ => None,

@@ -238,7 +238,7 @@ fn params_json(params: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
 /// The scenario, checked, as JSON text with every field.
 #[pyfunction]
 fn scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
-    let scenario = Input::from_py(scenario, "scenario")?;
+    let scenario = Input::scenario_from_py(scenario)?;
     no_panic(|| to_json(&load_scenario(&scenario)?))
 }
 
@@ -246,7 +246,7 @@ fn scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
 /// dict `{kp_link: 1/s², kv_link: 1/s, kp_motor: 1/s², kv_motor: 1/s}`.
 #[pyfunction]
 fn scenario_gains<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    let scenario = Input::from_py(scenario, "scenario")?;
+    let scenario = Input::scenario_from_py(scenario)?;
     no_panic(|| {
         let sc = load_scenario(&scenario)?;
         from_json(py, &to_json(&sc.gains.gains())?)

@@ -228,3 +228,16 @@ def test_the_scenarios_are_inside_the_package(tmp_path, monkeypatch):
         rmsim.scenarios.load("fig99")
     with pytest.raises(FileNotFoundError):
         rmsim.scenarios.load("missing.json")
+
+
+def test_a_bundled_scenarios_name_is_taken_wherever_a_scenario_is(tmp_path, monkeypatch):
+    by_dict = rmsim.Simulation(rmsim.scenarios.load("fig13"))
+    by_name = rmsim.Simulation("fig13")
+    assert np.array_equal(by_name.step(500)["x_dot"], by_dict.step(500)["x_dot"])
+    grid = rmsim.Grid("fig13", "kp_motor=1:2:2", "kp_link=1:2:2")
+    assert len(grid) == 4
+    # A file of that name here is the file (a name is only a name where no file has it).
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "fig13").write_text("{}")
+    with pytest.raises(rmsim.InputError, match="missing field"):
+        rmsim.Simulation("fig13")
