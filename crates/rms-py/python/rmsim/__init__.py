@@ -81,7 +81,7 @@ def run(scenario: Source, params: Optional[Source] = None, link_friction: Option
     :class:`InputNotFound` for a missing file, and :class:`RunStopped` (with ``.reason`` and
     ``.run``, the samples so far) when the run stops before its end.
     """
-    return Run(_core.run(scenarios.resolve(scenario), params, link_friction))
+    return Run(_core.run(scenario, params, link_friction))
 
 
 def measures(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, Any]:
@@ -96,7 +96,7 @@ def measures(scenario: Source, params: Optional[Source] = None, link_friction: O
     measures, per-coordinate ``uncommanded`` deviations, and ``stopped`` (``None`` or the
     stop reason: a stopped run is measured up to its stop).
     """
-    return _core.measures(scenarios.resolve(scenario), params, link_friction)
+    return _core.measures(scenario, params, link_friction)
 
 
 def task(name: Any, params: Optional[Source] = None) -> Flight:

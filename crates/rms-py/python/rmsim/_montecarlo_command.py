@@ -37,7 +37,7 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
-from rmsim import _core, _ray, analysis, errors, scenarios
+from rmsim import _core, _ray, analysis, errors
 
 #: Percentiles printed for each measure.
 PERCENTILES = analysis.PERCENTILES
@@ -153,7 +153,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (ValueError, OSError, _ray.NotLoopbackError, errors.Error) as e:
         print(f"rmsim.montecarlo: {e}", file=sys.stderr)
         return 1
-    scenario = json.loads(_core.scenario_json(scenarios.resolve(a.scenario)))
+    scenario = json.loads(_core.scenario_json(a.scenario))
     n = len(table[_core.MEASURE_COLUMNS[0]])
     print(
         f"{n} runs of {scenario['name']} ({scenario['duration']:.0f} s each) in {work.seconds:.1f} s on"

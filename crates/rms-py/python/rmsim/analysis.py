@@ -318,7 +318,7 @@ def sweep(
     threads (default: every core) or on Ray (see the module); the same numbers as
     ``rmsim sweep``'s CSV to the last digit either way. Raises :class:`rmsim.InputError` with
     ``rmsim sweep``'s messages."""
-    grid = _core.Grid(scenarios.resolve(scenario), x, y, log_x, log_y, params)
+    grid = _core.Grid(scenario, x, y, log_x, log_y, params)
     results, where, seconds = _run_batches(
         _tasks.sweep_cells,
         (grid.to_json(),),

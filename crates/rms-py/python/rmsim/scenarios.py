@@ -48,8 +48,9 @@ def load(scenario: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
 
 
 def resolve(source: Any) -> Any:
-    """``source`` as the core takes it: a bundled scenario's name (``"fig13"``, not a file
-    here) as its dict, anything else (a path, a dict) unchanged."""
+    """``source`` with a bundled scenario's name (``"fig13"``, not a file here) as its dict,
+    anything else (a path, a dict) unchanged. The core takes names itself; this is for code
+    that wants the dict."""
     if isinstance(source, str) and source in _core.bundled_names() and not Path(source).is_file():
         return load(source)
     return source
