@@ -76,13 +76,13 @@ pub(crate) fn compare(
     scenarios: &[PathBuf],
     params: Option<&Path>,
     json: bool,
-    link_friction: Option<&str>,
+    overrides: &rms_core::inputs::Overrides<'_>,
     csv_out: Option<&Path>,
 ) -> Result<(), String> {
     let params = load_params(params)?;
     let mut rows = Vec::new();
     for path in scenarios {
-        let scenario = load_scenario_with(path, link_friction)?;
+        let scenario = load_scenario_with(path, overrides)?;
         rows.push(measure_run(params.clone(), &scenario).map_err(|e| format!("{}: {e}", path.display()))?);
     }
     if json {

@@ -63,6 +63,10 @@ enum Command {
         /// report's friction function without stick logic).
         #[arg(long)]
         link_friction: Option<String>,
+        /// The command governor, overriding the scenario's: `off` or `on` (scales the
+        /// commanded rates down ahead of torque saturation).
+        #[arg(long)]
+        governor: Option<String>,
     },
     /// Print the report's section-5 measures for each scenario.
     Compare {
@@ -78,6 +82,9 @@ enum Command {
         /// Link friction, overriding the scenarios': `sticking` or `discontinuous`.
         #[arg(long)]
         link_friction: Option<String>,
+        /// The command governor, overriding the scenarios': `off` or `on`.
+        #[arg(long)]
+        governor: Option<String>,
         /// Also write the measures as CSV: `run`, the measure columns of `sweep`, `stopped`.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -235,9 +242,9 @@ fn load_scenario(path: &Path) -> Result<Scenario, String> {
     inputs::load_scenario(Source::File(path)).map_err(|e| e.to_string())
 }
 
-/// A scenario file with the link friction overridden where `link_friction` names one.
-fn load_scenario_with(path: &Path, link_friction: Option<&str>) -> Result<Scenario, String> {
-    inputs::load_scenario_with(Source::File(path), link_friction).map_err(|e| e.to_string())
+/// A scenario file with the overrides of the command line applied.
+fn load_scenario_with(path: &Path, overrides: &inputs::Overrides<'_>) -> Result<Scenario, String> {
+    inputs::load_scenario_with(Source::File(path), overrides).map_err(|e| e.to_string())
 }
 
 /// A progress bar of `len` steps on the terminal's standard error; hidden when that is not
@@ -263,11 +270,15 @@ pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, S
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, csv, params, link_friction } => {
-            run::run(scenario, csv, params.as_deref(), link_friction.as_deref())
+        Command::Run { scenario, csv, params, link_friction, governor } => {
+            let overrides =
+                inputs::Overrides { link_friction: link_friction.as_deref(), governor: governor.as_deref() };
+            run::run(scenario, csv, params.as_deref(), &overrides)
         }
-        Command::Compare { scenarios, params, json, link_friction, csv } => {
-            compare::compare(scenarios, params.as_deref(), *json, link_friction.as_deref(), csv.as_deref())
+        Command::Compare { scenarios, params, json, link_friction, governor, csv } => {
+            let overrides =
+                inputs::Overrides { link_friction: link_friction.as_deref(), governor: governor.as_deref() };
+            compare::compare(scenarios, params.as_deref(), *json, &overrides, csv.as_deref())
         }
         Command::Sweep { scenario, x, y, log_x, log_y, csv, png, metric, params } => (|| {
             sweep::sweep(sweep::Sweep {

@@ -11,10 +11,10 @@ pub(crate) fn run(
     scenario_path: &Path,
     out: &Path,
     params_path: Option<&Path>,
-    link_friction: Option<&str>,
+    overrides: &rms_core::inputs::Overrides<'_>,
 ) -> Result<(), String> {
     let params = load_params(params_path)?;
-    let scenario = load_scenario_with(scenario_path, link_friction)?;
+    let scenario = load_scenario_with(scenario_path, overrides)?;
     let mut sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
     let inputs: Vec<&Path> = std::iter::once(scenario_path).chain(params_path).collect();
     csv::write_run(&mut sim, scenario.duration, out, &inputs)

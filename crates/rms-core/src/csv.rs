@@ -93,7 +93,12 @@ columns! {
     "singularity", "1", "singularity measure |sin θ2| at θℓ,des" => |s| s.singularity;
     "near_singular", "1", "resolved rate damped near a singularity (0 or 1)" => |s| flag(s.near_singular);
     "energy", "J", "total mechanical energy" => |s| s.energy;
+    "governor_scale", "1", "command governor's scale σ on the commanded rates (1 when off)" => |s| s.governor_scale;
 }
+
+/// The columns a run's digest covers ([`crate::digest`]): the first 45, the format before
+/// the governor's column, so that the digests of the report's runs stay what they were.
+pub const DIGEST_COLUMNS: usize = 45;
 
 /// The numbers of one sample, in the order of [`HEADER`] (flags as 0 or 1): what a row
 /// of the CSV holds, for bindings that hand out arrays.
@@ -104,8 +109,13 @@ pub fn values(s: &Telemetry) -> Vec<f64> {
 /// One row (without newline) for a telemetry sample, in the order of [`HEADER`]: each
 /// number in the shortest form that reads back to the same bits.
 pub fn row(s: &Telemetry) -> String {
+    row_of(s, &COLUMNS)
+}
+
+/// The row of `columns` only (the digest's [`DIGEST_COLUMNS`]).
+pub fn row_of(s: &Telemetry, columns: &[Column]) -> String {
     let mut out = String::with_capacity(512);
-    for (i, column) in COLUMNS.iter().enumerate() {
+    for (i, column) in columns.iter().enumerate() {
         if i > 0 {
             out.push(',');
         }
@@ -179,14 +189,14 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len());
-        assert_eq!(COLUMNS.len(), 45);
-        // The format `rmsim run` has always written.
+        assert_eq!(COLUMNS.len(), 46);
+        // The format `rmsim run` has always written, and the governor's scale.
         assert_eq!(
             HEADER,
             "t,theta,x,y,theta_dot,x_dot,y_dot,theta_ref,x_ref,y_ref,ql1,ql2,ql3,qld1,qld2,qld3,\
              qmdn1,qmdn2,qmdn3,tau1,tau2,tau3,theta_dot_ref,x_dot_ref,y_dot_ref,qm1,qm2,qm3,qmd1,qmd2,qmd3,\
              tau_demand1,tau_demand2,tau_demand3,delta1,delta2,delta3,torque_sat1,torque_sat2,torque_sat3,\
-             cartesian_scale,joint_scale,singularity,near_singular,energy"
+             cartesian_scale,joint_scale,singularity,near_singular,energy,governor_scale"
         );
     }
 

@@ -1,5 +1,5 @@
-//! A run's fingerprint: a 64-bit digest of every sample's CSV row (the columns of `rmsim
-//! run`: pose, rates, commanded values, link and motor states, torques, deflections, flags,
+//! A run's fingerprint: a 64-bit digest of every sample's CSV row (the first 45 columns of
+//! `rmsim run`: pose, rates, commanded values, link and motor states, torques, deflections, flags,
 //! scale factors, energy) and of the final state's numbers ([`SimState::bits`]), so that two
 //! runs (natively and in WebAssembly, or before and after a change) are compared bit for
 //! bit in those numbers by one number each.
@@ -24,10 +24,13 @@ impl RunDigest {
         }
     }
 
-    /// Takes a sample: its CSV row, whose numbers are written in the shortest form that
-    /// reads back to the same bits, so every bit of every column counts.
+    /// Takes a sample: its CSV row's first [`crate::csv::DIGEST_COLUMNS`] columns, whose
+    /// numbers are written in the shortest form that reads back to the same bits, so every
+    /// bit of those columns counts. The governor's scale is left out of the row; where the
+    /// governor is on, it is in the final state's numbers.
     pub fn push(&mut self, s: &Telemetry) {
-        self.bytes(crate::csv::row(s).as_bytes());
+        let columns = &crate::csv::COLUMNS[..crate::csv::DIGEST_COLUMNS];
+        self.bytes(crate::csv::row_of(s, columns).as_bytes());
         self.bytes(b"\n");
     }
 

@@ -6,7 +6,7 @@
 use crate::invalid::Invalid;
 use crate::params::{ParamError, Params};
 use crate::scenario::Scenario;
-use crate::settings::LinkFriction;
+use crate::settings::{Governor, LinkFriction};
 use std::path::{Path, PathBuf};
 
 /// Where an input comes from.
@@ -51,6 +51,13 @@ pub enum InputError {
     /// and Python's `link_friction`).
     #[error("--link-friction `{name}`: must be `sticking` or `discontinuous`")]
     LinkFriction {
+        /// The name given.
+        name: String,
+    },
+    /// A command governor setting that does not exist (`rmsim`'s `--governor`, Python's
+    /// `governor`).
+    #[error("--governor `{name}`: must be `off` or `on`")]
+    Governor {
         /// The name given.
         name: String,
     },
@@ -102,14 +109,40 @@ pub fn load_scenario(source: Source<'_>) -> Result<Scenario, InputError> {
     Scenario::from_json(&source.text()?).map_err(|error| InputError::Scenario { path: source.path(), error })
 }
 
-/// A scenario with its link friction model replaced where `link_friction` names one
-/// (`sticking` or `discontinuous`).
-pub fn load_scenario_with(source: Source<'_>, link_friction: Option<&str>) -> Result<Scenario, InputError> {
-    let mut scenario = load_scenario(source)?;
-    if let Some(name) = link_friction {
-        scenario.link_friction = link_friction_named(name)?;
+/// What a command line or a binding changes in a scenario it reads: each by name, `None`
+/// keeping the scenario's own.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides<'a> {
+    /// Link friction, `sticking` or `discontinuous` (`--link-friction`).
+    pub link_friction: Option<&'a str>,
+    /// The command governor, `off` or `on` (`--governor`).
+    pub governor: Option<&'a str>,
+}
+
+impl Overrides<'_> {
+    /// Applies the overrides to `scenario`.
+    pub fn apply(&self, scenario: &mut Scenario) -> Result<(), InputError> {
+        if let Some(name) = self.link_friction {
+            scenario.link_friction = link_friction_named(name)?;
+        }
+        if let Some(name) = self.governor {
+            scenario.governor = governor_named(name)?;
+        }
+        Ok(())
     }
+}
+
+/// A scenario with the overrides applied.
+pub fn load_scenario_with(source: Source<'_>, overrides: &Overrides<'_>) -> Result<Scenario, InputError> {
+    let mut scenario = load_scenario(source)?;
+    overrides.apply(&mut scenario)?;
     Ok(scenario)
+}
+
+/// The command governor of that name (`off` or `on`).
+pub fn governor_named(name: &str) -> Result<Governor, InputError> {
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| InputError::Governor { name: name.to_string() })
 }
 
 /// The link friction model of that name (`sticking` or `discontinuous`).

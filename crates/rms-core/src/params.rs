@@ -359,6 +359,8 @@ pub struct Params {
     pub band_pass: BandPassParams,
     /// Modified-controller choices.
     pub modified: ModifiedParams,
+    /// The command governor's bound and rise time (used when it is on).
+    pub governor: crate::governor::GovernorParams,
     /// Timing and numerics.
     pub numerics: NumericsParams,
 }
@@ -521,6 +523,9 @@ impl Params {
         let m = &self.modified;
         c.check("modified.link_comp_band", m.link_comp_band, 1e-8, 1.0, "rad/s");
         c.check("modified.motor_comp_band", m.motor_comp_band, 1e-6, 100.0, "rad/s");
+        let g = &self.governor;
+        c.check("governor.demand_fraction", g.demand_fraction, 0.05, 1.0, "");
+        c.check("governor.rise_time", g.rise_time, 1e-3, 1e3, "s");
         let n = &self.numerics;
         c.check("numerics.sample_period", n.sample_period, 1e-4, 0.1, "s");
         c.check("numerics.substeps", f64::from(n.substeps), 1.0, 1024.0, "");

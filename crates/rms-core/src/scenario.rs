@@ -7,7 +7,7 @@ use crate::command::{CommandMode, OperatorCommand, Profile};
 use crate::controller::gains::{GainSet, Gains};
 use crate::invalid::Invalid;
 use crate::range::{OutOfRange, Range};
-use crate::settings::{ControlSettings, ControllerKind, Fidelity, LinkFriction, TachFilterKind};
+use crate::settings::{ControlSettings, ControllerKind, Fidelity, Governor, LinkFriction, TachFilterKind};
 use serde::{Deserialize, Serialize};
 
 /// The commanded coordinate.
@@ -162,6 +162,9 @@ pub struct Scenario {
     /// How the links' friction acts (default sticking; `discontinuous` as the report has it).
     #[serde(default)]
     pub link_friction: LinkFriction,
+    /// The command governor (default off, the report's runs).
+    #[serde(default, skip_serializing_if = "Governor::is_off")]
+    pub governor: Governor,
     /// Duration in s.
     pub duration: f64,
 }
@@ -222,6 +225,7 @@ impl Scenario {
             torque_limit: self.torque_limit,
             payload: self.payload,
             link_friction: self.link_friction,
+            governor: self.governor,
             ..ControlSettings::default()
         }
     }

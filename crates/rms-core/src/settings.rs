@@ -3,6 +3,7 @@
 //! and the payload. The controller, the plant and the parameters all read them.
 
 use crate::controller::gains::Gains;
+pub use crate::governor::Governor;
 use crate::invalid::Invalid;
 use serde::{Deserialize, Serialize};
 
@@ -54,7 +55,7 @@ pub enum Fidelity {
 /// Controller and plant choices a user may change at any time during a run.
 ///
 /// In JSON (a worker message, a replay, a snapshot) every field is required but
-/// `link_friction`: a partial set is rejected, never completed with defaults behind the
+/// `link_friction` and `governor`: a partial set is rejected, never completed with defaults behind the
 /// sender's back.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,6 +82,10 @@ pub struct ControlSettings {
     /// replays recorded before it existed ran with sticking links.
     #[serde(default)]
     pub link_friction: LinkFriction,
+    /// The command governor (default off). May be absent: replays recorded before it
+    /// existed ran without it.
+    #[serde(default)]
+    pub governor: Governor,
 }
 
 impl Default for ControlSettings {
@@ -96,6 +101,7 @@ impl Default for ControlSettings {
             friction_compensation: FrictionCompensation::Measured,
             inverse_spring: InverseSpringForm::Printed,
             link_friction: LinkFriction::Sticking,
+            governor: Governor::Off,
         }
     }
 }

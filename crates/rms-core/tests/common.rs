@@ -109,3 +109,25 @@ pub fn tune_and_axis_bits() -> Vec<String> {
         .map(|x| format!("{:016x}", x.to_bits()))
         .collect()
 }
+
+/// The scenarios whose runs with the command governor on are recorded
+/// (`golden/governor_digests.json`): saturating steps of both controllers and a ramp.
+pub const GOVERNED: [&str; 4] = ["fig14", "fig23", "fig29", "fig30"];
+
+/// The digest of each [`GOVERNED`] scenario run with the command governor on, keyed by
+/// name, as hex.
+pub fn governed_digests() -> std::collections::BTreeMap<String, String> {
+    let mut out = std::collections::BTreeMap::new();
+    for text in SCENARIO_TEXTS {
+        let base = Scenario::from_json(text).unwrap();
+        if !GOVERNED.contains(&base.name.as_str()) {
+            continue;
+        }
+        let sc = Scenario { governor: rms_core::Governor::On, ..base };
+        let mut sim = rms_core::Simulation::new(Params::default(), &sc).unwrap();
+        let mut digest = rms_core::digest::RunDigest::default();
+        sim.run_until(sc.duration, |s| digest.push(s)).unwrap();
+        out.insert(sc.name.clone(), format!("{:016x}", digest.finish(sim.state())));
+    }
+    out
+}

@@ -58,3 +58,16 @@ fn native_tuning_and_log_axis_give_the_recorded_bits() {
     assert!(golden.len() > 40, "a path of several evaluations and the axis");
     assert_eq!(bits, golden, "the tuner's path changed; if on purpose, UPDATE_GOLDEN=1");
 }
+
+#[test]
+fn native_runs_with_the_command_governor_match_their_digests() {
+    let path = golden("governor_digests.json");
+    let digests = common::governed_digests();
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(&path, serde_json::to_string_pretty(&digests).unwrap() + "\n").unwrap();
+    }
+    let golden: BTreeMap<String, String> =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(golden.len(), common::GOVERNED.len());
+    assert_eq!(digests, golden, "governed runs changed; if on purpose, UPDATE_GOLDEN=1");
+}

@@ -1,7 +1,7 @@
 //! The core's determinism in WebAssembly: inside a dedicated worker in headless Chromium,
 //! Fig. 14 ends in the native bits, and every scenario in both models gives the native
 //! digest of its telemetry and final state (`golden_bits.rs` records them), and the tuner's
-//! path and a logarithmic sweep axis are the native bits.
+//! path, a logarithmic sweep axis and the runs with the command governor are the native bits.
 //! Run through the npm package, which compiles this file in (`crates/rms-js/tests/core_wasm_determinism.rs`): `./scripts/test-npm.sh`.
 
 #![cfg(target_arch = "wasm32")]
@@ -36,4 +36,12 @@ fn every_scenario_in_both_models_gives_the_native_digest_in_wasm() {
 fn the_tuner_and_a_log_sweep_axis_give_the_native_bits_in_wasm() {
     let golden: Vec<String> = serde_json::from_str(include_str!("golden/tune_bits.json")).unwrap();
     assert_eq!(common::tune_and_axis_bits(), golden);
+}
+
+#[wasm_bindgen_test]
+fn runs_with_the_command_governor_give_the_native_digests_in_wasm() {
+    let golden: BTreeMap<String, String> =
+        serde_json::from_str(include_str!("golden/governor_digests.json")).unwrap();
+    assert_eq!(golden.len(), common::GOVERNED.len());
+    assert_eq!(common::governed_digests(), golden, "governed runs that differ in WebAssembly");
 }

@@ -107,9 +107,14 @@ pub fn load_scenario(input: &Input) -> Result<Scenario, Refused> {
     Ok(inputs::load_scenario(input.source())?)
 }
 
-/// A scenario with the link friction overridden where `link_friction` names one.
-pub fn load_scenario_with(input: &Input, link_friction: Option<&str>) -> Result<Scenario, Refused> {
-    Ok(inputs::load_scenario_with(input.source(), link_friction)?)
+/// The overrides of a binding's `link_friction` and `governor` keywords.
+pub fn overrides<'a>(link_friction: Option<&'a str>, governor: Option<&'a str>) -> inputs::Overrides<'a> {
+    inputs::Overrides { link_friction, governor }
+}
+
+/// A scenario with the link friction and the governor overridden where they are named.
+pub fn load_scenario_with(input: &Input, overrides: &inputs::Overrides<'_>) -> Result<Scenario, Refused> {
+    Ok(inputs::load_scenario_with(input.source(), overrides)?)
 }
 
 /// The two arguments every entry point takes, converted.

@@ -30,7 +30,7 @@ mod simulation;
 mod sweep;
 
 use columns::Columns;
-use input::{Input, Refused, inputs, load_params, load_scenario, load_scenario_with, value_error};
+use input::{Input, Refused, inputs, load_params, load_scenario, load_scenario_with, overrides, value_error};
 
 // A run stopped before its end: a non-finite or runaway value. The class is the package's
 // (`rmsim/errors.py`: picklable, under `rmsim.Error`), made here with the message, the
@@ -44,18 +44,19 @@ pyo3::import_exception!(rmsim.errors, Error);
 /// `rmsim run` prints when `out` is an input file, cannot be written, or the run stops (its
 /// rows then stay in `OUT.partial`, which the message names).
 #[pyfunction]
-#[pyo3(signature = (scenario, out, params=None, link_friction=None))]
+#[pyo3(signature = (scenario, out, params=None, link_friction=None, governor=None))]
 fn write_run_csv(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     out: std::path::PathBuf,
     params: Option<&Bound<'_, PyAny>>,
     link_friction: Option<String>,
+    governor: Option<String>,
 ) -> PyResult<()> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
         let loaded = load_params(params.as_ref())?;
-        let sc = load_scenario_with(&scenario, link_friction.as_deref())?;
+        let sc = load_scenario_with(&scenario, &overrides(link_friction.as_deref(), governor.as_deref()))?;
         let mut sim = Simulation::new(loaded, &sc).map_err(value_error)?;
         let files: Vec<&std::path::Path> = [Some(&scenario), params.as_ref()]
             .into_iter()
@@ -114,18 +115,20 @@ fn run_stopped(py: Python<'_>, reason: &StopReason, columns: Columns) -> PyResul
 /// `rmsim run --link-friction` does. Raises `ValueError` on bad input (the CLI's message)
 /// and `RunStopped` for a run that stops before its end.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None, link_friction=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
 fn run<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyAny>>,
     link_friction: Option<String>,
+    governor: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
         let (sim, duration) = (|| {
             let params = load_params(params.as_ref())?;
-            let scenario = load_scenario_with(&scenario, link_friction.as_deref())?;
+            let scenario =
+                load_scenario_with(&scenario, &overrides(link_friction.as_deref(), governor.as_deref()))?;
             let sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
             Ok::<_, Refused>((sim, scenario.duration))
         })()?;
@@ -157,10 +160,10 @@ fn run_collecting(mut sim: Simulation, duration: f64) -> PyResult<(Columns, Opti
 fn measured_run(
     scenario: &Input,
     params: Option<&Input>,
-    link_friction: Option<&str>,
+    overrides: &rms_core::inputs::Overrides<'_>,
 ) -> Result<(rms_core::Measures, Option<StopReason>), Refused> {
     let params = load_params(params)?;
-    let sc = load_scenario_with(scenario, link_friction)?;
+    let sc = load_scenario_with(scenario, overrides)?;
     Ok(rms_core::sweep::measured(&params, &sc).map_err(|e| match scenario {
         Input::File(path) => format!("{}: {e}", path.display()),
         Input::Json(_) => e.to_string(),
@@ -181,17 +184,24 @@ fn measured_run(
 ///
 /// Raises `ValueError` on bad input, with the message of `rmsim compare`.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None, link_friction=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
 fn measures<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyAny>>,
     link_friction: Option<String>,
+    governor: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
         let (m, stopped) = py.detach(|| {
-            no_panic(|| Ok(measured_run(&scenario, params.as_ref(), link_friction.as_deref())))
+            no_panic(|| {
+                Ok(measured_run(
+                    &scenario,
+                    params.as_ref(),
+                    &overrides(link_friction.as_deref(), governor.as_deref()),
+                ))
+            })
         })??;
         let mut value = serde_json::to_value(&m).map_err(internal)?;
         let stopped = serde_json::to_value(&stopped).map_err(internal)?;
@@ -207,17 +217,24 @@ fn measures<'py>(
 /// number in the shortest text that reads back to the same bits. What a Monte Carlo row
 /// holds.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None, link_friction=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
 fn measure_fields(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     params: Option<&Bound<'_, PyAny>>,
     link_friction: Option<String>,
+    governor: Option<String>,
 ) -> PyResult<String> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
         let (m, stopped) = py.detach(|| {
-            no_panic(|| Ok(measured_run(&scenario, params.as_ref(), link_friction.as_deref())))
+            no_panic(|| {
+                Ok(measured_run(
+                    &scenario,
+                    params.as_ref(),
+                    &overrides(link_friction.as_deref(), governor.as_deref()),
+                ))
+            })
         })??;
         Ok(rms_core::sweep::measure_fields(&m, stopped.as_ref()))
     })

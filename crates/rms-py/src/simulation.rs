@@ -4,7 +4,7 @@
 //! itself as a JSON snapshot that continues with the same bits.
 
 use crate::columns::{self, Columns};
-use crate::input::{Refused, inputs, load_params, load_scenario_with, value_error};
+use crate::input::{Refused, inputs, load_params, load_scenario_with, overrides, value_error};
 use crate::{from_json, internal, no_panic, run_stopped, to_json};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -59,17 +59,19 @@ impl PySimulation {
 impl PySimulation {
     /// A simulation of `scenario` under `params` (paths or dicts).
     #[new]
-    #[pyo3(signature = (scenario, params=None, link_friction=None))]
+    #[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
         params: Option<&Bound<'_, PyAny>>,
         link_friction: Option<String>,
+        governor: Option<String>,
     ) -> PyResult<Self> {
         let (scenario, params) = inputs(scenario, params)?;
         no_panic(|| {
             let sim = (|| {
                 let params = load_params(params.as_ref())?;
-                let scenario = load_scenario_with(&scenario, link_friction.as_deref())?;
+                let scenario =
+                    load_scenario_with(&scenario, &overrides(link_friction.as_deref(), governor.as_deref()))?;
                 Ok::<_, Refused>(Simulation::new(params, &scenario).map_err(|e| e.to_string())?)
             })()?;
             Ok(Self { sim })

@@ -3,9 +3,10 @@
 //! One controller sample (8.75 ms by default):
 //! 1. events due now are applied (the scenario's and the operator's hand-controller
 //!    commands, settings, faults);
-//! 2. command path: (operator target, t) => shaped rates => rate limits and resolved rate
-//!    at `θℓ,des` => `θ̇ℓ,des`, and `θ̈ℓ,des` as the derivative of that chain with the
-//!    target held (zero for a held step, the slope on a ramp);
+//! 2. command path: (operator target, t) => shaped rates => the governor's scale `σ`
+//!    ([`crate::governor`], 1 when it is off) => rate limits and resolved rate at `θℓ,des`
+//!    => `θ̇ℓ,des`, and `θ̈ℓ,des` as the derivative of that chain with the target held
+//!    (zero for a held step, the slope on a ramp and on the governor's rise);
 //! 3. controller: (sensors, desired, loop state) => held voltage;
 //! 4. plant: sub-stepped integration over the sample with the voltage held;
 //! 5. `θℓ,des += T θ̇ℓ,des`; the state is checked for non-finite or runaway values.
@@ -25,6 +26,7 @@ use crate::controller::{self, ControlOutput, Desired, LoopState, Sensors};
 use crate::dynamics::ArmInertia;
 use crate::fault::{Effect, Fault, Faults};
 use crate::filters::TachFilter;
+use crate::governor::{Governor, GovernorState};
 use crate::invalid::Invalid;
 use crate::kinematics::forward;
 use crate::math::flush_negligible;
@@ -34,6 +36,15 @@ use crate::rate_limit::{ResolvedRate, resolve};
 use crate::scenario::Scenario;
 use crate::settings::ControlSettings;
 use nalgebra::Vector3;
+
+/// The commanded rates of a sample and of the next one (before the rate limits), as the
+/// hand controller's mode has them, and the governor's scale.
+#[derive(Debug, Clone, Copy)]
+struct Commanded {
+    now: Vector3<f64>,
+    next: Vector3<f64>,
+    scale: f64,
+}
 
 /// Quantities derived from parameters and settings, rebuilt whenever those change.
 #[derive(Debug, Clone)]
@@ -117,6 +128,7 @@ impl Simulation {
             stopped: None,
             faults: Faults::default(),
             last_command: 0.0,
+            governor: GovernorState::default(),
         };
         Self::from_parts(params, state)
     }
@@ -144,6 +156,7 @@ impl Simulation {
             return Err(bad(BadSnapshot::Loop));
         }
         state.faults.validate().map_err(invalid)?;
+        state.governor.validate().map_err(invalid)?;
         let now = state.sample as f64 * snapshot.params.numerics.sample_period;
         crate::range::Range::new(0.0, now + 10.0, "s")
             .check("last_command", state.last_command)
@@ -298,7 +311,13 @@ impl Simulation {
 
     fn apply(&mut self, action: &Action, t: f64) {
         match action {
-            Action::Operator { command } | Action::Scenario { command } => self.state.shaper.set(*command, t),
+            Action::Operator { command } | Action::Scenario { command } => {
+                if command.mode != self.state.shaper.command.mode {
+                    // The profile starts from zero in a new mode; so does the governor.
+                    self.state.governor.command = [0.0; 3];
+                }
+                self.state.shaper.set(*command, t);
+            }
             Action::Settings { settings } => {
                 let old = self.state.settings;
                 self.state.settings = *settings;
@@ -351,11 +370,10 @@ impl Simulation {
         }
     }
 
-    /// The command path at time `t` from desired angles `q_des`.
-    fn resolved(&self, t: f64, q_des: &Vector3<f64>) -> ResolvedRate {
-        let limits = self.params.rate_limits_for(self.state.settings.payload);
+    /// The operator's commanded rates at time `t`: the hand controller's profile, with a
+    /// stuck or noisy axis where a fault has one (the noise drawn per sample).
+    fn commanded(&self, t: f64) -> Vector3<f64> {
         let mut rates = self.state.shaper.rates(t);
-        // A stuck or noisy hand-controller axis (the noise drawn per sample).
         let f = &self.derived.faults;
         let sample = (t / self.params.numerics.sample_period).round() as u64;
         for (i, rate) in rates.iter_mut().enumerate() {
@@ -366,10 +384,15 @@ impl Simulation {
                 *rate += f.noise[i] * crate::fault::noise(sample, i);
             }
         }
-        let rates = Vector3::from(rates);
+        Vector3::from(rates)
+    }
+
+    /// The command path from desired angles `q_des` for the commanded `rates`.
+    fn resolved(&self, rates: &Vector3<f64>, q_des: &Vector3<f64>) -> ResolvedRate {
+        let limits = self.params.rate_limits_for(self.state.settings.payload);
         resolve(
             self.state.shaper.command.mode,
-            &rates,
+            rates,
             q_des,
             &self.params.arm.lengths,
             &limits,
@@ -377,19 +400,73 @@ impl Simulation {
         )
     }
 
-    /// The desired trajectory at the current sample, and the resolved rate.
-    fn desired(&self) -> (Desired, ResolvedRate) {
-        let t = self.time();
+    /// The desired trajectory at the current sample for the commanded rates of this
+    /// sample and the next (`θ̈ℓ,des` is the difference of their resolved rates), and the
+    /// resolved rate.
+    fn desired(&self, command: &Commanded) -> (Desired, ResolvedRate) {
         let period = self.params.numerics.sample_period;
-        let now = self.resolved(t, &self.state.q_des);
+        let now = self.resolved(&command.now, &self.state.q_des);
         let q_next = self.state.q_des + now.joint_rates * period;
-        let next = self.resolved(t + period, &q_next);
+        let next = self.resolved(&command.next, &q_next);
         let desired = Desired {
             q: self.state.q_des,
             qd: now.joint_rates,
             qdd: (next.joint_rates - now.joint_rates) / period,
         };
         (desired, now)
+    }
+
+    /// The commanded rates of this sample after the governor ([`crate::governor`]): the
+    /// operator's where it is off or no torque limit is in force, bit for bit.
+    fn governed(&self) -> Commanded {
+        let t = self.time();
+        let period = self.params.numerics.sample_period;
+        let (r, r_next) = (self.commanded(t), self.commanded(t + period));
+        let operator = Commanded { now: r, next: r_next, scale: 1.0 };
+        let limited =
+            self.state.settings.torque_limit || self.derived.faults.torque_fraction.iter().any(|f| *f < 1.0);
+        if self.state.settings.governor == Governor::Off || !limited {
+            return operator;
+        }
+        let rate_limits = self.params.rate_limits_for(self.state.settings.payload);
+        let limits = match self.state.shaper.command.mode {
+            crate::command::CommandMode::Cartesian => {
+                [rate_limits.theta_dot, rate_limits.x_dot, rate_limits.y_dot]
+            }
+            crate::command::CommandMode::Joint => [rate_limits.joint; 3],
+        };
+        let v = Vector3::from(self.state.governor.command);
+        let g = &self.params.governor;
+        let cap = crate::governor::step_cap(&v.into(), &r.into(), &limits, period, g);
+        // Shrinking towards rest is capped as a change towards rest would be.
+        let lo = -crate::governor::step_cap(&v.into(), &[0.0; 3], &limits, period, g);
+        // The command after a step `k` (towards the operator's for `k ≥ 0`, shrunk for
+        // `k < 0`), and the next sample's after the same step.
+        let at = |k: f64| {
+            if k == 1.0 {
+                return operator;
+            }
+            if k < 0.0 {
+                let now = v * (1.0 + k);
+                return Commanded { now, next: now * (1.0 + k), scale: 1.0 };
+            }
+            let now = v + (r - v) * k;
+            Commanded { now, next: now + (r_next - now) * k, scale: 1.0 }
+        };
+        let worst = |k: f64| {
+            let mut loop_state = self.state.loop_state;
+            let (_, _, out) = self.control(&mut loop_state, &at(k));
+            let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
+            (0..3)
+                .filter(|&j| servo.tau_limit[j].is_finite() && servo.tau_limit[j] > 0.0)
+                .map(|j| servo.tau_demand[j].abs() / servo.tau_limit[j])
+                .fold(0.0, f64::max)
+        };
+        // The operator's command where it would not saturate; else a capped step.
+        let k =
+            if worst(1.0) <= 1.0 { 1.0 } else { crate::governor::step(lo, cap, g.demand_fraction, worst) };
+        let command = at(k);
+        Commanded { scale: crate::governor::scale_of(&command.now.into(), &r.into(), &limits), ..command }
     }
 
     /// What the controller reads: the state, through a biased encoder or a failed
@@ -416,14 +493,20 @@ impl Simulation {
     /// Telemetry of the present state without stepping (for a run not yet stepped).
     fn preview(&self) -> Telemetry {
         let mut loop_state = self.state.loop_state;
-        let (desired, resolved, out) = self.control(&mut loop_state);
+        let command = self.governed();
+        let (desired, resolved, out) = self.control(&mut loop_state, &command);
         let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
-        self.telemetry_of(&desired, &resolved, &out, &servo)
+        self.telemetry_of(&desired, &resolved, &out, &servo, command.scale)
     }
 
-    /// The command path and the controller at the current sample, on `loop_state`.
-    fn control(&self, loop_state: &mut LoopState) -> (Desired, ResolvedRate, ControlOutput) {
-        let (desired, resolved) = self.desired();
+    /// The command path for `command` and the controller at the current sample, on
+    /// `loop_state`.
+    fn control(
+        &self,
+        loop_state: &mut LoopState,
+        command: &Commanded,
+    ) -> (Desired, ResolvedRate, ControlOutput) {
+        let (desired, resolved) = self.desired(command);
         let out = controller::sample(
             &self.params,
             &self.state.settings,
@@ -441,8 +524,9 @@ impl Simulation {
             return Err(reason.clone());
         }
         self.apply_due_events();
+        let command = self.governed();
         let mut loop_state = self.state.loop_state;
-        let (desired, resolved, out) = self.control(&mut loop_state);
+        let (desired, resolved, out) = self.control(&mut loop_state, &command);
         // Decayed filter states go to zero before they become slow subnormal numbers.
         loop_state.z = loop_state.z.map(flush_negligible);
         self.state.loop_state = loop_state;
@@ -454,7 +538,8 @@ impl Simulation {
         }
         let ctx = self.context(out.u_digital);
         let servo = ctx.integrate(&mut plant, h, n);
-        self.latest = self.telemetry_of(&desired, &resolved, &out, &servo);
+        self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
+        self.state.governor.command = command.now.into();
         self.state.plant = plant;
         self.state.q_des += resolved.joint_rates * self.params.numerics.sample_period;
         self.state.sample += 1;
@@ -534,6 +619,7 @@ impl Simulation {
         resolved: &ResolvedRate,
         out: &ControlOutput,
         servo: &ServoOutputs,
+        governor_scale: f64,
     ) -> Telemetry {
         let p = &self.state.plant;
         let l = &self.params.arm.lengths;
@@ -572,6 +658,7 @@ impl Simulation {
             singularity: resolved.singularity,
             near_singular: resolved.near_singular,
             energy: self.context(out.u_digital).mechanical_energy(p),
+            governor_scale,
         }
     }
 }

@@ -4,6 +4,7 @@ use super::{Event, StopReason};
 use crate::command::CommandShaper;
 use crate::controller::LoopState;
 use crate::fault::Faults;
+use crate::governor::{Governor, GovernorState};
 use crate::params::Params;
 use crate::plant::PlantState;
 use crate::settings::ControlSettings;
@@ -37,6 +38,9 @@ pub struct SimState {
     /// effect, s: a later one never takes effect before it.
     #[serde(default)]
     pub last_command: f64,
+    /// The command governor's state (at scale 1 in a snapshot of before it existed).
+    #[serde(default)]
+    pub governor: GovernorState,
 }
 
 impl SimState {
@@ -48,6 +52,11 @@ impl SimState {
         let vectors = [p.ql, p.qld, p.qm, p.qmd, self.q_des, l.z, l.trim, l.prev_qm, l.prev_qmd_des];
         let mut out: Vec<u64> = vectors.iter().flat_map(|v| v.iter().map(|x| x.to_bits())).collect();
         out.extend(p.filter.iter().flatten().map(|x| x.to_bits()));
+        // The governor's command where it is on (off, it is the operator's and is left
+        // out, so the digests of runs without it are what they were before it existed).
+        if self.settings.governor == Governor::On {
+            out.extend(self.governor.command.iter().map(|x| x.to_bits()));
+        }
         out.push(self.sample);
         out
     }

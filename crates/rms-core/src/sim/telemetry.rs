@@ -68,6 +68,8 @@ pub struct Telemetry {
     pub near_singular: bool,
     /// Total mechanical energy (links, motors, springs) in J.
     pub energy: f64,
+    /// The command governor's scale `σ ∈ [0, 1]` on the commanded rates (1 when it is off).
+    pub governor_scale: f64,
 }
 
 impl Telemetry {
@@ -110,6 +112,7 @@ impl Telemetry {
             ("joint rate scale factor", self.joint_scale),
             ("singularity measure", self.singularity),
             ("mechanical energy", self.energy),
+            ("governor scale", self.governor_scale),
         ]
         .into_iter()
         .find(|(_, v)| !v.is_finite())
