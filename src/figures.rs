@@ -457,14 +457,16 @@ pub fn pair_figure(
     .map(|_| ())
 }
 
-fn controller_label(s: &Scenario) -> String {
+pub(crate) fn controller_label(s: &Scenario) -> String {
     match s.controller {
+        rms_core::ControllerKind::Rms if s.governor == rms_core::Governor::On => "RMS (governor)".to_string(),
         rms_core::ControllerKind::Rms => "RMS".to_string(),
         rms_core::ControllerKind::Modified => {
             let gains = s.gains.gains();
             let name = gains.preset().map_or("custom gains", |g| g.label());
             let limit = if s.torque_limit { ", torque limit" } else { "" };
-            format!("modified ({name}{limit})")
+            let governor = if s.governor == rms_core::Governor::On { ", governor" } else { "" };
+            format!("modified ({name}{limit}{governor})")
         }
         rms_core::ControllerKind::Off => "off".to_string(),
     }

@@ -119,6 +119,9 @@ enum Command {
         /// Parameter file (JSON).
         #[arg(long)]
         params: Option<PathBuf>,
+        /// The command governor in every cell, overriding the scenario's: `off` or `on`.
+        #[arg(long)]
+        governor: Option<String>,
     },
     /// Draw every scenario (PNG and SVG), the compared pairs and the configurations, and
     /// optionally write the report beside the report's claims.
@@ -179,6 +182,9 @@ enum Command {
         /// Print JSON (start, best, the whole path) instead of text.
         #[arg(long)]
         json: bool,
+        /// The command governor in every run, overriding the scenarios': `off` or `on`.
+        #[arg(long)]
+        governor: Option<String>,
     },
     /// Judge each of the report's claims on our runs: its verdict, the one the claims file
     /// expects, and why; fails when a verdict differs from the expected one.
@@ -280,9 +286,10 @@ fn main() -> ExitCode {
                 inputs::Overrides { link_friction: link_friction.as_deref(), governor: governor.as_deref() };
             compare::compare(scenarios, params.as_deref(), *json, &overrides, csv.as_deref())
         }
-        Command::Sweep { scenario, x, y, log_x, log_y, csv, png, metric, params } => (|| {
+        Command::Sweep { scenario, x, y, log_x, log_y, csv, png, metric, params, governor } => (|| {
+            let overrides = inputs::Overrides { governor: governor.as_deref(), ..Default::default() };
             sweep::sweep(sweep::Sweep {
-                scenario: load_scenario(scenario)?,
+                scenario: load_scenario_with(scenario, &overrides)?,
                 params: load_params(params.as_deref())?,
                 x: sweep::GainAxis::parse(x, *log_x).map_err(|e| e.to_string())?,
                 y: sweep::GainAxis::parse(y, *log_y).map_err(|e| e.to_string())?,
@@ -294,8 +301,10 @@ fn main() -> ExitCode {
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench::bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }
-        Command::Tune { scenarios, start, max_limit_time, iterations, seed, params, json } => {
-            tune::run_tune(scenarios, start, *max_limit_time, *iterations, *seed, params.as_deref(), *json)
+        Command::Tune { scenarios, start, max_limit_time, iterations, seed, params, json, governor } => {
+            let overrides = inputs::Overrides { governor: governor.as_deref(), ..Default::default() };
+            let budget = (*max_limit_time, *iterations, *seed);
+            tune::run_tune(scenarios, start, budget, params.as_deref(), *json, &overrides)
         }
         Command::Claims { scenarios, claims, json } => {
             read(claims).and_then(|text| claims::judge_claims(scenarios, &text, *json))

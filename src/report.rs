@@ -87,9 +87,75 @@ pub fn figures(
         link_friction_section(&mut text, &runs, factor)?;
         tuning_section(&mut text, &runs)?;
         unloaded_tuning_section(&mut text, &runs)?;
+        governor_section(&mut text, &runs, out_dir, report)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
+}
+
+/// Beyond the report (ours): the command governor on every torque-limited run against
+/// clamping, and Fig. 23 clamped against governed as a figure.
+fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path) -> Result<(), String> {
+    let names: Vec<&String> = runs
+        .names
+        .iter()
+        .filter(|n| n.trim_start_matches("fig").parse::<u32>().is_ok() && runs.scenarios[*n].torque_limit)
+        .collect();
+    let Some(fig23) = runs.scenarios.get("fig23") else { return Ok(()) };
+    let governed = |sc: &Scenario| Scenario { governor: rms_core::Governor::On, ..sc.clone() };
+    let g = rms_core::governor::GovernorParams::default();
+    let _ = write!(
+        out,
+        "\n## Beyond the report: saturation avoidance (ours)\n\nThe report's future work (sec. 6, \"Saturation \
+         Avoidance\"; sec. 5: \"it may be advisable to reduce the commanded velocity when input saturation occurs\"), \
+         built: a command governor (`governor: on` in a scenario, `--governor on` in `rmsim run` and `compare`, the page's \
+         governor checkbox, Python's `governor=\"on\"`). Each sample it predicts the motor torque demand of the \
+         operator's command from the control law at the sample's start; a command that would not saturate passes \
+         unchanged, else the commanded rates move towards the operator's only as far as keeps the demand within {:.0} % \
+         of the limit, and no faster than a {} s ramp (MODEL_NOTES, \"The command governor\"). The report's runs \
+         are clamped, as it has them; here every torque-limited run is flown again with the governor.\n\n\
+         | run | controller | peak uncommanded, clamped | governed | at the torque limit (s), clamped | governed |\n\
+         |---|---|---|---|---|---|\n",
+        100.0 * g.demand_fraction,
+        g.rise_time
+    );
+    for name in names {
+        let sc = &runs.scenarios[name];
+        let clamped = &runs.measures[name];
+        let ours = measure(sc, &Params::default(), &crate::simulate(Params::default(), &governed(sc))?);
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {:.3e} | {:.3e} | {:.2} | {:.2} |",
+            crate::figures::controller_label(sc),
+            clamped.peak_uncommanded,
+            ours.peak_uncommanded,
+            clamped.time_at_torque_limit,
+            ours.time_at_torque_limit
+        );
+    }
+    let mut ours = governed(fig23);
+    ours.name = "fig23_governed".into();
+    ours.title = format!("{}, governed", fig23.title);
+    let trace = crate::simulate(Params::default(), &ours)?;
+    let clamped_trace = runs.traces.get("fig23").ok_or("no run fig23")?;
+    crate::figures::pair_figure(out_dir, (fig23, clamped_trace), (&ours, &trace))?;
+    let m = measure(&ours, &Params::default(), &trace);
+    let img = relative(&out_dir.join("fig23_vs_fig23_governed.png"), report);
+    let _ = write!(
+        out,
+        "\nFig. 23 governed: {:.2} s at the torque limit (clamped {:.2} s of 40) and a peak uncommanded deviation of \
+         {:.2e} m (clamped {:.2e} m; the RMS controller's, Fig. 21, {:.2e} m); the commanded ẏ reaches the full \
+         0.03048 m/s after about 8 s and falls back over about 10 s after the command ends. The RMS controller's \
+         unloaded θ̇ step (fig30) is the case it makes worse: its one-sample torque spikes at the step's onset and stop \
+         engage the governor, which ramps the command in and out, and the arm's drift at the run's end (its peak \
+         uncommanded motion) grows by about a fifth.\n\n![fig23 against fig23 governed]({img})\n",
+        m.time_at_torque_limit,
+        runs.measures["fig23"].time_at_torque_limit,
+        m.peak_uncommanded,
+        runs.measures["fig23"].peak_uncommanded,
+        runs.measures.get("fig21").map_or(f64::NAN, |m| m.peak_uncommanded),
+    );
+    Ok(())
 }
 
 /// The tuner from Gain 2 on the loaded θ̇ step without and with the torque limit, as

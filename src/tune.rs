@@ -1,7 +1,7 @@
 //! `rmsim tune`: the core's tuner ([`rms_core::tune`]) with the scenarios of each
 //! evaluation on every core and a progress bar on a terminal.
 
-use crate::{load_params, load_scenario};
+use crate::{load_params, load_scenario_with};
 use rayon::prelude::*;
 use rms_core::scenario::GainChoice;
 pub(crate) use rms_core::sweep::LIMIT_PENALTY;
@@ -39,21 +39,21 @@ pub fn tune(
     tuned.map_err(|e| e.to_string())
 }
 
-/// Runs the tuner and prints what it found against the starting gains.
-#[allow(clippy::too_many_arguments)]
+/// Runs the tuner and prints what it found against the starting gains: `budget` is the
+/// seconds at the torque limit allowed per scenario, the iterations at most and the seed.
 pub(crate) fn run_tune(
     scenarios: &[PathBuf],
     start: &str,
-    max_limit_time: f64,
-    iterations: u64,
-    seed: u64,
+    (max_limit_time, iterations, seed): (f64, u64, u64),
     params: Option<&Path>,
     json: bool,
+    overrides: &rms_core::inputs::Overrides<'_>,
 ) -> Result<(), String> {
     let params = load_params(params)?;
     let set: rms_core::GainSet = serde_json::from_value(serde_json::Value::String(start.to_string()))
         .map_err(|_| format!("--start `{start}`: one of gain1, gain2, gain3"))?;
-    let scenarios = scenarios.iter().map(|p| load_scenario(p)).collect::<Result<Vec<_>, _>>()?;
+    let scenarios =
+        scenarios.iter().map(|p| load_scenario_with(p, overrides)).collect::<Result<Vec<_>, _>>()?;
     let tuned = tune(&params, scenarios, set.gains(), max_limit_time, iterations, seed)?;
     if json {
         out!("{}", serde_json::to_string_pretty(&tuned).map_err(|e| e.to_string())?);

@@ -100,6 +100,26 @@ fn bad_input_gives_a_one_line_error_and_failure() {
             "`numerics.sample_period` = 1e-300 s is out of range: must be in [0.0001, 0.1] s",
         ),
         (args(&["run", custom_gains.to_str().unwrap(), "--csv", out]), "kp_lnk"),
+        (
+            args(&["run", "assets/scenarios/fig23.json", "--csv", out, "--governor", "maybe"]),
+            "--governor `maybe`: must be `off` or `on`",
+        ),
+        (args(&["compare", "assets/scenarios/fig23.json", "--governor", "1"]), "--governor `1`"),
+        (
+            args(&[
+                "sweep",
+                "assets/scenarios/fig23.json",
+                "--x",
+                "kp_link=1:2:2",
+                "--y",
+                "kv_link=1:2:2",
+                "--csv",
+                out,
+                "--governor",
+                "yes",
+            ]),
+            "--governor `yes`",
+        ),
     ];
     for (args, needle) in cases {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();

@@ -96,6 +96,23 @@ test('a changed setting re-runs the case before and after it in the page (what-i
   assert.deepEqual(consoleErrors, []);
 });
 
+test('the governor slows a saturating command: fig23 governed, its scale σ drawn with the torque', async () => {
+  await click('scenario');
+  await click('scenario_fig23');
+  await until('fig23 loaded', (s) => s.status.scenario === 'fig23', 10000);
+  await click('governor');
+  const s = await until('the governor holding the command back',
+    (s) => s.status.settings.governor === 'on' && s.telemetry && s.telemetry.governor_scale < 0.9, 20000);
+  assert.ok(s.telemetry.governor_scale >= 0, JSON.stringify(s.telemetry.governor_scale));
+  // The commanded ẏ is the governed one: below the scenario's 0.03048 m/s.
+  assert.ok(s.telemetry.pose_rate_ref[2] < 0.03048, JSON.stringify(s.telemetry.pose_rate_ref));
+  await page.screenshot({ path: path.join(artifacts, 'governor.png') });
+  await click('governor');
+  await until('the governor off, the command passed whole',
+    (s) => s.status.settings.governor === 'off' && s.telemetry.governor_scale === 1, 10000);
+  assert.deepEqual(consoleErrors, []);
+});
+
 test('choosing scenario fig13 from the menu runs it', async () => {
   await click('scenario');
   await click('scenario_fig21');

@@ -27,6 +27,8 @@ pub enum Quantity {
     Deflection(usize),
     /// End-effector pose `[θ, x, y]` index (the arm view's trail uses `x`, `y`).
     Pose(usize),
+    /// The command governor's scale `σ`, 0 to 1.
+    GovernorScale,
 }
 
 impl Quantity {
@@ -45,6 +47,7 @@ impl Quantity {
                 Quantity::Pose(i),
             ]);
         }
+        v.push(Quantity::GovernorScale);
         v
     }
 
@@ -58,6 +61,7 @@ impl Quantity {
             Quantity::Torque(j) => s.tau[j],
             Quantity::Deflection(j) => s.gear_deflection[j],
             Quantity::Pose(i) => s.pose[i],
+            Quantity::GovernorScale => s.governor_scale,
         }
     }
 }

@@ -221,5 +221,6 @@ pub fn describe(a: &ControlSettings, b: &ControlSettings) -> String {
     diff("torque limit", format!("{}", a.torque_limit), format!("{}", b.torque_limit));
     diff("payload", format!("{}", a.payload), format!("{}", b.payload));
     diff("link friction", format!("{:?}", a.link_friction), format!("{:?}", b.link_friction));
+    diff("governor", format!("{:?}", a.governor), format!("{:?}", b.governor));
     if out.is_empty() { "no change".into() } else { out.join(", ") }
 }

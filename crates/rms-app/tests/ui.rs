@@ -127,6 +127,25 @@ fn choosing_the_reports_discontinuous_link_friction_reaches_the_simulation() {
 }
 
 #[test]
+fn the_governor_checkbox_reaches_the_simulation_and_its_scale_the_plots() {
+    let mut h = harness();
+    wait(&mut h, "the first status", |a| a.status().is_some());
+    assert_eq!(h.state().status().unwrap().settings.governor, rms_core::Governor::Off);
+    h.get_by_label("governor").click();
+    wait(&mut h, "the governor on", |a| a.status().unwrap().settings.governor == rms_core::Governor::On);
+    // fig13 runs without the torque limit: with none, the plot has no σ to show.
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("governor scale σ × limit").is_none());
+    h.get_by_label("torque limit").click();
+    wait(&mut h, "the torque limit on", |a| a.status().unwrap().settings.torque_limit);
+    wait(&mut h, "a sample with the limit", |a| a.latest().is_some_and(|t| t.tau_limit[0] > 0.0));
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("governor scale σ × limit").is_some(), "the torque plot names σ");
+    h.get_by_label("governor").click();
+    wait(&mut h, "the governor off", |a| a.status().unwrap().settings.governor == rms_core::Governor::Off);
+}
+
+#[test]
 fn the_rms_controller_hides_the_gains_and_a_changed_run_says_so() {
     let mut h = harness();
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));

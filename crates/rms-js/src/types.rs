@@ -117,6 +117,8 @@ export type Fidelity = "simplified" | "full";
 export type Filter = "h" | "h1" | "h2";
 /** How the links' friction acts: sticking at rest (default), or the report's discontinuous function. */
 export type LinkFriction = "sticking" | "discontinuous";
+/** The command governor: off (the report's runs, clamped torque), or on (the commanded rates scaled down ahead of torque saturation). */
+export type Governor = "off" | "on";
 /** The commanded coordinate of a scenario: an end-effector rate or one joint's rate. */
 export type Axis = "theta" | "x" | "y" | "joint1" | "joint2" | "joint3";
 /** The report's named gain sets (55), (56), (58). */
@@ -170,13 +172,16 @@ export interface Scenario {
   filter?: Filter;
   /** Default "sticking". */
   link_friction?: LinkFriction;
+  /** Default "off". */
+  governor?: Governor;
   /** Duration, s. */
   duration: number;
 }
 
 /**
  * The controller and plant choices in force, changeable between samples (`settings`,
- * `setSettings`): every field is required but `link_friction` (a partial set is refused).
+ * `setSettings`): every field is required but `link_friction` and `governor` (a partial
+ * set is refused).
  */
 export interface Settings {
   controller: Controller;
@@ -193,6 +198,8 @@ export interface Settings {
   /** The form of the inverse spring in (49). */
   inverse_spring: "printed" | "exact";
   link_friction?: LinkFriction;
+  /** The command governor (absent: off). */
+  governor?: Governor;
 }
 
 /** Why a run stopped: a non-finite value, or one beyond its runaway limit. */
@@ -242,6 +249,8 @@ export interface Params {
   band_pass: { gain: number; zeros: [number, number, number]; poles: [number, number, number, number] };
   /** The modified controller's friction-compensation bands, rad/s. */
   modified: { link_comp_band: number; motor_comp_band: number };
+  /** The command governor: the largest predicted torque demand as a fraction of the limit, and its ramp time in s. */
+  governor: { demand_fraction: number; rise_time: number };
   /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */
   numerics: {
     sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;

@@ -61,6 +61,21 @@ def test_discontinuous_link_friction_as_rmsim_run_has_it(tmp_path):
     assert_same_bits(rmsim.run("assets/scenarios/fig14.json", link_friction="discontinuous"), read_csv_columns(tmp_path / "d.csv"))
 
 
+def test_the_command_governor_as_rmsim_has_it(tmp_path):
+    done = cli("run", "assets/scenarios/fig23.json", "--governor", "on", "--csv", str(tmp_path / "g.csv"))
+    assert done.returncode == 0, done.stderr
+    governed = rmsim.run("fig23", governor="on")
+    assert_same_bits(governed, read_csv_columns(tmp_path / "g.csv"))
+    # It scales the command down while the torque would saturate; off, the scale is 1.
+    assert governed.governor_scale.min() < 0.5 and governed.units["governor_scale"] == "1"
+    assert (rmsim.run("fig23").governor_scale == 1.0).all()
+    done = cli("compare", "assets/scenarios/fig23.json", "--governor", "on", "--json")
+    assert rmsim.measures("fig23", governor="on") == json.loads(done.stdout)[0]
+    assert rmsim.measures("fig23", governor="on")["time_at_torque_limit"] < 2.0
+    with pytest.raises(rmsim.InputError, match="--governor `maybe`: must be `off` or `on`"):
+        rmsim.run("fig23", governor="maybe")
+
+
 def test_measures_equal_rmsim_compare_json():
     scenarios = [FIG13, "assets/scenarios/fig11.json", "assets/scenarios/fig31.json"]
     done = cli("compare", *scenarios, "--json")

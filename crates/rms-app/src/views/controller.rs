@@ -4,7 +4,9 @@
 use crate::link::SimLink;
 use crate::probes::Probes;
 use eframe::egui;
-use rms_core::{ControlSettings, ControllerKind, Fidelity, GainSet, Gains, LinkFriction, TachFilterKind};
+use rms_core::{
+    ControlSettings, ControllerKind, Fidelity, GainSet, Gains, Governor, LinkFriction, TachFilterKind,
+};
 use rms_protocol::{Command, Status};
 
 /// The settings being edited: they follow the run's until the user changes one.
@@ -78,8 +80,18 @@ impl ControllerView {
                 );
             probes.mark("link_friction_discontinuous", &r);
         });
-        let r = ui.checkbox(&mut s.torque_limit, "torque limit");
-        probes.mark("torque_limit", &r);
+        ui.horizontal(|ui| {
+            let r = ui.checkbox(&mut s.torque_limit, "torque limit");
+            probes.mark("torque_limit", &r);
+            let mut on = s.governor == Governor::On;
+            let r = ui.checkbox(&mut on, "governor").on_hover_text(
+                "Saturation avoidance (the report's future work): the commanded rates are slowed \
+                 ahead of torque saturation, predicted from the control law each sample, instead \
+                 of the torque being clamped. Its scale σ shows in the torque plot.",
+            );
+            s.governor = if on { Governor::On } else { Governor::Off };
+            probes.mark("governor", &r);
+        });
         let r = ui.checkbox(&mut s.payload, "payload");
         probes.mark("payload", &r);
         if let Some(st) = status {

@@ -111,14 +111,39 @@ impl PlotsView {
                 }
             });
             let red = egui::Color32::RED;
-            let key = [joints[0], joints[1], joints[2], ("limit", red)];
-            plot(ui, probes, "tau", "motor torque (N m)", &key, frame, |p| {
+            let purple = egui::Color32::from_rgb(150, 80, 200);
+            // With the governor on, its scale σ is drawn in the torque plot as σ × limit,
+            // a line that falls from the limit while the command is held back.
+            let governed = state
+                .status
+                .as_ref()
+                .is_some_and(|s| s.settings.governor == rms_core::Governor::On && tau_limit > 0.0);
+            let mut key = vec![joints[0], joints[1], joints[2], ("limit", red)];
+            let title = if governed {
+                key.push(("σ × limit", purple));
+                "motor torque (N m); governor scale σ × limit"
+            } else {
+                "motor torque (N m)"
+            };
+            plot(ui, probes, "tau", title, &key, frame, |p| {
                 for (j, (name, color)) in joints.into_iter().enumerate() {
                     src.add(p, name, Quantity::Torque(j), color);
                 }
                 if tau_limit > 0.0 {
                     p.hline(HLine::new("limit", tau_limit).color(red));
                     p.hline(HLine::new("limit", -tau_limit).color(red));
+                }
+                if governed {
+                    let scaled: Vec<[f64; 2]> = h
+                        .points(Quantity::GovernorScale, from)
+                        .iter()
+                        .map(|q| [q.x, q.y * tau_limit])
+                        .collect();
+                    p.line(
+                        Line::new("σ × limit", PlotPoints::from(scaled))
+                            .color(purple)
+                            .style(LineStyle::dashed_dense()),
+                    );
                 }
             });
             let green = egui::Color32::DARK_GREEN;

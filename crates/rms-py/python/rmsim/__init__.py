@@ -70,21 +70,32 @@ __all__ = [
 Source = Union[str, "os.PathLike[str]", Dict[str, Any]]
 
 
-def run(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Run:
+def run(
+    scenario: Source,
+    params: Optional[Source] = None,
+    link_friction: Optional[str] = None,
+    governor: Optional[str] = None,
+) -> Run:
     """Runs a scenario to its end and returns its telemetry as a :class:`Run`: one sample
     per 8.75 ms controller sample, ``(N, 3)`` arrays per joint and per axis, booleans for
     flags, :attr:`Run.units`; its flat columns (``run["x_dot"]``, :attr:`Run.columns`) are
     those of ``rmsim run``'s CSV (see :data:`CSV_COLUMNS`), bit for bit its numbers.
 
-    ``link_friction`` (``"sticking"`` or ``"discontinuous"``) overrides the scenario's, as
-    ``rmsim run --link-friction`` does. Raises :class:`InputError` on bad input,
+    ``link_friction`` (``"sticking"`` or ``"discontinuous"``) and ``governor`` (``"off"`` or
+    ``"on"``, the command governor) override the scenario's, as ``rmsim run
+    --link-friction`` and ``--governor`` do. Raises :class:`InputError` on bad input,
     :class:`InputNotFound` for a missing file, and :class:`RunStopped` (with ``.reason`` and
     ``.run``, the samples so far) when the run stops before its end.
     """
-    return Run(_core.run(scenario, params, link_friction))
+    return Run(_core.run(scenario, params, link_friction, governor))
 
 
-def measures(scenario: Source, params: Optional[Source] = None, link_friction: Optional[str] = None) -> Dict[str, Any]:
+def measures(
+    scenario: Source,
+    params: Optional[Source] = None,
+    link_friction: Optional[str] = None,
+    governor: Optional[str] = None,
+) -> Dict[str, Any]:
     """The section-5 measures of a run by the core's names (those of
     ``rmsim compare --json`` and ``assets/report_claims.json``): ``peak_uncommanded``,
     ``final_uncommanded`` (rad or m), ``peak_uncommanded_rate`` (rad/s or m/s),
@@ -94,9 +105,10 @@ def measures(scenario: Source, params: Optional[Source] = None, link_friction: O
     command's last second; ``None`` for a run that stopped before it), ``peak_torque``,
     ``peak_torque_demand`` (N m), ``time_at_torque_limit`` (s), the high-frequency
     measures, per-coordinate ``uncommanded`` deviations, and ``stopped`` (``None`` or the
-    stop reason: a stopped run is measured up to its stop).
+    stop reason: a stopped run is measured up to its stop). ``link_friction`` and
+    ``governor`` override the scenario's, as for :func:`run`.
     """
-    return _core.measures(scenario, params, link_friction)
+    return _core.measures(scenario, params, link_friction, governor)
 
 
 def task(name: Any, params: Optional[Source] = None) -> Flight:

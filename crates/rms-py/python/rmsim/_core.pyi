@@ -47,17 +47,31 @@ MEASURE_COLUMNS: List[str]
 GAIN_NAMES: List[str]
 """The modified controller's gains a sweep can vary: kp_link, kv_link, kp_motor, kv_motor."""
 
-def run(scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None) -> _Columns: ...
+def run(
+    scenario: _Source,
+    params: Optional[_Source] = None,
+    link_friction: Optional[str] = None,
+    governor: Optional[str] = None,
+) -> _Columns: ...
 def columns() -> List[Dict[str, str]]: ...
 def measures(
-    scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None
+    scenario: _Source,
+    params: Optional[_Source] = None,
+    link_friction: Optional[str] = None,
+    governor: Optional[str] = None,
 ) -> Dict[str, Any]: ...
-def measure_fields(scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None) -> str: ...
+def measure_fields(
+    scenario: _Source,
+    params: Optional[_Source] = None,
+    link_friction: Optional[str] = None,
+    governor: Optional[str] = None,
+) -> str: ...
 def write_run_csv(
     scenario: _Source,
     out: Union[str, "os.PathLike[str]"],
     params: Optional[_Source] = None,
     link_friction: Optional[str] = None,
+    governor: Optional[str] = None,
 ) -> None: ...
 def params_json(params: Optional[_Source] = None) -> str: ...
 def scenario_json(scenario: _Source) -> str: ...
@@ -101,7 +115,11 @@ class Simulation:
     """A run stepped from Python: one 8.75 ms controller sample per step."""
 
     def __new__(
-        cls, scenario: _Source, params: Optional[_Source] = None, link_friction: Optional[str] = None
+        cls,
+        scenario: _Source,
+        params: Optional[_Source] = None,
+        link_friction: Optional[str] = None,
+        governor: Optional[str] = None,
     ) -> "Simulation": ...
     def step(self, n: int = 1) -> _Columns: ...
     def run_for(self, seconds: float) -> _Columns: ...

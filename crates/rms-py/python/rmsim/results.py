@@ -10,7 +10,8 @@ core's ``Telemetry`` does, as NumPy arrays with one row per 8.75 ms controller s
   :attr:`Run.qmd`, :attr:`Run.qmd_over_n`, :attr:`Run.tau`, :attr:`Run.tau_demand`,
   :attr:`Run.gear_deflection`, and the flags :attr:`Run.torque_saturated` as booleans;
 - per sample, ``(N,)``: :attr:`Run.t`, :attr:`Run.cartesian_scale`, :attr:`Run.joint_scale`,
-  :attr:`Run.singularity`, :attr:`Run.energy`, and :attr:`Run.near_singular` (booleans).
+  :attr:`Run.singularity`, :attr:`Run.energy`, :attr:`Run.governor_scale`, and
+  :attr:`Run.near_singular` (booleans).
 
 :attr:`Run.units` gives every attribute's and column's unit (a triple for the end
 effector's mixed axes).
@@ -48,7 +49,7 @@ _TRIPLES: Dict[str, Tuple[str, str, str]] = {
     "gear_deflection": ("delta1", "delta2", "delta3"),
     "torque_saturated": ("torque_sat1", "torque_sat2", "torque_sat3"),
 }
-_SINGLES = ("t", "cartesian_scale", "joint_scale", "singularity", "near_singular", "energy")
+_SINGLES = ("t", "cartesian_scale", "joint_scale", "singularity", "near_singular", "energy", "governor_scale")
 # The columns that are flags (0.0 or 1.0 in the CSV), as booleans here.
 _FLAGS = {"torque_saturated", "near_singular"}
 
@@ -219,6 +220,12 @@ class Run(Mapping[str, Floats]):
     def energy(self) -> Floats:
         """Total mechanical energy, J, (N,)."""
         return self._columns["energy"]
+
+    @property
+    def governor_scale(self) -> Floats:
+        """The command governor's scale on the commanded rates, 0 to 1 (1 when it is off or
+        lets the command through), (N,)."""
+        return self._columns["governor_scale"]
 
     @property
     def units(self) -> Dict[str, Unit]:
