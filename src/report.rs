@@ -119,10 +119,15 @@ fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path
         100.0 * g.demand_fraction,
         g.rise_time
     );
+    let mut worst: Option<(String, f64)> = None;
     for name in names {
         let sc = &runs.scenarios[name];
         let clamped = &runs.measures[name];
         let ours = measure(sc, &Params::default(), &crate::simulate(Params::default(), &governed(sc))?);
+        let ratio = ours.peak_uncommanded / clamped.peak_uncommanded;
+        if worst.as_ref().is_none_or(|(_, r)| ratio > *r) {
+            worst = Some((name.clone(), ratio));
+        }
         let _ = writeln!(
             out,
             "| {name} | {} | {:.3e} | {:.3e} | {:.2} | {:.2} |",
@@ -141,19 +146,30 @@ fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path
     crate::figures::pair_figure(out_dir, (fig23, clamped_trace), (&ours, &trace))?;
     let m = measure(&ours, &Params::default(), &trace);
     let img = relative(&out_dir.join("fig23_vs_fig23_governed.png"), report);
+    // When the governed command first reaches the operator's, and when it has fallen to
+    // 1 % of it after the command ends.
+    let level = fig23.command.level;
+    let end = fig23.command.start + fig23.command.hold.unwrap_or(fig23.duration);
+    let reached = trace.iter().find(|s| (s.pose_rate_ref[2] - level).abs() < 1e-9).map(|s| s.t);
+    let stopped =
+        trace.iter().find(|s| s.t > end && s.pose_rate_ref[2].abs() < 0.01 * level).map(|s| s.t - end);
+    let after = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("after {t:.1} s"));
+    let later = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.1} s"));
+    let (worst_name, worst_ratio) = worst.unwrap_or_default();
     let _ = write!(
         out,
         "\nFig. 23 governed: {:.2} s at the torque limit (clamped {:.2} s of 40) and a peak uncommanded deviation of \
          {:.2e} m (clamped {:.2e} m; the RMS controller's, Fig. 21, {:.2e} m); the commanded ẏ reaches the full \
-         0.03048 m/s after about 8 s and falls back over about 10 s after the command ends. The RMS controller's \
-         unloaded θ̇ step (fig30) is the case it makes worse: its one-sample torque spikes at the step's onset and stop \
-         engage the governor, which ramps the command in and out, and the arm's drift at the run's end (its peak \
-         uncommanded motion) grows by about a fifth.\n\n![fig23 against fig23 governed]({img})\n",
+         {level} m/s {} and falls to 1 % of it {} after the command ends. The case the governor makes worst is \
+         {worst_name} ({worst_ratio:.2} times clamping's peak uncommanded motion; MODEL_NOTES says why).\n\n\
+         ![fig23 against fig23 governed]({img})\n",
         m.time_at_torque_limit,
         runs.measures["fig23"].time_at_torque_limit,
         m.peak_uncommanded,
         runs.measures["fig23"].peak_uncommanded,
         runs.measures.get("fig21").map_or(f64::NAN, |m| m.peak_uncommanded),
+        after(reached),
+        later(stopped),
     );
     Ok(())
 }
