@@ -281,6 +281,66 @@ impl Default for ModifiedParams {
     }
 }
 
+/// The controller's model of the plant, as factors on the plant's values (all `1`: the
+/// controller knows the plant exactly, as in the report's runs). The modified controller's
+/// feedforward (47), desired motor angle (49) and friction compensation use these; the
+/// plant keeps the parameters as they are. The report's "Robustness Analysis" (sec. 6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerModel {
+    /// Factor on every mass and inertia of the arm and the payload in the controller's
+    /// mass matrix (default `1`).
+    pub mass: f64,
+    /// Factor on the gear spring's law, `T_Δ` and `K_G` together, in the inverse spring
+    /// (default `1`).
+    pub spring: f64,
+    /// Factor on the backlash half-width `Δ` in the inverse spring (default `1`).
+    pub backlash: f64,
+    /// Factor on the link friction `T_of` compensated (default `1`).
+    pub link_friction: f64,
+    /// Factor on the motor friction `T_mf` (and brake friction) compensated (default `1`).
+    pub motor_friction: f64,
+}
+
+impl Default for ControllerModel {
+    fn default() -> Self {
+        Self { mass: 1.0, spring: 1.0, backlash: 1.0, link_friction: 1.0, motor_friction: 1.0 }
+    }
+}
+
+/// The names of [`ControllerModel`]'s factors, in its order.
+pub const MODEL_FACTORS: [&str; 5] = ["mass", "spring", "backlash", "link_friction", "motor_friction"];
+
+/// Allowed range of a model factor.
+pub const MODEL_FACTOR_RANGE: (f64, f64) = (0.05, 20.0);
+
+impl ControllerModel {
+    /// The factor named `name` (one of [`MODEL_FACTORS`]).
+    pub fn factor(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "mass" => self.mass,
+            "spring" => self.spring,
+            "backlash" => self.backlash,
+            "link_friction" => self.link_friction,
+            "motor_friction" => self.motor_friction,
+            _ => return None,
+        })
+    }
+
+    /// Sets the factor named `name`; an unknown name changes nothing and returns `false`.
+    pub fn set_factor(&mut self, name: &str, v: f64) -> bool {
+        match name {
+            "mass" => self.mass = v,
+            "spring" => self.spring = v,
+            "backlash" => self.backlash = v,
+            "link_friction" => self.link_friction = v,
+            "motor_friction" => self.motor_friction = v,
+            _ => return false,
+        }
+        true
+    }
+}
+
 /// Timing and the numerical choices of the integrator and guards.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -361,6 +421,8 @@ pub struct Params {
     pub modified: ModifiedParams,
     /// The command governor's bound and rise time (used when it is on).
     pub governor: crate::governor::GovernorParams,
+    /// The controller's model of the plant, as factors (default exact).
+    pub controller: ControllerModel,
     /// Timing and numerics.
     pub numerics: NumericsParams,
 }
@@ -526,6 +588,16 @@ impl Params {
         let g = &self.governor;
         c.check("governor.demand_fraction", g.demand_fraction, 0.05, 1.0, "");
         c.check("governor.rise_time", g.rise_time, 1e-3, 1e3, "s");
+        let (lo, hi) = MODEL_FACTOR_RANGE;
+        for name in MODEL_FACTORS {
+            c.check(
+                &format!("controller.{name}"),
+                self.controller.factor(name).unwrap_or(f64::NAN),
+                lo,
+                hi,
+                "",
+            );
+        }
         let n = &self.numerics;
         c.check("numerics.sample_period", n.sample_period, 1e-4, 0.1, "s");
         c.check("numerics.substeps", f64::from(n.substeps), 1.0, 1024.0, "");
@@ -539,6 +611,26 @@ impl Params {
             Some(e) => Err(ParamError::OutOfRange(e)),
             None => Ok(()),
         }
+    }
+
+    /// The parameters as the controller knows them: [`Params::controller`]'s factors
+    /// applied to the masses and inertias, the spring, the backlash and the frictions, the
+    /// factors reset to 1 (the identity where every factor is 1: the same bits).
+    pub fn controller_view(&self) -> Params {
+        let f = &self.controller;
+        let mut p = self.clone();
+        p.arm.masses = p.arm.masses.map(|m| m * f.mass);
+        p.arm.inertias = p.arm.inertias.map(|i| i * f.mass);
+        p.payload.mass *= f.mass;
+        p.payload.inertia *= f.mass;
+        p.servo.t_delta *= f.spring;
+        p.servo.k_g *= f.spring;
+        p.servo.backlash *= f.backlash;
+        p.servo.t_of *= f.link_friction;
+        p.servo.t_mf *= f.motor_friction;
+        p.servo.t_br *= f.motor_friction;
+        p.controller = ControllerModel::default();
+        p
     }
 
     /// The rate limits in force for the payload state.

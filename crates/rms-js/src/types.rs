@@ -251,6 +251,8 @@ export interface Params {
   modified: { link_comp_band: number; motor_comp_band: number };
   /** The command governor: the largest predicted torque demand as a fraction of the limit, and its ramp time in s. */
   governor: { demand_fraction: number; rise_time: number };
+  /** The controller's model of the plant, as factors on the plant's values (all 1: exact, the report's runs): masses and inertias, the spring law (T_Δ and K_G), backlash Δ, link friction, motor friction. */
+  controller: { mass: number; spring: number; backlash: number; link_friction: number; motor_friction: number };
   /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */
   numerics: {
     sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;

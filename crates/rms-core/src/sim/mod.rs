@@ -49,7 +49,9 @@ struct Commanded {
 /// Quantities derived from parameters and settings, rebuilt whenever those change.
 #[derive(Debug, Clone)]
 struct Derived {
-    /// The controller's model of the arm (nominal).
+    /// The parameters as the controller knows them ([`Params::controller_view`]).
+    controller_params: Params,
+    /// The controller's model of the arm.
     inertia: ArmInertia,
     filter: TachFilter,
     /// The plant's parameters: the nominal ones changed by the faults in force (backlash,
@@ -69,8 +71,10 @@ impl Derived {
         // The same payload, denser: its mass and its inertia scale together.
         plant_params.payload.mass *= effect.payload_mass;
         plant_params.payload.inertia *= effect.payload_mass;
+        let controller_params = params.controller_view();
         Self {
-            inertia: ArmInertia::new(params, settings.payload),
+            inertia: ArmInertia::new(&controller_params, settings.payload),
+            controller_params,
             filter: TachFilter::new(settings.filter, &params.rms, &params.band_pass),
             plant_inertia: ArmInertia::new(&plant_params, settings.payload),
             plant_params,
@@ -508,7 +512,7 @@ impl Simulation {
     ) -> (Desired, ResolvedRate, ControlOutput) {
         let (desired, resolved) = self.desired(command);
         let out = controller::sample(
-            &self.params,
+            &self.derived.controller_params,
             &self.state.settings,
             &self.derived.inertia,
             &self.sensors(),
