@@ -5,7 +5,8 @@
 //! - `rmsim bench` prints steps per second and the multiple of real time;
 //! - `rmsim soak` flies every controller for hours with random input;
 //! - `rmsim claims` judges the report's claims on our runs;
-//! - `rmsim sweep` maps a measure over two gains;
+//! - `rmsim sweep` maps a measure over two gains, `rmsim robust` over two errors of the
+//!   controller's model;
 //! - `rmsim task` scores a flight of a training task (or flies its reference pilot).
 
 use clap::{Parser, Subcommand};
@@ -45,6 +46,43 @@ mod tune;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// The options of `rmsim sweep` and `rmsim robust`.
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// Scenario file (JSON) with the modified controller; what is not swept keeps its
+    /// values (and the parameters').
+    scenario: PathBuf,
+    /// Horizontal axis: `NAME=LO:HI:N`, NAME a gain (kp_link, kv_link, kp_motor, kv_motor)
+    /// or a factor of the controller's model (mass, spring, backlash, link_friction,
+    /// motor_friction).
+    #[arg(long)]
+    x: String,
+    /// Vertical axis: `NAME=LO:HI:N`.
+    #[arg(long)]
+    y: String,
+    /// Space the x values logarithmically.
+    #[arg(long)]
+    log_x: bool,
+    /// Space the y values logarithmically.
+    #[arg(long)]
+    log_y: bool,
+    /// Output CSV: the two axes' values, the measures, `stopped`.
+    #[arg(long)]
+    csv: PathBuf,
+    /// Heat map (PNG) of `--metric`.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// The measure of the heat map.
+    #[arg(long, default_value = "peak_uncommanded")]
+    metric: String,
+    /// Parameter file (JSON).
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// The command governor in every cell, overriding the scenario's: `off` or `on`.
+    #[arg(long)]
+    governor: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -89,40 +127,15 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
-    /// Sweep two of the modified controller's gains over a grid, every cell a full run of
-    /// the scenario, on every core: the measures as CSV, and a heat map.
-    Sweep {
-        /// Scenario file (JSON) with the modified controller; the two gains not swept keep
-        /// its values.
-        scenario: PathBuf,
-        /// Horizontal axis: `GAIN=LO:HI:N`, GAIN one of kp_link, kv_link, kp_motor, kv_motor.
-        #[arg(long)]
-        x: String,
-        /// Vertical axis: `GAIN=LO:HI:N`.
-        #[arg(long)]
-        y: String,
-        /// Space the x values logarithmically.
-        #[arg(long)]
-        log_x: bool,
-        /// Space the y values logarithmically.
-        #[arg(long)]
-        log_y: bool,
-        /// Output CSV: the two gains, the measures, `stopped`.
-        #[arg(long)]
-        csv: PathBuf,
-        /// Heat map (PNG) of `--metric`.
-        #[arg(long)]
-        png: Option<PathBuf>,
-        /// The measure of the heat map.
-        #[arg(long, default_value = "peak_uncommanded")]
-        metric: String,
-        /// Parameter file (JSON).
-        #[arg(long)]
-        params: Option<PathBuf>,
-        /// The command governor in every cell, overriding the scenario's: `off` or `on`.
-        #[arg(long)]
-        governor: Option<String>,
-    },
+    /// Sweep two of the modified controller's gains (or its model's factors) over a grid,
+    /// every cell a full run of the scenario, on every core: the measures as CSV, and a
+    /// heat map.
+    Sweep(SweepArgs),
+    /// Map the modified controller's robustness to errors in its model of the plant: two
+    /// of its model's factors (`mass`, `spring`, `backlash`, `link_friction`,
+    /// `motor_friction`: the controller's value over the plant's) over a grid, as `sweep`
+    /// runs it, with the runs that diverge and those at the torque limit marked.
+    Robust(SweepArgs),
     /// Draw every scenario (PNG and SVG), the compared pairs and the configurations, and
     /// optionally write the report beside the report's claims.
     Figures {
@@ -273,6 +286,34 @@ pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, S
     Ok(samples)
 }
 
+/// `rmsim sweep`, and `rmsim robust` (`robust`: both axes must be model factors).
+fn sweep_command(a: &SweepArgs, robust: bool) -> Result<(), String> {
+    let overrides = inputs::Overrides { governor: a.governor.as_deref(), ..Default::default() };
+    let x = sweep::GainAxis::parse(&a.x, a.log_x).map_err(|e| e.to_string())?;
+    let y = sweep::GainAxis::parse(&a.y, a.log_y).map_err(|e| e.to_string())?;
+    if robust {
+        for (flag, axis) in [("--x", &x), ("--y", &y)] {
+            if !axis.is_factor() {
+                return Err(format!(
+                    "{flag} `{}`: robust varies the controller's model (mass, spring, backlash, link_friction, \
+                     motor_friction); a gain is swept by rmsim sweep",
+                    axis.gain
+                ));
+            }
+        }
+    }
+    sweep::sweep(sweep::Sweep {
+        scenario: load_scenario_with(&a.scenario, &overrides)?,
+        params: load_params(a.params.as_deref())?,
+        x,
+        y,
+        metric: a.metric.clone(),
+        csv: &a.csv,
+        png: a.png.as_deref(),
+    })
+    .map(|_| ())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -286,18 +327,8 @@ fn main() -> ExitCode {
                 inputs::Overrides { link_friction: link_friction.as_deref(), governor: governor.as_deref() };
             compare::compare(scenarios, params.as_deref(), *json, &overrides, csv.as_deref())
         }
-        Command::Sweep { scenario, x, y, log_x, log_y, csv, png, metric, params, governor } => (|| {
-            let overrides = inputs::Overrides { governor: governor.as_deref(), ..Default::default() };
-            sweep::sweep(sweep::Sweep {
-                scenario: load_scenario_with(scenario, &overrides)?,
-                params: load_params(params.as_deref())?,
-                x: sweep::GainAxis::parse(x, *log_x).map_err(|e| e.to_string())?,
-                y: sweep::GainAxis::parse(y, *log_y).map_err(|e| e.to_string())?,
-                metric: metric.clone(),
-                csv,
-                png: png.as_deref(),
-            })
-        })(),
+        Command::Sweep(a) => sweep_command(a, false),
+        Command::Robust(a) => sweep_command(a, true),
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench::bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }

@@ -88,6 +88,7 @@ pub fn figures(
         tuning_section(&mut text, &runs)?;
         unloaded_tuning_section(&mut text, &runs)?;
         governor_section(&mut text, &runs, out_dir, report)?;
+        robustness_section(&mut text, &runs, out_dir, report)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
@@ -171,6 +172,165 @@ fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path
         after(reached),
         later(stopped),
     );
+    Ok(())
+}
+
+/// The model factors the robustness section tries, each the controller's value over the
+/// plant's (1, the exact model, is the reference).
+const ROBUST_FACTORS: [f64; 8] = [0.1, 0.25, 0.5, 0.8, 1.25, 2.0, 4.0, 10.0];
+
+/// How far a factor goes each way from the exact model before `fails`: the last tried
+/// factor below 1 and above 1 that does not fail, with every one between (`None` where
+/// even the nearest fails).
+fn margin(factors: &[f64], fails: impl Fn(usize) -> bool) -> (Option<f64>, Option<f64>) {
+    let below = factors.iter().enumerate().rev().filter(|(_, f)| **f < 1.0).take_while(|(k, _)| !fails(*k));
+    let above = factors.iter().enumerate().filter(|(_, f)| **f > 1.0).take_while(|(k, _)| !fails(*k));
+    (below.last().map(|(_, f)| *f), above.last().map(|(_, f)| *f))
+}
+
+/// Beyond the report (ours): Gains 1, 2 and 3 on Figs. 13, 14 and 37 with each factor of
+/// the controller's model wrong, one at a time, over [`ROBUST_FACTORS`]: how far each can
+/// go before a run diverges (stability) and before its peak uncommanded motion doubles
+/// (performance); and the map of two factors on Fig. 13, as `rmsim robust` draws it.
+fn robustness_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path) -> Result<(), String> {
+    use rayon::prelude::*;
+    use rms_core::params::MODEL_FACTORS;
+    let names: Vec<&str> =
+        ["fig13", "fig14", "fig37"].into_iter().filter(|n| runs.scenarios.contains_key(*n)).collect();
+    if names.is_empty() {
+        return Ok(());
+    }
+    let sets = rms_core::GainSet::ALL;
+    // Every (scenario, gain set, factor, value) run, and the exact model's per (scenario, set).
+    let mut jobs = Vec::new();
+    for (a, _) in names.iter().enumerate() {
+        for (b, _) in sets.iter().enumerate() {
+            jobs.push((a, b, None));
+            for (c, _) in MODEL_FACTORS.iter().enumerate() {
+                for (d, _) in ROBUST_FACTORS.iter().enumerate() {
+                    jobs.push((a, b, Some((c, d))));
+                }
+            }
+        }
+    }
+    let results: Vec<Result<(Measures, bool), String>> = jobs
+        .par_iter()
+        .map(|&(a, b, which)| {
+            let mut sc = runs.scenarios[names[a]].clone();
+            sc.gains = rms_core::scenario::GainChoice::Named(sets[b]);
+            let mut p = Params::default();
+            if let Some((c, d)) = which {
+                p.controller.set_factor(MODEL_FACTORS[c], ROBUST_FACTORS[d]);
+            }
+            let (m, stopped) = rms_core::sweep::measured(&p, &sc).map_err(|e| e.to_string())?;
+            Ok((m, stopped.is_some()))
+        })
+        .collect();
+    let results: Vec<(Measures, bool)> = results.into_iter().collect::<Result<_, _>>()?;
+    let got: BTreeMap<_, _> = jobs.iter().copied().zip(results).collect();
+    let (first, last) = (ROBUST_FACTORS[0], ROBUST_FACTORS[ROBUST_FACTORS.len() - 1]);
+    let range = |(lo, hi): (Option<f64>, Option<f64>)| match (lo, hi) {
+        (Some(lo), Some(hi)) if lo == first && hi == last => "all".to_string(),
+        (Some(lo), Some(hi)) => format!("{lo}–{hi}"),
+        (None, Some(hi)) => format!("1–{hi}"),
+        (Some(lo), None) => format!("{lo}–1"),
+        (None, None) => "1 only".to_string(),
+    };
+    let factors = ROBUST_FACTORS.map(|f| f.to_string()).join(", ");
+    let _ = write!(
+        out,
+        "\n## Beyond the report: robustness to model error (ours)\n\nThe report's future work (sec. 6, \"Robustness \
+         Analysis\": the feedforward \"requires considerable amount of model information, including mass matrix, link \
+         and motor frictions, and joint spring characteristics. Errors in this information needs to be evaluated in \
+         terms of stability and performance\"), evaluated. The controller's model of the plant is wrong by one factor \
+         at a time (the controller's value over the plant's; `params.controller`, MODEL_NOTES \"The controller's model \
+         of the plant\"): `mass` (the arm's and the payload's masses and inertias in its mass matrix), `spring` (T_Δ and \
+         K_G in its inverse spring), `backlash` (Δ there), `link_friction` and `motor_friction` (what it compensates). \
+         Each factor is tried at {factors}; a cell gives the range of factors around 1 over which every run tried \
+         stays **stable** (it does not diverge, and is not held at the torque limit: at most twice the exact model's \
+         time there plus 1 s, since with the limit an unstable loop oscillates at the limit instead of running \
+         away), then the range over which it **performs** (stable, and its peak uncommanded motion within twice the \
+         exact model's); \"all\": every factor tried, {first} to {last}.\n\n\
+         | run | gains | exact model's peak uncommanded | {} |\n|---|---|---|{}\n",
+        MODEL_FACTORS.join(" | "),
+        "---|".repeat(MODEL_FACTORS.len())
+    );
+    let mut fragile: Vec<String> = Vec::new();
+    for (a, name) in names.iter().enumerate() {
+        for (b, set) in sets.iter().enumerate() {
+            let (exact, exact_stopped) = &got[&(a, b, None)];
+            let mut row = format!(
+                "| {name} | {} | {} |",
+                set.label(),
+                if *exact_stopped {
+                    "stopped".to_string()
+                } else {
+                    format!("{:.2e}", exact.peak_uncommanded)
+                }
+            );
+            for (c, factor) in MODEL_FACTORS.iter().enumerate() {
+                let run = |d: usize| &got[&(a, b, Some((c, d)))];
+                let held = |m: &Measures| m.time_at_torque_limit > 2.0 * exact.time_at_torque_limit + 1.0;
+                let unstable = margin(&ROBUST_FACTORS, |d| run(d).1 || held(&run(d).0));
+                let slow = margin(&ROBUST_FACTORS, |d| {
+                    let (m, stopped) = run(d);
+                    *stopped || held(m) || m.peak_uncommanded > 2.0 * exact.peak_uncommanded
+                });
+                let _ = write!(row, " {} / {} |", range(unstable), range(slow));
+                if unstable.0.is_none_or(|lo| lo > 0.5) || unstable.1.is_none_or(|hi| hi < 2.0) {
+                    fragile.push(format!("{name} {} `{factor}` (stable {})", set.label(), range(unstable)));
+                }
+            }
+            let _ = writeln!(out, "{row}");
+        }
+    }
+    let _ = write!(
+        out,
+        "\nEvery gain set stays stable with each factor anywhere from half to twice the plant's{}.\n",
+        if fragile.is_empty() { String::new() } else { format!(", except {}", fragile.join("; ")) }
+    );
+    // The map: two factors on Fig. 13 with Gain 2, as `rmsim robust` draws it.
+    if let Some(fig13) = runs.scenarios.get("fig13") {
+        let axis =
+            |name: &str| rms_core::sweep::GainAxis::new(name, 0.25, 4.0, 9, true).map_err(|e| e.to_string());
+        let png = out_dir.join("fig13_robust_mass_spring.png");
+        let csv = out_dir.join("fig13_robust_mass_spring.csv");
+        let cells = crate::sweep::sweep(crate::sweep::Sweep {
+            scenario: fig13.clone(),
+            params: Params::default(),
+            x: axis("mass")?,
+            y: axis("spring")?,
+            metric: "peak_uncommanded".into(),
+            csv: &csv,
+            png: Some(&png),
+        })?;
+        // Per spring factor (a row), the largest mass factor whose runs up to it are all stable.
+        let nx = 9;
+        let rows: Vec<String> = cells
+            .chunks(nx)
+            .filter(|row| [0.25, 1.0, 4.0].iter().any(|v| (row[0].y - v).abs() < 1e-9))
+            .map(|row| {
+                let last = row.iter().take_while(|c| c.stopped.is_none()).last();
+                format!("{} at spring {}", last.map_or("none".into(), |c| format!("{:.2}", c.x)), row[0].y)
+            })
+            .collect();
+        let _ = write!(
+            out,
+            "\n`rmsim robust assets/scenarios/fig13.json --x mass=0.25:4:9 --y spring=0.25:4:9 --log-x --log-y`: the \
+             peak uncommanded motion of Fig. 13 (Gain 2) with the controller's mass matrix and gear spring wrong \
+             together ([CSV]({})). {} of its {} runs diverge. Overestimating the mass is what destabilizes: the \
+             largest mass factor with every run up to it stable is {}; believing the spring stiffer than it is buys \
+             some margin, believing it softer loses it (the feedforward winds the spring by `M̂ θ̈` through the inverse \
+             of the spring it believes). Believing the arm lighter than it is costs performance (more uncommanded \
+             motion), not stability.\n\n\
+             ![fig13, model mass against model spring]({})\n",
+            relative(&csv, report),
+            cells.iter().filter(|c| c.stopped.is_some()).count(),
+            cells.len(),
+            rows.join(", "),
+            relative(&png, report)
+        );
+    }
     Ok(())
 }
 

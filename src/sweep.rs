@@ -1,6 +1,7 @@
-//! `rmsim sweep`: a grid over two of the modified controller's four gains, every cell a
-//! full run of the scenario measured by the core's section-5 measures, on every core; as
-//! CSV and as a heat map with the report's gain sets marked.
+//! `rmsim sweep` and `rmsim robust`: a grid over two of the modified controller's four
+//! gains or its model's factors, every cell a full run of the scenario measured by the
+//! core's section-5 measures, on every core; as CSV and as a heat map with the report's
+//! gain sets (or the exact model) marked.
 //!
 //! A cell is exactly the run `rmsim compare` makes of the scenario with those gains: the
 //! same core, the same measures, the same digits.
@@ -33,8 +34,9 @@ pub struct Sweep<'a> {
     pub png: Option<&'a Path>,
 }
 
-/// Runs the sweep on every core, writes the CSV (and the heat map), prints a summary.
-pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
+/// Runs the sweep on every core, writes the CSV (and the heat map), prints a summary;
+/// returns the cells.
+pub fn sweep(s: Sweep<'_>) -> Result<Vec<Cell>, String> {
     let grid =
         Grid::new(s.scenario.clone(), s.params.clone(), s.x.clone(), s.y.clone()).map_err(|e| e.flagged())?;
     if !MEASURE_COLUMNS.contains(&s.metric.as_str()) {
@@ -75,7 +77,7 @@ pub fn sweep(s: Sweep<'_>) -> Result<(), String> {
         simulated / seconds,
         s.csv.display()
     );
-    Ok(())
+    Ok(cells)
 }
 
 /// The heat map: one cell per run coloured by the metric (log scale where it spans more
@@ -119,28 +121,47 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
     crate::figures::png_file(path, (1000, 820), |root| {
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let (main, bar) = root.split_horizontally(860);
-        let others: Vec<String> = ["kp_link", "kv_link", "kp_motor", "kv_motor"]
+        let mut others: Vec<String> = rms_core::sweep::GAIN_NAMES
             .iter()
             .filter(|g| **g != s.x.gain && **g != s.y.gain)
             .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
             .collect();
-        let caption = format!(
-            "{}: {} over {} and {} ({})",
-            s.scenario.name,
-            s.metric,
-            s.x.gain,
-            s.y.gain,
-            others.join(", ")
-        );
+        if s.x.is_factor() || s.y.is_factor() {
+            others.push("other factors the parameters'".into());
+        }
+        let caption = if s.x.is_factor() && s.y.is_factor() {
+            format!(
+                "{}: {} over model {} and {} (gains {}, {}, {}, {}; other factors the parameters')",
+                s.scenario.name,
+                s.metric,
+                s.x.gain,
+                s.y.gain,
+                base.kp_link,
+                base.kv_link,
+                base.kp_motor,
+                base.kv_motor
+            )
+        } else {
+            format!(
+                "{}: {} over {} and {} ({})",
+                s.scenario.name,
+                s.metric,
+                s.x.gain,
+                s.y.gain,
+                others.join(", ")
+            )
+        };
         let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart;
                 chart
                     .configure_mesh()
-                    .x_desc(s.x.gain.as_str())
-                    .y_desc(s.y.gain.as_str())
+                    .x_desc(axis_label(&s.x))
+                    .y_desc(axis_label(&s.y))
                     .disable_mesh()
+                    .x_labels(if s.x.log { 16 } else { 10 })
+                    .y_labels(if s.y.log { 16 } else { 10 })
                     .label_style(("sans-serif", 13))
                     .draw()
                     .map_err(|e| err(&e))?;
@@ -171,10 +192,18 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
                             .map_err(|e| err(&e))?;
                     }
                 }
-                for set in GainSet::ALL {
-                    let g = set.gains();
-                    let (gx, gy) =
-                        (gain_of(&g, &s.x.gain).unwrap_or(0.0), gain_of(&g, &s.y.gain).unwrap_or(0.0));
+                // The report's gain sets where an axis is a gain (at factor 1 on a factor
+                // axis); the exact model alone where both are factors.
+                let marks: Vec<(String, Gains)> = if s.x.is_factor() && s.y.is_factor() {
+                    vec![("exact model".to_string(), base)]
+                } else {
+                    GainSet::ALL.iter().map(|set| (set.label().to_string(), set.gains())).collect()
+                };
+                let at = |axis: &GainAxis, g: &Gains| {
+                    if axis.is_factor() { 1.0 } else { gain_of(g, &axis.gain).unwrap_or(0.0) }
+                };
+                for (label, g) in marks {
+                    let (gx, gy) = (at(&s.x, &g), at(&s.y, &g));
                     if gx < x0.min(x1) || gx > x0.max(x1) || gy < y0.min(y1) || gy > y0.max(y1) {
                         continue;
                     }
@@ -187,7 +216,7 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
                         .map_err(|e| err(&e))?;
                     chart
                         .draw_series(std::iter::once(Text::new(
-                            set.label().to_string(),
+                            label,
                             (gx, gy),
                             ("sans-serif", 15).into_font().color(&WHITE),
                         )))
@@ -197,29 +226,45 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
         }
         let builder = |area| {
             let mut b = ChartBuilder::on(area);
-            b.caption(&caption, ("sans-serif", 17))
+            b.caption(&caption, ("sans-serif", if caption.chars().count() > 100 { 15 } else { 17 }))
                 .margin(14)
                 .margin_bottom(24)
                 .x_label_area_size(42)
                 .y_label_area_size(62);
             b
         };
+        // Ticks at powers of 2 on a log axis of less than two decades (else of 10 only,
+        // none below 1 on a factor's 0.25–4).
+        let base = |lo: f64, hi: f64| if (hi / lo).abs() < 100.0 { 2.0 } else { 10.0 };
+        let (bx, by) = (base(x0, x1), base(y0, y1));
         match (s.x.log, s.y.log) {
             (false, false) => draw!(builder(&main).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?),
             (true, false) => {
-                draw!(builder(&main).build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(|e| err(&e))?)
+                draw!(
+                    builder(&main)
+                        .build_cartesian_2d((x0..x1).log_scale().base(bx), y0..y1)
+                        .map_err(|e| err(&e))?
+                )
             }
             (false, true) => {
-                draw!(builder(&main).build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| err(&e))?)
+                draw!(
+                    builder(&main)
+                        .build_cartesian_2d(x0..x1, (y0..y1).log_scale().base(by))
+                        .map_err(|e| err(&e))?
+                )
             }
             (true, true) => draw!(
                 builder(&main)
-                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .build_cartesian_2d((x0..x1).log_scale().base(bx), (y0..y1).log_scale().base(by))
                     .map_err(|e| err(&e))?
             ),
         }
         main.draw_text(
-            "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)",
+            if s.x.is_factor() && s.y.is_factor() {
+                "grey: no value (× stopped: diverged, or never settles)   • reached the torque limit   ▲ the exact model (every factor 1)"
+            } else {
+                "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)"
+            },
             &("sans-serif", 12).into_font().color(&RGBColor(70, 70, 70)),
             (76, 800),
         )
@@ -254,4 +299,13 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
             .map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))
     })
+}
+
+/// An axis' title on the map: a gain's name, or a factor's with what it is.
+fn axis_label(axis: &GainAxis) -> String {
+    if axis.is_factor() {
+        format!("{} (controller's model ÷ plant's)", axis.gain)
+    } else {
+        axis.gain.clone()
+    }
 }

@@ -252,14 +252,17 @@ fn a_sweep_cell_is_the_compare_run_of_its_gains_to_the_last_digit() {
 fn sweep_refuses_bad_axes_and_the_rms_controller() {
     let csv = tmp("never-sweep.csv");
     for (args, needle) in [
-        (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4", "--y", "kv_link=1:2:2"], "GAIN=LO:HI:N"),
-        (vec!["assets/scenarios/fig13.json", "--x", "kp_motr=1:4:2", "--y", "kv_link=1:2:2"], "GAIN=LO:HI:N"),
+        (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4", "--y", "kv_link=1:2:2"], "NAME=LO:HI:N"),
+        (vec!["assets/scenarios/fig13.json", "--x", "kp_motr=1:4:2", "--y", "kv_link=1:2:2"], "NAME=LO:HI:N"),
         (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4:65", "--y", "kv_link=1:2:2"], "[1, 64]"),
         (
             vec!["assets/scenarios/fig13.json", "--x", "kp_motor=0:4:3", "--y", "kv_link=1:2:2", "--log-x"],
             "LO > 0",
         ),
-        (vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4:2", "--y", "kp_motor=1:2:2"], "same gain"),
+        (
+            vec!["assets/scenarios/fig13.json", "--x", "kp_motor=1:4:2", "--y", "kp_motor=1:2:2"],
+            "same `kp_motor`",
+        ),
         (
             vec!["assets/scenarios/fig11.json", "--x", "kp_motor=1:4:2", "--y", "kv_link=1:2:2"],
             "Rms controller",

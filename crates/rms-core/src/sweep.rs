@@ -1,5 +1,7 @@
-//! A grid over two of the modified controller's four gains: every cell a full run of the
-//! scenario with those gains, measured by the section-5 measures ([`crate::metrics`]).
+//! A grid over two of the modified controller's four gains, or of the factors of its model
+//! of the plant ([`crate::params::ControllerModel`], the report's "Robustness Analysis"),
+//! or one of each: every cell a full run of the scenario with those values, measured by
+//! the section-5 measures ([`crate::metrics`]).
 //! The CLI's `rmsim sweep` runs the cells on every core, the page on a pool of workers,
 //! the Python package on Ray; each cell is the same run with the same digits everywhere.
 
@@ -16,6 +18,36 @@ use crate::measures::Measure;
 
 /// The four gains' names, in [`Gains`]' order.
 pub const GAIN_NAMES: [&str; 4] = ["kp_link", "kv_link", "kp_motor", "kv_motor"];
+
+/// Every name a sweep axis takes: the four gains, then the controller-model factors
+/// ([`crate::params::MODEL_FACTORS`]).
+pub const AXIS_NAMES: [&str; 9] = [
+    "kp_link",
+    "kv_link",
+    "kp_motor",
+    "kv_motor",
+    "mass",
+    "spring",
+    "backlash",
+    "link_friction",
+    "motor_friction",
+];
+
+/// Whether the axis name `name` is a factor of the controller's model (else a gain).
+pub fn is_factor(name: &str) -> bool {
+    crate::params::MODEL_FACTORS.contains(&name)
+}
+
+/// The range of an axis' values: a gain's `[0, Gains::MAX]`, a model factor's
+/// [`crate::params::MODEL_FACTOR_RANGE`]; `None` for an unknown name.
+fn axis_range(name: &str) -> Option<crate::Range> {
+    if is_factor(name) {
+        let (lo, hi) = crate::params::MODEL_FACTOR_RANGE;
+        Some(crate::Range::new(lo, hi, ""))
+    } else {
+        gain_of(&Gains::default(), name).map(|_| crate::Range::new(0.0, Gains::MAX, ""))
+    }
+}
 
 /// A measure by its name (any of [`crate::measures::MEASURES`], the sweep's columns among
 /// them); `None` for a run that never settles or an unknown name.
@@ -68,13 +100,17 @@ pub fn set_gain(g: &mut Gains, name: &str, v: f64) -> bool {
 /// A sweep the core refuses: an axis, a grid or its inputs.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
-    /// Not one of the four gains.
-    #[error("gain `{gain}`: one of {}", GAIN_NAMES.join(", "))]
+    /// Not one of the four gains or the model factors.
+    #[error(
+        "`{gain}`: a gain ({}) or a factor of the controller's model ({})",
+        GAIN_NAMES.join(", "),
+        crate::params::MODEL_FACTORS.join(", ")
+    )]
     UnknownGain {
         /// The name given.
         gain: String,
     },
-    /// An axis end outside the gains' range.
+    /// An axis end outside the gains' (or the factors') range.
     #[error(transparent)]
     End(OutOfRange),
     /// An axis whose ends or count do not make a grid.
@@ -89,13 +125,16 @@ pub enum SweepError {
         /// The axis' gain.
         gain: String,
     },
-    /// Text that is not `GAIN=LO:HI:N`.
-    #[error("`{text}`: expected GAIN=LO:HI:N, GAIN one of kp_link, kv_link, kp_motor, kv_motor")]
+    /// Text that is not `NAME=LO:HI:N`.
+    #[error(
+        "`{text}`: expected NAME=LO:HI:N, NAME a gain (kp_link, kv_link, kp_motor, kv_motor) or a factor of the \
+         controller's model (mass, spring, backlash, link_friction, motor_friction)"
+    )]
     Syntax {
         /// The text given.
         text: String,
     },
-    /// `GAIN=LO:HI:N` read, and not a valid axis.
+    /// `NAME=LO:HI:N` read, and not a valid axis.
     #[error("`{text}`: {error}")]
     Given {
         /// The text given.
@@ -105,7 +144,7 @@ pub enum SweepError {
     },
     /// A scenario not of the modified controller.
     #[error(
-        "{scenario}: the sweep varies the modified controller's gains, and this scenario uses the {controller:?} controller"
+        "{scenario}: the sweep varies the modified controller's gains and model, and this scenario uses the {controller:?} controller"
     )]
     NotModified {
         /// The scenario's name.
@@ -113,8 +152,8 @@ pub enum SweepError {
         /// Its controller.
         controller: ControllerKind,
     },
-    /// Both axes on one gain.
-    #[error("x and y sweep the same gain `{gain}`")]
+    /// Both axes on one gain or factor.
+    #[error("x and y sweep the same `{gain}`")]
     SameGain {
         /// The gain.
         gain: String,
@@ -138,19 +177,22 @@ impl SweepError {
     /// `--x` and `--y`.
     pub fn flagged(&self) -> String {
         match self {
-            SweepError::SameGain { gain } => format!("--x and --y sweep the same gain `{gain}`"),
+            SweepError::SameGain { gain } => format!("--x and --y sweep the same `{gain}`"),
             other => other.to_string(),
         }
     }
 }
 
-/// One axis of the grid: a gain, its range and spacing.
+/// One axis of the grid: a gain or a factor of the controller's model, its range and
+/// spacing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GainAxis {
-    /// `kp_link`, `kv_link`, `kp_motor` or `kv_motor`.
+    /// One of [`AXIS_NAMES`]: a gain (`kp_link`, `kv_link`, `kp_motor`, `kv_motor`) or a
+    /// model factor (`mass`, `spring`, `backlash`, `link_friction`, `motor_friction`).
     pub gain: String,
-    /// The values swept, in order (in the gain's unit, see [`Gains`]).
+    /// The values swept, in order (a gain's in its unit, see [`Gains`]; a factor's
+    /// dimensionless: the controller's value over the plant's).
     pub values: Vec<f64>,
     /// Logarithmic spacing.
     pub log: bool,
@@ -160,14 +202,14 @@ pub struct GainAxis {
 pub const MAX_AXIS: usize = 64;
 
 impl GainAxis {
-    /// `n` values of `gain` from `lo` to `hi`, linearly or logarithmically spaced, checked:
-    /// a known gain, both ends in the gains' range, `lo < hi` (or equal with `n` = 1),
-    /// `n` in `[1, 64]`, `lo > 0` on a logarithmic axis.
+    /// `n` values of `gain` (a gain or a model factor) from `lo` to `hi`, linearly or
+    /// logarithmically spaced, checked: a known name, both ends in its range (a gain's or a
+    /// factor's), `lo < hi` (or equal with `n` = 1), `n` in `[1, 64]`, `lo > 0` on a
+    /// logarithmic axis.
     pub fn new(gain: &str, lo: f64, hi: f64, n: usize, log: bool) -> Result<Self, SweepError> {
-        if gain_of(&Gains::default(), gain).is_none() {
+        let Some(range) = axis_range(gain) else {
             return Err(SweepError::UnknownGain { gain: gain.to_string() });
-        }
-        let range = crate::Range::new(0.0, Gains::MAX, "");
+        };
         range.check(format!("{gain} low end"), lo).map_err(SweepError::End)?;
         range.check(format!("{gain} high end"), hi).map_err(SweepError::End)?;
         if !(1..=MAX_AXIS).contains(&n) || hi < lo || (n > 1 && hi == lo) {
@@ -185,7 +227,12 @@ impl GainAxis {
         Ok(Self { gain: gain.to_string(), values, log })
     }
 
-    /// Parses `GAIN=LO:HI:N` (the CLI's form).
+    /// Whether the axis varies a factor of the controller's model (else a gain).
+    pub fn is_factor(&self) -> bool {
+        is_factor(&self.gain)
+    }
+
+    /// Parses `NAME=LO:HI:N` (the CLI's form).
     pub fn parse(text: &str, log: bool) -> Result<Self, SweepError> {
         let bad = || SweepError::Syntax { text: text.to_string() };
         let (gain, range) = text.split_once('=').ok_or_else(bad)?;
@@ -194,7 +241,7 @@ impl GainAxis {
         let lo: f64 = lo.parse().map_err(|_| bad())?;
         let hi: f64 = hi.parse().map_err(|_| bad())?;
         let n: usize = n.parse().map_err(|_| bad())?;
-        if gain_of(&Gains::default(), gain).is_none() {
+        if axis_range(gain).is_none() {
             return Err(bad());
         }
         Self::new(gain, lo, hi, n, log)
@@ -202,13 +249,13 @@ impl GainAxis {
     }
 }
 
-/// One cell's result: its two gain values, the measures of its run, and why it stopped,
+/// One cell's result: its two axis values, the measures of its run, and why it stopped,
 /// if it did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
-    /// The x gain's value.
+    /// The x axis' value.
     pub x: f64,
-    /// The y gain's value.
+    /// The y axis' value.
     pub y: f64,
     /// The run's measures (up to the stop, for a stopped run).
     pub measures: Measures,
@@ -241,7 +288,7 @@ pub struct Grid {
 }
 
 impl Cell {
-    /// The cell's row of `rmsim sweep`'s CSV (without newline): its two gains, the
+    /// The cell's row of `rmsim sweep`'s CSV (without newline): its two axis values, the
     /// measures of [`MEASURE_COLUMNS`], `stopped`.
     pub fn csv_row(&self) -> String {
         format!("{},{},{}", self.x, self.y, measure_fields(&self.measures, self.stopped.as_ref()))
@@ -249,13 +296,13 @@ impl Cell {
 }
 
 impl Grid {
-    /// The header of `rmsim sweep`'s CSV (without newline): the two gains' names, the
+    /// The header of `rmsim sweep`'s CSV (without newline): the two axes' names, the
     /// measures of [`MEASURE_COLUMNS`], `stopped`.
     pub fn csv_header(&self) -> String {
         format!("{},{},{},stopped", self.x.gain, self.y.gain, MEASURE_COLUMNS.join(","))
     }
 
-    /// A grid, checked: the modified controller, two different gains, valid inputs.
+    /// A grid, checked: the modified controller, two different axes, valid inputs.
     pub fn new(scenario: Scenario, params: Params, x: GainAxis, y: GainAxis) -> Result<Self, SweepError> {
         let grid = Self { scenario, params, x, y };
         grid.validate()?;
@@ -294,12 +341,12 @@ impl Grid {
         self.len() == 0
     }
 
-    /// The scenario's own gains: the two not swept keep these.
+    /// The scenario's own gains: those not swept keep these.
     pub fn base_gains(&self) -> Gains {
         self.scenario.gains.gains()
     }
 
-    /// The gains of cell `k`.
+    /// The gains of cell `k` (the scenario's where an axis is a model factor).
     pub fn gains(&self, k: usize) -> Gains {
         let n = self.x.values.len();
         let mut g = self.base_gains();
@@ -308,12 +355,23 @@ impl Grid {
         g
     }
 
+    /// The parameters of cell `k`: the grid's, with the controller-model factors its axes
+    /// set (the grid's own where both axes are gains).
+    pub fn params(&self, k: usize) -> Params {
+        let n = self.x.values.len();
+        let mut p = self.params.clone();
+        for (axis, v) in [(&self.x, self.x.values[k % n]), (&self.y, self.y.values[k / n])] {
+            p.controller.set_factor(&axis.gain, v);
+        }
+        p
+    }
+
     /// Runs cell `k` (`k < len()`).
     pub fn run(&self, k: usize) -> Result<Cell, SimError> {
         let n = self.x.values.len();
         let mut sc = self.scenario.clone();
         sc.gains = GainChoice::Custom(self.gains(k));
-        let (measures, stopped) = measured(&self.params, &sc)?;
+        let (measures, stopped) = measured(&self.params(k), &sc)?;
         Ok(Cell { x: self.x.values[k % n], y: self.y.values[k / n], measures, stopped })
     }
 }

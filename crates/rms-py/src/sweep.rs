@@ -7,9 +7,10 @@ use crate::{internal, no_panic};
 use pyo3::prelude::*;
 use rms_core::sweep::{self, GainAxis};
 
-/// A sweep over two of the modified controller's gains: `Grid(scenario, x, y,
-/// log_x=False, log_y=False, params=None)` with axes `"GAIN=LO:HI:N"` as `rmsim sweep
-/// --x/--y` takes them (GAIN one of kp_link, kv_link, kp_motor, kv_motor; N up to 64).
+/// A sweep over two of the modified controller's gains or its model's factors: `Grid(scenario,
+/// x, y, log_x=False, log_y=False, params=None)` with axes `"NAME=LO:HI:N"` as `rmsim sweep
+/// --x/--y` takes them (NAME a gain, kp_link, kv_link, kp_motor, kv_motor, or a factor of the
+/// controller's model, mass, spring, backlash, link_friction, motor_friction; N up to 64).
 /// Cells are numbered row by row, `k = j * nx + i` for x value `i` and y value `j`.
 #[pyclass(module = "rmsim._core", frozen)]
 pub struct Grid {

@@ -45,6 +45,25 @@ def test_a_sweep_is_a_grid_per_measure_and_rmsim_sweeps_csv(tmp_path):
         sw.grid("nope")
 
 
+def test_model_error_axes_and_spreads_as_rmsim_robust_has_them(tmp_path):
+    # The controller's model of the plant wrong by factors (the report's robustness analysis).
+    x, y = "mass=0.5:2:2", "spring=0.5:2:2"
+    done = cli("robust", FIG13, "--x", x, "--y", y, "--csv", str(tmp_path / "cli.csv"))
+    assert done.returncode == 0, done.stderr
+    sw = rmsim.sweep(FIG13, x, y, threads=2)
+    sw.to_csv(tmp_path / "py.csv")
+    assert (tmp_path / "py.csv").read_bytes() == (tmp_path / "cli.csv").read_bytes()
+    assert list(sw.x) == [0.5, 2.0] and "mass" in sw
+    peaks = sw.grid("peak_uncommanded")
+    assert len({float(v) for v in peaks.ravel()}) == 4, "each model error gives its own run"
+    # A Monte Carlo spread on a factor of the controller's model, as on any parameter.
+    mc = rmsim.montecarlo(FIG13, {"controller.mass": "uniform:0.8:1.2"}, samples=3, seed=1, threads=2)
+    assert np.all((0.8 <= mc.values[:, 0]) & (mc.values[:, 0] <= 1.2)), "the base factor is 1"
+    assert mc.stopped == [None] * 3
+    with pytest.raises(rmsim.InputError, match="controller's model"):
+        rmsim.sweep(FIG13, "mas=0.5:2:2", y)
+
+
 def test_monte_carlo_here_and_on_ray_give_the_same_bits(local_ray):
     here = rmsim.montecarlo(FIG13, VARY, samples=6, seed=4, threads=2)
     assert here.where.startswith("this process") and len(here) == 6

@@ -20,7 +20,7 @@ FIG13 = "assets/scenarios/fig13.json"
         (["--samples", "4", "--vary", "numerics.substeps=uniform:0.9:1.1"], "an integer field"),
         (["--samples", "4"], "at least one --vary"),
         (["--sweep", "--x", "kp_link=1:2:3"], "--sweep needs --x and --y"),
-        (["--sweep", "--x", "kp_lnk=1:2:3", "--y", "kp_motor=1:2:3"], "`kp_lnk=1:2:3`: expected GAIN=LO:HI:N"),
+        (["--sweep", "--x", "kp_lnk=1:2:3", "--y", "kp_motor=1:2:3"], "`kp_lnk=1:2:3`: expected NAME=LO:HI:N"),
     ],
 )
 def test_bad_arguments_are_refused_with_the_option_named(tmp_path, capsys, args, message):

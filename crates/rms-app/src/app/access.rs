@@ -48,6 +48,7 @@ impl SimApp {
             instructor: InstructorView::default(),
             tour: Default::default(),
             faults_sent: Vec::new(),
+            params_sent: rms_core::Params::default(),
             recoveries_seen: 0,
             wants_link: None,
         };

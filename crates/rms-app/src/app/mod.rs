@@ -84,6 +84,9 @@ pub struct SimApp {
     /// Every fault sent to this run (by its link or the instructor), with its time: what a
     /// shared link carries.
     faults_sent: Vec<rms_core::fault::Scheduled>,
+    /// The parameter set last sent to the worker (the report's until a sweep cell of a
+    /// model error is loaded).
+    params_sent: rms_core::Params,
     /// How many worker recoveries the readouts have been told of.
     recoveries_seen: usize,
     /// Set when the user asked for a link to this setup: its query, for the platform layer

@@ -99,6 +99,7 @@ impl SimApp {
             return;
         };
         self.forget_whatif();
+        self.send_params(rms_core::Params::default());
         self.state.start(&task.name, Some(task.setup.settings()), rms_core::Params::default());
         self.state.title = task.title.clone();
         self.controller.restart(task.setup.settings());
@@ -110,15 +111,31 @@ impl SimApp {
         self.faults_sent.clear();
     }
 
-    /// Runs `sc` from its start (a bundled scenario, or one with a sweep cell's gains).
+    /// Runs `sc` from its start under the report's parameters (a bundled scenario, or one
+    /// with a sweep cell's or the tuner's gains).
     pub(super) fn run_scenario(&mut self, sc: rms_core::Scenario) {
+        self.run_scenario_with(sc, rms_core::Params::default());
+    }
+
+    /// Runs `sc` from its start under `params` (a sweep cell's, with its model errors).
+    pub(super) fn run_scenario_with(&mut self, sc: rms_core::Scenario, params: rms_core::Params) {
         self.forget_whatif();
         self.leave_task();
-        self.state.start(&sc.name, Some(sc.settings()), rms_core::Params::default());
+        self.send_params(params.clone());
+        self.state.start(&sc.name, Some(sc.settings()), params);
         self.controller.restart(sc.settings());
         self.hand.restart();
         self.link.send(&Command::Scenario { scenario: Box::new(sc) });
         self.link.send(&Command::Run);
+    }
+
+    /// Gives the worker `params` where it holds others (it restarts its run with them; the
+    /// scenario or task sent next starts under them).
+    fn send_params(&mut self, params: rms_core::Params) {
+        if params != self.params_sent {
+            self.link.send(&Command::Params { params: Box::new(params.clone()) });
+            self.params_sent = params;
+        }
     }
 
     /// Opens a file the user picked: a trainee's logbook is imported (its new attempts

@@ -32,7 +32,7 @@ impl SimApp {
                     j.cancel(now);
                 }
             }
-            SweepAction::Load(sc) => self.run_scenario(*sc),
+            SweepAction::Load(sc, params) => self.run_scenario_with(*sc, *params),
             SweepAction::Tune(spec) => {
                 let Some((spawn, _)) = &self.pool else {
                     self.state.error("tune: this build has no pool of workers".into());

@@ -1,22 +1,30 @@
-//! The sweep panel: two of the modified controller's gains with their ranges, a scenario
-//! and a metric; a heat map that fills as the pool's cells come, with stopped runs
-//! crossed, runs at the torque limit dotted, the report's gain sets (and a tuner's path)
-//! projected onto the two swept gains; hovering shows a cell's numbers, clicking loads its
-//! gains.
+//! The sweep panel: two of the modified controller's gains, or of its model's factors
+//! (the report's robustness analysis), with their ranges, a scenario and a metric; a heat
+//! map that fills as the pool's cells come, with stopped runs crossed, runs at the torque
+//! limit dotted, the report's gain sets (and a tuner's path) projected onto the two swept
+//! axes; hovering shows a cell's numbers, clicking loads its gains and model.
 
 use crate::probes::Probes;
 use crate::sweep::{SweepJob, TuneJob, metrics};
 use eframe::egui;
-use rms_core::sweep::{GAIN_NAMES, GainAxis, Grid, gain_of};
+use rms_core::sweep::{AXIS_NAMES, GAIN_NAMES, GainAxis, Grid, gain_of};
 use rms_core::{ControllerKind, GainSet, Gains};
 
-/// A gain's symbol and unit as the controller panel writes it (`kp_link`: `K_pℓ`, 1/s²).
+/// An axis' symbol and unit: a gain's as the controller panel writes it (`kp_link`:
+/// `K_pℓ`, 1/s²), a model factor's as what it scales in the controller's model (`mass`:
+/// `model mass`, the controller's value ÷ the plant's).
 pub fn gain_symbol(name: &str) -> (&'static str, &'static str) {
+    const FACTOR: &str = "× the plant's";
     match name {
         "kp_link" => ("K_pℓ", "1/s²"),
         "kv_link" => ("K_vℓ", "1/s"),
         "kp_motor" => ("k_p", "V/rad"),
         "kv_motor" => ("k_v", "V s/rad"),
+        "mass" => ("model mass", FACTOR),
+        "spring" => ("model spring", FACTOR),
+        "backlash" => ("model backlash", FACTOR),
+        "link_friction" => ("model link friction", FACTOR),
+        "motor_friction" => ("model motor friction", FACTOR),
         _ => ("?", ""),
     }
 }
@@ -41,8 +49,9 @@ pub enum SweepAction {
     Start(Box<Grid>, String),
     /// Cancel the sweep under way.
     Cancel,
-    /// Load the scenario with these gains and run it.
-    Load(Box<rms_core::Scenario>),
+    /// Load the scenario with these gains and run it under these parameters (a cell's
+    /// model factors set).
+    Load(Box<rms_core::Scenario>, Box<rms_core::Params>),
     /// Tune the gains as this asks.
     Tune(Box<rms_core::tune::Spec>),
     /// Cancel the tuning under way.
@@ -63,7 +72,7 @@ struct AxisForm {
 
 impl AxisForm {
     fn axis(&self) -> Result<GainAxis, String> {
-        GainAxis::new(GAIN_NAMES[self.gain], self.lo, self.hi, self.n, self.log).map_err(|e| e.to_string())
+        GainAxis::new(AXIS_NAMES[self.gain], self.lo, self.hi, self.n, self.log).map_err(|e| e.to_string())
     }
 
     fn show(&mut self, ui: &mut egui::Ui, label: &str, probes: &mut Probes) {
@@ -72,19 +81,36 @@ impl AxisForm {
                 let (s, u) = gain_symbol(name);
                 format!("{s} ({u})")
             };
-            egui::ComboBox::from_label(format!("{label} gain"))
-                .selected_text(symbol(GAIN_NAMES[self.gain]))
+            let before = self.gain;
+            let combo = egui::ComboBox::from_label(format!("{label} gain"))
+                .selected_text(symbol(AXIS_NAMES[self.gain]))
                 .show_ui(ui, |ui| {
-                    for (i, name) in GAIN_NAMES.iter().enumerate() {
+                    for (i, name) in AXIS_NAMES.iter().enumerate() {
+                        if i == GAIN_NAMES.len() {
+                            ui.separator();
+                            ui.label("errors of the controller's model:");
+                        }
                         ui.selectable_value(&mut self.gain, i, symbol(name));
                     }
                 });
+            probes.mark(&format!("sweep_{label}_axis"), &combo.response);
+            let factor = rms_core::sweep::is_factor(AXIS_NAMES[self.gain]);
+            if factor != rms_core::sweep::is_factor(AXIS_NAMES[before]) {
+                // A gain's range means nothing for a factor (and back): a factor's map
+                // starts from half to twice the plant's value, logarithmic.
+                (self.lo, self.hi, self.log) = if factor { (0.5, 2.0, true) } else { (0.5, 8.0, false) };
+            }
+            let range = if factor {
+                let (lo, hi) = rms_core::params::MODEL_FACTOR_RANGE;
+                lo..=hi
+            } else {
+                0.0..=Gains::MAX
+            };
             let speed = |v: f64| (v.abs() * 0.01).max(1e-3);
             let (slo, shi) = (speed(self.lo), speed(self.hi));
             let lo =
-                ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(0.0..=Gains::MAX).prefix("from "));
-            let hi =
-                ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(0.0..=Gains::MAX).prefix("to "));
+                ui.add(egui::DragValue::new(&mut self.lo).speed(slo).range(range.clone()).prefix("from "));
+            let hi = ui.add(egui::DragValue::new(&mut self.hi).speed(shi).range(range).prefix("to "));
             let n =
                 ui.add(egui::DragValue::new(&mut self.n).range(1..=rms_core::sweep::MAX_AXIS).prefix("n "));
             let log = ui.checkbox(&mut self.log, "log");
@@ -137,7 +163,7 @@ impl SweepView {
     /// Sets the axes (for tests and scripts): gain names, ranges, counts, spacing.
     pub fn set_axes(&mut self, x: (&str, f64, f64, usize, bool), y: (&str, f64, f64, usize, bool)) {
         for (form, (gain, lo, hi, n, log)) in [(&mut self.x, x), (&mut self.y, y)] {
-            if let Some(g) = GAIN_NAMES.iter().position(|n| *n == gain) {
+            if let Some(g) = AXIS_NAMES.iter().position(|n| *n == gain) {
                 *form = AxisForm { gain: g, lo, hi, n, log };
             }
         }
@@ -304,7 +330,7 @@ impl SweepView {
                     probes.mark("tune_load", &load);
                     if load.clicked() && let Some(mut sc) = t.spec.scenarios.first().cloned() {
                         sc.gains = rms_core::scenario::GainChoice::Custom(r.best.gains);
-                        action = Some(SweepAction::Load(Box::new(sc)));
+                        action = Some(SweepAction::Load(Box::new(sc), Box::default()));
                     }
                 });
             }
@@ -418,9 +444,11 @@ fn heat_map(
             }
         }
     }
+    // A gain set's place: its gain on a gain axis, the exact model (factor 1) on a factor's.
+    let on = |axis: &GainAxis, g: &Gains| if axis.is_factor() { Some(1.0) } else { gain_of(g, &axis.gain) };
     let at = |g: &Gains| -> Option<egui::Pos2> {
-        let fx = fraction(&grid.x, gain_of(g, &grid.x.gain)?)?;
-        let fy = fraction(&grid.y, gain_of(g, &grid.y.gain)?)?;
+        let fx = fraction(&grid.x, on(&grid.x, g)?)?;
+        let fy = fraction(&grid.y, on(&grid.y, g)?)?;
         Some(egui::pos2(map.min.x + fx * map.width(), map.max.y - fy * map.height()))
     };
     if let Some(path) = path {
@@ -433,8 +461,14 @@ fn heat_map(
             painter.circle_stroke(*last, 5.0, egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 120, 200)));
         }
     }
-    for set in GainSet::ALL {
-        if let Some(p) = at(&set.gains()) {
+    let both_factors = grid.x.is_factor() && grid.y.is_factor();
+    let marks: Vec<(&str, Gains)> = if both_factors {
+        vec![("exact model", grid.base_gains())]
+    } else {
+        GainSet::ALL.iter().map(|set| (set.label(), set.gains())).collect()
+    };
+    for (name, gains) in marks {
+        if let Some(p) = at(&gains) {
             let tri = vec![p + egui::vec2(0.0, -7.0), p + egui::vec2(6.0, 5.0), p + egui::vec2(-6.0, 5.0)];
             painter.add(egui::Shape::convex_polygon(
                 tri,
@@ -444,7 +478,7 @@ fn heat_map(
             painter.text(
                 p + egui::vec2(8.0, 0.0),
                 egui::Align2::LEFT_CENTER,
-                set.label(),
+                name,
                 egui::FontId::proportional(12.0),
                 egui::Color32::WHITE,
             );
@@ -505,8 +539,17 @@ fn heat_map(
             format!("{s} = {} {u}", gain_of(&base, g).unwrap_or(f64::NAN))
         })
         .collect();
+    let marked = if both_factors {
+        "▲ the exact model (every factor 1)"
+    } else if grid.x.is_factor() || grid.y.is_factor() {
+        "▲ the report's gain sets with the exact model"
+    } else {
+        "▲ the report's gain sets, projected (their other two gains are their own)"
+    };
+    let model =
+        if grid.x.is_factor() || grid.y.is_factor() { "; the model's other factors exact" } else { "" };
     let caption = ui.small(format!(
-        "{} with {} (the scenario's). Grey ×: stopped; •: reached the torque limit; ▲ the report's gain sets, projected (their other two gains are their own); pink: the tuner's best so far.",
+        "{} with {} (the scenario's){model}. Grey ×: stopped (diverged); •: reached the torque limit; {marked}; pink: the tuner's best so far.",
         grid.scenario.name,
         others.join(", ")
     ));
@@ -535,12 +578,22 @@ fn heat_map(
     let (sx, ux) = gain_symbol(&grid.x.gain);
     let (sy, uy) = gain_symbol(&grid.y.gain);
     response.clone().on_hover_text(format!(
-        "{sx} = {:.4} {ux}, {sy} = {:.4} {uy}\n{value}\ntime at the torque limit {limit:.2} s\n(K_pℓ {:.3} 1/s², K_vℓ {:.3} 1/s, k_p {:.3} V/rad, k_v {:.3} V s/rad)\nclick: load these gains and run",
-        grid.x.values[i], grid.y.values[j], gains.kp_link, gains.kv_link, gains.kp_motor, gains.kv_motor
+        "{sx} = {:.4} {ux}, {sy} = {:.4} {uy}\n{value}\ntime at the torque limit {limit:.2} s\n(K_pℓ {:.3} 1/s², K_vℓ {:.3} 1/s, k_p {:.3} V/rad, k_v {:.3} V s/rad)\nclick: {}",
+        grid.x.values[i],
+        grid.y.values[j],
+        gains.kp_link,
+        gains.kv_link,
+        gains.kp_motor,
+        gains.kv_motor,
+        if grid.x.is_factor() || grid.y.is_factor() {
+            "load these gains and this model error and run"
+        } else {
+            "load these gains and run"
+        }
     ));
     response.clicked().then(|| {
         let mut sc = grid.scenario.clone();
         sc.gains = rms_core::scenario::GainChoice::Custom(gains);
-        SweepAction::Load(Box::new(sc))
+        SweepAction::Load(Box::new(sc), Box::new(grid.params(k)))
     })
 }

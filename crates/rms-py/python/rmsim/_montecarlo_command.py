@@ -5,7 +5,8 @@ scenario measured by the section-5 measures::
 
     python -m rmsim.montecarlo assets/scenarios/fig13.json --samples 1000 \\
         --vary payload.mass=uniform:0.9:1.1 --vary servo.backlash=normal:1:0.1 \\
-        --vary gains.kp_link=uniform:0.8:1.2 --seed 1 --out mc.csv --hist mc.png
+        --vary gains.kp_link=uniform:0.8:1.2 --vary controller.mass=uniform:0.8:1.2 \\
+        --seed 1 --out mc.csv --hist mc.png
 
 The CSV has the sample number, each varied value (the base value times its factor),
 the measures as ``rmsim compare --csv`` writes them, ``stopped`` and ``error`` (inputs the
@@ -63,8 +64,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     )
     p.add_argument("--seed", type=int, help="seed of the samples (default: a fresh one, printed)")
     p.add_argument("--sweep", action="store_true", help="run the gain grid of `rmsim sweep` instead")
-    p.add_argument("--x", help="with --sweep: horizontal axis GAIN=LO:HI:N")
-    p.add_argument("--y", help="with --sweep: vertical axis GAIN=LO:HI:N")
+    p.add_argument("--x", help="with --sweep: horizontal axis NAME=LO:HI:N (a gain or a model factor)")
+    p.add_argument("--y", help="with --sweep: vertical axis NAME=LO:HI:N")
     p.add_argument("--log-x", action="store_true", help="with --sweep: space the x values logarithmically")
     p.add_argument("--log-y", action="store_true", help="with --sweep: space the y values logarithmically")
     p.add_argument(
@@ -86,7 +87,7 @@ def check_args(a: argparse.Namespace) -> None:
         raise ValueError(f"--measure `{a.measure}`: one of {', '.join(_core.MEASURE_COLUMNS)}")
     if a.sweep:
         if not (a.x and a.y):
-            raise ValueError("--sweep needs --x and --y (GAIN=LO:HI:N)")
+            raise ValueError("--sweep needs --x and --y (NAME=LO:HI:N)")
         if a.vary or a.samples is not None:
             raise ValueError("--sweep runs the gain grid: leave out --samples and --vary")
     else:

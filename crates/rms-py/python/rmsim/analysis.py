@@ -313,8 +313,10 @@ def sweep(
     progress: Optional[bool] = None,
 ) -> Sweep:
     """The gain grid of ``rmsim sweep``: every cell a full run of ``scenario`` with two of the
-    modified controller's gains set (axes ``"GAIN=LO:HI:N"``, GAIN one of kp_link, kv_link,
-    kp_motor, kv_motor; ``log_x``/``log_y`` for logarithmic spacing). Runs here on ``threads``
+    modified controller's gains or its model's factors set (axes ``"NAME=LO:HI:N"``, NAME a
+    gain, kp_link, kv_link, kp_motor, kv_motor, or a factor of the controller's model of the
+    plant, mass, spring, backlash, link_friction, motor_friction, as ``rmsim robust`` maps
+    them; ``log_x``/``log_y`` for logarithmic spacing). Runs here on ``threads``
     threads (default: every core) or on Ray (see the module); the same numbers as
     ``rmsim sweep``'s CSV to the last digit either way. Raises :class:`rmsim.InputError` with
     ``rmsim sweep``'s messages."""
@@ -496,7 +498,9 @@ def montecarlo(
     ``vary`` gives each spread as ``"PATH=uniform:LO:HI"`` or ``"PATH=normal:MEAN:SD"`` (a
     list), or as ``{PATH: "uniform:LO:HI"}`` / ``{PATH: ("normal", MEAN, SD)}``: factors on
     the base value; ``PATH`` a parameter (``payload.mass``, ``servo.backlash``,
-    ``arm.masses[1]``) or a gain of the modified controller (``gains.kp_link``). ``seed`` an
+    ``arm.masses[1]``), a factor of the controller's model of the plant (``controller.mass``,
+    ``controller.spring``: the controller's value over the plant's, 1 by default) or a gain
+    of the modified controller (``gains.kp_link``). ``seed`` an
     int or a NumPy ``Generator`` (default: a fresh seed, kept in :attr:`MonteCarlo.seed`).
     Runs here on ``threads`` threads or on Ray (see the module). Raises
     :class:`rmsim.InputError` for bad input; a sample whose values the core refuses is a
