@@ -279,6 +279,41 @@ fn sweep_refuses_bad_axes_and_the_rms_controller() {
 }
 
 #[test]
+fn robust_maps_model_errors_as_sweep_does_and_refuses_gains() {
+    let (csv, png, again) = (tmp("robust.csv"), tmp("robust.png"), tmp("robust-sweep.csv"));
+    let args = ["assets/scenarios/fig13.json", "--x", "mass=0.5:2:2", "--y", "spring=0.5:2:2", "--log-x"];
+    let mut all = vec!["robust"];
+    all.extend(args);
+    all.extend(["--csv", csv.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    let o = rmsim(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = csv_rows(&csv);
+    assert_eq!((rows[0][0].as_str(), rows[0][1].as_str()), ("mass", "spring"));
+    assert_eq!(rows.len(), 5);
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    // `sweep` takes the same axes and gives the same numbers.
+    let mut all = vec!["sweep"];
+    all.extend(args);
+    all.extend(["--csv", again.to_str().unwrap()]);
+    assert!(rmsim(&all).status.success());
+    assert_eq!(std::fs::read(&csv).unwrap(), std::fs::read(&again).unwrap());
+    let o = rmsim(&[
+        "robust",
+        "assets/scenarios/fig13.json",
+        "--x",
+        "kp_link=1:2:2",
+        "--y",
+        "spring=0.5:2:2",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--x `kp_link`: robust varies the controller's model")
+    );
+}
+
+#[test]
 fn tune_is_deterministic_and_never_worse_than_its_start() {
     let args =
         ["tune", "assets/scenarios/fig13.json", "assets/scenarios/fig14.json", "--iterations", "4", "--json"];

@@ -255,6 +255,54 @@ fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
 }
 
 #[test]
+fn a_sweep_of_model_errors_runs_each_cell_with_its_model_and_a_click_flies_it() {
+    let mut h = harness_with_pool();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
+    h.state_mut().sweep_form().set_axes(("mass", 0.5, 2.0, 2, true), ("spring", 0.5, 2.0, 2, false));
+    h.run_steps(2);
+    h.get_by_label("Run sweep").click();
+    wait(&mut h, "the sweep done", |a| a.sweep().is_some_and(|j| j.is_over()));
+    let job = h.state().sweep().unwrap();
+    assert_eq!(job.done(), 4, "{:?}", job.errors);
+    let grid = job.grid.clone();
+    assert_eq!(job.cells[3].clone().unwrap(), grid.run(3).unwrap(), "the core's run of the cell's model");
+    // Click the top-right cell: the controller believes the arm and the spring twice the plant's.
+    let status: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    let r: Vec<f32> = serde_json::from_value(status["rects"]["sweep_map"].clone()).unwrap();
+    let at = eframe::egui::pos2(r[0] + r[2] * 0.75, r[1] + r[3] * 0.25);
+    h.event(eframe::egui::Event::PointerMoved(at));
+    h.run_steps(2);
+    for pressed in [true, false] {
+        h.event(eframe::egui::Event::PointerButton {
+            pos: at,
+            button: eframe::egui::PointerButton::Primary,
+            pressed,
+            modifiers: Default::default(),
+        });
+        h.step();
+    }
+    wait(&mut h, "the cell's run started", |a| a.status().is_some_and(|s| s.t < 0.5));
+    wait(&mut h, "the cell's run a second in", |a| {
+        a.state().params.controller.mass == 2.0 && a.status().is_some_and(|s| s.t > 1.0 && s.t < 5.0)
+    });
+    assert_eq!(h.state().state().params.controller.spring, 2.0);
+    // The worker flies it under the cell's parameters: the same bits as the core's run.
+    let seen = *h.state().latest().unwrap();
+    let mut sc = grid.scenario.clone();
+    sc.gains = rms_core::scenario::GainChoice::Custom(grid.gains(3));
+    let mut sim = rms_core::Simulation::new(grid.params(3), &sc).unwrap();
+    let mut same = None;
+    sim.run_until(seen.t + 0.1, |s| {
+        if s.t == seen.t {
+            same = Some(*s);
+        }
+    })
+    .unwrap();
+    assert_eq!(same.map(|s| s.ql), Some(seen.ql), "at t = {}", seen.t);
+}
+
+#[test]
 fn tuning_in_the_page_finds_the_cores_gains_and_loads_them() {
     let mut h = harness_with_pool();
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
