@@ -67,9 +67,13 @@ pub fn sweep(s: Sweep<'_>) -> Result<Vec<Cell>, String> {
         heat_map(&s, &cells, base, png)?;
     }
     let stopped = cells.iter().filter(|c| c.stopped.is_some()).count();
-    let simulated: f64 = s.scenario.duration * cells.len() as f64;
+    // A stopped run simulated only up to its stop.
+    let simulated: f64 = cells
+        .iter()
+        .map(|c| c.stopped.as_ref().map_or(s.scenario.duration, |r| r.t.min(s.scenario.duration)))
+        .sum();
     out!(
-        "{} runs of {} ({:.0} s each) in {seconds:.1} s on {} threads ({:.0}× real time in all); {stopped} stopped; {}",
+        "{} runs of {} ({:.0} s each) in {seconds:.1} s on {} threads ({:.0}× real time in all, stopped runs to their stop); {stopped} stopped; {}",
         cells.len(),
         s.scenario.name,
         s.scenario.duration,

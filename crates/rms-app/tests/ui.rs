@@ -215,6 +215,25 @@ fn a_hand_flown_run_replays_its_input_and_is_measured_on_all_three_axes() {
     assert!(w.before.history.len() > 10 && w.end > 0.1);
 }
 
+/// Hovers and clicks the sweep's heat map at fractions `(fx, fy)` of its width and height
+/// from its top left corner.
+fn click_sweep_map(h: &mut Harness<'static, SimApp>, fx: f32, fy: f32) {
+    let status: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    let r: Vec<f32> = serde_json::from_value(status["rects"]["sweep_map"].clone()).unwrap();
+    let at = eframe::egui::pos2(r[0] + r[2] * fx, r[1] + r[3] * fy);
+    h.event(eframe::egui::Event::PointerMoved(at));
+    h.run_steps(2);
+    for pressed in [true, false] {
+        h.event(eframe::egui::Event::PointerButton {
+            pos: at,
+            button: eframe::egui::PointerButton::Primary,
+            pressed,
+            modifiers: Default::default(),
+        });
+        h.step();
+    }
+}
+
 #[test]
 fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
     let mut h = harness_with_pool();
@@ -233,20 +252,7 @@ fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
     let json = h.state().status_json();
     assert!(json.contains("\"sweep\":{\"done\":6,\"total\":6,\"workers\":2,\"over\":true"), "{json}");
     // Click cell (1, 1): x = 2.5, y = 9 (rows count up from the bottom).
-    let status: serde_json::Value = serde_json::from_str(&json).unwrap();
-    let r: Vec<f32> = serde_json::from_value(status["rects"]["sweep_map"].clone()).unwrap();
-    let at = eframe::egui::pos2(r[0] + r[2] * 0.5, r[1] + r[3] * 0.25);
-    h.event(eframe::egui::Event::PointerMoved(at));
-    h.run_steps(2);
-    for pressed in [true, false] {
-        h.event(eframe::egui::Event::PointerButton {
-            pos: at,
-            button: eframe::egui::PointerButton::Primary,
-            pressed,
-            modifiers: Default::default(),
-        });
-        h.step();
-    }
+    click_sweep_map(&mut h, 0.5, 0.25);
     let want = h.state().sweep().unwrap().grid.gains(4);
     wait(&mut h, "the cell's gains running", |a| {
         a.status().is_some_and(|s| s.settings.gains == want && s.t < 5.0)
@@ -268,20 +274,7 @@ fn a_sweep_of_model_errors_runs_each_cell_with_its_model_and_a_click_flies_it() 
     let grid = job.grid.clone();
     assert_eq!(job.cells[3].clone().unwrap(), grid.run(3).unwrap(), "the core's run of the cell's model");
     // Click the top-right cell: the controller believes the arm and the spring twice the plant's.
-    let status: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
-    let r: Vec<f32> = serde_json::from_value(status["rects"]["sweep_map"].clone()).unwrap();
-    let at = eframe::egui::pos2(r[0] + r[2] * 0.75, r[1] + r[3] * 0.25);
-    h.event(eframe::egui::Event::PointerMoved(at));
-    h.run_steps(2);
-    for pressed in [true, false] {
-        h.event(eframe::egui::Event::PointerButton {
-            pos: at,
-            button: eframe::egui::PointerButton::Primary,
-            pressed,
-            modifiers: Default::default(),
-        });
-        h.step();
-    }
+    click_sweep_map(&mut h, 0.75, 0.25);
     wait(&mut h, "the cell's run started", |a| a.status().is_some_and(|s| s.t < 0.5));
     wait(&mut h, "the cell's run a second in", |a| {
         a.state().params.controller.mass == 2.0 && a.status().is_some_and(|s| s.t > 1.0 && s.t < 5.0)
