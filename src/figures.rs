@@ -293,7 +293,7 @@ fn display_unit(panel: &Panel) -> (f64, String) {
 }
 
 /// Height in pixels of a panel's caption and legend strip, above its plot.
-const PANEL_HEAD: u32 = 40;
+const PANEL_HEAD: u32 = 52;
 
 fn draw_panels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -369,18 +369,22 @@ fn draw_panels<DB: DrawingBackend>(
         strip
             .draw_text(&caption, &("sans-serif", 15).into_font().color(&BLACK), (xs.start - sx.start, 2))
             .map_err(err)?;
-        let mut x = xs.start - sx.start;
-        let legend_y = 24;
+        // One line of entries, a second where they would run past the panel (into the next).
+        let left = xs.start - sx.start;
+        let (mut x, mut legend_y) = (left, 22);
         for s in panel.series.iter().filter(|s| !s.label.is_empty()) {
             let style = ShapeStyle::from(&s.color).stroke_width(2);
+            let font = ("sans-serif", 12).into_font().color(&BLACK);
+            let width =
+                strip.estimate_text_size(&s.label, &font).map_or(8 * s.label.len() as u32, |(w, _)| w) as i32;
+            if x > left && x + 22 + width > sx.end - sx.start {
+                (x, legend_y) = (left, legend_y + 15);
+            }
             strip
                 .draw(&PathElement::new(vec![(x, legend_y + 6), (x + 18, legend_y + 6)], style))
                 .map_err(err)?;
-            let font = ("sans-serif", 12).into_font().color(&BLACK);
             strip.draw_text(&s.label, &font, (x + 22, legend_y)).map_err(err)?;
-            let width =
-                strip.estimate_text_size(&s.label, &font).map_or(8 * s.label.len() as u32, |(w, _)| w);
-            x += 22 + width as i32 + 14;
+            x += 22 + width + 14;
         }
         layouts.push(PanelLayout {
             plot: [xs.start, xs.end, ys.start, ys.end],
@@ -436,7 +440,11 @@ pub fn pair_figure(
     let transient = (shows_transient(a.0) && shows_transient(b.0))
         .then(|| transient_span(if a.0.command.start > b.0.command.start { a.0 } else { b.0 }));
     let panels = panels(b.1, Some((&label_a, a.1)), &label_b, transient);
-    let title = format!("{} against {}", b.0.title, label_a);
+    let title = if a.0.governor != b.0.governor && a.0.governor == rms_core::Governor::Off {
+        format!("{} against {}, clamped", b.0.title, a.0.name)
+    } else {
+        format!("{} against {}", b.0.title, label_a)
+    };
     let subtitle = [
         format!("{} (orange): {}", a.0.name, describe(a.0)),
         format!("{} (blue): {}", b.0.name, describe(b.0)),

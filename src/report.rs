@@ -141,7 +141,7 @@ fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path
     }
     let mut ours = governed(fig23);
     ours.name = "fig23_governed".into();
-    ours.title = "Fig. 23 governed".into();
+    ours.title = "Fig. 23 with the command governor".into();
     let trace = crate::simulate(Params::default(), &ours)?;
     let clamped_trace = runs.traces.get("fig23").ok_or("no run fig23")?;
     crate::figures::pair_figure(out_dir, (fig23, clamped_trace), (&ours, &trace))?;
