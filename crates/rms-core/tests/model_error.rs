@@ -48,7 +48,8 @@ fn each_factor_changes_the_modified_controllers_run_and_not_the_plant() {
     fig13.duration = 10.0;
     let exact = bits(&samples(&Params::default(), &fig13));
     for name in MODEL_FACTORS {
-        let p = with_factor(name, 2.0);
+        // 1.25: a mass matrix twice the plant's makes this run diverge (REPORT.md).
+        let p = with_factor(name, 1.25);
         assert_ne!(bits(&samples(&p, &fig13)), exact, "{name} changed nothing");
         let sim = Simulation::new(p.clone(), &fig13).unwrap();
         let mut plant = sim.params().clone();
