@@ -165,6 +165,11 @@ pub struct Scenario {
     /// The command governor (default off, the report's runs).
     #[serde(default, skip_serializing_if = "Governor::is_off")]
     pub governor: Governor,
+    /// The controller's model of the plant, as factors on the plant's values (absent: the
+    /// parameters' `controller`, exact by default); present, it replaces those for the run
+    /// (e.g. `"model": {"mass": 1.2}`, the other factors 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<crate::params::ControllerModel>,
     /// Duration in s.
     pub duration: f64,
 }
@@ -211,6 +216,12 @@ impl Scenario {
             .validate()
             .map_err(|e| OutOfRange { field: format!("command.{}", e.field), ..e })?;
         self.gains.gains().validate()?;
+        if let Some(m) = &self.model {
+            let (lo, hi) = crate::params::MODEL_FACTOR_RANGE;
+            for name in crate::params::MODEL_FACTORS {
+                Range::new(lo, hi, "").check(format!("model.{name}"), m.factor(name).unwrap_or(f64::NAN))?;
+            }
+        }
         Range::new(1e-3, Self::MAX_DURATION, "s").check("duration", self.duration)?;
         Ok(())
     }

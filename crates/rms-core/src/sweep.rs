@@ -355,22 +355,33 @@ impl Grid {
         g
     }
 
-    /// The parameters of cell `k`: the grid's, with the controller-model factors its axes
-    /// set (the grid's own where both axes are gains).
+    /// The parameters of cell `k`: the grid's (with the scenario's model of the plant where
+    /// it has one), with the controller-model factors its axes set.
     pub fn params(&self, k: usize) -> Params {
         let n = self.x.values.len();
         let mut p = self.params.clone();
+        if let Some(model) = &self.scenario.model {
+            p.controller = model.clone();
+        }
         for (axis, v) in [(&self.x, self.x.values[k % n]), (&self.y, self.y.values[k / n])] {
             p.controller.set_factor(&axis.gain, v);
         }
         p
     }
 
+    /// The scenario of cell `k`: its gains set, its model of the plant moved into
+    /// [`Grid::params`] (which then holds the cell's factors).
+    pub fn scenario(&self, k: usize) -> Scenario {
+        let mut sc = self.scenario.clone();
+        sc.gains = GainChoice::Custom(self.gains(k));
+        sc.model = None;
+        sc
+    }
+
     /// Runs cell `k` (`k < len()`).
     pub fn run(&self, k: usize) -> Result<Cell, SimError> {
         let n = self.x.values.len();
-        let mut sc = self.scenario.clone();
-        sc.gains = GainChoice::Custom(self.gains(k));
+        let sc = self.scenario(k);
         let (measures, stopped) = measured(&self.params(k), &sc)?;
         Ok(Cell { x: self.x.values[k % n], y: self.y.values[k / n], measures, stopped })
     }

@@ -109,3 +109,34 @@ fn a_grid_varies_model_factors_as_it_varies_gains() {
     let e = GainAxis::parse("mas=0.5:2:4", false).unwrap_err().to_string();
     assert!(e.contains("NAME=LO:HI:N") && e.contains("mass"), "{e}");
 }
+
+/// A scenario's `model` replaces the parameters' factors for its run (the same bits as the
+/// parameters carrying them), is validated by name, and a grid's factor axes start from it.
+#[test]
+fn a_scenario_carries_its_own_model_of_the_plant() {
+    let mut fig13 = common::scenario("fig13");
+    fig13.duration = 6.0;
+    let mut p = Params::default();
+    p.controller.mass = 1.25;
+    let by_params = bits(&samples(&p, &fig13));
+    let text =
+        serde_json::to_string(&fig13).unwrap().replace("\"duration\"", r#""model":{"mass":1.25},"duration""#);
+    let own = Scenario::from_json(&text).unwrap();
+    assert_eq!(own.model.as_ref().map(|m| (m.mass, m.spring)), Some((1.25, 1.0)));
+    assert_eq!(
+        bits(&samples(&Params::default(), &own)),
+        by_params,
+        "the scenario's model as the parameters'"
+    );
+    assert_eq!(bits(&samples(&with_factor("mass", 3.0), &own)), by_params, "the scenario's model wins");
+    let bad = text.replace(r#""mass":1.25"#, r#""mass":30"#);
+    let e = Scenario::from_json(&bad).unwrap_err().to_string();
+    assert!(e.contains("model.mass"), "{e}");
+    // A grid over `spring` keeps the scenario's mass error in every cell.
+    let x = GainAxis::new("spring", 0.5, 2.0, 2, false).unwrap();
+    let y = GainAxis::new("kp_link", 4.0, 5.0, 2, false).unwrap();
+    let grid = Grid::new(own, Params::default(), x, y).unwrap();
+    let cell = grid.params(1);
+    assert_eq!((cell.controller.mass, cell.controller.spring), (1.25, 2.0));
+    assert_eq!(grid.scenario(1).model, None, "the cell's parameters hold the model");
+}

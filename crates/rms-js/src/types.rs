@@ -117,6 +117,20 @@ export type Fidelity = "simplified" | "full";
 export type Filter = "h" | "h1" | "h2";
 /** How the links' friction acts: sticking at rest (default), or the report's discontinuous function. */
 export type LinkFriction = "sticking" | "discontinuous";
+/** The controller's model of the plant: factors on the plant's values, the controller's over the plant's (1: exact; 0.05–20). */
+export interface ControllerModel {
+  /** Every link and payload mass and inertia in the controller's mass matrix. */
+  mass: number;
+  /** The gear spring's law (T_Δ and K_G) in its inverse spring. */
+  spring: number;
+  /** The backlash half-width Δ there. */
+  backlash: number;
+  /** The link friction compensated. */
+  link_friction: number;
+  /** The motor (and brake) friction compensated. */
+  motor_friction: number;
+}
+
 /** The command governor: off (the report's runs, clamped torque), or on (the commanded rates scaled down ahead of torque saturation). */
 export type Governor = "off" | "on";
 /** The commanded coordinate of a scenario: an end-effector rate or one joint's rate. */
@@ -174,6 +188,8 @@ export interface Scenario {
   link_friction?: LinkFriction;
   /** Default "off". */
   governor?: Governor;
+  /** The controller's model of the plant as factors (absent: the parameters' `controller`); present, it replaces those (missing factors 1). */
+  model?: Partial<ControllerModel>;
   /** Duration, s. */
   duration: number;
 }
@@ -252,7 +268,7 @@ export interface Params {
   /** The command governor: the largest predicted torque demand as a fraction of the limit, and its ramp time in s. */
   governor: { demand_fraction: number; rise_time: number };
   /** The controller's model of the plant, as factors on the plant's values (all 1: exact, the report's runs): masses and inertias, the spring law (T_Δ and K_G), backlash Δ, link friction, motor friction. */
-  controller: { mass: number; spring: number; backlash: number; link_friction: number; motor_friction: number };
+  controller: ControllerModel;
   /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */
   numerics: {
     sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;

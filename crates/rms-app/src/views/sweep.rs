@@ -591,9 +591,5 @@ fn heat_map(
             "load these gains and run"
         }
     ));
-    response.clicked().then(|| {
-        let mut sc = grid.scenario.clone();
-        sc.gains = rms_core::scenario::GainChoice::Custom(gains);
-        SweepAction::Load(Box::new(sc), Box::new(grid.params(k)))
-    })
+    response.clicked().then(|| SweepAction::Load(Box::new(grid.scenario(k)), Box::new(grid.params(k))))
 }
