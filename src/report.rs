@@ -289,49 +289,92 @@ fn robustness_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Pa
         "\nEvery gain set stays stable with each factor anywhere from half to twice the plant's{}.\n",
         if fragile.is_empty() { String::new() } else { format!(", except {}", fragile.join("; ")) }
     );
-    // The map: two factors on Fig. 13 with Gain 2, as `rmsim robust` draws it.
+    // The maps: two factors at a time, as `rmsim robust` draws them.
     if let Some(fig13) = runs.scenarios.get("fig13") {
-        let axis =
-            |name: &str| rms_core::sweep::GainAxis::new(name, 0.25, 4.0, 9, true).map_err(|e| e.to_string());
-        let png = out_dir.join("fig13_robust_mass_spring.png");
-        let csv = out_dir.join("fig13_robust_mass_spring.csv");
-        let cells = crate::sweep::sweep(crate::sweep::Sweep {
-            scenario: fig13.clone(),
-            params: Params::default(),
-            x: axis("mass")?,
-            y: axis("spring")?,
-            metric: "peak_uncommanded".into(),
-            csv: &csv,
-            png: Some(&png),
-        })?;
+        let (cells, text, image) = robust_map(fig13, ("mass", "spring"), out_dir, report)?;
         // Per spring factor (a row), the largest mass factor whose runs up to it are all stable.
-        let nx = 9;
-        let rows: Vec<String> = cells
-            .chunks(nx)
-            .filter(|row| [0.25, 1.0, 4.0].iter().any(|v| (row[0].y - v).abs() < 1e-9))
-            .map(|row| {
-                let last = row.iter().take_while(|c| c.stopped.is_none()).last();
-                format!("{} at spring {}", last.map_or("none".into(), |c| format!("{:.2}", c.x)), row[0].y)
-            })
-            .collect();
+        let largest = |spring: f64| {
+            let row = cells.iter().filter(|c| (c.y - spring).abs() < 1e-9);
+            row.take_while(|c| c.stopped.is_none()).last().map_or(0.0, |c| c.x)
+        };
+        let (soft, exact, stiff) = (largest(0.25), largest(1.0), largest(4.0));
+        let trend = if soft < exact && exact < stiff {
+            "believing the spring stiffer than it is buys margin, believing it softer loses it (the feedforward \
+             winds the spring by `M̂ θ̈` through the inverse of the spring it believes)"
+        } else {
+            "the spring's factor moves that margin little"
+        };
+        let lighter = cells.iter().filter(|c| c.x < 1.0).all(|c| c.stopped.is_none());
         let _ = write!(
             out,
-            "\n`rmsim robust assets/scenarios/fig13.json --x mass=0.25:4:9 --y spring=0.25:4:9 --log-x --log-y`: the \
-             peak uncommanded motion of Fig. 13 (Gain 2) with the controller's mass matrix and gear spring wrong \
-             together ([CSV]({})). {} of its {} runs diverge. Overestimating the mass is what destabilizes: the \
-             largest mass factor with every run up to it stable is {}; believing the spring stiffer than it is buys \
-             some margin, believing it softer loses it (the feedforward winds the spring by `M̂ θ̈` through the inverse \
-             of the spring it believes). Believing the arm lighter than it is costs performance (more uncommanded \
-             motion), not stability.\n\n\
-             ![fig13, model mass against model spring]({})\n",
-            relative(&csv, report),
-            cells.iter().filter(|c| c.stopped.is_some()).count(),
-            cells.len(),
-            rows.join(", "),
-            relative(&png, report)
+            "\n{text} Overestimating the mass is what destabilizes: the largest mass factor with every run up to it \
+             stable is {soft:.2} at spring 0.25, {exact:.2} at spring 1 and {stiff:.2} at spring 4; {trend}.{}\n\n\
+             {image}\n",
+            if lighter {
+                " Believing the arm lighter than it is (mass below 1) costs performance, more uncommanded motion, \
+                 never stability here."
+            } else {
+                ""
+            }
         );
     }
+    if let Some(fig37) = runs.scenarios.get("fig37") {
+        let (_, text, image) = robust_map(fig37, ("link_friction", "motor_friction"), out_dir, report)?;
+        let _ = write!(out, "\n{text}\n\n{image}\n");
+    }
     Ok(())
+}
+
+/// One map of two model factors (0.25 to 4, 9 × 9, logarithmic) of `scenario`'s peak
+/// uncommanded motion, written beside the figures as PNG and CSV; its cells, a paragraph
+/// (the command, the counts, the range of the measure) and the image's Markdown.
+fn robust_map(
+    scenario: &Scenario,
+    (x, y): (&str, &str),
+    out_dir: &Path,
+    report: &Path,
+) -> Result<(Vec<rms_core::sweep::Cell>, String, String), String> {
+    let axis =
+        |name: &str| rms_core::sweep::GainAxis::new(name, 0.25, 4.0, 9, true).map_err(|e| e.to_string());
+    let stem = format!("{}_robust_{x}_{y}", scenario.name);
+    let (png, csv) = (out_dir.join(format!("{stem}.png")), out_dir.join(format!("{stem}.csv")));
+    let cells = crate::sweep::sweep(crate::sweep::Sweep {
+        scenario: scenario.clone(),
+        params: Params::default(),
+        x: axis(x)?,
+        y: axis(y)?,
+        metric: "peak_uncommanded".into(),
+        csv: &csv,
+        png: Some(&png),
+    })?;
+    let ran: Vec<&rms_core::sweep::Cell> = cells.iter().filter(|c| c.stopped.is_none()).collect();
+    let key = |c: &&rms_core::sweep::Cell| c.measures.peak_uncommanded;
+    let (lo, hi) = (
+        ran.iter().min_by(|a, b| key(a).total_cmp(&key(b))),
+        ran.iter().max_by(|a, b| key(a).total_cmp(&key(b))),
+    );
+    let exact =
+        cells.iter().find(|c| c.x == 1.0 && c.y == 1.0).map_or(f64::NAN, |c| c.measures.peak_uncommanded);
+    let at = |c: Option<&&rms_core::sweep::Cell>| {
+        c.map_or("none".to_string(), |c| {
+            format!("{:.2e} ({x} {:.2}, {y} {:.2})", c.measures.peak_uncommanded, c.x, c.y)
+        })
+    };
+    let text = format!(
+        "`rmsim robust assets/scenarios/{}.json --x {x}=0.25:4:9 --y {y}=0.25:4:9 --log-x --log-y`: the peak \
+         uncommanded motion of {} ({}) with the controller's `{x}` and `{y}` wrong together ([CSV]({})). {} of its {} \
+         runs diverge; over the others the peak uncommanded motion goes from {} to {}, the exact model's {exact:.2e}.",
+        scenario.name,
+        scenario.name,
+        crate::figures::controller_label(scenario),
+        relative(&csv, report),
+        cells.len() - ran.len(),
+        cells.len(),
+        at(lo),
+        at(hi),
+    );
+    let image = format!("![{}, model {x} against model {y}]({})", scenario.name, relative(&png, report));
+    Ok((cells, text, image))
 }
 
 /// The tuner from Gain 2 on the loaded θ̇ step without and with the torque limit, as
