@@ -82,7 +82,7 @@ impl AxisForm {
                 format!("{s} ({u})")
             };
             let before = self.gain;
-            let combo = egui::ComboBox::from_label(format!("{label} gain"))
+            let combo = egui::ComboBox::from_label(format!("{label} axis"))
                 .selected_text(symbol(AXIS_NAMES[self.gain]))
                 .show_ui(ui, |ui| {
                     for (i, name) in AXIS_NAMES.iter().enumerate() {
