@@ -191,7 +191,8 @@ fn margin(factors: &[f64], fails: impl Fn(usize) -> bool) -> (Option<f64>, Optio
 /// Beyond the report (ours): Gains 1, 2 and 3 on Figs. 13, 14 and 37 with each factor of
 /// the controller's model wrong, one at a time, over [`ROBUST_FACTORS`]: how far each can
 /// go before a run diverges (stability) and before its peak uncommanded motion doubles
-/// (performance); and the map of two factors on Fig. 13, as `rmsim robust` draws it.
+/// (performance); and maps of two factors at a time on Figs. 13 and 37, as `rmsim robust`
+/// draws them.
 fn robustness_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path) -> Result<(), String> {
     use rayon::prelude::*;
     use rms_core::params::MODEL_FACTORS;
@@ -251,7 +252,7 @@ fn robustness_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Pa
          time there plus 1 s, since with the limit an unstable loop oscillates at the limit instead of running \
          away), then the range over which it **performs** (stable, and its peak uncommanded motion within twice the \
          exact model's); \"all\": every factor tried, {first} to {last}.\n\n\
-         | run | gains | exact model's peak uncommanded | {} |\n|---|---|---|{}\n",
+         | run | gains | exact model's peak uncommanded (m) | {} |\n|---|---|---|{}\n",
         MODEL_FACTORS.join(" | "),
         "---|".repeat(MODEL_FACTORS.len())
     );
@@ -305,11 +306,26 @@ fn robustness_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Pa
             "the spring's factor moves that margin little"
         };
         let lighter = cells.iter().filter(|c| c.x < 1.0).all(|c| c.stopped.is_none());
+        // Which errors alone (the other factor exact) make a run diverge.
+        let alone = |on_x: bool, above: bool| {
+            cells.iter().any(|c| {
+                let (this, other) = if on_x { (c.x, c.y) } else { (c.y, c.x) };
+                (other - 1.0).abs() < 1e-9 && (this > 1.0) == above && this != 1.0 && c.stopped.is_some()
+            })
+        };
+        let culprits = match (alone(true, true), alone(false, false)) {
+            (true, true) => {
+                "A mass matrix believed heavier than the arm's, or a spring believed softer than the \
+                             gearbox's, each alone makes runs diverge"
+            }
+            (true, false) => "A mass matrix believed heavier than the arm's is what makes runs diverge",
+            (false, true) => "A spring believed softer than the gearbox's is what makes runs diverge",
+            (false, false) => "No error of one factor alone makes a run diverge",
+        };
         let _ = write!(
             out,
-            "\n{text} Overestimating the mass is what destabilizes: the largest mass factor with every run up to it \
-             stable is {soft:.2} at spring 0.25, {exact:.2} at spring 1 and {stiff:.2} at spring 4; {trend}.{}\n\n\
-             {image}\n",
+            "\n{text} {culprits}; the largest mass factor with every run up to it stable is {soft:.2} at spring \
+             0.25, {exact:.2} at spring 1 and {stiff:.2} at spring 4: {trend}.{}\n\n{image}\n",
             if lighter {
                 " Believing the arm lighter than it is (mass below 1) costs performance, more uncommanded motion, \
                  never stability here."
@@ -353,17 +369,19 @@ fn robust_map(
         ran.iter().min_by(|a, b| key(a).total_cmp(&key(b))),
         ran.iter().max_by(|a, b| key(a).total_cmp(&key(b))),
     );
-    let exact =
-        cells.iter().find(|c| c.x == 1.0 && c.y == 1.0).map_or(f64::NAN, |c| c.measures.peak_uncommanded);
+    let exact = cells
+        .iter()
+        .find(|c| (c.x - 1.0).abs() < 1e-9 && (c.y - 1.0).abs() < 1e-9)
+        .map_or(f64::NAN, |c| c.measures.peak_uncommanded);
     let at = |c: Option<&&rms_core::sweep::Cell>| {
         c.map_or("none".to_string(), |c| {
-            format!("{:.2e} ({x} {:.2}, {y} {:.2})", c.measures.peak_uncommanded, c.x, c.y)
+            format!("{:.2e} m ({x} {:.2}, {y} {:.2})", c.measures.peak_uncommanded, c.x, c.y)
         })
     };
     let text = format!(
         "`rmsim robust assets/scenarios/{}.json --x {x}=0.25:4:9 --y {y}=0.25:4:9 --log-x --log-y`: the peak \
          uncommanded motion of {} ({}) with the controller's `{x}` and `{y}` wrong together ([CSV]({})). {} of its {} \
-         runs diverge; over the others the peak uncommanded motion goes from {} to {}, the exact model's {exact:.2e}.",
+         runs diverge; over the others the peak uncommanded motion goes from {} to {}, the exact model's {exact:.2e} m.",
         scenario.name,
         scenario.name,
         crate::figures::controller_label(scenario),

@@ -131,11 +131,11 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
             .map(|g| format!("{g} = {}", gain_of(&base, g).unwrap_or(f64::NAN)))
             .collect();
         if s.x.is_factor() || s.y.is_factor() {
-            others.push("other factors the parameters'".into());
+            others.push("other factors the scenario's or the parameters'".into());
         }
         let caption = if s.x.is_factor() && s.y.is_factor() {
             format!(
-                "{}: {} over model {} and {} (gains {}, {}, {}, {}; other factors the parameters')",
+                "{}: {} over model {} and {} (gains {}, {}, {}, {}; other factors as the run's)",
                 s.scenario.name,
                 s.metric,
                 s.x.gain,
@@ -239,8 +239,8 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
         };
         // Ticks at powers of 2 on a log axis of less than two decades (else of 10 only,
         // none below 1 on a factor's 0.25–4).
-        let base = |lo: f64, hi: f64| if (hi / lo).abs() < 100.0 { 2.0 } else { 10.0 };
-        let (bx, by) = (base(x0, x1), base(y0, y1));
+        let tick_base = |lo: f64, hi: f64| if (hi / lo).abs() < 100.0 { 2.0 } else { 10.0 };
+        let (bx, by) = (tick_base(x0, x1), tick_base(y0, y1));
         match (s.x.log, s.y.log) {
             (false, false) => draw!(builder(&main).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?),
             (true, false) => {
@@ -266,6 +266,8 @@ fn heat_map(s: &Sweep<'_>, cells: &[Cell], base: Gains, path: &Path) -> Result<(
         main.draw_text(
             if s.x.is_factor() && s.y.is_factor() {
                 "grey: no value (× stopped: diverged, or never settles)   • reached the torque limit   ▲ the exact model (every factor 1)"
+            } else if s.x.is_factor() || s.y.is_factor() {
+                "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets at the exact model (their other three gains are their own)"
             } else {
                 "grey: no value (× stopped, or never settles)   • reached the torque limit   ▲ the report's gain sets, projected (their other two gains are their own)"
             },

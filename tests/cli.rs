@@ -281,7 +281,7 @@ fn sweep_refuses_bad_axes_and_the_rms_controller() {
 #[test]
 fn robust_maps_model_errors_as_sweep_does_and_refuses_gains() {
     let (csv, png, again) = (tmp("robust.csv"), tmp("robust.png"), tmp("robust-sweep.csv"));
-    let args = ["assets/scenarios/fig13.json", "--x", "mass=0.5:2:2", "--y", "spring=0.5:2:2", "--log-x"];
+    let args = ["assets/scenarios/fig13.json", "--x", "mass=0.5:2:3", "--y", "spring=0.5:2:2", "--log-x"];
     let mut all = vec!["robust"];
     all.extend(args);
     all.extend(["--csv", csv.to_str().unwrap(), "--png", png.to_str().unwrap()]);
@@ -289,7 +289,9 @@ fn robust_maps_model_errors_as_sweep_does_and_refuses_gains() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let rows = csv_rows(&csv);
     assert_eq!((rows[0][0].as_str(), rows[0][1].as_str()), ("mass", "spring"));
-    assert_eq!(rows.len(), 5);
+    assert_eq!(rows.len(), 7);
+    let masses: Vec<&str> = rows[1..4].iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(masses, ["0.5", "1", "2"], "logarithmically spaced");
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
     // `sweep` takes the same axes and gives the same numbers.
     let mut all = vec!["sweep"];

@@ -293,6 +293,27 @@ fn a_sweep_of_model_errors_runs_each_cell_with_its_model_and_a_click_flies_it() 
     })
     .unwrap();
     assert_eq!(same.map(|s| s.ql), Some(seen.ql), "at t = {}", seen.t);
+    // The next task runs under the report's parameters again.
+    h.state_mut().load_task("joints");
+    wait(&mut h, "the task a second in", |a| {
+        a.status().is_some_and(|s| s.scenario == "joints" && s.t > 1.0 && s.t < 5.0)
+    });
+    assert_eq!(h.state().state().params, rms_core::Params::default());
+    let seen = *h.state().latest().unwrap();
+    let mut sim = rms_protocol::task("joints").unwrap().start(&rms_core::Params::default()).unwrap();
+    let mut same = None;
+    sim.run_until(seen.t + 0.1, |s| {
+        if s.t == seen.t {
+            same = Some(*s);
+        }
+    })
+    .unwrap();
+    assert_eq!(
+        same.map(|s| s.ql),
+        Some(seen.ql),
+        "the task under the report's parameters, at t = {}",
+        seen.t
+    );
 }
 
 #[test]

@@ -39,23 +39,29 @@ fn the_rms_controller_uses_no_model_of_the_plant() {
     }
 }
 
-/// Every factor reaches the modified controller (its run changes) and none the plant (the
-/// simulation's parameters, which the plant steps with, keep the report's values but for
-/// the factor itself).
+/// Every factor reaches the modified controller (its run changes) and none the plant: the
+/// arm coasting with its controller off, gearboxes wound, is the same bits whatever the
+/// controller would believe.
 #[test]
 fn each_factor_changes_the_modified_controllers_run_and_not_the_plant() {
     let mut fig13 = common::scenario("fig13");
     fig13.duration = 10.0;
     let exact = bits(&samples(&Params::default(), &fig13));
+    let coast = common::coasting(true, [3.0, -2.5, 2.0], 5.0);
+    let coasting = bits(&samples(&Params::default(), &coast));
     for name in MODEL_FACTORS {
         // 1.25: a mass matrix twice the plant's makes this run diverge (REPORT.md).
         let p = with_factor(name, 1.25);
         assert_ne!(bits(&samples(&p, &fig13)), exact, "{name} changed nothing");
-        let sim = Simulation::new(p.clone(), &fig13).unwrap();
-        let mut plant = sim.params().clone();
-        plant.controller = Params::default().controller;
-        assert_eq!(plant, Params::default(), "{name}: the plant's parameters are the report's");
+        assert_eq!(bits(&samples(&with_factor(name, 4.0), &coast)), coasting, "{name} changed the plant");
     }
+}
+
+/// The sweep's axis names are the gains' and then the model factors', in their orders.
+#[test]
+fn the_axis_names_are_the_gains_then_the_factors() {
+    let both: Vec<&str> = rms_core::sweep::GAIN_NAMES.iter().chain(MODEL_FACTORS.iter()).copied().collect();
+    assert_eq!(rms_core::sweep::AXIS_NAMES.to_vec(), both);
 }
 
 /// Factors outside 0.05–20, or not numbers, are refused by name; unknown ones too.

@@ -161,7 +161,9 @@ impl SimApp {
             Ok(replay) => {
                 self.forget_whatif();
                 self.leave_task();
-                // The arm view draws the replayed arm (its link lengths and payload).
+                // The arm view draws the replayed arm (its link lengths and payload); the
+                // worker takes the replay's parameters in place of those it held.
+                self.params_sent = replay.start.params.clone();
                 self.state.start(&replay.scenario, None, replay.start.params.clone());
                 self.controller.restart(replay.start.state.settings);
                 self.hand.restart();

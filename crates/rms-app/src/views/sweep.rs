@@ -542,12 +542,15 @@ fn heat_map(
     let marked = if both_factors {
         "▲ the exact model (every factor 1)"
     } else if grid.x.is_factor() || grid.y.is_factor() {
-        "▲ the report's gain sets with the exact model"
+        "▲ the report's gain sets at the exact model (their other three gains are their own)"
     } else {
         "▲ the report's gain sets, projected (their other two gains are their own)"
     };
-    let model =
-        if grid.x.is_factor() || grid.y.is_factor() { "; the model's other factors exact" } else { "" };
+    let model = if grid.x.is_factor() || grid.y.is_factor() {
+        "; the model's other factors the scenario's or the report's"
+    } else {
+        ""
+    };
     let caption = ui.small(format!(
         "{} with {} (the scenario's){model}. Grey ×: stopped (diverged); •: reached the torque limit; {marked}; pink: the tuner's best so far.",
         grid.scenario.name,

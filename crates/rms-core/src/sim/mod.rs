@@ -103,13 +103,14 @@ const EVENT_SLACK: f64 = 1e-6;
 impl Simulation {
     /// A simulation of `scenario` with `params`, at rest at the scenario's initial angles.
     pub fn new(params: Params, scenario: &Scenario) -> Result<Self, SimError> {
+        // The scenario first: a bad model of its own is named `model.NAME`.
+        scenario.validate()?;
         // A scenario's model of the plant replaces the parameters' for its run.
         let params = match &scenario.model {
             Some(model) => Params { controller: model.clone(), ..params },
             None => params,
         };
         params.validate()?;
-        scenario.validate()?;
         let samples = scenario.duration / params.numerics.sample_period;
         if samples > MAX_SAMPLES as f64 {
             return Err(SimError::TooLong {
