@@ -29,17 +29,26 @@ pub fn gain_symbol(name: &str) -> (&'static str, &'static str) {
     }
 }
 
-/// A metric's unit on a scenario commanding `axis` (m where it follows a linear axis, rad
-/// where an angular one).
-fn metric_unit(metric: &str, linear: bool) -> &'static str {
-    let unit = rms_core::measures::MEASURES.iter().find(|m| m.name == metric).map_or("", |m| m.unit);
-    match (unit, linear) {
-        ("rad or m", true) => "m",
-        ("rad or m", false) => "rad",
-        ("rad/s or m/s", true) => "m/s",
-        ("rad/s or m/s", false) => "rad/s",
-        ("1", _) => "",
-        (u, _) => u,
+/// A metric's unit on a scenario commanding `axis`. A measure of the commanded coordinate
+/// is in its unit (m for `ẋ`, `ẏ`; rad for `θ̇` and the joints); one of the uncommanded
+/// coordinates in theirs: m on a `θ̇` command (x and y), rad on a joint's, both on an `ẋ` or
+/// `ẏ` command (θ and the other of x, y).
+fn metric_unit(metric: &str, axis: rms_core::Axis) -> &'static str {
+    use rms_core::Axis::{Theta, X, Y};
+    let Some(m) = rms_core::measures::MEASURES.iter().find(|m| m.name == metric) else { return "" };
+    let uncommanded = m.per_coordinate.is_some();
+    let (linear, angular, mixed) = match m.unit {
+        "rad or m" => ("m", "rad", "rad or m"),
+        "rad/s or m/s" => ("m/s", "rad/s", "rad/s or m/s"),
+        "1" => return "",
+        u => return u,
+    };
+    match (uncommanded, axis) {
+        (false, X | Y) => linear,
+        (false, _) => angular,
+        (true, Theta) => linear,
+        (true, X | Y) => mixed,
+        (true, _) => angular,
     }
 }
 
@@ -399,8 +408,7 @@ fn heat_map(
             (v - lo) / (hi - lo)
         }
     };
-    let linear = matches!(grid.scenario.command.axis, rms_core::Axis::X | rms_core::Axis::Y);
-    let unit = metric_unit(&job.metric, linear);
+    let unit = metric_unit(&job.metric, grid.scenario.command.axis);
     let unit_text = if unit.is_empty() { String::new() } else { format!(" ({unit})") };
     ui.label(format!(
         "{}{unit_text}{} on {}",
@@ -506,11 +514,14 @@ fn heat_map(
     );
     label(map.left_bottom() - left, egui::Align2::RIGHT_BOTTOM, format!("{y0:.3}"));
     label(map.left_top() - left, egui::Align2::RIGHT_TOP, format!("{y1:.3}"));
-    label(
-        map.left_center() - left,
-        egui::Align2::RIGHT_CENTER,
+    // The y axis' name reads upwards beside the map (a long one would run off the panel).
+    let name = painter.layout_no_wrap(
         format!("{}{})", axis_name(&grid.y.gain), log(grid.y.log)),
+        small.clone(),
+        text,
     );
+    let at = egui::pos2(map.left() - 6.0 - name.size().y, map.center().y + name.size().x / 2.0);
+    painter.add(egui::epaint::TextShape::new(at, name, text).with_angle(-std::f32::consts::FRAC_PI_2));
     // The colour scale.
     let bar =
         egui::Rect::from_min_size(map.right_top() + egui::vec2(14.0, 0.0), egui::vec2(14.0, map.height()));
