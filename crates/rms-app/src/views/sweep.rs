@@ -558,7 +558,7 @@ fn heat_map(
         "▲ the report's gain sets, projected (their other two gains are their own)"
     };
     let model = if grid.x.is_factor() || grid.y.is_factor() {
-        "; the model's other factors the scenario's or the report's"
+        "; the other model factors the scenario's (1 unless it sets them)"
     } else {
         ""
     };
