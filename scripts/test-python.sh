@@ -6,10 +6,13 @@
 #
 # Needs an `rmsim` to compare with: RMSIM_BIN, or target/release/rmsim (`cargo build
 # --release`); scripts/test.sh passes the one its `cargo test` built. This script does not
-# build it and fails when it is missing. It sets up a virtual environment in target/py-venv
-# (pip: maturin, numpy, ray, tqdm, psutil, pytest, mypy, matplotlib, gymnasium, and nbclient
-# with ipykernel for the example notebook) and builds the extension in the
-# workspace's target directory.
+# build it and fails when it is missing. It sets up a virtual environment (pip: maturin,
+# numpy, ray, tqdm, psutil, pytest, mypy, matplotlib, gymnasium, and nbclient with ipykernel
+# for the example notebook) and builds the extension in the workspace's target directory.
+# The environment holds only tools, so like the cargo-installed ones it is kept between
+# clones, one per Python version, in ${XDG_CACHE_HOME:-~/.cache}/rmsim (a fresh one took
+# 60 s, an up-to-date one's pip check 4 s); RMS_PY_VENV names another place, and where the
+# cache cannot be written it is target/py-venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -18,14 +21,25 @@ if [ ! -x "$rmsim" ]; then
     echo "test-python.sh: $rmsim is missing: run \`cargo build --release\` first, or set RMSIM_BIN" >&2
     exit 1
 fi
-venv=$root/target/py-venv
-
 # A Python with venv and ensurepip (Debian splits them into python3-venv).
 python=${PYTHON:-python3}
 if ! "$python" -c 'import ensurepip, venv' 2>/dev/null; then
     echo "test-python.sh: installing python3-venv" >&2
     apt-get update -qq && apt-get install -y -qq python3 python3-venv >/dev/null
     python=python3
+fi
+version=$("$python" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+cache=${XDG_CACHE_HOME:-$HOME/.cache}/rmsim
+if [ -n "${RMS_PY_VENV:-}" ]; then
+    venv=$RMS_PY_VENV
+elif mkdir -p "$cache" 2>/dev/null && [ -w "$cache" ]; then
+    venv=$cache/py-venv-$version
+else
+    venv=$root/target/py-venv
+fi
+# A kept environment whose interpreter no longer runs is made again.
+if [ -e "$venv" ] && ! "$venv/bin/python" -c 'import sys' 2>/dev/null; then
+    rm -rf "$venv"
 fi
 if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"
