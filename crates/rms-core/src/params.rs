@@ -327,6 +327,17 @@ impl ControllerModel {
         })
     }
 
+    /// Checks every factor against [`MODEL_FACTOR_RANGE`]; the error names the first one
+    /// outside it as `{prefix}.{factor}` (`controller.mass`, a scenario's `model.mass`).
+    pub fn check(&self, prefix: &str) -> Result<(), OutOfRange> {
+        let (lo, hi) = MODEL_FACTOR_RANGE;
+        for name in MODEL_FACTORS {
+            Range::new(lo, hi, "")
+                .check(format!("{prefix}.{name}"), self.factor(name).unwrap_or(f64::NAN))?;
+        }
+        Ok(())
+    }
+
     /// Sets the factor named `name`; an unknown name changes nothing and returns `false`.
     pub fn set_factor(&mut self, name: &str, v: f64) -> bool {
         match name {
@@ -588,15 +599,8 @@ impl Params {
         let g = &self.governor;
         c.check("governor.demand_fraction", g.demand_fraction, 0.05, 1.0, "");
         c.check("governor.rise_time", g.rise_time, 1e-3, 1e3, "s");
-        let (lo, hi) = MODEL_FACTOR_RANGE;
-        for name in MODEL_FACTORS {
-            c.check(
-                &format!("controller.{name}"),
-                self.controller.factor(name).unwrap_or(f64::NAN),
-                lo,
-                hi,
-                "",
-            );
+        if c.error.is_none() {
+            c.error = self.controller.check("controller").err();
         }
         let n = &self.numerics;
         c.check("numerics.sample_period", n.sample_period, 1e-4, 0.1, "s");

@@ -217,10 +217,7 @@ impl Scenario {
             .map_err(|e| OutOfRange { field: format!("command.{}", e.field), ..e })?;
         self.gains.gains().validate()?;
         if let Some(m) = &self.model {
-            let (lo, hi) = crate::params::MODEL_FACTOR_RANGE;
-            for name in crate::params::MODEL_FACTORS {
-                Range::new(lo, hi, "").check(format!("model.{name}"), m.factor(name).unwrap_or(f64::NAN))?;
-            }
+            m.check("model")?;
         }
         Range::new(1e-3, Self::MAX_DURATION, "s").check("duration", self.duration)?;
         Ok(())
