@@ -7,8 +7,8 @@
 # Needs an `rmsim` to compare with: RMSIM_BIN, or target/release/rmsim (`cargo build
 # --release`); scripts/test.sh passes the one its `cargo test` built. This script does not
 # build it and fails when it is missing. It sets up a virtual environment (pip: maturin,
-# numpy, ray, tqdm, psutil, pytest, mypy, matplotlib, gymnasium, and nbclient with ipykernel
-# for the example notebook) and builds the extension in the workspace's target directory.
+# numpy, ray, tqdm, psutil, pytest, mypy, matplotlib, gymnasium, python-control for the
+# linear model's check, and nbclient with ipykernel for the example notebook) and builds the extension in the workspace's target directory.
 # The environment holds only tools, so like the cargo-installed ones it is kept between
 # clones, one per Python version, in ${XDG_CACHE_HOME:-~/.cache}/rmsim (a fresh one took
 # 60 s, an up-to-date one's pip check 4 s); RMS_PY_VENV names another place, and where the
@@ -46,7 +46,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
     "maturin>=1.7,<2" "numpy>=1.21" "ray>=2.52" "tqdm>=4" "psutil>=5.9" "pytest>=7" "mypy>=1.10,<2" "matplotlib>=3.5" "gymnasium>=1.0,<2" \
-    "nbclient>=0.9,<1" "nbformat>=5.9,<6" "ipykernel>=6.20,<8"
+    "control>=0.10,<0.11" "nbclient>=0.9,<1" "nbformat>=5.9,<6" "ipykernel>=6.20,<8"
 
 # Run alone, the extension's formatting and lints. scripts/test.sh (RMS_LINTED=1) has
 # checked the formatting and builds with clippy-driver as the workspace's compiler wrapper:

@@ -442,6 +442,8 @@ pub fn pair_figure(
     let panels = panels(b.1, Some((&label_a, a.1)), &label_b, transient);
     let title = if a.0.governor != b.0.governor && a.0.governor == rms_core::Governor::Off {
         format!("{} against {}, clamped", b.0.title, a.0.name)
+    } else if a.0.link_states != b.0.link_states {
+        format!("{} against measured ones", b.0.title)
     } else {
         format!("{} against {}", b.0.title, label_a)
     };
@@ -474,7 +476,8 @@ pub(crate) fn controller_label(s: &Scenario) -> String {
             let name = gains.preset().map_or("custom gains", |g| g.label());
             let limit = if s.torque_limit { ", torque limit" } else { "" };
             let governor = if s.governor == rms_core::Governor::On { ", governor" } else { "" };
-            format!("modified ({name}{limit}{governor})")
+            let observed = if s.link_states == rms_core::LinkStates::Observed { ", observed" } else { "" };
+            format!("modified ({name}{limit}{governor}{observed})")
         }
         rms_core::ControllerKind::Off => "off".to_string(),
     }

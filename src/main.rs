@@ -34,6 +34,7 @@ mod bench;
 mod claims;
 mod compare;
 mod figures;
+mod linearize;
 mod report;
 mod run;
 mod soak;
@@ -83,6 +84,44 @@ struct SweepArgs {
     /// The command governor in every cell, overriding the scenario's: `off` or `on`.
     #[arg(long)]
     governor: Option<String>,
+    /// The link states the modified controller reads in every cell, overriding the
+    /// scenario's: `measured` or `observed` (the link-state observer's estimates).
+    #[arg(long)]
+    link_states: Option<String>,
+}
+
+/// Where `rmsim linearize` and `rmsim poles` take the model.
+#[derive(clap::Args)]
+struct LinearArgs {
+    /// Scenario file (JSON).
+    scenario: PathBuf,
+    /// Simulated time in s at which the run is frozen: the state at the first sample at or
+    /// after it, before that sample's own events (at 0: before the scenario's command).
+    #[arg(long)]
+    at: f64,
+    /// Parameter file (JSON).
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Take the gear spring on its engaged branch (stiffness K_G) instead of its tangent at
+    /// the present deflection (zero at rest).
+    #[arg(long)]
+    engaged: bool,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Where `rmsim bode` takes the model, and what it writes.
+#[derive(clap::Args)]
+struct BodeArgs {
+    #[command(flatten)]
+    at: LinearArgs,
+    /// Output CSV: `f_hz`, then each axis's magnitude (dB) and phase (degrees).
+    #[arg(long)]
+    csv: PathBuf,
+    /// Bode plot (PNG).
+    #[arg(long)]
+    png: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -105,6 +144,10 @@ enum Command {
         /// commanded rates down ahead of torque saturation).
         #[arg(long)]
         governor: Option<String>,
+        /// The link states the modified controller reads, overriding the scenario's: `measured` or
+        /// `observed` (the link-state observer's estimates from the motor measurements).
+        #[arg(long)]
+        link_states: Option<String>,
     },
     /// Print the report's section-5 measures for each scenario.
     Compare {
@@ -123,6 +166,10 @@ enum Command {
         /// The command governor, overriding the scenarios': `off` or `on`.
         #[arg(long)]
         governor: Option<String>,
+        /// The link states the modified controller reads, overriding the scenarios': `measured` or
+        /// `observed` (the link-state observer's estimates from the motor measurements).
+        #[arg(long)]
+        link_states: Option<String>,
         /// Also write the measures as CSV: `run`, the measure columns of `sweep`, `stopped`.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -136,6 +183,28 @@ enum Command {
     /// `motor_friction`: the controller's value over the plant's) over a grid, as `sweep`
     /// runs it, with the runs that diverge and those at the torque limit marked.
     Robust(SweepArgs),
+    /// The sampled closed loop linearized at a time of a scenario's run, frozen there: the
+    /// matrices `A`, `B`, `C`, `D` (`--json`), the states' names and the rules' choices.
+    Linearize(LinearArgs),
+    /// The closed-loop poles at a time of a scenario's run: `z`, and the frequency and
+    /// damping of the continuous pole each samples.
+    Poles(LinearArgs),
+    /// Each joint's loop broken at its held digital output (the other two closed): gain
+    /// and phase margins with their crossover frequencies.
+    Margins(LinearArgs),
+    /// The tachometer filters `H`, `H1`, `H2` (as simulated) against positive realness,
+    /// `Re H(jω) ≥ 0`: where each fails.
+    Passivity {
+        /// Parameter file (JSON).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The frequency response of the linearized closed loop (as `rmsim linearize`) from
+    /// each commanded end-effector rate to the arm's: CSV and a Bode plot.
+    Bode(BodeArgs),
     /// Draw every scenario (PNG and SVG), the compared pairs and the configurations, and
     /// optionally write the report beside the report's claims.
     Figures {
@@ -198,6 +267,10 @@ enum Command {
         /// The command governor in every run, overriding the scenarios': `off` or `on`.
         #[arg(long)]
         governor: Option<String>,
+        /// The link states the modified controller reads, overriding the scenarios': `measured` or
+        /// `observed` (the link-state observer's estimates from the motor measurements).
+        #[arg(long)]
+        link_states: Option<String>,
     },
     /// Judge each of the report's claims on our runs: its verdict, the one the claims file
     /// expects, and why; fails when a verdict differs from the expected one.
@@ -288,7 +361,11 @@ pub fn simulate(params: Params, scenario: &Scenario) -> Result<Vec<Telemetry>, S
 
 /// `rmsim sweep`, and `rmsim robust` (`robust`: both axes must be model factors).
 fn sweep_command(a: &SweepArgs, robust: bool) -> Result<(), String> {
-    let overrides = inputs::Overrides { governor: a.governor.as_deref(), ..Default::default() };
+    let overrides = inputs::Overrides {
+        governor: a.governor.as_deref(),
+        link_states: a.link_states.as_deref(),
+        ..Default::default()
+    };
     let x = sweep::GainAxis::parse(&a.x, a.log_x).map_err(|e| e.to_string())?;
     let y = sweep::GainAxis::parse(&a.y, a.log_y).map_err(|e| e.to_string())?;
     if robust {
@@ -317,23 +394,48 @@ fn sweep_command(a: &SweepArgs, robust: bool) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, csv, params, link_friction, governor } => {
-            let overrides =
-                inputs::Overrides { link_friction: link_friction.as_deref(), governor: governor.as_deref() };
+        Command::Run { scenario, csv, params, link_friction, governor, link_states } => {
+            let overrides = inputs::Overrides {
+                link_friction: link_friction.as_deref(),
+                governor: governor.as_deref(),
+                link_states: link_states.as_deref(),
+            };
             run::run(scenario, csv, params.as_deref(), &overrides)
         }
-        Command::Compare { scenarios, params, json, link_friction, governor, csv } => {
-            let overrides =
-                inputs::Overrides { link_friction: link_friction.as_deref(), governor: governor.as_deref() };
+        Command::Compare { scenarios, params, json, link_friction, governor, link_states, csv } => {
+            let overrides = inputs::Overrides {
+                link_friction: link_friction.as_deref(),
+                governor: governor.as_deref(),
+                link_states: link_states.as_deref(),
+            };
             compare::compare(scenarios, params.as_deref(), *json, &overrides, csv.as_deref())
         }
         Command::Sweep(a) => sweep_command(a, false),
+        Command::Linearize(a) => linearize::linearize(a),
+        Command::Poles(a) => linearize::poles(a),
+        Command::Margins(a) => linearize::margins(a),
+        Command::Bode(a) => linearize::bode(a),
+        Command::Passivity { params, json } => linearize::passivity(params.as_deref(), *json),
         Command::Robust(a) => sweep_command(a, true),
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench::bench(*repeat, *all, scenarios, *reference, params.as_deref())
         }
-        Command::Tune { scenarios, start, max_limit_time, iterations, seed, params, json, governor } => {
-            let overrides = inputs::Overrides { governor: governor.as_deref(), ..Default::default() };
+        Command::Tune {
+            scenarios,
+            start,
+            max_limit_time,
+            iterations,
+            seed,
+            params,
+            json,
+            governor,
+            link_states,
+        } => {
+            let overrides = inputs::Overrides {
+                governor: governor.as_deref(),
+                link_states: link_states.as_deref(),
+                ..Default::default()
+            };
             let budget = (*max_limit_time, *iterations, *seed);
             tune::run_tune(scenarios, start, budget, params.as_deref(), *json, &overrides)
         }

@@ -89,6 +89,8 @@ pub fn figures(
         unloaded_tuning_section(&mut text, &runs)?;
         governor_section(&mut text, &runs, out_dir, report)?;
         robustness_section(&mut text, &runs, out_dir, report)?;
+        observer_section(&mut text, &runs, out_dir, report)?;
+        poles_section(&mut text, &runs)?;
         std::fs::write(report, text).map_err(|e| format!("cannot write {}: {e}", report.display()))?;
     }
     Ok(count)
@@ -172,6 +174,318 @@ fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path
         after(reached),
         later(stopped),
     );
+    Ok(())
+}
+
+/// Beyond the report (ours): the closed loop's poles, linearized at rest at the report's
+/// loaded and unloaded configurations (Figs. 13 and 31) for the RMS controller and Gains
+/// 1, 2 and 3, and at Fig. 13's 5 s in motion.
+fn poles_section(out: &mut String, runs: &Runs) -> Result<(), String> {
+    use rms_core::linear::{Pole, Rules, SpringBranch};
+    use rms_core::scenario::GainChoice;
+    use rms_core::{ControllerKind, GainSet};
+    let (Some(loaded), Some(unloaded)) = (runs.scenarios.get("fig13"), runs.scenarios.get("fig31")) else {
+        return Ok(());
+    };
+    let _ = write!(
+        out,
+        "\n## Beyond the report: the closed loop's poles (ours)\n\nThe report argues its gains from where the \
+         closed-loop poles go. `rmsim poles SCEN --at T` linearizes the sampled closed loop at a time of a run, frozen \
+         there (`rmsim linearize` gives the matrices; MODEL_NOTES, \"The closed loop linearized\"): the plant's state, \
+         the tachometer filter's, the controller's sampled state, over one 8.75 ms sample with the fixed sub-steps. \
+         At rest every spring sits at δ = 0, where its δ² law has no stiffness, so these are taken on the engaged \
+         branch (`--engaged`, K_G), with the motors and links held by stiction on their slip branch (friction and \
+         its compensation without slope: back-EMF and the tachometer loop the only damping). The poles of the \
+         reference (the desired angles integrating the command) are left out. The margins are each joint's loop \
+         broken at its held digital output with the other two closed (`rmsim margins`); the least over the joints \
+         is given (a negative margin: that loop alone closes unstable).\n\n\
+         | configuration | controller | stable | least damped pole: f (Hz), ζ | every pole with ζ < 0.1 | gain margin \
+         (dB) | phase margin (°) |\n|---|---|---|---|---|---|---|\n"
+    );
+    let variants: [(&str, Option<GainSet>); 4] = [
+        ("RMS", None),
+        ("Gain 1", Some(GainSet::Gain1)),
+        ("Gain 2", Some(GainSet::Gain2)),
+        ("Gain 3", Some(GainSet::Gain3)),
+    ];
+    let mut unstable = Vec::new();
+    // The unloaded arm's fastest oscillating pole per controller: (label, Hz, ζ).
+    let mut fastest: Vec<(&str, f64, f64)> = Vec::new();
+    for (where_, base) in [("loaded (Fig. 13's)", loaded), ("unloaded (Fig. 31's)", unloaded)] {
+        for (label, gains) in variants {
+            let mut sc = base.clone();
+            match gains {
+                None => sc.controller = ControllerKind::Rms,
+                Some(g) => {
+                    sc.controller = ControllerKind::Modified;
+                    sc.gains = GainChoice::Named(g);
+                }
+            }
+            let sim = rms_core::Simulation::new(Params::default(), &sc).map_err(|e| e.to_string())?;
+            let m = sim.linearize(Rules { spring: SpringBranch::Engaged }).map_err(|e| e.to_string())?;
+            let poles = m.loop_poles();
+            let oscillating: Vec<&Pole> = poles.iter().filter(|p| p.im > 0.0).collect();
+            let least = oscillating.iter().min_by(|a, b| a.damping.total_cmp(&b.damping));
+            let light: Vec<String> = oscillating
+                .iter()
+                .filter(|p| p.damping < 0.1)
+                .map(|p| format!("{:.2} Hz, {:.3}", p.frequency, p.damping))
+                .collect();
+            if !m.stable() {
+                unstable.push(format!("{label} {where_}"));
+            }
+            if std::ptr::eq(base, unloaded)
+                && let Some(p) = oscillating.iter().max_by(|a, b| a.frequency.total_cmp(&b.frequency))
+            {
+                fastest.push((label, p.frequency, p.damping));
+            }
+            let margins: Vec<rms_core::linear::Margins> = (0..3).map(|j| m.margins(j)).collect();
+            let least_of = |f: fn(&rms_core::linear::Margins) -> Option<(f64, f64)>| {
+                margins
+                    .iter()
+                    .filter_map(|g| f(g).map(|(v, hz)| (v, hz, g.joint)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map_or("none".to_string(), |(v, hz, j)| format!("{v:.1} (joint {j}, {hz:.2} Hz)"))
+            };
+            let gm = least_of(|g| g.gain_margin_db.zip(g.phase_crossover_hz));
+            let pm = least_of(|g| g.phase_margin_deg.zip(g.gain_crossover_hz));
+            let _ = writeln!(
+                out,
+                "| {where_} | {label} | {} | {} | {} | {gm} | {pm} |",
+                if m.stable() { "yes" } else { "**no**" },
+                least.map_or("none".to_string(), |p| format!("{:.2} Hz, {:.3}", p.frequency, p.damping)),
+                if light.is_empty() { "none".to_string() } else { light.join("; ") }
+            );
+        }
+    }
+    // In motion: Fig. 13 at 5 s, on the tangent of its springs.
+    let mut sim = rms_core::Simulation::new(Params::default(), loaded).map_err(|e| e.to_string())?;
+    sim.run_until(5.0, |_| {}).map_err(|e| e.to_string())?;
+    let m = sim.linearize(Rules::default()).map_err(|e| e.to_string())?;
+    let worst = m.loop_poles().into_iter().max_by(|a, b| a.magnitude.total_cmp(&b.magnitude));
+    let filters: Vec<String> = [
+        ("H", rms_core::settings::TachFilterKind::H),
+        ("H1", rms_core::settings::TachFilterKind::H1),
+        ("H2 (MODEL.md's roots, all in the left half plane)", rms_core::settings::TachFilterKind::H2),
+    ]
+    .into_iter()
+    .map(|(n, k)| {
+        let p = Params::default();
+        let r =
+            rms_core::filters::positive_real(&rms_core::filters::TachFilter::new(k, &p.rms, &p.band_pass));
+        match r.negative.as_slice() {
+            [] => format!("{n} is positive real"),
+            bands => format!(
+                "{n} is not: its real part is negative on {} rad/s (least {:.3} V s/rad at {:.2} rad/s)",
+                bands.iter().map(|[a, b]| format!("{a:.3}–{b:.2}")).collect::<Vec<_>>().join(", "),
+                r.min_real,
+                r.at
+            ),
+        }
+    })
+    .collect();
+    let fast: Vec<String> = fastest.iter().map(|(l, f, z)| format!("{l} {f:.1} Hz, ζ {z:.3}")).collect();
+    let at_rest = if unstable.is_empty() {
+        "Linearized at rest, every controller here is stable.".to_string()
+    } else {
+        format!(
+            "Linearized at rest, {} {} not stable: a negatively damped mode that the nonlinear runs of the report's \
+             cases do not show growing, since the backlash band (no stiffness near δ = 0) and the Coulomb friction's \
+             jump bound it — the shape of a limit cycle rather than a divergence.",
+            unstable.join(" and "),
+            if unstable.len() == 1 { "is" } else { "are" }
+        )
+    };
+    // In motion: which motors turn inside the friction compensation's band at the point.
+    let band = Params::default().modified.motor_comp_band;
+    let inside: Vec<String> = (0..3)
+        .filter(|&j| sim.state().plant.qmd[j] != 0.0 && sim.state().plant.qmd[j].abs() < band)
+        .map(|j| (j + 1).to_string())
+        .collect();
+    let motion = match worst {
+        Some(p) if p.magnitude > 1.0 + rms_core::linear::UNIT_CIRCLE => format!(
+            "In motion, Fig. 13 at 5 s on its springs' tangents has its largest pole at |z| = {:.2} ({:.1} Hz{}); \
+             {} inside the {band} rad/s band of the friction compensation \
+             `T_mf sat(θ̇m/band)` (our smoothing of the report's T_m(θ̇m), MODEL_NOTES), whose slope there feeds back \
+             more than back-EMF and the tachometer loop damp; the test \
+             `inside_the_band_the_model_is_the_map_at_the_samples_start` finds the pole in the differenced \
+             nonlinear map too.",
+            p.magnitude,
+            p.frequency,
+            if p.im == 0.0 { ", real" } else { "" },
+            match inside.len() {
+                0 => "no motor turns".to_string(),
+                1 => format!("the motor of joint {} turns", inside[0]),
+                _ => format!("the motors of joints {} turn", inside.join(", ")),
+            }
+        ),
+        Some(p) => format!(
+            "In motion, Fig. 13 at 5 s is stable about its point (largest pole |z| = {:.4}).",
+            p.magnitude
+        ),
+        None => String::new(),
+    };
+    let _ = write!(
+        out,
+        "\n{at_rest} The unloaded arm's fastest mode is lightly damped under every controller ({}; the sample rate is \
+         114 Hz): where its damping is negative, it is a candidate for the unloaded θ̇ oscillation of the modified \
+         controller (Figs. 36–41), beside the report's own explanation (gains tuned for the loaded case). {motion} \
+         `rmsim bode` draws the commanded-to-arm rate response at such a point.\n\nThe report's passivity argument \
+         needs the tachometer filter positive real (\"positive real\" filters H1, H2). On the filters as simulated \
+         (`rmsim passivity`, Re H(jω) ≥ 0 on 1e-3 to 1e4 rad/s): {}. The passivity of the plant from motor input to \
+         motor rate, of the sampled loop, and the energy monitor along a run are not built yet.\n",
+        fast.join("; "),
+        filters.join("; "),
+    );
+    Ok(())
+}
+
+/// The model errors the observer section tries: one factor at a time (`None`: exact).
+const OBSERVER_ERRORS: [Option<(&str, f64)>; 11] = [
+    None,
+    Some(("mass", 0.8)),
+    Some(("mass", 1.25)),
+    Some(("spring", 0.5)),
+    Some(("spring", 2.0)),
+    Some(("backlash", 0.5)),
+    Some(("backlash", 2.0)),
+    Some(("link_friction", 0.5)),
+    Some(("link_friction", 2.0)),
+    Some(("motor_friction", 0.5)),
+    Some(("motor_friction", 2.0)),
+];
+
+/// Beyond the report (ours): the modified controller on the link-state observer's
+/// estimates against measured link states on Figs. 13, 14 and 37, on the exact model and
+/// under each model error, with the three pairs as figures.
+fn observer_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path) -> Result<(), String> {
+    use rayon::prelude::*;
+    use rms_core::LinkStates;
+    let names: Vec<&str> =
+        ["fig13", "fig14", "fig37"].into_iter().filter(|n| runs.scenarios.contains_key(*n)).collect();
+    if names.is_empty() {
+        return Ok(());
+    }
+    let bound = rms_core::observer::ambiguity(&Params::default());
+    let o = rms_core::observer::ObserverParams::default();
+    let observed = |sc: &Scenario| Scenario { link_states: LinkStates::Observed, ..sc.clone() };
+    let _ = write!(
+        out,
+        "\n## Beyond the report: the modified controller on observed link states (ours)\n\nThe report's future work \
+         (sec. 6, \"Observer for link variables\": the modified controller \"requires link angle and angular velocity \
+         feedback\"; the RMS measures only the motors), built: a nonlinear observer (`link_states: observed` in a \
+         scenario, `--link-states observed` in `rmsim run|compare|sweep|robust|tune`, the page's \"observed link \
+         states\" checkbox, Python's `link_states=\"observed\"`). It predicts each sample with the controller's own \
+         model of the plant (mass matrix, Coulomb frictions with their stick logic, the gear spring and backlash, the \
+         tachometer filter; Coriolis and centrifugal terms left out, as the report proposes) driven by the held \
+         voltage, and corrects the spring torque by the motor rate's innovation (gains α = {}, β = {}; MODEL_NOTES, \
+         \"The link-state observer\"). While a motor sticks the spring torque is known only within ±T_mf, which \
+         leaves the link angle known within about Δ √(T_mf/T_Δ)/N = {bound:.2e} rad inside the backlash band (the \
+         ambiguity, below). Each run is flown on measured and on observed link states, on the exact model and with \
+         the controller's model (the observer's with it) wrong by one factor; \"!\" marks a run that stopped \
+         (diverged) and is measured to its stop.\n\n\
+         | run | model error | peak uncommanded, measured (m) | observed (m) | observed / measured | worst estimate \
+         error (× ambiguity) | at the torque limit (s), measured | observed |\n|---|---|---|---|---|---|---|---|\n",
+        o.torque_gain, o.rate_gain
+    );
+    let jobs: Vec<(usize, usize)> =
+        (0..names.len()).flat_map(|a| (0..OBSERVER_ERRORS.len()).map(move |b| (a, b))).collect();
+    type Flown = ((Measures, bool), (Measures, bool), f64);
+    let results: Vec<Result<Flown, String>> = jobs
+        .par_iter()
+        .map(|&(a, b)| {
+            let sc = &runs.scenarios[names[a]];
+            let mut p = Params::default();
+            if let Some((factor, value)) = OBSERVER_ERRORS[b] {
+                p.controller.set_factor(factor, value);
+            }
+            let (m, ms) = rms_core::sweep::measured(&p, sc).map_err(|e| e.to_string())?;
+            let ours = observed(sc);
+            let mut sim = rms_core::Simulation::new(p.clone(), &ours).map_err(|e| e.to_string())?;
+            let mut trace = Vec::new();
+            let mut worst = 0.0f64;
+            let stopped = sim
+                .run_until(ours.duration, |s| {
+                    worst = worst.max((0..3).map(|j| (s.ql_est[j] - s.ql[j]).abs()).fold(0.0, f64::max));
+                    trace.push(*s);
+                })
+                .is_err();
+            Ok(((m, ms.is_some()), (measure(&ours, &p, &trace), stopped), worst))
+        })
+        .collect();
+    let results: Vec<Flown> = results.into_iter().collect::<Result<_, _>>()?;
+    let mark = |stopped: bool| if stopped { " !" } else { "" };
+    let mut exact: BTreeMap<&str, f64> = BTreeMap::new();
+    let mut worst_error: Option<(String, f64)> = None;
+    let (mut diverged, mut held) = (Vec::new(), Vec::new());
+    for (&(a, b), ((m, ms), (ob, os), err)) in jobs.iter().zip(&results) {
+        let ratio = ob.peak_uncommanded / m.peak_uncommanded;
+        let error = OBSERVER_ERRORS[b].map_or("exact".to_string(), |(f, v)| format!("{f} × {v}"));
+        let case = format!("{} with {error}", names[a]);
+        // As the robustness section judges stability: no divergence, and not held at the
+        // torque limit (at most twice the measured run's time there plus 1 s).
+        let at_limit = ob.time_at_torque_limit > 2.0 * m.time_at_torque_limit + 1.0;
+        let verdict = if *os {
+            diverged.push(case);
+            "diverged".to_string()
+        } else if at_limit {
+            held.push(case);
+            format!("{ratio:.3}, held at the limit")
+        } else {
+            if OBSERVER_ERRORS[b].is_none() {
+                exact.insert(names[a], ratio);
+            } else if worst_error.as_ref().is_none_or(|(_, r)| ratio > *r) {
+                worst_error = Some((case, ratio));
+            }
+            format!("{ratio:.3}")
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {error} | {:.3e}{} | {:.3e}{} | {verdict} | {:.2} | {:.2} | {:.2} |",
+            names[a],
+            m.peak_uncommanded,
+            mark(*ms),
+            ob.peak_uncommanded,
+            mark(*os),
+            err / bound,
+            m.time_at_torque_limit,
+            ob.time_at_torque_limit
+        );
+    }
+    let exact_text: Vec<String> = exact.iter().map(|(n, r)| format!("{n} {r:.3}")).collect();
+    let (worst_name, worst_ratio) = worst_error.unwrap_or_default();
+    let tried = jobs.len() - names.len();
+    let measured_diverged = results.iter().filter(|((_, ms), _, _)| *ms).count();
+    let list = |v: &[String]| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    let _ = write!(
+        out,
+        "\nOn the exact model the observer costs nothing measurable: observed over measured peak uncommanded motion \
+         is {} — its own stick logic holds its motor where the plant's is held, so the estimate stays far inside the \
+         ambiguity. What it does cost is model dependence: the measured controller uses its model only in the \
+         feedforward, the observed one also for its states, so a spring or backlash error that the measured \
+         controller hardly notices (its link loop corrects it) becomes an estimate error of several times the \
+         ambiguity, and a motor friction error shows as the ambiguity itself (the observer's motor sticks where the \
+         plant's slides, or the reverse). Of the {tried} model errors tried, on observed link states {} diverge \
+         ({}) and {} are held at the torque limit ({}); on measured ones {measured_diverged} diverge. Of the rest the worst is \
+         {worst_name}, {worst_ratio:.1} times the measured peak uncommanded motion. An observer for the real arm \
+         needs the spring law, the backlash and the motor friction identified as carefully as the mass matrix.\n\n",
+        exact_text.join(", "),
+        diverged.len(),
+        list(&diverged),
+        held.len(),
+        list(&held),
+    );
+    for name in &names {
+        let sc = &runs.scenarios[*name];
+        let mut ours = observed(sc);
+        ours.name = format!("{name}_observed");
+        ours.title = format!("Fig. {} on observed link states", name.trim_start_matches("fig"));
+        let trace = crate::simulate(Params::default(), &ours)?;
+        let measured_trace = runs.traces.get(*name).ok_or_else(|| format!("no run {name}"))?;
+        crate::figures::pair_figure(out_dir, (sc, measured_trace), (&ours, &trace))?;
+        let img = relative(&out_dir.join(format!("{name}_vs_{name}_observed.png")), report);
+        let _ = writeln!(out, "![{name} measured against observed link states]({img})\n");
+    }
     Ok(())
 }
 

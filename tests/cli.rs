@@ -120,6 +120,11 @@ fn bad_input_gives_a_one_line_error_and_failure() {
             ]),
             "--governor `yes`",
         ),
+        (
+            args(&["run", "assets/scenarios/fig13.json", "--csv", out, "--link-states", "estimated"]),
+            "--link-states `estimated`: must be `measured` or `observed`",
+        ),
+        (args(&["tune", "assets/scenarios/fig13.json", "--link-states", "both"]), "--link-states `both`"),
     ];
     for (args, needle) in cases {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -375,4 +380,86 @@ fn a_closed_output_pipe_ends_rmsim_quietly() {
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success() && !err.contains("panicked"), "{:?}: {err}", o.status);
+}
+
+#[test]
+fn linearize_prints_the_matrices_and_poles_the_loop_s_poles() {
+    let o = rmsim(&["linearize", "assets/scenarios/fig13.json", "--at", "0.5", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let n = v["states"].as_array().unwrap().len();
+    assert_eq!(n, 24, "links, motors, two filter states per joint, z, the desired angles");
+    let rows =
+        |k: &str| v[k].as_array().unwrap().iter().map(|r| r.as_array().unwrap().len()).collect::<Vec<_>>();
+    assert_eq!(rows("A"), vec![n; n]);
+    assert_eq!(rows("B"), vec![3; n]);
+    assert_eq!(rows("C"), vec![n; 9]);
+    assert_eq!(v["dt"], 0.00875);
+    assert_eq!(v["inputs"][0], "theta_dot_cmd");
+    assert!(v["operating_point"]["t"].as_f64().unwrap() >= 0.5);
+    // The poles at rest on the engaged springs: Gain 2 loaded is not stable about rest
+    // (REPORT.md), the RMS controller is.
+    let poles = |scenario: &str| {
+        let o = rmsim(&["poles", scenario, "--at", "0", "--engaged", "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let (gain2, rms) = (poles("assets/scenarios/fig13.json"), poles("assets/scenarios/fig11.json"));
+    assert_eq!((gain2["stable"].as_bool(), rms["stable"].as_bool()), (Some(false), Some(true)));
+    assert_eq!(gain2["poles"].as_array().unwrap().len(), 21);
+    assert_eq!(gain2["reference_poles"].as_array().unwrap().len(), 3);
+    let text = rmsim(&["poles", "assets/scenarios/fig11.json", "--at", "0", "--engaged"]);
+    let text = String::from_utf8(text.stdout).unwrap();
+    assert!(text.contains("stable about this point") && text.contains("spring (engaged)"), "{text}");
+    // The margins of the RMS controller at rest, loaded: about 20 dB and 78° on every joint.
+    let o = rmsim(&["margins", "assets/scenarios/fig11.json", "--at", "0", "--engaged", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for m in v["margins"].as_array().unwrap() {
+        assert!(m["gain_margin_db"].as_f64().unwrap() > 15.0, "{m}");
+        assert!(m["phase_margin_deg"].as_f64().unwrap() > 60.0, "{m}");
+    }
+    // The filters against positive realness: H fails below 1/τ = 10 rad/s, H1 and H2 pass.
+    let o = rmsim(&["passivity", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let band = &v["H"]["negative"][0];
+    assert!(band[1].as_f64().unwrap() > 9.5 && band[1].as_f64().unwrap() < 10.0, "{v}");
+    assert!(
+        v["H1"]["negative"].as_array().unwrap().is_empty()
+            && v["H2"]["negative"].as_array().unwrap().is_empty()
+    );
+    // A time outside the run is refused by name.
+    let o = rmsim(&["poles", "assets/scenarios/fig13.json", "--at", "41"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--at"), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn bode_writes_the_frequency_response_and_its_plot() {
+    let (csv, png) = (tmp("bode.csv"), tmp("bode.png"));
+    let o = rmsim(&[
+        "bode",
+        "assets/scenarios/fig11.json",
+        "--at",
+        "0",
+        "--engaged",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "f_hz,theta_mag_db,theta_phase_deg,x_mag_db,x_phase_deg,y_mag_db,y_phase_deg"
+    );
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 400);
+    // The arm follows a slow command: within 3 dB and 30° at 0.01 Hz; far above its modes,
+    // nothing (below −60 dB at the top).
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    assert!((first[0] - 0.01).abs() < 1e-12 && first[1].abs() < 3.0 && first[2].abs() < 30.0, "{first:?}");
+    assert!(last[1] < -60.0, "{last:?}");
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 }

@@ -113,6 +113,25 @@ test('the governor slows a saturating command: fig23 governed, its scale σ draw
   assert.deepEqual(consoleErrors, []);
 });
 
+test('observed link states: the modified controller on the observer, its error plotted', async () => {
+  await click('scenario');
+  await click('scenario_fig14');
+  await until('fig14 loaded', (s) => s.status.scenario === 'fig14', 10000);
+  await click('link_states');
+  const s = await until('the controller on estimates off the links',
+    (s) => s.status.settings.link_states === 'observed' && s.telemetry &&
+      s.telemetry.ql_est.some((q, j) => q !== s.telemetry.ql[j]), 20000);
+  // Within the ambiguity the motor measurements leave inside the backlash band (3.2e-4 rad).
+  const error = Math.max(...s.telemetry.ql_est.map((q, j) => Math.abs(q - s.telemetry.ql[j])));
+  assert.ok(error < 3.2e-4, `estimate error ${error}`);
+  await until('the error plotted', (s) => s.rects && s.rects.plot_estimate, 10000);
+  await page.screenshot({ path: path.join(artifacts, 'observer.png') });
+  await click('link_states');
+  await until('measured again', (s) => s.status.settings.link_states === 'measured' &&
+    s.telemetry.ql_est.every((q, j) => q === s.telemetry.ql[j]), 10000);
+  assert.deepEqual(consoleErrors, []);
+});
+
 test('choosing scenario fig13 from the menu runs it', async () => {
   await click('scenario');
   await click('scenario_fig21');

@@ -29,6 +29,8 @@ pub enum Quantity {
     Pose(usize),
     /// The command governor's scale `σ`, 0 to 1.
     GovernorScale,
+    /// The link angle the controller read minus the link's, rad (the observer's error).
+    EstimateError(usize),
 }
 
 impl Quantity {
@@ -45,6 +47,7 @@ impl Quantity {
                 Quantity::Torque(i),
                 Quantity::Deflection(i),
                 Quantity::Pose(i),
+                Quantity::EstimateError(i),
             ]);
         }
         v.push(Quantity::GovernorScale);
@@ -62,6 +65,7 @@ impl Quantity {
             Quantity::Deflection(j) => s.gear_deflection[j],
             Quantity::Pose(i) => s.pose[i],
             Quantity::GovernorScale => s.governor_scale,
+            Quantity::EstimateError(j) => s.ql_est[j] - s.ql[j],
         }
     }
 }

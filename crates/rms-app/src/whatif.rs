@@ -222,5 +222,6 @@ pub fn describe(a: &ControlSettings, b: &ControlSettings) -> String {
     diff("payload", format!("{}", a.payload), format!("{}", b.payload));
     diff("link friction", format!("{:?}", a.link_friction), format!("{:?}", b.link_friction));
     diff("governor", format!("{:?}", a.governor), format!("{:?}", b.governor));
+    diff("link states", format!("{:?}", a.link_states), format!("{:?}", b.link_states));
     if out.is_empty() { "no change".into() } else { out.join(", ") }
 }

@@ -146,6 +146,33 @@ fn the_governor_checkbox_reaches_the_simulation_and_its_scale_the_plots() {
 }
 
 #[test]
+fn the_observed_link_states_checkbox_reaches_the_controller_and_its_error_the_plots() {
+    let mut h = harness();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    assert_eq!(h.state().status().unwrap().settings.link_states, rms_core::LinkStates::Measured);
+    assert!(h.query_by_label_contains("link angle estimate").is_none());
+    h.get_by_label("observed link states").click();
+    wait(&mut h, "observed link states", |a| {
+        a.status().unwrap().settings.link_states == rms_core::LinkStates::Observed
+    });
+    // The controller now reads the observer's estimates: off the links, within the
+    // ambiguity the motor measurements leave.
+    wait(&mut h, "an estimate off the link angles", |a| {
+        a.latest().is_some_and(|t| (0..3).any(|j| t.ql_est[j] != t.ql[j]))
+    });
+    let t = *h.state().latest().unwrap();
+    let bound = rms_core::observer::ambiguity(&rms_core::Params::default());
+    assert!((0..3).all(|j| (t.ql_est[j] - t.ql[j]).abs() < bound), "{:?} against {:?}", t.ql_est, t.ql);
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("link angle estimate − link angle").is_some(), "the error is plotted");
+    assert!(h.query_by_label_contains("gear deflection").is_none(), "in the deflections' place");
+    h.get_by_label("observed link states").click();
+    wait(&mut h, "measured again", |a| {
+        a.status().unwrap().settings.link_states == rms_core::LinkStates::Measured
+    });
+}
+
+#[test]
 fn the_rms_controller_hides_the_gains_and_a_changed_run_says_so() {
     let mut h = harness();
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));

@@ -94,10 +94,22 @@ columns! {
     "near_singular", "1", "resolved rate damped near a singularity (0 or 1)" => |s| flag(s.near_singular);
     "energy", "J", "total mechanical energy" => |s| s.energy;
     "governor_scale", "1", "command governor's scale σ on the commanded rates (1 when off)" => |s| s.governor_scale;
+    "ql_est1", "rad", "link angle the controller read, joint 1 (the observer's estimate where observed)" => |s| s.ql_est[0];
+    "ql_est2", "rad", "link angle the controller read, joint 2 (the observer's estimate where observed)" => |s| s.ql_est[1];
+    "ql_est3", "rad", "link angle the controller read, joint 3 (the observer's estimate where observed)" => |s| s.ql_est[2];
+    "qld_est1", "rad/s", "link rate the controller read, joint 1 (the observer's estimate where observed)" => |s| s.qld_est[0];
+    "qld_est2", "rad/s", "link rate the controller read, joint 2 (the observer's estimate where observed)" => |s| s.qld_est[1];
+    "qld_est3", "rad/s", "link rate the controller read, joint 3 (the observer's estimate where observed)" => |s| s.qld_est[2];
+    "ql_est_err1", "rad", "link angle estimate error θ̂ℓ − θℓ, joint 1 (0 where measured)" => |s| s.ql_est[0] - s.ql[0];
+    "ql_est_err2", "rad", "link angle estimate error θ̂ℓ − θℓ, joint 2 (0 where measured)" => |s| s.ql_est[1] - s.ql[1];
+    "ql_est_err3", "rad", "link angle estimate error θ̂ℓ − θℓ, joint 3 (0 where measured)" => |s| s.ql_est[2] - s.ql[2];
+    "qld_est_err1", "rad/s", "link rate estimate error θ̇̂ℓ − θ̇ℓ, joint 1 (0 where measured)" => |s| s.qld_est[0] - s.qld[0];
+    "qld_est_err2", "rad/s", "link rate estimate error θ̇̂ℓ − θ̇ℓ, joint 2 (0 where measured)" => |s| s.qld_est[1] - s.qld[1];
+    "qld_est_err3", "rad/s", "link rate estimate error θ̇̂ℓ − θ̇ℓ, joint 3 (0 where measured)" => |s| s.qld_est[2] - s.qld[2];
 }
 
 /// The columns a run's digest covers ([`crate::digest`]): the first 45, the format before
-/// the governor's column, so that the digests of the report's runs stay what they were.
+/// the governor's and the observer's columns, so that the digests of the report's runs stay what they were.
 pub const DIGEST_COLUMNS: usize = 45;
 
 /// The numbers of one sample, in the order of [`HEADER`] (flags as 0 or 1): what a row
@@ -189,14 +201,17 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len());
-        assert_eq!(COLUMNS.len(), 46);
-        // The format `rmsim run` has always written, and the governor's scale.
+        assert_eq!(COLUMNS.len(), 58);
+        // The format `rmsim run` has always written, the governor's scale and the link
+        // states the controller read with their errors.
         assert_eq!(
             HEADER,
             "t,theta,x,y,theta_dot,x_dot,y_dot,theta_ref,x_ref,y_ref,ql1,ql2,ql3,qld1,qld2,qld3,\
              qmdn1,qmdn2,qmdn3,tau1,tau2,tau3,theta_dot_ref,x_dot_ref,y_dot_ref,qm1,qm2,qm3,qmd1,qmd2,qmd3,\
              tau_demand1,tau_demand2,tau_demand3,delta1,delta2,delta3,torque_sat1,torque_sat2,torque_sat3,\
-             cartesian_scale,joint_scale,singularity,near_singular,energy,governor_scale"
+             cartesian_scale,joint_scale,singularity,near_singular,energy,governor_scale,\
+             ql_est1,ql_est2,ql_est3,qld_est1,qld_est2,qld_est3,ql_est_err1,ql_est_err2,ql_est_err3,\
+             qld_est_err1,qld_est_err2,qld_est_err3"
         );
     }
 

@@ -6,7 +6,7 @@
 use crate::invalid::Invalid;
 use crate::params::{ParamError, Params};
 use crate::scenario::Scenario;
-use crate::settings::{Governor, LinkFriction};
+use crate::settings::{Governor, LinkFriction, LinkStates};
 use std::path::{Path, PathBuf};
 
 /// Where an input comes from.
@@ -58,6 +58,13 @@ pub enum InputError {
     /// `governor`).
     #[error("--governor `{name}`: must be `off` or `on`")]
     Governor {
+        /// The name given.
+        name: String,
+    },
+    /// A source of link states that does not exist (`rmsim`'s `--link-states`, Python's
+    /// `link_states`).
+    #[error("--link-states `{name}`: must be `measured` or `observed`")]
+    LinkStates {
         /// The name given.
         name: String,
     },
@@ -117,6 +124,8 @@ pub struct Overrides<'a> {
     pub link_friction: Option<&'a str>,
     /// The command governor, `off` or `on` (`--governor`).
     pub governor: Option<&'a str>,
+    /// The link states, `measured` or `observed` (`--link-states`).
+    pub link_states: Option<&'a str>,
 }
 
 impl Overrides<'_> {
@@ -127,6 +136,9 @@ impl Overrides<'_> {
         }
         if let Some(name) = self.governor {
             scenario.governor = governor_named(name)?;
+        }
+        if let Some(name) = self.link_states {
+            scenario.link_states = link_states_named(name)?;
         }
         Ok(())
     }
@@ -143,6 +155,12 @@ pub fn load_scenario_with(source: Source<'_>, overrides: &Overrides<'_>) -> Resu
 pub fn governor_named(name: &str) -> Result<Governor, InputError> {
     serde_json::from_value(serde_json::Value::String(name.to_string()))
         .map_err(|_| InputError::Governor { name: name.to_string() })
+}
+
+/// The link states of that name (`measured` or `observed`).
+pub fn link_states_named(name: &str) -> Result<LinkStates, InputError> {
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| InputError::LinkStates { name: name.to_string() })
 }
 
 /// The link friction model of that name (`sticking` or `discontinuous`).

@@ -432,6 +432,8 @@ pub struct Params {
     pub modified: ModifiedParams,
     /// The command governor's bound and rise time (used when it is on).
     pub governor: crate::governor::GovernorParams,
+    /// The link-state observer's gains (used when the link states are observed).
+    pub observer: crate::observer::gains::ObserverParams,
     /// The controller's model of the plant, as factors (default exact).
     pub controller: ControllerModel,
     /// Timing and numerics.
@@ -599,6 +601,9 @@ impl Params {
         let g = &self.governor;
         c.check("governor.demand_fraction", g.demand_fraction, 0.05, 1.0, "");
         c.check("governor.rise_time", g.rise_time, 1e-3, 1e3, "s");
+        let o = &self.observer;
+        c.check("observer.torque_gain", o.torque_gain, 0.01, 1.5, "");
+        c.check("observer.rate_gain", o.rate_gain, 0.0, 1.0, "");
         if c.error.is_none() {
             c.error = self.controller.check("controller").err();
         }

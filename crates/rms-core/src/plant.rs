@@ -104,6 +104,9 @@ pub struct PlantContext<'a> {
     pub u_digital: Vector3<f64>,
     /// What the faults in force do to the drives and tachometers ([`crate::fault`]).
     pub faults: crate::fault::Effect,
+    /// The Coriolis and centrifugal torques included (the plant); the link-state
+    /// observer's model leaves them out ([`crate::observer`]).
+    pub coriolis: bool,
 }
 
 /// What the servo produces at one instant, for telemetry.
@@ -429,7 +432,11 @@ impl<'a> PlantContext<'a> {
                 rate.qm[j] = 0.0;
             }
         }
-        let (m, h) = self.inertia.mass_and_coriolis(&x.ql, &x.qld);
+        let (m, h) = if self.coriolis {
+            self.inertia.mass_and_coriolis(&x.ql, &x.qld)
+        } else {
+            (self.inertia.mass_matrix(&x.ql), Vector3::zeros())
+        };
         let drive = out.tau_gear * s.n - h;
         let friction = self.link_friction();
         if self.settings.link_friction == LinkFriction::Discontinuous {

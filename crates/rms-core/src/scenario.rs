@@ -7,7 +7,9 @@ use crate::command::{CommandMode, OperatorCommand, Profile};
 use crate::controller::gains::{GainSet, Gains};
 use crate::invalid::Invalid;
 use crate::range::{OutOfRange, Range};
-use crate::settings::{ControlSettings, ControllerKind, Fidelity, Governor, LinkFriction, TachFilterKind};
+use crate::settings::{
+    ControlSettings, ControllerKind, Fidelity, Governor, LinkFriction, LinkStates, TachFilterKind,
+};
 use serde::{Deserialize, Serialize};
 
 /// The commanded coordinate.
@@ -165,6 +167,10 @@ pub struct Scenario {
     /// The command governor (default off, the report's runs).
     #[serde(default, skip_serializing_if = "Governor::is_off")]
     pub governor: Governor,
+    /// The link states the modified controller reads (default measured, the report's runs;
+    /// `observed`: the link-state observer's estimates, [`crate::observer`]).
+    #[serde(default, skip_serializing_if = "LinkStates::is_measured")]
+    pub link_states: LinkStates,
     /// The controller's model of the plant, as factors on the plant's values (absent: the
     /// parameters' `controller`, exact by default); present, it replaces those for the run
     /// (e.g. `"model": {"mass": 1.2}`, the other factors 1).
@@ -234,6 +240,7 @@ impl Scenario {
             payload: self.payload,
             link_friction: self.link_friction,
             governor: self.governor,
+            link_states: self.link_states,
             ..ControlSettings::default()
         }
     }

@@ -5,6 +5,7 @@
 use crate::controller::gains::Gains;
 pub use crate::governor::Governor;
 use crate::invalid::Invalid;
+pub use crate::observer::gains::LinkStates;
 use serde::{Deserialize, Serialize};
 
 /// Which joint controller drives the motors.
@@ -55,7 +56,7 @@ pub enum Fidelity {
 /// Controller and plant choices a user may change at any time during a run.
 ///
 /// In JSON (a worker message, a replay, a snapshot) every field is required but
-/// `link_friction` and `governor`: a partial set is rejected, never completed with defaults behind the
+/// `link_friction`, `governor` and `link_states`: a partial set is rejected, never completed with defaults behind the
 /// sender's back.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -86,6 +87,10 @@ pub struct ControlSettings {
     /// existed ran without it.
     #[serde(default)]
     pub governor: Governor,
+    /// The link states the modified controller reads (default measured). May be absent:
+    /// replays recorded before the observer existed read them measured.
+    #[serde(default)]
+    pub link_states: LinkStates,
 }
 
 impl Default for ControlSettings {
@@ -102,6 +107,7 @@ impl Default for ControlSettings {
             inverse_spring: InverseSpringForm::Printed,
             link_friction: LinkFriction::Sticking,
             governor: Governor::Off,
+            link_states: LinkStates::Measured,
         }
     }
 }

@@ -114,16 +114,34 @@ pub fn tune_and_axis_bits() -> Vec<String> {
 /// (`golden/governor_digests.json`): saturating steps of both controllers and a ramp.
 pub const GOVERNED: [&str; 4] = ["fig14", "fig23", "fig29", "fig30"];
 
+/// The scenarios whose runs on the link-state observer's estimates are recorded
+/// (`golden/observer_digests.json`): the loaded θ̇ step with and without the torque limit
+/// and the unloaded ramp, the cases REPORT.md compares.
+pub const OBSERVED: [&str; 3] = ["fig13", "fig14", "fig37"];
+
 /// The digest of each [`GOVERNED`] scenario run with the command governor on, keyed by
 /// name, as hex.
 pub fn governed_digests() -> std::collections::BTreeMap<String, String> {
+    digests_of(&GOVERNED, |sc| Scenario { governor: rms_core::Governor::On, ..sc })
+}
+
+/// The digest of each [`OBSERVED`] scenario run with observed link states, keyed by name.
+pub fn observed_digests() -> std::collections::BTreeMap<String, String> {
+    digests_of(&OBSERVED, |sc| Scenario { link_states: rms_core::LinkStates::Observed, ..sc })
+}
+
+/// The digests of the runs of the scenarios `names`, each changed by `change`.
+fn digests_of(
+    names: &[&str],
+    change: fn(Scenario) -> Scenario,
+) -> std::collections::BTreeMap<String, String> {
     let mut out = std::collections::BTreeMap::new();
     for text in SCENARIO_TEXTS {
         let base = Scenario::from_json(text).unwrap();
-        if !GOVERNED.contains(&base.name.as_str()) {
+        if !names.contains(&base.name.as_str()) {
             continue;
         }
-        let sc = Scenario { governor: rms_core::Governor::On, ..base };
+        let sc = change(base);
         let mut sim = rms_core::Simulation::new(Params::default(), &sc).unwrap();
         let mut digest = rms_core::digest::RunDigest::default();
         sim.run_until(sc.duration, |s| digest.push(s)).unwrap();

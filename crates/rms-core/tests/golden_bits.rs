@@ -59,15 +59,24 @@ fn native_tuning_and_log_axis_give_the_recorded_bits() {
     assert_eq!(bits, golden, "the tuner's path changed; if on purpose, UPDATE_GOLDEN=1");
 }
 
-#[test]
-fn native_runs_with_the_command_governor_match_their_digests() {
-    let path = golden("governor_digests.json");
-    let digests = common::governed_digests();
+/// `digests` against the golden file `name` of `runs` entries (`UPDATE_GOLDEN=1` writes it).
+fn check_digests(name: &str, digests: BTreeMap<String, String>, runs: usize, what: &str) {
+    let path = golden(name);
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         std::fs::write(&path, serde_json::to_string_pretty(&digests).unwrap() + "\n").unwrap();
     }
     let golden: BTreeMap<String, String> =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(golden.len(), common::GOVERNED.len());
-    assert_eq!(digests, golden, "governed runs changed; if on purpose, UPDATE_GOLDEN=1");
+    assert_eq!(golden.len(), runs);
+    assert_eq!(digests, golden, "{what} runs changed; if on purpose, UPDATE_GOLDEN=1");
+}
+
+#[test]
+fn native_runs_with_the_command_governor_match_their_digests() {
+    check_digests("governor_digests.json", common::governed_digests(), common::GOVERNED.len(), "governed");
+}
+
+#[test]
+fn native_runs_on_observed_link_states_match_their_digests() {
+    check_digests("observer_digests.json", common::observed_digests(), common::OBSERVED.len(), "observed");
 }

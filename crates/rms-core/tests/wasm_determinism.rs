@@ -1,7 +1,8 @@
 //! The core's determinism in WebAssembly: inside a dedicated worker in headless Chromium,
 //! Fig. 14 ends in the native bits, and every scenario in both models gives the native
 //! digest of its telemetry and final state (`golden_bits.rs` records them), and the tuner's
-//! path, a logarithmic sweep axis and the runs with the command governor are the native bits.
+//! path, a logarithmic sweep axis, the runs with the command governor and those on the link-state
+//! observer's estimates are the native bits.
 //! Run through the npm package, which compiles this file in (`crates/rms-js/tests/core_wasm_determinism.rs`): `./scripts/test-npm.sh`.
 
 #![cfg(target_arch = "wasm32")]
@@ -44,4 +45,12 @@ fn runs_with_the_command_governor_give_the_native_digests_in_wasm() {
         serde_json::from_str(include_str!("golden/governor_digests.json")).unwrap();
     assert_eq!(golden.len(), common::GOVERNED.len());
     assert_eq!(common::governed_digests(), golden, "governed runs that differ in WebAssembly");
+}
+
+#[wasm_bindgen_test]
+fn runs_on_observed_link_states_give_the_native_digests_in_wasm() {
+    let golden: BTreeMap<String, String> =
+        serde_json::from_str(include_str!("golden/observer_digests.json")).unwrap();
+    assert_eq!(golden.len(), common::OBSERVED.len());
+    assert_eq!(common::observed_digests(), golden, "observed runs that differ in WebAssembly");
 }

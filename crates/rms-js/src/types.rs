@@ -133,6 +133,8 @@ export interface ControllerModel {
 
 /** The command governor: off (the report's runs, clamped torque), or on (the commanded rates scaled down ahead of torque saturation). */
 export type Governor = "off" | "on";
+/** The link states the modified controller reads: measured (the report's runs), or observed (the link-state observer's estimates from the motor measurements). */
+export type LinkStates = "measured" | "observed";
 /** The commanded coordinate of a scenario: an end-effector rate or one joint's rate. */
 export type Axis = "theta" | "x" | "y" | "joint1" | "joint2" | "joint3";
 /** The report's named gain sets (55), (56), (58). */
@@ -188,6 +190,8 @@ export interface Scenario {
   link_friction?: LinkFriction;
   /** Default "off". */
   governor?: Governor;
+  /** Default "measured". */
+  link_states?: LinkStates;
   /** The controller's model of the plant as factors (absent: the parameters' `controller`); present, it replaces those (missing factors 1). */
   model?: Partial<ControllerModel>;
   /** Duration, s. */
@@ -196,7 +200,7 @@ export interface Scenario {
 
 /**
  * The controller and plant choices in force, changeable between samples (`settings`,
- * `setSettings`): every field is required but `link_friction` and `governor` (a partial
+ * `setSettings`): every field is required but `link_friction`, `governor` and `link_states` (a partial
  * set is refused).
  */
 export interface Settings {
@@ -216,6 +220,8 @@ export interface Settings {
   link_friction?: LinkFriction;
   /** The command governor (absent: off). */
   governor?: Governor;
+  /** The link states the modified controller reads (absent: measured). */
+  link_states?: LinkStates;
 }
 
 /** Why a run stopped: a non-finite value, or one beyond its runaway limit. */
@@ -267,6 +273,8 @@ export interface Params {
   modified: { link_comp_band: number; motor_comp_band: number };
   /** The command governor: the largest predicted torque demand as a fraction of the limit, and its ramp time in s. */
   governor: { demand_fraction: number; rise_time: number };
+  /** The link-state observer's gains: the share of a sample's spring-torque innovation taken (α), and the link-rate correction (β). */
+  observer: { torque_gain: number; rate_gain: number };
   /** The controller's model of the plant, as factors on the plant's values (all 1: exact, the report's runs): masses and inertias, the spring law (T_Δ and K_G), backlash Δ, link friction, motor friction. */
   controller: ControllerModel;
   /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */

@@ -1,5 +1,6 @@
 // A parameter set given to the package gives the run `rmsim run --params` makes, bit for bit; so
-// do a wrong controller model (params.controller) and the command governor (`--governor on`).
+// do a wrong controller model (params.controller), the command governor (`--governor on`) and
+// observed link states (`--link-states observed`).
 
 import assert from "node:assert/strict";
 import { test } from "node:test";
@@ -47,4 +48,18 @@ test("the command governor in a scenario is rmsim run --governor on's, to the bi
   });
   assertSameTelemetry(telemetry, csv.columns, "governed");
   assert.ok(Math.min(...telemetry.governor_scale) < 0.5, "the governor scaled the command down");
+});
+
+test("observed link states in a scenario are rmsim run --link-states observed's, to the bit", () => {
+  const scenario = { ...JSON.parse(asset("assets/scenarios/fig13.json")), link_states: "observed" };
+  const telemetry = new Simulation(scenario).run();
+  const csv = inTempDir((dir) => {
+    const out = join(dir, "run.csv");
+    const run = rmsim(["run", fig13Path, "--link-states", "observed", "--csv", out]);
+    assert.equal(run.status, 0, `rmsim run failed: ${run.stderr}`);
+    return parseCsv(readFileSync(out, "utf8"));
+  });
+  assertSameTelemetry(telemetry, csv.columns, "observed");
+  const worst = Math.max(...telemetry.ql_est_err1.map(Math.abs), ...telemetry.ql_est_err2.map(Math.abs));
+  assert.ok(worst > 0 && worst < 3.2e-4, `the estimate is off the links, within the ambiguity: ${worst}`);
 });

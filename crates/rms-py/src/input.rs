@@ -107,9 +107,13 @@ pub fn load_scenario(input: &Input) -> Result<Scenario, Refused> {
     Ok(inputs::load_scenario(input.source())?)
 }
 
-/// The overrides of a binding's `link_friction` and `governor` keywords.
-pub fn overrides<'a>(link_friction: Option<&'a str>, governor: Option<&'a str>) -> inputs::Overrides<'a> {
-    inputs::Overrides { link_friction, governor }
+/// The overrides of a binding's `link_friction`, `governor` and `link_states` keywords.
+pub fn overrides<'a>(
+    link_friction: Option<&'a str>,
+    governor: Option<&'a str>,
+    link_states: Option<&'a str>,
+) -> inputs::Overrides<'a> {
+    inputs::Overrides { link_friction, governor, link_states }
 }
 
 /// A scenario with the link friction and the governor overridden where they are named.

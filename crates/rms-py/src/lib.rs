@@ -44,7 +44,7 @@ pyo3::import_exception!(rmsim.errors, Error);
 /// `rmsim run` prints when `out` is an input file, cannot be written, or the run stops (its
 /// rows then stay in `OUT.partial`, which the message names).
 #[pyfunction]
-#[pyo3(signature = (scenario, out, params=None, link_friction=None, governor=None))]
+#[pyo3(signature = (scenario, out, params=None, link_friction=None, governor=None, link_states=None))]
 fn write_run_csv(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -52,11 +52,15 @@ fn write_run_csv(
     params: Option<&Bound<'_, PyAny>>,
     link_friction: Option<String>,
     governor: Option<String>,
+    link_states: Option<String>,
 ) -> PyResult<()> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
         let loaded = load_params(params.as_ref())?;
-        let sc = load_scenario_with(&scenario, &overrides(link_friction.as_deref(), governor.as_deref()))?;
+        let sc = load_scenario_with(
+            &scenario,
+            &overrides(link_friction.as_deref(), governor.as_deref(), link_states.as_deref()),
+        )?;
         let mut sim = Simulation::new(loaded, &sc).map_err(value_error)?;
         let files: Vec<&std::path::Path> = [Some(&scenario), params.as_ref()]
             .into_iter()
@@ -115,20 +119,23 @@ fn run_stopped(py: Python<'_>, reason: &StopReason, columns: Columns) -> PyResul
 /// `rmsim run --link-friction` does. Raises `ValueError` on bad input (the CLI's message)
 /// and `RunStopped` for a run that stops before its end.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None, link_states=None))]
 fn run<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyAny>>,
     link_friction: Option<String>,
     governor: Option<String>,
+    link_states: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
         let (sim, duration) = (|| {
             let params = load_params(params.as_ref())?;
-            let scenario =
-                load_scenario_with(&scenario, &overrides(link_friction.as_deref(), governor.as_deref()))?;
+            let scenario = load_scenario_with(
+                &scenario,
+                &overrides(link_friction.as_deref(), governor.as_deref(), link_states.as_deref()),
+            )?;
             let sim = Simulation::new(params, &scenario).map_err(|e| e.to_string())?;
             Ok::<_, Refused>((sim, scenario.duration))
         })()?;
@@ -184,13 +191,14 @@ fn measured_run(
 ///
 /// Raises `ValueError` on bad input, with the message of `rmsim compare`.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None, link_states=None))]
 fn measures<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyAny>>,
     link_friction: Option<String>,
     governor: Option<String>,
+    link_states: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
@@ -199,7 +207,7 @@ fn measures<'py>(
                 Ok(measured_run(
                     &scenario,
                     params.as_ref(),
-                    &overrides(link_friction.as_deref(), governor.as_deref()),
+                    &overrides(link_friction.as_deref(), governor.as_deref(), link_states.as_deref()),
                 ))
             })
         })??;
@@ -217,13 +225,14 @@ fn measures<'py>(
 /// number in the shortest text that reads back to the same bits. What a Monte Carlo row
 /// holds.
 #[pyfunction]
-#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
+#[pyo3(signature = (scenario, params=None, link_friction=None, governor=None, link_states=None))]
 fn measure_fields(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     params: Option<&Bound<'_, PyAny>>,
     link_friction: Option<String>,
     governor: Option<String>,
+    link_states: Option<String>,
 ) -> PyResult<String> {
     let (scenario, params) = inputs(scenario, params)?;
     no_panic(|| {
@@ -232,7 +241,7 @@ fn measure_fields(
                 Ok(measured_run(
                     &scenario,
                     params.as_ref(),
-                    &overrides(link_friction.as_deref(), governor.as_deref()),
+                    &overrides(link_friction.as_deref(), governor.as_deref(), link_states.as_deref()),
                 ))
             })
         })??;
@@ -270,6 +279,43 @@ fn scenario_gains<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResul
     })
 }
 
+/// The sampled closed loop of `scenario`'s run linearized at `at` s (frozen there), as
+/// JSON text: the model as `rmsim linearize --json` gives it (`A`, `B`, `C`, `D`, `K`,
+/// `B_u` as row lists, `dt`, `states`, `inputs`, `outputs`, `operating_point`), with
+/// `loop_poles`, `reference_poles` and each joint's `margins` (`rmsim poles`, `rmsim
+/// margins`). `engaged` takes every spring on its engaged branch (`K_G`).
+#[pyfunction]
+#[pyo3(signature = (scenario, at, params=None, engaged=false))]
+fn linearize_json(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    at: f64,
+    params: Option<&Bound<'_, PyAny>>,
+    engaged: bool,
+) -> PyResult<String> {
+    use rms_core::linear::{Rules, SpringBranch};
+    let (scenario, params) = inputs(scenario, params)?;
+    no_panic(|| {
+        let spring = if engaged { SpringBranch::Engaged } else { SpringBranch::Tangent };
+        let (params, scenario) = (load_params(params.as_ref())?, load_scenario(&scenario)?);
+        let model = py
+            .detach(|| Simulation::linearized_at(params, &scenario, at, Rules { spring }))
+            .map_err(|e| Refused::from(e.to_string()))?;
+        let mut value = serde_json::to_value(&model).map_err(internal)?;
+        let margins: Vec<_> = (0..3).map(|j| model.margins(j)).collect();
+        if let Some(object) = value.as_object_mut() {
+            for (key, v) in [
+                ("loop_poles", serde_json::to_value(model.loop_poles())),
+                ("reference_poles", serde_json::to_value(model.reference_poles())),
+                ("margins", serde_json::to_value(margins)),
+            ] {
+                object.insert(key.to_string(), v.map_err(internal)?);
+            }
+        }
+        to_json(&value)
+    })
+}
+
 /// The names of the scenarios bundled in the package (the report's runs), in figure order.
 #[pyfunction]
 fn bundled_names() -> Vec<&'static str> {
@@ -304,6 +350,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_gains, m)?)?;
     m.add_function(wrap_pyfunction!(bundled_names, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize_json, m)?)?;
     m.add_function(wrap_pyfunction!(bundled_scenario, m)?)?;
     m.add_class::<sweep::Grid>()?;
     m.add_class::<simulation::PySimulation>()?;

@@ -59,19 +59,22 @@ impl PySimulation {
 impl PySimulation {
     /// A simulation of `scenario` under `params` (paths or dicts).
     #[new]
-    #[pyo3(signature = (scenario, params=None, link_friction=None, governor=None))]
+    #[pyo3(signature = (scenario, params=None, link_friction=None, governor=None, link_states=None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
         params: Option<&Bound<'_, PyAny>>,
         link_friction: Option<String>,
         governor: Option<String>,
+        link_states: Option<String>,
     ) -> PyResult<Self> {
         let (scenario, params) = inputs(scenario, params)?;
         no_panic(|| {
             let sim = (|| {
                 let params = load_params(params.as_ref())?;
-                let scenario =
-                    load_scenario_with(&scenario, &overrides(link_friction.as_deref(), governor.as_deref()))?;
+                let scenario = load_scenario_with(
+                    &scenario,
+                    &overrides(link_friction.as_deref(), governor.as_deref(), link_states.as_deref()),
+                )?;
                 Ok::<_, Refused>(Simulation::new(params, &scenario).map_err(|e| e.to_string())?)
             })()?;
             Ok(Self { sim })

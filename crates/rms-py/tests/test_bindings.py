@@ -76,6 +76,24 @@ def test_the_command_governor_as_rmsim_has_it(tmp_path):
         rmsim.run("fig23", governor="maybe")
 
 
+def test_observed_link_states_as_rmsim_has_them(tmp_path):
+    done = cli("run", "assets/scenarios/fig13.json", "--link-states", "observed", "--csv", str(tmp_path / "o.csv"))
+    assert done.returncode == 0, done.stderr
+    observed = rmsim.run("fig13", link_states="observed")
+    assert_same_bits(observed, read_csv_columns(tmp_path / "o.csv"))
+    # The controller read estimates: off the links, by less than the ambiguity the motor
+    # measurements leave (3.2e-4 rad); measured, they are the links themselves.
+    err = np.abs(observed.ql_est_err)
+    assert 0.0 < err.max() < 3.2e-4 and observed.ql_est.shape == (observed.samples, 3)
+    assert np.array_equal(observed.ql_est - observed.ql, observed.ql_est_err)
+    assert (rmsim.run("fig13").ql_est_err == 0.0).all()
+    assert observed.units["ql_est_err"] == "rad" and observed.units["qld_est"] == "rad/s"
+    done = cli("compare", "assets/scenarios/fig13.json", "--link-states", "observed", "--json")
+    assert rmsim.measures("fig13", link_states="observed") == json.loads(done.stdout)[0]
+    with pytest.raises(rmsim.InputError, match="--link-states `guessed`: must be `measured` or `observed`"):
+        rmsim.run("fig13", link_states="guessed")
+
+
 def test_measures_equal_rmsim_compare_json():
     scenarios = [FIG13, "assets/scenarios/fig11.json", "assets/scenarios/fig31.json"]
     done = cli("compare", *scenarios, "--json")

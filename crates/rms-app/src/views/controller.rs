@@ -5,7 +5,8 @@ use crate::link::SimLink;
 use crate::probes::Probes;
 use eframe::egui;
 use rms_core::{
-    ControlSettings, ControllerKind, Fidelity, GainSet, Gains, Governor, LinkFriction, TachFilterKind,
+    ControlSettings, ControllerKind, Fidelity, GainSet, Gains, Governor, LinkFriction, LinkStates,
+    TachFilterKind,
 };
 use rms_protocol::{Command, Status};
 
@@ -92,6 +93,15 @@ impl ControllerView {
             s.governor = if on { Governor::On } else { Governor::Off };
             probes.mark("governor", &r);
         });
+        let mut observed = s.link_states == LinkStates::Observed;
+        let r = ui.checkbox(&mut observed, "observed link states").on_hover_text(
+            "The report's future work: the modified controller reads link angles and rates \
+             estimated from the motor measurements alone (the RMS sensors) by a nonlinear \
+             observer, instead of measuring them. Its estimate error replaces the gear \
+             deflection plot.",
+        );
+        s.link_states = if observed { LinkStates::Observed } else { LinkStates::Measured };
+        probes.mark("link_states", &r);
         let r = ui.checkbox(&mut s.payload, "payload");
         probes.mark("payload", &r);
         if let Some(st) = status {

@@ -147,14 +147,33 @@ impl PlotsView {
                 }
             });
             let green = egui::Color32::DARK_GREEN;
-            let key = [joints[0], joints[1], joints[2], ("±Δ", green)];
-            plot(ui, probes, "delta", "gear deflection, motor side (rad)", &key, frame, |p| {
-                for (j, (name, color)) in joints.into_iter().enumerate() {
-                    src.add(p, name, Quantity::Deflection(j), color);
-                }
-                p.hline(HLine::new("±Δ", backlash).color(green));
-                p.hline(HLine::new("±Δ", -backlash).color(green));
-            });
+            // On observed link states, the observer's error in place of the deflections,
+            // with the ambiguity the motor measurements leave inside the backlash band.
+            let observed = state
+                .status
+                .as_ref()
+                .is_some_and(|s| s.settings.link_states == rms_core::LinkStates::Observed);
+            if observed {
+                let bound = rms_core::observer::ambiguity(&state.params);
+                let key = [joints[0], joints[1], joints[2], ("±ambiguity", green)];
+                let title = "link angle estimate − link angle (rad)";
+                plot(ui, probes, "estimate", title, &key, frame, |p| {
+                    for (j, (name, color)) in joints.into_iter().enumerate() {
+                        src.add(p, name, Quantity::EstimateError(j), color);
+                    }
+                    p.hline(HLine::new("±ambiguity", bound).color(green));
+                    p.hline(HLine::new("±ambiguity", -bound).color(green));
+                });
+            } else {
+                let key = [joints[0], joints[1], joints[2], ("±Δ", green)];
+                plot(ui, probes, "delta", "gear deflection, motor side (rad)", &key, frame, |p| {
+                    for (j, (name, color)) in joints.into_iter().enumerate() {
+                        src.add(p, name, Quantity::Deflection(j), color);
+                    }
+                    p.hline(HLine::new("±Δ", backlash).color(green));
+                    p.hline(HLine::new("±Δ", -backlash).color(green));
+                });
+            }
             ui.end_row();
         });
         probes.mark("plots", &grid.response);

@@ -118,6 +118,9 @@ pub enum SimError {
     /// The run has stopped.
     #[error(transparent)]
     Stopped(#[from] StopReason),
+    /// A run whose closed loop is not linearized (what is missing, in words).
+    #[error("cannot linearize {0}")]
+    Linearize(&'static str),
 }
 
 /// What is wrong with a saved run's state.
@@ -135,6 +138,9 @@ pub enum BadSnapshot {
     /// A controller state or desired angle with a NaN or an infinity.
     #[error("loop state or desired angles not finite")]
     Loop,
+    /// A link-state observer's state with a NaN or an infinity.
+    #[error("observer state is not finite")]
+    Observer,
     /// The last command's time, beyond the longest latency ahead of the snapshot.
     #[error("{0} (a command's time, at most the longest latency ahead)")]
     LastCommand(OutOfRange),

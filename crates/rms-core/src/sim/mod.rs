@@ -13,6 +13,7 @@
 
 pub mod error;
 pub mod event;
+mod linear;
 pub mod state;
 pub mod telemetry;
 
@@ -30,6 +31,7 @@ use crate::governor::{Governor, GovernorState};
 use crate::invalid::Invalid;
 use crate::kinematics::forward;
 use crate::math::flush_negligible;
+use crate::observer::{LinkStates, ObserverState};
 use crate::params::Params;
 use crate::plant::{PlantContext, PlantState, ServoOutputs};
 use crate::rate_limit::{ResolvedRate, resolve};
@@ -61,6 +63,9 @@ struct Derived {
     plant_inertia: ArmInertia,
     /// What the faults do.
     faults: Effect,
+    /// The controller's model's motor rate one sample after a unit torque step
+    /// ([`crate::observer::motor_response`]), rad/s per N m.
+    motor_response: f64,
 }
 
 impl Derived {
@@ -72,10 +77,16 @@ impl Derived {
         plant_params.payload.mass *= effect.payload_mass;
         plant_params.payload.inertia *= effect.payload_mass;
         let controller_params = params.controller_view();
+        let filter = TachFilter::new(settings.filter, &params.rms, &params.band_pass);
+        let motor_response = match settings.link_states {
+            LinkStates::Observed => crate::observer::motor_response(&controller_params, &filter),
+            LinkStates::Measured => f64::NAN,
+        };
         Self {
             inertia: ArmInertia::new(&controller_params, settings.payload),
             controller_params,
-            filter: TachFilter::new(settings.filter, &params.rms, &params.band_pass),
+            filter,
+            motor_response,
             plant_inertia: ArmInertia::new(&plant_params, settings.payload),
             plant_params,
             faults: effect,
@@ -139,7 +150,14 @@ impl Simulation {
             faults: Faults::default(),
             last_command: 0.0,
             governor: GovernorState::default(),
+            observer: None,
         };
+        let mut state = state;
+        if settings.link_states == LinkStates::Observed {
+            // At rest: where an observer that ran before would be (the scenario's initial
+            // deflections included; tests start it wrong on purpose).
+            state.observer = Some(ObserverState::at_links(&plant, plant.qm, plant.qmd));
+        }
         Self::from_parts(params, state)
     }
 
@@ -165,6 +183,9 @@ impl Simulation {
         if !loop_finite {
             return Err(bad(BadSnapshot::Loop));
         }
+        if state.observer.is_some_and(|o| !o.is_finite()) {
+            return Err(bad(BadSnapshot::Observer));
+        }
         state.faults.validate().map_err(invalid)?;
         state.governor.validate().map_err(invalid)?;
         let now = state.sample as f64 * snapshot.params.numerics.sample_period;
@@ -183,6 +204,16 @@ impl Simulation {
         let mut pending = state.pending.clone();
         let mut restored = snapshot.state.clone();
         restored.pending.clear();
+        // The observer follows the settings, as a settings change makes it: started at the
+        // links where they say observed and none is saved (a what-if's re-run changes the
+        // settings of a snapshot), dropped where they say measured.
+        let observed = restored.settings.link_states == LinkStates::Observed;
+        if !observed {
+            restored.observer = None;
+        } else if restored.observer.is_none() {
+            let p = &restored.plant;
+            restored.observer = Some(ObserverState::at_links(p, p.qm, p.qmd));
+        }
         let mut sim = Self::from_parts(snapshot.params, restored)?;
         if let Some(reason) = sim.check() {
             return Err(bad(BadSnapshot::Bounds(reason)));
@@ -339,6 +370,29 @@ impl Simulation {
                         self.state.plant.filter[j] = filter.steady_state(self.state.plant.qmd[j]);
                     }
                 }
+                if old.link_states != settings.link_states {
+                    // Switched on mid-run, the observer starts where one running since the
+                    // start would be on the exact model (a quarter of the ambiguity after
+                    // 5 s in every loaded scenario, tests/observer.rs): at the link states and
+                    // the filter's state. The motor side alone cannot start it there in a
+                    // transient: an unloaded or a quasi-static spring is off by up to δ/N and
+                    // a rate off by the spring's winding, which the modified controller's
+                    // link gains through the payload's inertia turn into a runaway torque
+                    // (Fig. 13 at 0.1 s). Measured link states need none.
+                    self.state.observer = (settings.link_states == LinkStates::Observed).then(|| {
+                        let s = self.sensors();
+                        ObserverState::at_links(&self.state.plant, s.qm, s.qmd)
+                    });
+                } else if old.filter != settings.filter && self.state.observer.is_some() {
+                    // A new filter: its copy restarts in steady state at the measured rates,
+                    // as the plant's does; the estimates are kept.
+                    let filter = TachFilter::new(settings.filter, &self.params.rms, &self.params.band_pass);
+                    let qmd = self.sensors().qmd;
+                    let o = self.state.observer.as_mut().expect("checked above");
+                    for j in 0..3 {
+                        o.model.filter[j] = filter.steady_state(qmd[j]);
+                    }
+                }
                 if old.controller != settings.controller {
                     // From what the controller reads (an encoder bias included).
                     let qm = self.sensors().qm;
@@ -482,7 +536,11 @@ impl Simulation {
     /// What the controller reads: the state, through a biased encoder or a failed
     /// tachometer where a fault has them.
     fn sensors(&self) -> Sensors {
-        let p = &self.state.plant;
+        self.sensors_of(&self.state.plant)
+    }
+
+    /// What the controller reads of plant state `p`.
+    fn sensors_of(&self, p: &PlantState) -> Sensors {
         let f = &self.derived.faults;
         let qm = p.qm + Vector3::from(f.encoder_bias);
         let qmd = Vector3::from(std::array::from_fn(|j| if f.tach_failed[j] { 0.0 } else { p.qmd[j] }));
@@ -497,7 +555,35 @@ impl Simulation {
             filter: &self.derived.filter,
             u_digital,
             faults: self.derived.faults,
+            coriolis: true,
         }
+    }
+
+    /// The link-state observer's model of the plant for the held voltage `u_digital`: the
+    /// controller's parameters and arm, no Coriolis or centrifugal torque, no fault known.
+    fn observer_context(&self, u_digital: Vector3<f64>) -> PlantContext<'_> {
+        PlantContext {
+            params: &self.derived.controller_params,
+            settings: &self.state.settings,
+            inertia: &self.derived.inertia,
+            filter: &self.derived.filter,
+            u_digital,
+            faults: Effect::NOMINAL,
+            coriolis: false,
+        }
+    }
+
+    /// What the controller reads: [`Simulation::sensors`], with the observer's link
+    /// estimates where the link states are observed.
+    fn controller_sensors(&self) -> Sensors {
+        let mut sensors = self.sensors();
+        if let Some(o) =
+            self.state.observer.as_ref().filter(|_| self.state.settings.link_states == LinkStates::Observed)
+        {
+            sensors.ql = o.ql();
+            sensors.qld = o.qld();
+        }
+        sensors
     }
 
     /// Telemetry of the present state without stepping (for a run not yet stepped).
@@ -521,7 +607,7 @@ impl Simulation {
             &self.derived.controller_params,
             &self.state.settings,
             &self.derived.inertia,
-            &self.sensors(),
+            &self.controller_sensors(),
             &desired,
             loop_state,
         );
@@ -551,6 +637,22 @@ impl Simulation {
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
         self.state.governor.command = command.now.into();
         self.state.plant = plant;
+        if let Some(mut observer) = self.state.observer {
+            crate::observer::predict(&self.observer_context(out.u_digital), &mut observer, h, n);
+            let s = self.sensors();
+            let d = &self.derived;
+            let gains = &self.params.observer;
+            crate::observer::correct(
+                &d.controller_params,
+                &self.state.settings,
+                gains,
+                d.motor_response,
+                &s.qm,
+                &s.qmd,
+                &mut observer,
+            );
+            self.state.observer = Some(observer);
+        }
         self.state.q_des += resolved.joint_rates * self.params.numerics.sample_period;
         self.state.sample += 1;
         if let Some(reason) = self.check() {
@@ -669,6 +771,8 @@ impl Simulation {
             near_singular: resolved.near_singular,
             energy: self.context(out.u_digital).mechanical_energy(p),
             governor_scale,
+            ql_est: arr(self.state.observer.map_or(p.ql, |o| o.ql())),
+            qld_est: arr(self.state.observer.map_or(p.qld, |o| o.qld())),
         }
     }
 }

@@ -5,6 +5,7 @@ use crate::command::CommandShaper;
 use crate::controller::LoopState;
 use crate::fault::Faults;
 use crate::governor::{Governor, GovernorState};
+use crate::observer::ObserverState;
 use crate::params::Params;
 use crate::plant::PlantState;
 use crate::settings::ControlSettings;
@@ -41,6 +42,10 @@ pub struct SimState {
     /// The command governor's state (at scale 1 in a snapshot of before it existed).
     #[serde(default)]
     pub governor: GovernorState,
+    /// The link-state observer's state where the link states are observed (absent where
+    /// they are measured, and in a snapshot of before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observer: Option<ObserverState>,
 }
 
 impl SimState {
@@ -56,6 +61,14 @@ impl SimState {
         // out, so the digests of runs without it are what they were before it existed).
         if self.settings.governor == Governor::On {
             out.extend(self.governor.command.iter().map(|x| x.to_bits()));
+        }
+        // The observer's model where it runs (absent, the digests are what they were).
+        if let Some(o) = &self.observer {
+            let m = &o.model;
+            for v in [m.ql, m.qld, m.qm, m.qmd] {
+                out.extend(v.iter().map(|x| x.to_bits()));
+            }
+            out.extend(m.filter.iter().flatten().map(|x| x.to_bits()));
         }
         out.push(self.sample);
         out

@@ -70,6 +70,11 @@ pub struct Telemetry {
     pub energy: f64,
     /// The command governor's scale `σ ∈ [0, 1]` on the commanded rates (1 when it is off).
     pub governor_scale: f64,
+    /// The link angles the controller read, rad: the observer's estimates `θ̂ℓ` where the
+    /// link states are observed, else the link angles.
+    pub ql_est: [f64; 3],
+    /// The link rates the controller read, rad/s: the observer's `θ̇̂ℓ` or the link rates.
+    pub qld_est: [f64; 3],
 }
 
 impl Telemetry {
@@ -77,7 +82,7 @@ impl Telemetry {
     /// of the sample is checked, derived ones included (energy, demanded torque, scale
     /// factors), in the order of the fields.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
-        let triples: [(&str, &[f64; 3]); 18] = [
+        let triples: [(&str, &[f64; 3]); 20] = [
             ("end-effector pose", &self.pose),
             ("end-effector rate", &self.pose_rate),
             ("commanded pose", &self.pose_ref),
@@ -96,6 +101,8 @@ impl Telemetry {
             ("gear deflection", &self.gear_deflection),
             ("spring torque", &self.tau_gear),
             ("digital voltage", &self.u_digital),
+            ("link angle estimate", &self.ql_est),
+            ("link rate estimate", &self.qld_est),
         ];
         const POSE: [&str; 3] = ["θ", "x", "y"];
         for (k, (name, values)) in triples.iter().enumerate() {

@@ -36,6 +36,7 @@ from rmsim.analysis import MonteCarlo, Sweep, montecarlo, sweep
 from rmsim._core import __version__
 from rmsim._core import CSV_COLUMNS, GAIN_NAMES, MEASURE_COLUMNS, Flight, Grid, Simulation, columns
 from rmsim.errors import Error, InputError, InputNotFound, MissingDependency, RunStopped
+from rmsim.linear import LinearModel, linearize
 from rmsim.results import Run, units
 
 __all__ = [
@@ -49,6 +50,7 @@ __all__ = [
     "MonteCarlo",
     "InputError",
     "InputNotFound",
+    "LinearModel",
     "MissingDependency",
     "Run",
     "RunStopped",
@@ -57,6 +59,7 @@ __all__ = [
     "analysis",
     "columns",
     "errors",
+    "linearize",
     "measures",
     "montecarlo",
     "run",
@@ -75,19 +78,21 @@ def run(
     params: Optional[Source] = None,
     link_friction: Optional[str] = None,
     governor: Optional[str] = None,
+    link_states: Optional[str] = None,
 ) -> Run:
     """Runs a scenario to its end and returns its telemetry as a :class:`Run`: one sample
     per 8.75 ms controller sample, ``(N, 3)`` arrays per joint and per axis, booleans for
     flags, :attr:`Run.units`; its flat columns (``run["x_dot"]``, :attr:`Run.columns`) are
     those of ``rmsim run``'s CSV (see :data:`CSV_COLUMNS`), bit for bit its numbers.
 
-    ``link_friction`` (``"sticking"`` or ``"discontinuous"``) and ``governor`` (``"off"`` or
-    ``"on"``, the command governor) override the scenario's, as ``rmsim run
-    --link-friction`` and ``--governor`` do. Raises :class:`InputError` on bad input,
+    ``link_friction`` (``"sticking"`` or ``"discontinuous"``), ``governor`` (``"off"`` or
+    ``"on"``, the command governor) and ``link_states`` (``"measured"`` or ``"observed"``,
+    the link-state observer's estimates for the modified controller) override the
+    scenario's, as ``rmsim run --link-friction``, ``--governor`` and ``--link-states`` do. Raises :class:`InputError` on bad input,
     :class:`InputNotFound` for a missing file, and :class:`RunStopped` (with ``.reason`` and
     ``.run``, the samples so far) when the run stops before its end.
     """
-    return Run(_core.run(scenario, params, link_friction, governor))
+    return Run(_core.run(scenario, params, link_friction, governor, link_states))
 
 
 def measures(
@@ -95,6 +100,7 @@ def measures(
     params: Optional[Source] = None,
     link_friction: Optional[str] = None,
     governor: Optional[str] = None,
+    link_states: Optional[str] = None,
 ) -> Dict[str, Any]:
     """The section-5 measures of a run by the core's names (those of
     ``rmsim compare --json`` and ``assets/report_claims.json``): ``peak_uncommanded``,
@@ -105,10 +111,10 @@ def measures(
     command's last second; ``None`` for a run that stopped before it), ``peak_torque``,
     ``peak_torque_demand`` (N m), ``time_at_torque_limit`` (s), the high-frequency
     measures, per-coordinate ``uncommanded`` deviations, and ``stopped`` (``None`` or the
-    stop reason: a stopped run is measured up to its stop). ``link_friction`` and
-    ``governor`` override the scenario's, as for :func:`run`.
+    stop reason: a stopped run is measured up to its stop). ``link_friction``,
+    ``governor`` and ``link_states`` override the scenario's, as for :func:`run`.
     """
-    return _core.measures(scenario, params, link_friction, governor)
+    return _core.measures(scenario, params, link_friction, governor, link_states)
 
 
 def task(name: Any, params: Optional[Source] = None) -> Flight:

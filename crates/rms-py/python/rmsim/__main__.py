@@ -43,12 +43,14 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--params", help="parameter file (JSON); missing fields keep the report's values")
     r.add_argument("--link-friction", choices=["sticking", "discontinuous"])
     r.add_argument("--governor", choices=["off", "on"], help="the command governor, overriding the scenario's")
+    r.add_argument("--link-states", choices=["measured", "observed"], help="the link states the modified controller reads")
     c = sub.add_parser("compare", help="the section-5 measures of runs, as rmsim compare --csv writes them")
     c.add_argument("scenarios", nargs="+", help="scenario files or bundled scenarios' names")
     c.add_argument("--csv", help="the CSV to write")
     c.add_argument("--params", help="parameter file (JSON)")
     c.add_argument("--link-friction", choices=["sticking", "discontinuous"])
     c.add_argument("--governor", choices=["off", "on"], help="the command governor, overriding the scenarios'")
+    c.add_argument("--link-states", choices=["measured", "observed"], help="the link states the modified controller reads")
     return p
 
 
@@ -60,18 +62,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             for name in scenarios.names():
                 print(name)
         elif a.command == "run":
-            _core.write_run_csv(_scenario(a.scenario), a.csv, a.params, a.link_friction, a.governor)
+            _core.write_run_csv(_scenario(a.scenario), a.csv, a.params, a.link_friction, a.governor, a.link_states)
         else:
             rows: List[str] = []
             stopped = 0
             for name in a.scenarios:
                 sc = _scenario(name)
                 if a.csv:
-                    fields = _core.measure_fields(sc, a.params, a.link_friction, a.governor)
+                    fields = _core.measure_fields(sc, a.params, a.link_friction, a.governor, a.link_states)
                     stopped += not fields.endswith(",")
                     rows.append(f"{json.loads(_core.scenario_json(sc))['name']},{fields}")
                 else:
-                    m = _core.measures(sc, a.params, a.link_friction, a.governor)
+                    m = _core.measures(sc, a.params, a.link_friction, a.governor, a.link_states)
                     stopped += m["stopped"] is not None
                     rows.append(json.dumps(m))
                     print(rows[-1])

@@ -26,6 +26,7 @@ __all__ = [
     "scenario_gains",
     "bundled_names",
     "bundled_scenario",
+    "linearize_json",
     "Grid",
     "Simulation",
     "Flight",
@@ -52,6 +53,7 @@ def run(
     params: Optional[_Source] = None,
     link_friction: Optional[str] = None,
     governor: Optional[str] = None,
+    link_states: Optional[str] = None,
 ) -> _Columns: ...
 def columns() -> List[Dict[str, str]]: ...
 def measures(
@@ -59,12 +61,14 @@ def measures(
     params: Optional[_Source] = None,
     link_friction: Optional[str] = None,
     governor: Optional[str] = None,
+    link_states: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def measure_fields(
     scenario: _Source,
     params: Optional[_Source] = None,
     link_friction: Optional[str] = None,
     governor: Optional[str] = None,
+    link_states: Optional[str] = None,
 ) -> str: ...
 def write_run_csv(
     scenario: _Source,
@@ -72,8 +76,10 @@ def write_run_csv(
     params: Optional[_Source] = None,
     link_friction: Optional[str] = None,
     governor: Optional[str] = None,
+    link_states: Optional[str] = None,
 ) -> None: ...
 def params_json(params: Optional[_Source] = None) -> str: ...
+def linearize_json(scenario: _Source, at: float, params: Optional[_Source] = None, engaged: bool = False) -> str: ...
 def scenario_json(scenario: _Source) -> str: ...
 def scenario_gains(scenario: _Source) -> Dict[str, float]: ...
 def bundled_names() -> List[str]: ...
@@ -120,6 +126,7 @@ class Simulation:
         params: Optional[_Source] = None,
         link_friction: Optional[str] = None,
         governor: Optional[str] = None,
+        link_states: Optional[str] = None,
     ) -> "Simulation": ...
     def step(self, n: int = 1) -> _Columns: ...
     def run_for(self, seconds: float) -> _Columns: ...

@@ -8,7 +8,9 @@ core's ``Telemetry`` does, as NumPy arrays with one row per 8.75 ms controller s
   :attr:`Run.pose_rate` (rad/s, m/s, m/s), :attr:`Run.pose_ref`, :attr:`Run.pose_rate_ref`;
 - per joint, ``(N, 3)`` over joints 1–3: :attr:`Run.ql`, :attr:`Run.qld`, :attr:`Run.qm`,
   :attr:`Run.qmd`, :attr:`Run.qmd_over_n`, :attr:`Run.tau`, :attr:`Run.tau_demand`,
-  :attr:`Run.gear_deflection`, and the flags :attr:`Run.torque_saturated` as booleans;
+  :attr:`Run.gear_deflection`, the link states the controller read :attr:`Run.ql_est`,
+  :attr:`Run.qld_est` with their errors :attr:`Run.ql_est_err`, :attr:`Run.qld_est_err`,
+  and the flags :attr:`Run.torque_saturated` as booleans;
 - per sample, ``(N,)``: :attr:`Run.t`, :attr:`Run.cartesian_scale`, :attr:`Run.joint_scale`,
   :attr:`Run.singularity`, :attr:`Run.energy`, :attr:`Run.governor_scale`, and
   :attr:`Run.near_singular` (booleans).
@@ -48,6 +50,10 @@ _TRIPLES: Dict[str, Tuple[str, str, str]] = {
     "tau_demand": ("tau_demand1", "tau_demand2", "tau_demand3"),
     "gear_deflection": ("delta1", "delta2", "delta3"),
     "torque_saturated": ("torque_sat1", "torque_sat2", "torque_sat3"),
+    "ql_est": ("ql_est1", "ql_est2", "ql_est3"),
+    "qld_est": ("qld_est1", "qld_est2", "qld_est3"),
+    "ql_est_err": ("ql_est_err1", "ql_est_err2", "ql_est_err3"),
+    "qld_est_err": ("qld_est_err1", "qld_est_err2", "qld_est_err3"),
 }
 _SINGLES = ("t", "cartesian_scale", "joint_scale", "singularity", "near_singular", "energy", "governor_scale")
 # The columns that are flags (0.0 or 1.0 in the CSV), as booleans here.
@@ -226,6 +232,28 @@ class Run(Mapping[str, Floats]):
         """The command governor's scale on the commanded rates, 0 to 1 (1 when it is off or
         lets the command through), (N,)."""
         return self._columns["governor_scale"]
+
+    @property
+    def ql_est(self) -> Floats:
+        """The link angles the controller read, rad, (N, 3): the link-state observer's
+        estimates where the link states are observed, else the link angles."""
+        return self._stack("ql_est")
+
+    @property
+    def qld_est(self) -> Floats:
+        """The link rates the controller read, rad/s, (N, 3) (the observer's estimates
+        where observed)."""
+        return self._stack("qld_est")
+
+    @property
+    def ql_est_err(self) -> Floats:
+        """Link angle estimate errors θ̂ℓ − θℓ, rad, (N, 3) (zero where measured)."""
+        return self._stack("ql_est_err")
+
+    @property
+    def qld_est_err(self) -> Floats:
+        """Link rate estimate errors, rad/s, (N, 3) (zero where measured)."""
+        return self._stack("qld_est_err")
 
     @property
     def units(self) -> Dict[str, Unit]:
