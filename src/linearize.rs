@@ -297,21 +297,59 @@ pub(crate) fn margins(args: &LinearArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The frequencies at which `rmsim passivity` prints each port's index, Hz.
+const DECADES: [f64; 4] = [0.01, 0.1, 1.0, 10.0];
+
 /// `rmsim passivity`: each tachometer filter (`H`, `H1`, `H2`, as simulated) against
 /// positive realness, `Re H(jω) ≥ 0` on 1e-3 to 1e4 rad/s: the least real part, where,
-/// and the bands where it is negative.
-pub(crate) fn passivity(params: Option<&std::path::Path>, json: bool) -> Result<(), String> {
+/// and the bands where it is negative; with `at`, the plant's motor ports at that point of
+/// a scenario's run ([`rms_core::linear::PlantPassivity`]): the least index and where.
+pub(crate) fn passivity(
+    params: Option<&std::path::Path>,
+    at: Option<&LinearArgs>,
+    json: bool,
+) -> Result<(), String> {
     use rms_core::filters::{TachFilter, positive_real};
+    use rms_core::linear::{PASSIVE_SLACK, active_bands, least};
     use rms_core::settings::TachFilterKind;
     let p = load_params(params)?;
     let kinds = [("H", TachFilterKind::H), ("H1", TachFilterKind::H1), ("H2", TachFilterKind::H2)];
     let results: Vec<(&str, rms_core::filters::PositiveReal)> =
         kinds.iter().map(|(n, k)| (*n, positive_real(&TachFilter::new(*k, &p.rms, &p.band_pass)))).collect();
+    let plant = at.map(model).transpose()?;
+    let ports = plant.as_ref().map(|(_, m)| {
+        let check = m.plant_passivity_grid();
+        let port = |name: &str, index: &[f64]| {
+            let (low, hz) = least(&check.hz, index);
+            (name.to_string(), low, hz, low >= -PASSIVE_SLACK, active_bands(&check.hz, index))
+        };
+        let ports =
+            [port("torque", &check.torque), port("voltage", &check.voltage), port("sampled", &check.sampled)];
+        (ports, m.plant_passivity(&DECADES))
+    });
     if json {
-        let v: serde_json::Map<String, serde_json::Value> = results
+        let mut v: serde_json::Map<String, serde_json::Value> = results
             .iter()
             .map(|(n, r)| (n.to_string(), serde_json::to_value(r).unwrap_or(serde_json::Value::Null)))
             .collect();
+        if let (Some((name, m)), Some((ports, decades))) = (&plant, &ports) {
+            let at_decades = [&decades.torque, &decades.voltage, &decades.sampled];
+            let each: serde_json::Map<String, serde_json::Value> = ports
+                .iter()
+                .zip(at_decades)
+                .map(|((n, low, hz, passive, bands), at)| {
+                    let v = serde_json::json!({
+                        "least_index": low, "at_hz": hz, "passive": passive, "active_hz": bands,
+                        "decades_hz": DECADES, "index_at_decades": at,
+                    });
+                    (n.clone(), v)
+                })
+                .collect();
+            v.insert(
+                "plant".into(),
+                serde_json::json!({"scenario": name, "t": m.operating_point.t, "ports": each}),
+            );
+        }
         out!("{}", serde_json::Value::Object(v));
         return Ok(());
     }
@@ -327,6 +365,32 @@ pub(crate) fn passivity(params: Option<&std::path::Path>, json: bool) -> Result<
             r.min_real,
             r.at
         );
+    }
+    if let (Some((name, m)), Some((ports, decades))) = (&plant, &ports) {
+        let mut text = describe(name, m);
+        let _ = writeln!(
+            text,
+            "the plant's motor ports, ν = λ_min(G + Gᴴ)/(2 σ_max(G)) over 1e-3 Hz to the Nyquist frequency \
+             (ν ≥ 0: passive; one port: cos arg G):"
+        );
+        let what = [
+            "motor torque → motor rate (the mechanical plant)",
+            "held voltage → motor rate (back-EMF and tachometer loop closed)",
+            "held voltage → motor rate, sampled (hold and sub-steps)",
+        ];
+        let at_decades = [&decades.torque, &decades.voltage, &decades.sampled];
+        for (((_, low, hz, passive, bands), what), at) in ports.iter().zip(what).zip(at_decades) {
+            let bands: Vec<String> = bands.iter().map(|[a, b]| format!("{a:.3e}–{b:.3e} Hz")).collect();
+            let decades: Vec<String> =
+                DECADES.iter().zip(at.iter()).map(|(f, v)| format!("{v:.2e} at {f} Hz")).collect();
+            let _ = writeln!(
+                text,
+                "  {what}: {} (least ν = {low:.4} at {hz:.4} Hz; ν = {})",
+                if *passive { "passive".to_string() } else { format!("ν < 0 on {}", bands.join(", ")) },
+                decades.join(", ")
+            );
+        }
+        out!("{}", text.trim_end());
     }
     Ok(())
 }

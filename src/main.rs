@@ -193,8 +193,17 @@ enum Command {
     /// and phase margins with their crossover frequencies.
     Margins(LinearArgs),
     /// The tachometer filters `H`, `H1`, `H2` (as simulated) against positive realness,
-    /// `Re H(jω) ≥ 0`: where each fails.
+    /// `Re H(jω) ≥ 0`: where each fails; with a scenario, also the plant's motor ports at a
+    /// time of its run (torque and held voltage to motor rate, continuous and sampled).
     Passivity {
+        /// Scenario file (JSON) whose plant is checked at `--at`.
+        scenario: Option<PathBuf>,
+        /// Simulated time in s at which the run is frozen (as `rmsim linearize`).
+        #[arg(long, default_value_t = 0.0)]
+        at: f64,
+        /// Take the gear spring on its engaged branch (stiffness K_G).
+        #[arg(long)]
+        engaged: bool,
         /// Parameter file (JSON).
         #[arg(long)]
         params: Option<PathBuf>,
@@ -415,7 +424,16 @@ fn main() -> ExitCode {
         Command::Poles(a) => linearize::poles(a),
         Command::Margins(a) => linearize::margins(a),
         Command::Bode(a) => linearize::bode(a),
-        Command::Passivity { params, json } => linearize::passivity(params.as_deref(), *json),
+        Command::Passivity { scenario, at, engaged, params, json } => {
+            let at = scenario.as_ref().map(|scenario| LinearArgs {
+                scenario: scenario.clone(),
+                at: *at,
+                params: params.clone(),
+                engaged: *engaged,
+                json: *json,
+            });
+            linearize::passivity(params.as_deref(), at.as_ref(), *json)
+        }
         Command::Robust(a) => sweep_command(a, true),
         Command::Bench { repeat, all, scenarios, reference, params } => {
             bench::bench(*repeat, *all, scenarios, *reference, params.as_deref())

@@ -332,12 +332,174 @@ fn poles_section(out: &mut String, runs: &Runs) -> Result<(), String> {
          controller (Figs. 36–41), beside the report's own explanation (gains tuned for the loaded case). {motion} \
          `rmsim bode` draws the commanded-to-arm rate response at such a point.\n\nThe report's passivity argument \
          needs the tachometer filter positive real (\"positive real\" filters H1, H2). On the filters as simulated \
-         (`rmsim passivity`, Re H(jω) ≥ 0 on 1e-3 to 1e4 rad/s): {}. The passivity of the plant from motor input to \
-         motor rate, of the sampled loop, and the energy monitor along a run are not built yet.\n",
+         (`rmsim passivity`, Re H(jω) ≥ 0 on 1e-3 to 1e4 rad/s): {}.\n",
         fast.join("; "),
         filters.join("; "),
     );
+    passivity_section(out, runs, &fastest)
+}
+
+/// Beyond the report (ours): the plant's motor ports against passivity, linearized at rest
+/// and in motion, continuous and sampled; and the energy monitor over every run.
+fn passivity_section(out: &mut String, runs: &Runs, fastest: &[(&str, f64, f64)]) -> Result<(), String> {
+    use rms_core::linear::{PASSIVE_SLACK, Rules, SpringBranch, active_bands, least};
+    use rms_core::passivity::{deepest_fall, shortfalls, tolerance};
+    let (Some(loaded), Some(unloaded)) = (runs.scenarios.get("fig13"), runs.scenarios.get("fig31")) else {
+        return Ok(());
+    };
+    let _ = write!(
+        out,
+        "\n## Beyond the report: passivity of the plant and along every run (ours)\n\nThe report's design starts \
+         from \"the passive pairs are the motor torque and motor velocity\". The plant is MIMO, coupled through the \
+         mass matrix, so a port passes where `ν(ω) = λ_min(G + Gᴴ)/(2 σ_max(G)) ≥ 0` for its 3 × 3 transfer matrix G \
+         (for one joint, cos arg G). `rmsim passivity SCEN --at T` checks three ports of the linearized plant: motor \
+         torque to motor rate (the mechanical plant alone), held voltage to motor rate (back-EMF and the analog \
+         tachometer loop closed), and the same sampled (the held voltage over a sample, with the fixed sub-steps, to \
+         the motor rate at the samples), on 1e-3 Hz to the Nyquist frequency:\n\n\
+         | point | torque → rate | voltage → rate | sampled voltage → rate |\n|---|---|---|---|\n"
+    );
+    let describe = |hz: &[f64], index: &[f64]| {
+        let (low, at) = least(hz, index);
+        if low >= -PASSIVE_SLACK {
+            format!("passive (least ν {:.3})", low.max(0.0))
+        } else {
+            let bands: Vec<String> =
+                active_bands(hz, index).iter().map(|[a, b]| format!("{}–{} Hz", sig(*a), sig(*b))).collect();
+            format!("ν < 0 on {} (least {low:.3} at {} Hz)", bands.join(", "), sig(at))
+        }
+    };
+    let mut sampled_band: Option<[f64; 2]> = None;
+    let mut in_motion_at_1hz = Vec::new();
+    for (label, base, at, spring) in [
+        ("Fig. 13 at rest, engaged", loaded, 0.0, SpringBranch::Engaged),
+        ("Fig. 31 at rest, engaged", unloaded, 0.0, SpringBranch::Engaged),
+        ("Fig. 13 at 5 s, tangent", loaded, 5.0, SpringBranch::Tangent),
+        ("Fig. 31 at 5 s, tangent", unloaded, 5.0, SpringBranch::Tangent),
+    ] {
+        let m = rms_core::Simulation::linearized_at(Params::default(), base, at, Rules { spring })
+            .map_err(|e| e.to_string())?;
+        let c = m.plant_passivity_grid();
+        if at > 0.0 {
+            let one = m.plant_passivity(&[1.0]);
+            in_motion_at_1hz.push(format!("{:.1e}", one.torque[0]));
+        } else if let Some(band) = active_bands(&c.hz, &c.sampled).last() {
+            sampled_band = Some(*band);
+        }
+        let _ = writeln!(
+            out,
+            "| {label} | {} | {} | {} |",
+            describe(&c.hz, &c.torque),
+            describe(&c.hz, &c.voltage),
+            describe(&c.hz, &c.sampled)
+        );
+    }
+    let fast_in_band: Vec<String> = fastest
+        .iter()
+        .filter(|(_, f, _)| sampled_band.is_some_and(|[a, b]| *f >= a && *f <= b))
+        .map(|(l, f, _)| format!("{l} ({f:.1} Hz)"))
+        .collect();
+    let _ = write!(
+        out,
+        "\nAt rest the mechanical plant is lossless from torque to rate (ν = 0 to rounding: links, motors and springs \
+         store energy, friction on its slip branch has no slope), as the report's premise says. In motion its frozen \
+         model is not quite: the configuration's terms (the mass matrix changing with the angles under the springs' \
+         torque, the Coriolis and centrifugal terms) enter the frozen linearization as a non-symmetric stiffness and \
+         an indefinite damping, whose share falls as 1/ω² (ν at 1 Hz: {}); they belong to the time-varying plant, \
+         whose storage ½ δθ̇ℓᵀ M(θℓ(t)) δθ̇ℓ changes with the configuration, and the energy monitor below finds the \
+         nonlinear plant passive along every run. The sampling is what takes the loop from passivity: the hold's lag \
+         (ωT/2, 46° at 185 rad/s) on top of the motor's own makes the sampled port non-passive on {}, up to the \
+         Nyquist frequency at every point. {}\n\n",
+        in_motion_at_1hz.join(" and "),
+        sampled_band.map_or("no band".to_string(), |[a, b]| format!("{}–{} Hz", sig(a), sig(b))),
+        if fast_in_band.is_empty() {
+            "The unloaded arm's fastest modes lie outside that band.".to_string()
+        } else {
+            format!(
+                "The unloaded arm's fastest mode lies inside that band under {}: a sampled-data cause for the \
+                 unloaded θ̇ oscillation (Figs. 36–41) beside the report's own (gains tuned for the loaded case).",
+                fast_in_band.join(", ")
+            )
+        }
+    );
+    let _ = write!(
+        out,
+        "Along a run the monitor (`passivity_margin` and `supplied_energy1..3` in `rmsim run --csv`, plotted in the \
+         page) keeps `Σ ∫ τ θ̇m dt − (E(t) − E(0))`, the energy the plant has dissipated, which a passive plant never \
+         lets fall; it flags a stretch where the margin lies below its highest value so far by more than {}% of the \
+         energy the run held or moved (twice the integrator's measured fall on a lossless arm; MODEL_NOTES). Over \
+         the {} runs of the report's claims (its 30 scenarios and the claims' variants):\n\n| run | supplied, joints 1, 2, 3 (J) | dissipated at the end (J) | deepest fall \
+         (J) | flagged stretches |\n|---|---|---|---|---|\n",
+        rms_core::passivity::RELATIVE_TOLERANCE * 100.0,
+        runs.names.len()
+    );
+    let mut flagged_runs = Vec::new();
+    let mut falls = Vec::new();
+    for name in &runs.names {
+        let Some(trace) = runs.traces.get(name) else { continue };
+        let Some(last) = trace.last() else { continue };
+        let series = || trace.iter().map(|s| (s.t, s.passivity_margin));
+        let tol = tolerance(trace);
+        let flagged = shortfalls(series(), tol);
+        if !flagged.is_empty() {
+            flagged_runs.push(name.clone());
+        } else if deepest_fall(series()) > 0.0 {
+            let scale = tol / rms_core::passivity::RELATIVE_TOLERANCE;
+            falls.push(format!(
+                "{name} falls {} J once, {:.2} % of the {} J it held or moved",
+                sig(deepest_fall(series())),
+                100.0 * deepest_fall(series()) / scale,
+                sig(scale)
+            ));
+        }
+        let _ = writeln!(
+            out,
+            "| {name} | {}, {}, {} | {} | {} | {} |",
+            sig(last.supplied_energy[0]),
+            sig(last.supplied_energy[1]),
+            sig(last.supplied_energy[2]),
+            sig(last.passivity_margin),
+            sig(deepest_fall(series())),
+            if flagged.is_empty() {
+                "none".to_string()
+            } else {
+                flagged
+                    .iter()
+                    .map(|s| format!("{:.2}–{:.2} s", s.start, s.end))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n{}",
+        if flagged_runs.is_empty() {
+            format!(
+                "No run gives out more energy than it took in beyond the integrator's error{}: the nonlinear plant \
+                 (stiction, backlash, torque limits and all) is passive from motor torque to motor rate along every \
+                 run, the premise of the report's design. The report's own passivity, that of the modified \
+                 controller's error system ((79)–(80)), builds on it; the monitor checks the premise, not the error \
+                 system's storage.",
+                if falls.is_empty() { String::new() } else { format!(" ({})", falls.join("; ")) }
+            )
+        } else {
+            format!("Flagged: {}.", flagged_runs.join(", "))
+        }
+    );
     Ok(())
+}
+
+/// `v` to four significant digits: fixed from 1e-3 to 1e5, else with an exponent.
+fn sig(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".to_string()
+    } else if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}")
+    }
 }
 
 /// The model errors the observer section tries: one factor at a time (`None`: exact).

@@ -125,10 +125,42 @@ test('observed link states: the modified controller on the observer, its error p
   const error = Math.max(...s.telemetry.ql_est.map((q, j) => Math.abs(q - s.telemetry.ql[j])));
   assert.ok(error < 3.2e-4, `estimate error ${error}`);
   await until('the error plotted', (s) => s.rects && s.rects.plot_estimate, 10000);
+  // The change's what-if re-runs the case on observed link states (a snapshot of a run on
+  // measured ones starts its observer at the links).
+  const w = await until('the observer what-if done',
+    (s) => s.whatif && s.whatif.done && s.whatif.change.includes('link states'), 60000);
+  assert.ok(!w.errors.some((e) => e.includes('what-if')), JSON.stringify(w.errors));
   await page.screenshot({ path: path.join(artifacts, 'observer.png') });
   await click('link_states');
   await until('measured again', (s) => s.status.settings.link_states === 'measured' &&
     s.telemetry.ql_est.every((q, j) => q === s.telemetry.ql[j]), 10000);
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('the Analysis tab linearizes the run at its state: poles, Bode, margins; an edited gain moves the poles', async () => {
+  await click('scenario');
+  await click('scenario_fig13');
+  await until('fig13 running', (s) => s.status.scenario === 'fig13' && s.status.t > 1, 20000);
+  await click('tab_analysis');
+  const poles = (s) => s.analysis && s.analysis.current && s.analysis.current.result.Ok &&
+    s.analysis.current.result.Ok.poles;
+  const s = await until('the model at the run\'s state', (s) => poles(s), 30000);
+  const ok = s.analysis.current.result.Ok;
+  assert.ok(s.analysis.t > 1, `the point: ${s.analysis.t}`);
+  assert.equal(ok.margins.length, 3);
+  assert.ok(ok.bode.length > 100 && ok.poles.length > 10);
+  assert.deepEqual(ok.passivity.map((p) => p.port), ['torque', 'voltage', 'sampled']);
+  for (const probe of ['plot_poles', 'plot_bode', 'analysis_table', 'plot_energy']) {
+    assert.ok(s.rects[probe], `${probe} drawn`);
+  }
+  await page.screenshot({ path: path.join(artifacts, 'analysis.png') });
+  // K_pℓ typed as 8: the same point, other poles.
+  const before = JSON.stringify(ok.poles);
+  await typeInto('gain_kp_link', '8');
+  const moved = await until('the poles moved',
+    (s) => s.status.settings.gains.kp_link === 8 && poles(s) && JSON.stringify(poles(s)) !== before, 30000);
+  assert.equal(moved.analysis.t, s.analysis.t, 'at the same point');
+  await click('tab_plots');
   assert.deepEqual(consoleErrors, []);
 });
 

@@ -31,6 +31,10 @@ pub enum Quantity {
     GovernorScale,
     /// The link angle the controller read minus the link's, rad (the observer's error).
     EstimateError(usize),
+    /// Energy supplied through a joint's motor since the start, J.
+    SuppliedEnergy(usize),
+    /// The passivity monitor's margin (supplied less stored), J.
+    PassivityMargin,
 }
 
 impl Quantity {
@@ -48,9 +52,11 @@ impl Quantity {
                 Quantity::Deflection(i),
                 Quantity::Pose(i),
                 Quantity::EstimateError(i),
+                Quantity::SuppliedEnergy(i),
             ]);
         }
         v.push(Quantity::GovernorScale);
+        v.push(Quantity::PassivityMargin);
         v
     }
 
@@ -66,6 +72,8 @@ impl Quantity {
             Quantity::Pose(i) => s.pose[i],
             Quantity::GovernorScale => s.governor_scale,
             Quantity::EstimateError(j) => s.ql_est[j] - s.ql[j],
+            Quantity::SuppliedEnergy(j) => s.supplied_energy[j],
+            Quantity::PassivityMargin => s.passivity_margin,
         }
     }
 }

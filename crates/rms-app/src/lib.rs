@@ -1,6 +1,7 @@
 //! The simulator's UI, for the browser (core in a Web Worker) and natively (core on a
 //! thread), both behind the `rms-protocol` messages.
 
+pub mod analysis;
 pub mod app;
 pub mod arm_view;
 pub mod caution;

@@ -32,6 +32,25 @@ fn the_whole_ui_with_the_arm_view() {
     h.snapshot("ui_with_arm_view");
 }
 
+/// The Analysis tab at a laptop's 1366 × 768, two seconds into Fig. 13: the poles, the Bode
+/// plot, the margins and passivity table, the energy monitor.
+#[test]
+fn the_analysis_tab_at_a_laptops_size() {
+    let mut h = harness();
+    h.set_size(eframe::egui::vec2(1366.0, 768.0));
+    h.run_steps(120);
+    h.state_mut().set_tab(rms_app::app::Tab::Analysis);
+    for _ in 0..200 {
+        h.run_steps(1);
+        if h.state().status_json().contains("\"poles\":[{") {
+            break;
+        }
+    }
+    h.run_steps(5);
+    assert!(h.state().status_json().contains("\"poles\":[{"), "the model is made");
+    h.snapshot("ui_analysis_tab");
+}
+
 #[test]
 fn a_limited_view_shows_only_a_window_that_follows_the_end_effector() {
     let mut h = harness();

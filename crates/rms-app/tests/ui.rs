@@ -536,3 +536,50 @@ fn a_logbook_file_is_imported_once_and_a_malformed_one_is_refused() {
     );
     assert_eq!(app.debrief().logbook.attempts.len(), 1, "a bad file changes nothing");
 }
+
+/// The Analysis tab's model from `rmsStatus()`: the operating point's time and the live
+/// settings' poles as `[re, im]`.
+fn analysis_poles(app: &SimApp) -> Option<(f64, Vec<[f64; 2]>)> {
+    let v: serde_json::Value = serde_json::from_str(&app.status_json()).ok()?;
+    let a = &v["analysis"];
+    let poles = a["current"]["result"]["Ok"]["poles"].as_array()?;
+    let t = a["t"].as_f64()?;
+    Some((t, poles.iter().map(|p| [p["re"].as_f64().unwrap(), p["im"].as_f64().unwrap()]).collect()))
+}
+
+#[test]
+fn the_analysis_tab_linearizes_the_run_and_an_edited_gain_moves_its_poles() {
+    let mut h = harness();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13" && s.t > 0.5));
+    h.get_by_label("Analysis").click();
+    wait(&mut h, "the model at the run's state", |a| analysis_poles(a).is_some());
+    let (t, gain2) = analysis_poles(h.state()).unwrap();
+    assert!(t > 0.5, "the point is the run's state when the tab opened: {t}");
+    assert!(!gain2.is_empty());
+    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    let ok = &v["analysis"]["current"]["result"]["Ok"];
+    assert_eq!(ok["margins"].as_array().unwrap().len(), 3);
+    assert_eq!(ok["passivity"][0]["port"], "torque");
+    assert!(ok["bode"].as_array().unwrap().len() > 100);
+    for probe in ["plot_poles", "plot_bode", "analysis_table", "plot_energy"] {
+        assert!(v["rects"][probe].is_array(), "{probe} drawn");
+    }
+    // Gain 1: the same point, other poles.
+    h.get_by_label("gains").click();
+    h.run_steps(3);
+    h.get_by_label("Gain 1").click();
+    wait(&mut h, "Gain 1's model", |a| {
+        a.status().is_some_and(|s| s.settings.gains == rms_core::GainSet::Gain1.gains())
+            && analysis_poles(a).is_some_and(|(_, p)| p != gain2)
+    });
+    assert_eq!(analysis_poles(h.state()).unwrap().0, t, "at the same point");
+    // The engaged springs: another model again, at the same point (once the gain's what-if
+    // table, which moves the tab down, is drawn).
+    wait(&mut h, "the what-if", |a| a.whatif().is_some_and(|w| w.done));
+    h.run_steps(2);
+    h.get_by_label("springs engaged (K_G)").click();
+    h.run_steps(3);
+    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    assert_eq!(v["analysis"]["engaged"], true);
+    assert!(analysis_poles(h.state()).is_some());
+}

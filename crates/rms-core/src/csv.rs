@@ -106,6 +106,10 @@ columns! {
     "qld_est_err1", "rad/s", "link rate estimate error θ̇̂ℓ − θ̇ℓ, joint 1 (0 where measured)" => |s| s.qld_est[0] - s.qld[0];
     "qld_est_err2", "rad/s", "link rate estimate error θ̇̂ℓ − θ̇ℓ, joint 2 (0 where measured)" => |s| s.qld_est[1] - s.qld[1];
     "qld_est_err3", "rad/s", "link rate estimate error θ̇̂ℓ − θ̇ℓ, joint 3 (0 where measured)" => |s| s.qld_est[2] - s.qld[2];
+    "passivity_margin", "J", "energy supplied through the motors less the rise in mechanical energy since the start (what the plant dissipated)" => |s| s.passivity_margin;
+    "supplied_energy1", "J", "energy supplied through motor 1 since the start, ∫ τ θ̇m dt" => |s| s.supplied_energy[0];
+    "supplied_energy2", "J", "energy supplied through motor 2 since the start, ∫ τ θ̇m dt" => |s| s.supplied_energy[1];
+    "supplied_energy3", "J", "energy supplied through motor 3 since the start, ∫ τ θ̇m dt" => |s| s.supplied_energy[2];
 }
 
 /// The columns a run's digest covers ([`crate::digest`]): the first 45, the format before
@@ -201,9 +205,9 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len());
-        assert_eq!(COLUMNS.len(), 58);
-        // The format `rmsim run` has always written, the governor's scale and the link
-        // states the controller read with their errors.
+        assert_eq!(COLUMNS.len(), 62);
+        // The format `rmsim run` has always written, the governor's scale, the link states
+        // the controller read with their errors, and the passivity monitor's energies.
         assert_eq!(
             HEADER,
             "t,theta,x,y,theta_dot,x_dot,y_dot,theta_ref,x_ref,y_ref,ql1,ql2,ql3,qld1,qld2,qld3,\
@@ -211,7 +215,8 @@ mod tests {
              tau_demand1,tau_demand2,tau_demand3,delta1,delta2,delta3,torque_sat1,torque_sat2,torque_sat3,\
              cartesian_scale,joint_scale,singularity,near_singular,energy,governor_scale,\
              ql_est1,ql_est2,ql_est3,qld_est1,qld_est2,qld_est3,ql_est_err1,ql_est_err2,ql_est_err3,\
-             qld_est_err1,qld_est_err2,qld_est_err3"
+             qld_est_err1,qld_est_err2,qld_est_err3,passivity_margin,supplied_energy1,supplied_energy2,\
+             supplied_energy3"
         );
     }
 

@@ -40,6 +40,7 @@ pub mod measures;
 pub mod metrics;
 pub mod observer;
 pub mod params;
+pub mod passivity;
 pub mod plant;
 pub mod range;
 pub mod rate_limit;

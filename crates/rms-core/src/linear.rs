@@ -103,6 +103,122 @@ pub struct LinearModel {
     pub outputs: Vec<String>,
     /// Where it was taken.
     pub operating_point: OperatingPoint,
+    /// The plant alone in continuous time, for the passivity of its motor ports.
+    pub plant: PlantModel,
+}
+
+/// The plant alone, continuous in time, linearized by the same rules as the loop: its states
+/// are the model's first ones (links, motors, the analog filter's), the motor rates `qmd1..3`
+/// at rows 9 to 11.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlantModel {
+    /// `ẋ = A x + B u` from the held digital voltage `u`, the analog rate loop (tachometer
+    /// filter, back-EMF) closed: plant states × plant states, 1/s.
+    #[serde(rename = "A", serialize_with = "rows")]
+    pub a: DMatrix<f64>,
+    /// The held voltage's input, plant states × 3, per V.
+    #[serde(rename = "B", serialize_with = "rows")]
+    pub b: DMatrix<f64>,
+    /// The mechanical plant (links, motors and springs: the first 12 states) with the motor
+    /// torque as its input and no electrical loop, 12 × 12, 1/s.
+    #[serde(rename = "A_torque", serialize_with = "rows")]
+    pub torque_a: DMatrix<f64>,
+    /// The motor torque's input to it, 12 × 3, per N m (`1/J_m` on each free motor's rate).
+    #[serde(rename = "B_torque", serialize_with = "rows")]
+    pub torque_b: DMatrix<f64>,
+    /// The fixed sub-steps per sample, for the sampled plant.
+    pub substeps: u32,
+}
+
+/// The row of `qmd1` in the plant's state.
+const MOTOR_RATES: usize = 9;
+
+/// A square port's passivity at one frequency: `ν = λ_min(G + Gᴴ) / (2 σ_max(G))` (for one
+/// port, `cos arg G`: negative where the phase is beyond ±90°); 1 where `G` is zero.
+fn passivity_index(g: &DMatrix<Complex<f64>>) -> f64 {
+    let hermitian = g + g.adjoint();
+    let least = hermitian.symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
+    let largest = (g.adjoint() * g).symmetric_eigenvalues().iter().copied().fold(0.0, f64::max).sqrt();
+    if largest > 0.0 { least / (2.0 * largest) } else { 1.0 }
+}
+
+/// `C (λI − A)⁻¹ B` with `C` the motor-rate rows.
+fn motor_port(a: &DMatrix<f64>, b: &DMatrix<f64>, lambda: Complex<f64>) -> DMatrix<Complex<f64>> {
+    let n = a.nrows();
+    let m = DMatrix::<Complex<f64>>::identity(n, n) * lambda - a.map(|x| Complex::new(x, 0.0));
+    let b = b.map(|x| Complex::new(x, 0.0));
+    let x = m.lu().solve(&b).unwrap_or_else(|| b.map(|_| Complex::new(f64::NAN, f64::NAN)));
+    x.rows(MOTOR_RATES, 3).into_owned()
+}
+
+/// How the plant's motor ports fare against passivity over frequency: the index
+/// `ν(ω) = λ_min(G + Gᴴ) / (2 σ_max(G))` of each port's 3 × 3 transfer matrix `G` (the plant
+/// is MIMO, coupled through the mass matrix: there is no test per joint), `ν ≥ 0` where the
+/// port is passive at that frequency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlantPassivity {
+    /// The frequencies, Hz.
+    pub hz: Vec<f64>,
+    /// Motor torque to motor rate, the report's passive pair: the mechanical plant alone.
+    pub torque: Vec<f64>,
+    /// Held voltage to motor rate, with the analog loop (back-EMF, tachometer filter) closed.
+    pub voltage: Vec<f64>,
+    /// The same port sampled: the held voltage over a sample (the zero-order hold and the
+    /// fixed sub-steps) to the motor rate at the samples, `G(e^{jωT})`, up to the Nyquist
+    /// frequency.
+    pub sampled: Vec<f64>,
+}
+
+/// The least of a port's indices and its frequency (Hz).
+pub fn least(hz: &[f64], index: &[f64]) -> (f64, f64) {
+    hz.iter().zip(index).fold((f64::INFINITY, f64::NAN), |a, (&f, &v)| if v < a.0 { (v, f) } else { a })
+}
+
+/// The bands of frequency (Hz, `[from, to]` on the grid) where a port's index is below
+/// `−PASSIVE_SLACK`: where it is not passive.
+pub fn active_bands(hz: &[f64], index: &[f64]) -> Vec<[f64; 2]> {
+    let mut bands: Vec<[f64; 2]> = Vec::new();
+    for i in (0..hz.len()).filter(|&i| index[i] < -PASSIVE_SLACK) {
+        match bands.last_mut() {
+            Some(band) if i > 0 && index[i - 1] < -PASSIVE_SLACK => band[1] = hz[i],
+            _ => bands.push([hz[i], hz[i]]),
+        }
+    }
+    bands
+}
+
+/// Where an index counts as passive: `ν ≥ −PASSIVE_SLACK`. A lossless port has `ν = 0`, met
+/// to the solve's rounding, which grows at the lowest frequencies where the arm's free
+/// rotation makes `jωI − A` nearly singular (1e-9 there at 1e-3 Hz, 1e-13 from 0.01 Hz).
+pub const PASSIVE_SLACK: f64 = 1e-6;
+
+impl LinearModel {
+    /// The plant's motor ports against passivity ([`PlantPassivity`]) at `hz` (below the
+    /// Nyquist frequency for the sampled port).
+    pub fn plant_passivity(&self, hz: &[f64]) -> PlantPassivity {
+        let p = &self.plant;
+        let h = self.dt / f64::from(p.substeps);
+        let (phi, gamma) = sampled(&p.a, &p.b, h, p.substeps);
+        let tau = std::f64::consts::TAU;
+        let each = |a: &DMatrix<f64>, b: &DMatrix<f64>, lambda: &dyn Fn(f64) -> Complex<f64>| -> Vec<f64> {
+            hz.iter().map(|&f| passivity_index(&motor_port(a, b, lambda(f)))).collect()
+        };
+        PlantPassivity {
+            hz: hz.to_vec(),
+            torque: each(&p.torque_a, &p.torque_b, &|f| Complex::new(0.0, tau * f)),
+            voltage: each(&p.a, &p.b, &|f| Complex::new(0.0, tau * f)),
+            sampled: each(&phi, &gamma, &|f| Complex::from_polar(1.0, tau * f * self.dt)),
+        }
+    }
+
+    /// [`LinearModel::plant_passivity`] on 600 log-spaced frequencies from 1e-3 Hz to 0.999
+    /// of the Nyquist frequency.
+    pub fn plant_passivity_grid(&self) -> PlantPassivity {
+        let (lo, hi) = (1e-3f64, 0.999 / (2.0 * self.dt));
+        let hz: Vec<f64> =
+            (0..600).map(|i| (lo.ln() + (hi.ln() - lo.ln()) * i as f64 / 599.0).exp()).collect();
+        self.plant_passivity(&hz)
+    }
 }
 
 fn rows<S: serde::Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S::Error> {
@@ -371,6 +487,7 @@ mod tests {
             inputs: vec!["u".into()],
             outputs: vec!["x".into()],
             operating_point: at_rest(),
+            plant: no_plant(),
         };
         let g = model.frequency_response(0, 0, &[0.1])[0];
         let w = 2.0 * std::f64::consts::PI * 0.1;
@@ -411,6 +528,55 @@ mod tests {
         }
     }
 
+    fn no_plant() -> PlantModel {
+        PlantModel {
+            a: DMatrix::zeros(12, 12),
+            b: DMatrix::zeros(12, 3),
+            torque_a: DMatrix::zeros(12, 12),
+            torque_b: DMatrix::zeros(12, 3),
+            substeps: 4,
+        }
+    }
+
+    /// Three motors `J θ̈m = τ − c θ̇m` (the link states idle): from torque, `1/(J s + c)`, a
+    /// passive port (`ν = cos arg G ≥ 0`, → 0 at high frequency); from a voltage through a
+    /// first-order lag `1/(T s + 1)`, `ν` turns negative where the two lags' phases sum
+    /// beyond 90°; sampled, the hold's lag adds to them, worst near the Nyquist frequency.
+    #[test]
+    fn a_motor_port_is_passive_and_a_lagged_one_is_not() {
+        let (j, c, lag, dt) = (0.5, 2.0, 0.05, 0.01);
+        let mut a = DMatrix::zeros(12, 12);
+        let mut b = DMatrix::zeros(12, 3);
+        for k in 0..3 {
+            a[(6 + k, 9 + k)] = 1.0;
+            a[(9 + k, 9 + k)] = -c / j;
+            b[(9 + k, k)] = 1.0 / j;
+        }
+        // The lagged port: the voltage drives the torque through `1/(lag s + 1)`.
+        let mut al = DMatrix::zeros(15, 15);
+        al.view_mut((0, 0), (12, 12)).copy_from(&a);
+        let mut bl = DMatrix::zeros(15, 3);
+        for k in 0..3 {
+            al[(9 + k, 12 + k)] = 1.0 / j;
+            al[(12 + k, 12 + k)] = -1.0 / lag;
+            bl[(12 + k, k)] = 1.0 / lag;
+        }
+        let mut model = one_state(0.0, dt);
+        model.plant = PlantModel { a: al, b: bl, torque_a: a, torque_b: b, substeps: 64 };
+        let hz = [0.01, 0.3, 3.0, 30.0, 49.0];
+        let p = model.plant_passivity(&hz);
+        for (k, f) in hz.iter().enumerate() {
+            let w = std::f64::consts::TAU * f;
+            let want = (-(j * w / c).atan()).cos();
+            assert!((p.torque[k] - want).abs() < 1e-9, "{f} Hz: {} against {want}", p.torque[k]);
+            let lagged = (-(j * w / c).atan() - (lag * w).atan()).cos();
+            assert!((p.voltage[k] - lagged).abs() < 1e-9, "{f} Hz: {} against {lagged}", p.voltage[k]);
+        }
+        assert!(p.voltage[0] > 0.99 && p.voltage[4] < -0.9, "{:?}", p.voltage);
+        let (low, at) = least(&p.hz, &p.sampled);
+        assert!(low < 0.0 && at == 49.0, "the sampled port: least {low} at {at} Hz");
+    }
+
     fn one_state(a: f64, dt: f64) -> LinearModel {
         LinearModel {
             a: DMatrix::from_element(1, 1, a),
@@ -424,6 +590,7 @@ mod tests {
             inputs: vec!["u1".into(), "u2".into(), "u3".into()],
             outputs: vec![],
             operating_point: at_rest(),
+            plant: no_plant(),
         }
     }
 
@@ -446,6 +613,7 @@ mod tests {
             inputs: vec!["u".into()],
             outputs: vec![],
             operating_point: at_rest(),
+            plant: no_plant(),
         };
         let poles = model.poles();
         assert_eq!(poles.len(), 2);

@@ -46,6 +46,17 @@ pub struct PlantState {
     pub qmd: Vector3<f64>,
     /// Analog tachometer filter states, per joint (units depend on the filter).
     pub filter: [[f64; 4]; 3],
+    /// Energy supplied through each motor, `∫ τ θ̇m dt` in J (its rate is the motor power
+    /// `τ θ̇m`): a quadrature integrated with the state, by the same Runge–Kutta stages and
+    /// event location, for the passivity monitor ([`crate::passivity`]); nothing reads it
+    /// back into the dynamics. Zero in a state of before it existed (and left out of one
+    /// where it is zero, as at every start).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub work: Vector3<f64>,
+}
+
+fn is_zero(v: &Vector3<f64>) -> bool {
+    v.iter().all(|x| *x == 0.0)
 }
 
 impl PlantState {
@@ -57,6 +68,7 @@ impl PlantState {
             qm: ql * n + deflection,
             qmd: Vector3::zeros(),
             filter: [[0.0; 4]; 3],
+            work: Vector3::zeros(),
         }
     }
 
@@ -74,6 +86,7 @@ impl PlantState {
             qm: self.qm + rate.qm * h,
             qmd: self.qmd + rate.qmd * h,
             filter,
+            work: self.work + rate.work * h,
         }
     }
 
@@ -413,6 +426,7 @@ impl<'a> PlantContext<'a> {
             qm: x.qmd,
             qmd: Vector3::zeros(),
             filter: [[0.0; 4]; 3],
+            work: Vector3::zeros(),
         };
         let motor_friction = self.motor_friction();
         for j in 0..3 {
@@ -431,6 +445,8 @@ impl<'a> PlantContext<'a> {
                 // Held whatever the state says its rate is (a snapshot taken elsewhere).
                 rate.qm[j] = 0.0;
             }
+            // The power into the motor's rotor: the torque on it at the rate it turns.
+            rate.work[j] = out.tau[j] * rate.qm[j];
         }
         let (m, h) = if self.coriolis {
             self.inertia.mass_and_coriolis(&x.ql, &x.qld)

@@ -303,11 +303,13 @@ fn linearize_json(
             .map_err(|e| Refused::from(e.to_string()))?;
         let mut value = serde_json::to_value(&model).map_err(internal)?;
         let margins: Vec<_> = (0..3).map(|j| model.margins(j)).collect();
+        let passivity = model.plant_passivity_grid();
         if let Some(object) = value.as_object_mut() {
             for (key, v) in [
                 ("loop_poles", serde_json::to_value(model.loop_poles())),
                 ("reference_poles", serde_json::to_value(model.reference_poles())),
                 ("margins", serde_json::to_value(margins)),
+                ("plant_passivity", serde_json::to_value(passivity)),
             ] {
                 object.insert(key.to_string(), v.map_err(internal)?);
             }

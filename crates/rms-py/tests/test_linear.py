@@ -70,3 +70,21 @@ def test_a_time_outside_the_run_and_a_joint_that_is_not_are_refused():
         rmsim.linearize("fig13", 41.0)
     with pytest.raises(rmsim.InputError, match="observed link states"):
         rmsim.linearize({**json.loads(rmsim._core.scenario_json("fig13")), "link_states": "observed"}, 1.0)
+
+
+def test_the_plant_ports_passivity_is_numpys():
+    # Fig. 13 at rest on engaged springs: the plant's ports as numpy evaluates them from the
+    # model's continuous matrices, against the core's index ν = λ_min(G + Gᴴ)/(2 σ_max(G)).
+    m = rmsim.linearize("fig13", 0.0, engaged=True)
+    assert m.torque_A.shape == (12, 12) and m.torque_B.shape == (12, 3)
+    assert m.plant_A.shape[0] == m.plant_B.shape[0] >= 12
+    for key, (a, b) in {"torque": (m.torque_A, m.torque_B), "voltage": (m.plant_A, m.plant_B)}.items():
+        for k in range(0, len(m.passivity_hz), 50):
+            s = 2j * np.pi * m.passivity_hz[k]
+            g = np.linalg.solve(s * np.eye(a.shape[0]) - a, b)[9:12, :]
+            nu = np.linalg.eigvalsh(g + g.conj().T).min() / (2 * np.linalg.norm(g, 2))
+            assert nu == pytest.approx(m.passivity[key][k], abs=1e-6), (key, m.passivity_hz[k])
+    # At rest the mechanical plant is lossless (ν = 0), the sampled port is not passive near
+    # the Nyquist frequency (the hold's lag).
+    assert np.all(np.abs(m.passivity["torque"]) < 1e-6)
+    assert m.passivity["sampled"][-1] < 0.0 and m.passivity["voltage"].min() > 0.0

@@ -69,6 +69,17 @@ def test_arrays_are_read_only_views_and_a_run_pickles_whole(run):
     assert again == run and again != rmsim.Run({**run.columns, "x": run["x"] + 1.0})
 
 
+def test_the_passivity_monitor_rides_along(run):
+    # Fig. 14 at the torque limit: the motors supply energy, the frictions dissipate it, and
+    # the margin (supplied less stored) never falls.
+    assert run.supplied_energy.shape == (run.samples, 3)
+    assert run.units["passivity_margin"] == "J" and run.units["supplied_energy"] == "J"
+    assert np.all(np.diff(run.passivity_margin) >= 0.0)
+    assert run.passivity_margin[-1] > 1.0
+    stored = run.energy[-1] - run.energy[0]
+    assert run.supplied_energy[-1].sum() - stored == pytest.approx(run.passivity_margin[-1], rel=1e-9)
+
+
 def test_a_run_from_stepped_columns_and_bad_columns():
     sim = rmsim.Simulation("assets/scenarios/fig13.json")
     rows = sim.step(10)

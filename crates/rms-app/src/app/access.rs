@@ -33,6 +33,7 @@ impl SimApp {
             view: ArmView::new(None),
             probes: Probes::default(),
             whatif: None,
+            analysis: crate::analysis::Analysis::default(),
             pending: None,
             awaiting: false,
             gamepad: None,

@@ -3,6 +3,7 @@
 //! [`SimLink`] and draws the telemetry it receives; it never steps the simulation itself.
 
 mod access;
+mod analysis;
 mod arm;
 mod session;
 mod status;
@@ -55,6 +56,8 @@ pub struct SimApp {
     probes: Probes,
     /// The latest what-if comparison, once the user changed a setting.
     whatif: Option<WhatIf>,
+    /// The Analysis tab's operating point and linear models.
+    analysis: crate::analysis::Analysis,
     /// A change waiting for the run's recording, `(before, after)`.
     pending: Option<(ControlSettings, ControlSettings)>,
     /// A recording has been asked for.
@@ -101,6 +104,8 @@ pub enum Tab {
     Plots,
     /// The gain sweep's heat map.
     Sweep,
+    /// The closed loop linearized at the run's state: poles, Bode, margins, passivity.
+    Analysis,
     /// The instructor's panel, over the live plots.
     Instructor,
 }
@@ -180,11 +185,13 @@ impl SimApp {
         });
         self.probes.mark("panel_arm", &right.response);
         let mut sweep_action = None;
+        let mut analysis_action = None;
         let central = egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
                 for (tab, label, probe) in [
                     (Tab::Plots, "Plots", "tab_plots"),
                     (Tab::Sweep, "Gain sweep", "tab_sweep"),
+                    (Tab::Analysis, "Analysis", "tab_analysis"),
                     (Tab::Instructor, "Instructor: faults", "instructor"),
                 ] {
                     let r = ui.selectable_value(&mut self.tab, tab, label);
@@ -205,6 +212,15 @@ impl SimApp {
                     }
                     let ghosts = self.whatif.as_ref().map(|w| (&w.before.history, &w.after.history));
                     self.plots.show(ui, &self.state, ghosts, &mut self.probes)
+                }
+                Tab::Analysis => {
+                    self.state.history.prepare();
+                    analysis_action = crate::views::analysis::show(
+                        ui,
+                        &self.analysis,
+                        &self.state.history,
+                        &mut self.probes,
+                    );
                 }
                 Tab::Sweep => {
                     sweep_action = self.sweep_view.show(
@@ -229,6 +245,10 @@ impl SimApp {
         }
         if let Some(a) = sweep_action {
             self.sweep_action(a);
+        }
+        self.analysis_frame(analysis_action);
+        if self.tab == Tab::Analysis && self.analysis.busy() {
+            ui.ctx().request_repaint();
         }
         self.debrief.update(&self.state, &mut self.link);
         self.debrief.tick();

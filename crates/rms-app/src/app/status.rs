@@ -39,8 +39,25 @@ struct AppStatus<'a> {
     caution: Vec<&'static str>,
     /// How many attempts the latest logbook import added.
     imported: Option<usize>,
+    /// The Analysis tab's point and models.
+    analysis: AnalysisStatus<'a>,
     /// Where each control is, `[x, y, w, h]` in points.
     rects: &'a BTreeMap<String, [f32; 4]>,
+}
+
+/// The Analysis tab.
+#[derive(Serialize)]
+struct AnalysisStatus<'a> {
+    /// The operating point's time, s, once taken.
+    t: Option<f64>,
+    /// Replaying the run to its point.
+    busy: bool,
+    error: &'a Option<String>,
+    /// The springs taken on their engaged branch.
+    engaged: bool,
+    /// The model for the settings in force, and arm B's.
+    current: Option<&'a crate::analysis::Computed>,
+    compared: Option<&'a crate::analysis::Computed>,
 }
 
 /// The what-if under way.
@@ -165,6 +182,14 @@ impl SimApp {
             tour: self.tour.is_open(),
             caution: state.cautions.lit_names(),
             imported: state.imported,
+            analysis: AnalysisStatus {
+                t: self.analysis.point_time(),
+                busy: self.analysis.busy(),
+                error: &self.analysis.error,
+                engaged: self.analysis.engaged,
+                current: self.analysis.current.as_ref(),
+                compared: self.analysis.compared.as_ref(),
+            },
             rects: self.probes.rects(),
         };
         rms_protocol::to_json(&status)

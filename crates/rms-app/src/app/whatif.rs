@@ -10,6 +10,8 @@ use rms_protocol::Command;
 impl SimApp {
     /// Forgets any what-if of the run before.
     pub(super) fn forget_whatif(&mut self) {
+        // The run restarts: the Analysis tab's point was a state of the run before.
+        self.analysis.reset();
         self.whatif = None;
         self.pending = None;
         self.awaiting = false;

@@ -55,7 +55,7 @@ impl ControllerView {
         probes.mark("controller_rms", &rms);
         probes.mark("controller_modified", &modified);
         if s.controller == ControllerKind::Modified {
-            gains_editor(ui, &mut s);
+            gains_editor(ui, &mut s, probes);
         } else {
             ui.small("The RMS controller has no gains to set here (Table 5 parameters).");
         }
@@ -180,7 +180,7 @@ fn compare_with(
 }
 
 /// The gain set and the four gains (a typed gain outside its range is not taken).
-fn gains_editor(ui: &mut egui::Ui, s: &mut ControlSettings) {
+fn gains_editor(ui: &mut egui::Ui, s: &mut ControlSettings, probes: &mut Probes) {
     let preset = s.gains.preset();
     egui::ComboBox::from_label("gains").selected_text(preset.map_or("custom", |g| g.label())).show_ui(
         ui,
@@ -194,16 +194,17 @@ fn gains_editor(ui: &mut egui::Ui, s: &mut ControlSettings) {
     );
     let mut gains = s.gains;
     egui::Grid::new("gains").num_columns(2).show(ui, |ui| {
-        for (label, value, unit) in [
-            ("K_pℓ", &mut gains.kp_link, "1/s²"),
-            ("K_vℓ", &mut gains.kv_link, "1/s"),
-            ("k_p", &mut gains.kp_motor, "V/rad"),
-            ("k_v", &mut gains.kv_motor, "V s/rad"),
+        for (label, value, unit, probe) in [
+            ("K_pℓ", &mut gains.kp_link, "1/s²", "gain_kp_link"),
+            ("K_vℓ", &mut gains.kv_link, "1/s", "gain_kv_link"),
+            ("k_p", &mut gains.kp_motor, "V/rad", "gain_kp_motor"),
+            ("k_v", &mut gains.kv_motor, "V s/rad", "gain_kv_motor"),
         ] {
             ui.label(label);
-            ui.add(
+            let r = ui.add(
                 egui::DragValue::new(value).speed(0.01).range(0.0..=Gains::MAX).suffix(format!(" {unit}")),
             );
+            probes.mark(probe, &r);
             ui.end_row();
         }
     });

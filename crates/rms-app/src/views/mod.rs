@@ -2,6 +2,7 @@
 //! sends what the user does over the link; the hand controller and the plots keep their
 //! own small state (deflections, the plot window).
 
+pub mod analysis;
 pub mod brief;
 pub mod controller;
 pub mod debrief;

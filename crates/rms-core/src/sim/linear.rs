@@ -3,7 +3,7 @@
 
 use super::{SimError, Simulation};
 use crate::controller::{self, Desired, LoopState, Sensors};
-use crate::linear::{LinearModel, OperatingPoint, Rules, SpringBranch, sampled};
+use crate::linear::{LinearModel, OperatingPoint, PlantModel, Rules, SpringBranch, sampled};
 use crate::plant::{Modes, PlantState, Sign};
 use crate::rate_limit::resolve;
 use crate::settings::{ControllerKind, TachFilterKind};
@@ -207,10 +207,6 @@ impl Simulation {
         let s = &self.derived.plant_params.servo;
         let delta = p0.gear_deflection(s.n);
         let mut stiffness = [0.0; 3];
-        // The stiffness the engaged branch adds where the spring is inside its band: the
-        // branch's own formula would be differenced across its `sgn δ` term at `δ = 0`, so
-        // the tangent's model gets `K_G − k_t` added through the spring's two ends below.
-        let mut added = [0.0; 3];
         for (j, m) in modes.joints.iter_mut().enumerate() {
             let tangent = if m.beyond_backlash {
                 s.k_g
@@ -218,7 +214,6 @@ impl Simulation {
                 2.0 * s.t_delta * delta[j].abs() / (s.backlash * s.backlash)
             };
             stiffness[j] = if rules.spring == SpringBranch::Engaged { s.k_g } else { tangent };
-            added[j] = stiffness[j] - tangent;
             if m.motor == Sign::Zero && !self.derived.faults.locked[j] {
                 m.motor = Sign::Plus;
             }
@@ -236,27 +231,82 @@ impl Simulation {
             out
         };
         let mut ac = jacobian(&plant_x0, &steps[..np], np, |xp| rhs(xp, u0));
-        // `τ_G` gains `k δ`, `δ = θm − N θℓ`: the motor feels it (through the gear's
-        // efficiency in the Full model), the links get `M⁻¹ N` of it.
+        // The mechanical plant alone, for the passivity of its torque port: no controller,
+        // so no electrical loop (the torque is then the input).
+        let mechanical = crate::settings::ControlSettings { controller: ControllerKind::Off, ..settings };
+        let torque_rhs = |xm: &[f64]| {
+            let mut full = plant_x0.clone();
+            full[..12].copy_from_slice(&xm[..12]);
+            let p = layout.unpack_plant(&full, &p0);
+            let ctx = crate::plant::PlantContext { settings: &mechanical, ..self.context(u0) };
+            let rate = ctx.evaluate(&p, Some(&modes)).rate;
+            let mut out = Vec::with_capacity(np);
+            layout.pack_plant(&rate, &mut out);
+            out.truncate(12);
+            out
+        };
+        let mut torque_a = jacobian(&plant_x0[..12], &steps[..12], 12, torque_rhs);
+        let torque_b = DMatrix::from_fn(12, 3, |i, j| {
+            if i == 9 + j && !self.derived.faults.locked[j] { 1.0 / s.jm } else { 0.0 }
+        });
+        // The angles' columns with the spring by the rules: differenced across the spring's
+        // law, its `δ|δ|` inside the band gives a stiffness proportional to the step (a
+        // different one for a link's step than for a motor's: a spring that is not
+        // reciprocal), and the engaged branch is not where the state is. Nothing but the
+        // spring reads a motor angle, so its column is the spring's, `∂τ_G/∂θm = k`: the
+        // motor feels it (through the gear's efficiency in the Full model), the links get
+        // `M⁻¹ N` of it. A link angle's column is differenced with its motor angle moved by
+        // `N` times its step, `δ` unchanged (the mass matrix's change with the
+        // configuration), less `N` times the motor angle's column. With every link held by
+        // stiction the net torque on the links is zero at the point (friction holds what
+        // drives them), so the configuration's change has nothing to act on: the slip
+        // branch's Coulomb level, which the held modes would put there, would act through
+        // the mass matrix's change as a stiffness that is not reciprocal.
+        let links_held = stage.modes.joints.iter().all(|m| m.link == Sign::Zero);
         let m_inv = self
             .derived
             .plant_inertia
             .mass_matrix(&p0.ql)
             .try_inverse()
             .unwrap_or_else(nalgebra::Matrix3::zeros);
-        for j in (0..3).filter(|&j| added[j] != 0.0) {
-            let k = added[j];
-            let felt =
-                crate::spring::gear_torque_on_motor(1.0, modes.joints[j].forward_drive, s, settings.full());
-            if !self.derived.faults.locked[j] {
-                ac[(9 + j, 6 + j)] -= felt * k / s.jm;
-                ac[(9 + j, j)] += felt * k * s.n / s.jm;
+        let n_gear = s.n;
+        let spring_columns = |m: &mut DMatrix<f64>, f: &dyn Fn(&[f64]) -> Vec<f64>| {
+            for j in 0..3 {
+                let k = stiffness[j];
+                let felt = crate::spring::gear_torque_on_motor(
+                    1.0,
+                    modes.joints[j].forward_drive,
+                    s,
+                    settings.full(),
+                );
+                let mut motor = DMatrix::<f64>::zeros(m.nrows(), 1);
+                if !self.derived.faults.locked[j] {
+                    motor[9 + j] = -felt * k / s.jm;
+                }
+                for i in 0..3 {
+                    motor[3 + i] = m_inv[(i, j)] * n_gear * k;
+                }
+                let h = steps[j];
+                let moved = |sign: f64| {
+                    let mut x = plant_x0.clone();
+                    x[j] += sign * h;
+                    x[6 + j] += sign * n_gear * h;
+                    f(&x)
+                };
+                let (plus, minus) = (moved(1.0), moved(-1.0));
+                for i in 0..m.nrows() {
+                    let configuration = if links_held && (3..6).contains(&i) {
+                        0.0
+                    } else {
+                        (plus[i] - minus[i]) / (2.0 * h)
+                    };
+                    m[(i, 6 + j)] = motor[i];
+                    m[(i, j)] = configuration - n_gear * motor[i];
+                }
             }
-            for i in 0..3 {
-                ac[(3 + i, 6 + j)] += m_inv[(i, j)] * s.n * k;
-                ac[(3 + i, j)] -= m_inv[(i, j)] * s.n * s.n * k;
-            }
-        }
+        };
+        spring_columns(&mut ac, &|x: &[f64]| rhs(x, u0));
+        spring_columns(&mut torque_a, &torque_rhs);
         let u0v = [u0[0], u0[1], u0[2]];
         let bc = jacobian(&u0v, &[1e-4; 3], np, |u| rhs(&plant_x0, Vector3::new(u[0], u[1], u[2])));
         let n = self.params.numerics.substeps_for(settings.fidelity);
@@ -319,6 +369,7 @@ impl Simulation {
                 rate_scale: scale,
                 command: [r0[0], r0[1], r0[2]],
             },
+            plant: PlantModel { a: ac, b: bc, torque_a, torque_b, substeps: n },
         })
     }
 }
@@ -344,6 +395,21 @@ impl Simulation {
         for _ in 0..samples {
             sim.step_sample()?;
         }
+        sim.linearize(rules)
+    }
+
+    /// The model at the present state under other `settings` (a gain set edited, the other
+    /// controller): the settings switched to as a settings event at this sample switches
+    /// them (the loop restarted for another controller, the filter's state for another
+    /// filter), then [`Simulation::linearize`]. The run itself is not touched.
+    pub fn linearize_under(
+        &self,
+        settings: crate::settings::ControlSettings,
+        rules: Rules,
+    ) -> Result<LinearModel, SimError> {
+        let mut sim = self.clone();
+        sim.set_settings(settings)?;
+        sim.apply_due_events();
         sim.linearize(rules)
     }
 

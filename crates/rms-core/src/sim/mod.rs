@@ -151,6 +151,7 @@ impl Simulation {
             last_command: 0.0,
             governor: GovernorState::default(),
             observer: None,
+            passivity_margin: 0.0,
         };
         let mut state = state;
         if settings.link_states == LinkStates::Observed {
@@ -633,8 +634,12 @@ impl Simulation {
             *f = flush_negligible(*f);
         }
         let ctx = self.context(out.u_digital);
+        let energy_before = ctx.mechanical_energy(&plant);
+        let work_before = plant.work.sum();
         let servo = ctx.integrate(&mut plant, h, n);
+        let balance = (plant.work.sum() - work_before) - (ctx.mechanical_energy(&plant) - energy_before);
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
+        self.state.passivity_margin += balance;
         self.state.governor.command = command.now.into();
         self.state.plant = plant;
         if let Some(mut observer) = self.state.observer {
@@ -773,6 +778,8 @@ impl Simulation {
             governor_scale,
             ql_est: arr(self.state.observer.map_or(p.ql, |o| o.ql())),
             qld_est: arr(self.state.observer.map_or(p.qld, |o| o.qld())),
+            supplied_energy: arr(p.work),
+            passivity_margin: self.state.passivity_margin,
         }
     }
 }

@@ -46,6 +46,18 @@ pub struct SimState {
     /// they are measured, and in a snapshot of before it existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub observer: Option<ObserverState>,
+    /// The passivity monitor's margin in J ([`crate::passivity`]): the energy supplied
+    /// through the motors less the rise in mechanical energy, summed over the samples run
+    /// (each sample's balance is taken under the parameters and settings of that sample, so
+    /// an event between samples, such as a payload released, does not enter it). Zero in a
+    /// snapshot of before it existed (and left out of one where it is zero, as at every
+    /// start). Not in [`SimState::bits`]: nothing reads it back.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub passivity_margin: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl SimState {

@@ -75,6 +75,12 @@ pub struct Telemetry {
     pub ql_est: [f64; 3],
     /// The link rates the controller read, rad/s: the observer's `θ̇̂ℓ` or the link rates.
     pub qld_est: [f64; 3],
+    /// Energy supplied through each motor since the run began, `∫ τ θ̇m dt` in J.
+    pub supplied_energy: [f64; 3],
+    /// The passivity monitor's margin in J: the energy supplied through the motors less the
+    /// rise in mechanical energy since the run began, the energy the plant has dissipated
+    /// (never falling, beyond the integrator's error, for a passive plant; [`crate::passivity`]).
+    pub passivity_margin: f64,
 }
 
 impl Telemetry {
@@ -82,7 +88,7 @@ impl Telemetry {
     /// of the sample is checked, derived ones included (energy, demanded torque, scale
     /// factors), in the order of the fields.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
-        let triples: [(&str, &[f64; 3]); 20] = [
+        let triples: [(&str, &[f64; 3]); 21] = [
             ("end-effector pose", &self.pose),
             ("end-effector rate", &self.pose_rate),
             ("commanded pose", &self.pose_ref),
@@ -103,6 +109,7 @@ impl Telemetry {
             ("digital voltage", &self.u_digital),
             ("link angle estimate", &self.ql_est),
             ("link rate estimate", &self.qld_est),
+            ("supplied energy", &self.supplied_energy),
         ];
         const POSE: [&str; 3] = ["θ", "x", "y"];
         for (k, (name, values)) in triples.iter().enumerate() {
@@ -120,6 +127,7 @@ impl Telemetry {
             ("singularity measure", self.singularity),
             ("mechanical energy", self.energy),
             ("governor scale", self.governor_scale),
+            ("passivity margin", self.passivity_margin),
         ]
         .into_iter()
         .find(|(_, v)| !v.is_finite())

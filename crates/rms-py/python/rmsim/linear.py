@@ -56,6 +56,23 @@ class LinearModel:
         self.reference_poles: List[Dict[str, float]] = list(data["reference_poles"])
         #: Each joint's margins, its loop broken at the held digital output (``rmsim margins``).
         self.margins: List[Dict[str, Any]] = list(data["margins"])
+        plant = data["plant"]
+        n_plant = len(plant["A"])
+        #: The plant alone in continuous time (its states the model's first ``len(plant_A)``,
+        #: the motor rates at rows 9 to 11): ``ẋ = plant_A x + plant_B u`` from the held
+        #: voltage with the analog loop closed; ``torque_A``, ``torque_B`` the mechanical
+        #: plant (the first 12 states) from motor torque.
+        self.plant_A: Floats = _frozen(plant["A"], n_plant)
+        self.plant_B: Floats = _frozen(plant["B"], 3)
+        self.torque_A: Floats = _frozen(plant["A_torque"], 12)
+        self.torque_B: Floats = _frozen(plant["B_torque"], 3)
+        p = data["plant_passivity"]
+        #: The plant's motor ports against passivity (``rmsim passivity SCEN --at T``): the
+        #: index ``ν = λ_min(G + Gᴴ)/(2 σ_max(G))`` over ``passivity_hz`` (Hz) for ``torque``
+        #: (motor torque to motor rate), ``voltage`` (held voltage to motor rate) and
+        #: ``sampled`` (the same over a held sample); ``ν ≥ 0`` is passive.
+        self.passivity_hz: Floats = _frozen(p["hz"], None)
+        self.passivity: Dict[str, Floats] = {k: _frozen(p[k], None) for k in ("torque", "voltage", "sampled")}
 
     @property
     def poles(self) -> npt.NDArray[np.complex128]:
@@ -92,6 +109,15 @@ class LinearModel:
     def __repr__(self) -> str:
         t = self.operating_point.get("t", float("nan"))
         return f"<rmsim.LinearModel: {len(self.states)} states at t {t:.4g} s, {'stable' if self.stable else 'not stable'}>"
+
+
+def _frozen(rows: Any, cols: Any) -> Floats:
+    """A read-only array of `rows` (reshaped to `cols` columns where given)."""
+    out = np.array(rows, dtype=np.float64)
+    if cols is not None:
+        out = out.reshape(len(rows), cols)
+    out.flags.writeable = False
+    return out
 
 
 def _reference(states: List[str]) -> List[str]:

@@ -10,10 +10,11 @@ core's ``Telemetry`` does, as NumPy arrays with one row per 8.75 ms controller s
   :attr:`Run.qmd`, :attr:`Run.qmd_over_n`, :attr:`Run.tau`, :attr:`Run.tau_demand`,
   :attr:`Run.gear_deflection`, the link states the controller read :attr:`Run.ql_est`,
   :attr:`Run.qld_est` with their errors :attr:`Run.ql_est_err`, :attr:`Run.qld_est_err`,
-  and the flags :attr:`Run.torque_saturated` as booleans;
+  the energy supplied through each motor :attr:`Run.supplied_energy`, and the flags
+  :attr:`Run.torque_saturated` as booleans;
 - per sample, ``(N,)``: :attr:`Run.t`, :attr:`Run.cartesian_scale`, :attr:`Run.joint_scale`,
-  :attr:`Run.singularity`, :attr:`Run.energy`, :attr:`Run.governor_scale`, and
-  :attr:`Run.near_singular` (booleans).
+  :attr:`Run.singularity`, :attr:`Run.energy`, :attr:`Run.governor_scale`, the passivity
+  monitor's :attr:`Run.passivity_margin`, and :attr:`Run.near_singular` (booleans).
 
 :attr:`Run.units` gives every attribute's and column's unit (a triple for the end
 effector's mixed axes).
@@ -54,8 +55,18 @@ _TRIPLES: Dict[str, Tuple[str, str, str]] = {
     "qld_est": ("qld_est1", "qld_est2", "qld_est3"),
     "ql_est_err": ("ql_est_err1", "ql_est_err2", "ql_est_err3"),
     "qld_est_err": ("qld_est_err1", "qld_est_err2", "qld_est_err3"),
+    "supplied_energy": ("supplied_energy1", "supplied_energy2", "supplied_energy3"),
 }
-_SINGLES = ("t", "cartesian_scale", "joint_scale", "singularity", "near_singular", "energy", "governor_scale")
+_SINGLES = (
+    "t",
+    "cartesian_scale",
+    "joint_scale",
+    "singularity",
+    "near_singular",
+    "energy",
+    "governor_scale",
+    "passivity_margin",
+)
 # The columns that are flags (0.0 or 1.0 in the CSV), as booleans here.
 _FLAGS = {"torque_saturated", "near_singular"}
 
@@ -232,6 +243,18 @@ class Run(Mapping[str, Floats]):
         """The command governor's scale on the commanded rates, 0 to 1 (1 when it is off or
         lets the command through), (N,)."""
         return self._columns["governor_scale"]
+
+    @property
+    def passivity_margin(self) -> Floats:
+        """The passivity monitor's margin, J, (N,): the energy supplied through the motors
+        less the rise in mechanical energy since the start, what the plant dissipated (it
+        never falls, beyond the integrator's error, for a passive plant)."""
+        return self._columns["passivity_margin"]
+
+    @property
+    def supplied_energy(self) -> Floats:
+        """Energy supplied through each motor since the start, ∫ τ θ̇m dt, J, (N, 3)."""
+        return self._stack("supplied_energy")
 
     @property
     def ql_est(self) -> Floats:
