@@ -393,6 +393,8 @@ pub(crate) struct Runs {
     pub(crate) scenarios: BTreeMap<String, Scenario>,
     pub(crate) traces: BTreeMap<String, Vec<Telemetry>>,
     pub(crate) measures: BTreeMap<String, Measures>,
+    /// Each run's parameters (a claims variant's own, else the report's).
+    pub(crate) params: BTreeMap<String, Params>,
 }
 
 pub(crate) fn run_all(scenarios_dir: &Path, variants: &[Variant]) -> Result<Runs, String> {
@@ -425,6 +427,7 @@ pub(crate) fn run_all(scenarios_dir: &Path, variants: &[Variant]) -> Result<Runs
         scenarios: BTreeMap::new(),
         traces: BTreeMap::new(),
         measures: BTreeMap::new(),
+        params: BTreeMap::new(),
     };
     let progress = crate::progress(cases.len() as u64, "runs");
     for (sc, params) in cases {
@@ -432,6 +435,7 @@ pub(crate) fn run_all(scenarios_dir: &Path, variants: &[Variant]) -> Result<Runs
         let samples = crate::simulate(params.clone(), &sc).map_err(|e| format!("{name}: {e}"))?;
         runs.measures.insert(name.clone(), measure(&sc, &params, &samples));
         runs.traces.insert(name.clone(), samples);
+        runs.params.insert(name.clone(), params);
         runs.scenarios.insert(name, sc);
         progress.inc(1);
     }

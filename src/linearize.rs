@@ -325,22 +325,23 @@ pub(crate) fn passivity(
         };
         let ports =
             [port("torque", &check.torque), port("voltage", &check.voltage), port("sampled", &check.sampled)];
-        (ports, m.plant_passivity(&DECADES))
+        (ports, m.plant_passivity(&DECADES), check.unstable_modes)
     });
     if json {
         let mut v: serde_json::Map<String, serde_json::Value> = results
             .iter()
             .map(|(n, r)| (n.to_string(), serde_json::to_value(r).unwrap_or(serde_json::Value::Null)))
             .collect();
-        if let (Some((name, m)), Some((ports, decades))) = (&plant, &ports) {
+        if let (Some((name, m)), Some((ports, decades, unstable))) = (&plant, &ports) {
             let at_decades = [&decades.torque, &decades.voltage, &decades.sampled];
             let each: serde_json::Map<String, serde_json::Value> = ports
                 .iter()
                 .zip(at_decades)
-                .map(|((n, low, hz, passive, bands), at)| {
+                .zip(unstable)
+                .map(|(((n, low, hz, passive, bands), at), unstable)| {
                     let v = serde_json::json!({
                         "least_index": low, "at_hz": hz, "passive": passive, "active_hz": bands,
-                        "decades_hz": DECADES, "index_at_decades": at,
+                        "decades_hz": DECADES, "index_at_decades": at, "unstable_modes": unstable,
                     });
                     (n.clone(), v)
                 })
@@ -366,7 +367,7 @@ pub(crate) fn passivity(
             r.at
         );
     }
-    if let (Some((name, m)), Some((ports, decades))) = (&plant, &ports) {
+    if let (Some((name, m)), Some((ports, decades, unstable))) = (&plant, &ports) {
         let mut text = describe(name, m);
         let _ = writeln!(
             text,
@@ -379,15 +380,23 @@ pub(crate) fn passivity(
             "held voltage → motor rate, sampled (hold and sub-steps)",
         ];
         let at_decades = [&decades.torque, &decades.voltage, &decades.sampled];
-        for (((_, low, hz, passive, bands), what), at) in ports.iter().zip(what).zip(at_decades) {
+        for ((((_, low, hz, passive, bands), what), at), unstable) in
+            ports.iter().zip(what).zip(at_decades).zip(unstable)
+        {
             let bands: Vec<String> = bands.iter().map(|[a, b]| format!("{a:.3e}–{b:.3e} Hz")).collect();
             let decades: Vec<String> =
                 DECADES.iter().zip(at.iter()).map(|(f, v)| format!("{v:.2e} at {f} Hz")).collect();
             let _ = writeln!(
                 text,
-                "  {what}: {} (least ν = {low:.4} at {hz:.4} Hz; ν = {})",
+                "  {what}: {} (least ν = {low:.4} at {hz:.4} Hz; ν = {}){}",
                 if *passive { "passive".to_string() } else { format!("ν < 0 on {}", bands.join(", ")) },
-                decades.join(", ")
+                decades.join(", "),
+                if *unstable > 0 {
+                    let s = if *unstable == 1 { "" } else { "s" };
+                    format!("; its frozen model has {unstable} unstable mode{s}, so ν says less")
+                } else {
+                    String::new()
+                }
             );
         }
         out!("{}", text.trim_end());

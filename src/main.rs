@@ -198,11 +198,12 @@ enum Command {
     Passivity {
         /// Scenario file (JSON) whose plant is checked at `--at`.
         scenario: Option<PathBuf>,
-        /// Simulated time in s at which the run is frozen (as `rmsim linearize`).
-        #[arg(long, default_value_t = 0.0)]
-        at: f64,
+        /// Simulated time in s at which the run is frozen (as `rmsim linearize`; 0 when
+        /// not given).
+        #[arg(long, requires = "scenario")]
+        at: Option<f64>,
         /// Take the gear spring on its engaged branch (stiffness K_G).
-        #[arg(long)]
+        #[arg(long, requires = "scenario")]
         engaged: bool,
         /// Parameter file (JSON).
         #[arg(long)]
@@ -427,7 +428,7 @@ fn main() -> ExitCode {
         Command::Passivity { scenario, at, engaged, params, json } => {
             let at = scenario.as_ref().map(|scenario| LinearArgs {
                 scenario: scenario.clone(),
-                at: *at,
+                at: at.unwrap_or(0.0),
                 params: params.clone(),
                 engaged: *engaged,
                 json: *json,

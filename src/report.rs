@@ -343,7 +343,7 @@ fn poles_section(out: &mut String, runs: &Runs) -> Result<(), String> {
 /// and in motion, continuous and sampled; and the energy monitor over every run.
 fn passivity_section(out: &mut String, runs: &Runs, fastest: &[(&str, f64, f64)]) -> Result<(), String> {
     use rms_core::linear::{PASSIVE_SLACK, Rules, SpringBranch, active_bands, least};
-    use rms_core::passivity::{deepest_fall, shortfalls, tolerance};
+    use rms_core::passivity::{deepest_fall, finer, integrator_error, shortfalls, tolerance};
     let (Some(loaded), Some(unloaded)) = (runs.scenarios.get("fig13"), runs.scenarios.get("fig31")) else {
         return Ok(());
     };
@@ -355,19 +355,26 @@ fn passivity_section(out: &mut String, runs: &Runs, fastest: &[(&str, f64, f64)]
          (for one joint, cos arg G). `rmsim passivity SCEN --at T` checks three ports of the linearized plant: motor \
          torque to motor rate (the mechanical plant alone), held voltage to motor rate (back-EMF and the analog \
          tachometer loop closed), and the same sampled (the held voltage over a sample, with the fixed sub-steps, to \
-         the motor rate at the samples), on 1e-3 Hz to the Nyquist frequency:\n\n\
+         the motor rate at the samples), on 1e-3 Hz to the Nyquist frequency, with the count of unstable modes of \
+         each port's model where it has any (the index then says less):\n\n\
          | point | torque → rate | voltage → rate | sampled voltage → rate |\n|---|---|---|---|\n"
     );
-    let describe = |hz: &[f64], index: &[f64]| {
+    let describe = |hz: &[f64], index: &[f64], unstable: usize| {
         let (low, at) = least(hz, index);
-        if low >= -PASSIVE_SLACK {
+        let verdict = if low >= -PASSIVE_SLACK {
             format!("passive (least ν {:.3})", low.max(0.0))
         } else {
             let bands: Vec<String> =
                 active_bands(hz, index).iter().map(|[a, b]| format!("{}–{} Hz", sig(*a), sig(*b))).collect();
             format!("ν < 0 on {} (least {low:.3} at {} Hz)", bands.join(", "), sig(at))
+        };
+        match unstable {
+            0 => verdict,
+            1 => format!("{verdict}; 1 unstable mode"),
+            n => format!("{verdict}; {n} unstable modes"),
         }
     };
+    // The band that reaches the Nyquist frequency at rest (the hold's), the widest of them.
     let mut sampled_band: Option<[f64; 2]> = None;
     let mut in_motion_at_1hz = Vec::new();
     for (label, base, at, spring) in [
@@ -382,15 +389,15 @@ fn passivity_section(out: &mut String, runs: &Runs, fastest: &[(&str, f64, f64)]
         if at > 0.0 {
             let one = m.plant_passivity(&[1.0]);
             in_motion_at_1hz.push(format!("{:.1e}", one.torque[0]));
-        } else if let Some(band) = active_bands(&c.hz, &c.sampled).last() {
-            sampled_band = Some(*band);
+        } else if let Some(&[a, b]) = active_bands(&c.hz, &c.sampled).last() {
+            sampled_band = Some(sampled_band.map_or([a, b], |[a0, b0]| [a0.min(a), b0.max(b)]));
         }
         let _ = writeln!(
             out,
             "| {label} | {} | {} | {} |",
-            describe(&c.hz, &c.torque),
-            describe(&c.hz, &c.voltage),
-            describe(&c.hz, &c.sampled)
+            describe(&c.hz, &c.torque, c.unstable_modes[0]),
+            describe(&c.hz, &c.voltage, c.unstable_modes[1]),
+            describe(&c.hz, &c.sampled, c.unstable_modes[2])
         );
     }
     let fast_in_band: Vec<String> = fastest
@@ -402,21 +409,27 @@ fn passivity_section(out: &mut String, runs: &Runs, fastest: &[(&str, f64, f64)]
         out,
         "\nAt rest the mechanical plant is lossless from torque to rate (ν = 0 to rounding: links, motors and springs \
          store energy, friction on its slip branch has no slope), as the report's premise says. In motion its frozen \
-         model is not quite: the configuration's terms (the mass matrix changing with the angles under the springs' \
+         model is not: the configuration's terms (the mass matrix changing with the angles under the springs' \
          torque, the Coriolis and centrifugal terms) enter the frozen linearization as a non-symmetric stiffness and \
-         an indefinite damping, whose share falls as 1/ω² (ν at 1 Hz: {}); they belong to the time-varying plant, \
-         whose storage ½ δθ̇ℓᵀ M(θℓ(t)) δθ̇ℓ changes with the configuration, and the energy monitor below finds the \
-         nonlinear plant passive along every run. The sampling is what takes the loop from passivity: the hold's lag \
-         (ωT/2, 46° at 185 rad/s) on top of the motor's own makes the sampled port non-passive on {}, up to the \
-         Nyquist frequency at every point. {}\n\n",
+         an indefinite damping, which dominate the arm's free, slow response: ν reaches −0.4 to −0.5 near 1e-3 Hz \
+         and falls off as 1/ω² (at 1 Hz: {}). They belong to the time-varying plant, whose storage \
+         ½ δθ̇ℓᵀ M(θℓ(t)) δθ̇ℓ changes with the configuration, so the frozen test says little about them, and the \
+         energy monitor below finds the nonlinear plant passive along every run. The sampling takes the port from \
+         passivity at the top of the band: read at the sample instants, as the digital controller reads the \
+         tachometer, the hold's lag (ωT/2, 46° at 185 rad/s) on top of the motor's own makes the sampled port \
+         non-passive on {} at rest (with the rate averaged over the sample, (θm[k+1] − θm[k])/T, a held passive \
+         port stays passive: the loss is the instant's reading), and in narrow bands about the lightly damped \
+         resonances below, where the sub-steps' phase error tips an index near zero. {}\n\n",
         in_motion_at_1hz.join(" and "),
         sampled_band.map_or("no band".to_string(), |[a, b]| format!("{}–{} Hz", sig(a), sig(b))),
         if fast_in_band.is_empty() {
             "The unloaded arm's fastest modes lie outside that band.".to_string()
         } else {
             format!(
-                "The unloaded arm's fastest mode lies inside that band under {}: a sampled-data cause for the \
-                 unloaded θ̇ oscillation (Figs. 36–41) beside the report's own (gains tuned for the loaded case).",
+                "The unloaded arm's fastest mode lies inside that band under every controller, {}, the RMS \
+                 controller's included, whose runs the report does not find oscillating: the band alone does not \
+                 explain the modified controller's unloaded θ̇ oscillation (Figs. 36–41), though it bounds how much \
+                 damping a sampled loop can add there.",
                 fast_in_band.join(", ")
             )
         }
@@ -425,40 +438,46 @@ fn passivity_section(out: &mut String, runs: &Runs, fastest: &[(&str, f64, f64)]
         out,
         "Along a run the monitor (`passivity_margin` and `supplied_energy1..3` in `rmsim run --csv`, plotted in the \
          page) keeps `Σ ∫ τ θ̇m dt − (E(t) − E(0))`, the energy the plant has dissipated, which a passive plant never \
-         lets fall; it flags a stretch where the margin lies below its highest value so far by more than {}% of the \
-         energy the run held or moved (twice the integrator's measured fall on a lossless arm; MODEL_NOTES). Over \
-         the {} runs of the report's claims (its 30 scenarios and the claims' variants):\n\n| run | supplied, joints 1, 2, 3 (J) | dissipated at the end (J) | deepest fall \
-         (J) | flagged stretches |\n|---|---|---|---|---|\n",
-        rms_core::passivity::RELATIVE_TOLERANCE * 100.0,
+         lets fall. The integrator's error on it is measured on each run, as the largest difference from the same \
+         run at twice the sub-steps; a stretch is flagged where the margin lies below its highest value so far by \
+         more than {} times that error (MODEL_NOTES). Over the {} runs of the report's claims (its 30 scenarios and \
+         the claims' variants):\n\n| run | supplied, joints 1, 2, 3 (J) | dissipated at the end (J) | integrator's \
+         error (J) | deepest fall (J) | flagged stretches |\n|---|---|---|---|---|---|\n",
+        rms_core::passivity::SAFETY,
         runs.names.len()
     );
     let mut flagged_runs = Vec::new();
     let mut falls = Vec::new();
     for name in &runs.names {
-        let Some(trace) = runs.traces.get(name) else { continue };
+        let (Some(trace), Some(sc), Some(params)) =
+            (runs.traces.get(name), runs.scenarios.get(name), runs.params.get(name))
+        else {
+            continue;
+        };
         let Some(last) = trace.last() else { continue };
+        let fine =
+            crate::simulate(finer(params), sc).map_err(|e| format!("{name} at twice the sub-steps: {e}"))?;
         let series = || trace.iter().map(|s| (s.t, s.passivity_margin));
-        let tol = tolerance(trace);
-        let flagged = shortfalls(series(), tol);
+        let (error, fall) = (integrator_error(trace, &fine), deepest_fall(series()));
+        let flagged = shortfalls(series(), tolerance(trace, &fine));
         if !flagged.is_empty() {
             flagged_runs.push(name.clone());
-        } else if deepest_fall(series()) > 0.0 {
-            let scale = tol / rms_core::passivity::RELATIVE_TOLERANCE;
+        } else if fall > 0.0 {
             falls.push(format!(
-                "{name} falls {} J once, {:.2} % of the {} J it held or moved",
-                sig(deepest_fall(series())),
-                100.0 * deepest_fall(series()) / scale,
-                sig(scale)
+                "{name} falls {} J, against an integrator's error of {} J",
+                sig(fall),
+                sig(error)
             ));
         }
         let _ = writeln!(
             out,
-            "| {name} | {}, {}, {} | {} | {} | {} |",
+            "| {name} | {}, {}, {} | {} | {} | {} | {} |",
             sig(last.supplied_energy[0]),
             sig(last.supplied_energy[1]),
             sig(last.supplied_energy[2]),
             sig(last.passivity_margin),
-            sig(deepest_fall(series())),
+            sig(error),
+            sig(fall),
             if flagged.is_empty() {
                 "none".to_string()
             } else {

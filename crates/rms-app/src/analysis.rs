@@ -30,9 +30,12 @@ pub struct Linearized {
     pub stable: bool,
     /// Each joint's loop broken at its held digital output.
     pub margins: Vec<Margins>,
-    /// The Bode plot: frequency (Hz), then per axis (θ̇, ẋ, ẏ) the gain from its command to
-    /// its rate (dB) and the phase (degrees).
+    /// The Bode plot: frequency (Hz), then per axis the gain from its command to its rate
+    /// (dB) and the phase (degrees): θ̇, ẋ, ẏ for a Cartesian command, joints 1 to 3 (link
+    /// rates) for a joint command.
     pub bode: Vec<[f64; 7]>,
+    /// The Bode plot's axes: `["θ̇", "ẋ", "ẏ"]` or `["joint 1", "joint 2", "joint 3"]`.
+    pub bode_axes: [&'static str; 3],
     /// Each motor port's least passivity index `ν` and its frequency (Hz): torque, held
     /// voltage, sampled.
     pub passivity: Vec<PortCheck>,
@@ -49,6 +52,8 @@ pub struct PortCheck {
     pub least: f64,
     /// Where, Hz.
     pub at_hz: f64,
+    /// The unstable modes of the port's model (its index then says less).
+    pub unstable_modes: usize,
     /// The bands where `ν < 0`, Hz.
     pub active_hz: Vec<[f64; 2]>,
 }
@@ -167,7 +172,12 @@ fn linearized(point: &Simulation, settings: ControlSettings, rules: Rules) -> Re
             (lo + (hi - lo) * i as f64 / (BODE_POINTS - 1) as f64).exp()
         })
         .collect();
-    let responses: Vec<Vec<_>> = (0..3).map(|a| m.frequency_response(a, a, &hz)).collect();
+    // From each axis' command to the same axis' rate: the end effector's for a Cartesian
+    // command, the link's for a joint command (outputs 3 to 5).
+    let joint = m.inputs.first().is_some_and(|i| i.starts_with("joint"));
+    let (offset, bode_axes) =
+        if joint { (3, ["joint 1", "joint 2", "joint 3"]) } else { (0, ["θ̇", "ẋ", "ẏ"]) };
+    let responses: Vec<Vec<_>> = (0..3).map(|a| m.frequency_response(a, offset + a, &hz)).collect();
     let bode = hz
         .iter()
         .enumerate()
@@ -182,19 +192,21 @@ fn linearized(point: &Simulation, settings: ControlSettings, rules: Rules) -> Re
         })
         .collect();
     let check = m.plant_passivity_grid();
-    let port = |port: &'static str, index: &[f64]| {
+    let port = |k: usize, port: &'static str, index: &[f64]| {
         let (least, at_hz) = least(&check.hz, index);
-        PortCheck { port, least, at_hz, active_hz: active_bands(&check.hz, index) }
+        let unstable_modes = check.unstable_modes[k];
+        PortCheck { port, least, at_hz, unstable_modes, active_hz: active_bands(&check.hz, index) }
     };
     Ok(Linearized {
         poles: m.loop_poles(),
         stable: m.stable(),
         margins: (0..3).map(|j| m.margins(j)).collect(),
         bode,
+        bode_axes,
         passivity: vec![
-            port("torque", &check.torque),
-            port("voltage", &check.voltage),
-            port("sampled", &check.sampled),
+            port(0, "torque", &check.torque),
+            port(1, "voltage", &check.voltage),
+            port(2, "sampled", &check.sampled),
         ],
         stiffness: m.operating_point.stiffness,
     })

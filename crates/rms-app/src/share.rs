@@ -1,14 +1,15 @@
 //! Links that open the same setup: the page's URL query carries the scenario or the task
 //! (`?scenario=fig13`, `?task=berth`, the file's stem), the controller
 //! (`controller=rms|modified`), the gains (`gains=gain1|gain2|gain3`, or four numbers
-//! `kp_link,kv_link,kp_motor,kv_motor`) and the faults (`faults=`, a JSON array of
+//! `kp_link,kv_link,kp_motor,kv_motor`), the report's future work (`governor=on|off`,
+//! `link_states=measured|observed`) and the faults (`faults=`, a JSON array of
 //! `{"at": s, "fault": {…}}` or `{"when": {…}, "fault": {…}}`, as a task file schedules
 //! them: neither `at` nor `when` is from the start). Every value is checked; a malformed one
 //! is an error naming it, and the page then says so and opens nothing. A parameter the
 //! page does not know (a newer page's, a typo) is named and ignored: the rest opens.
 
 use rms_core::fault::Scheduled;
-use rms_core::{ControllerKind, GainSet, Gains};
+use rms_core::{ControllerKind, GainSet, Gains, Governor, LinkStates};
 
 /// What a link sets up.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -21,6 +22,10 @@ pub struct Link {
     pub controller: Option<ControllerKind>,
     /// The modified controller's gains.
     pub gains: Option<Gains>,
+    /// The command governor.
+    pub governor: Option<Governor>,
+    /// Where the modified controller's link states come from.
+    pub link_states: Option<LinkStates>,
     /// Faults.
     pub faults: Vec<Scheduled>,
     /// The parameters that are not the page's, in the order given: ignored.
@@ -28,7 +33,7 @@ pub struct Link {
 }
 
 /// The parameters a link may have.
-pub const KEYS: [&str; 5] = ["task", "scenario", "controller", "gains", "faults"];
+pub const KEYS: [&str; 7] = ["task", "scenario", "controller", "gains", "governor", "link_states", "faults"];
 
 impl Link {
     /// What the page says of the ignored parameters, if there are any.
@@ -90,6 +95,20 @@ pub fn parse(query: &str) -> Result<Link, String> {
                 gains.validate().map_err(|e| bad(&e.to_string()))?;
                 link.gains = Some(gains);
             }
+            "governor" => {
+                link.governor = Some(match value.as_ref() {
+                    "on" => Governor::On,
+                    "off" => Governor::Off,
+                    _ => return Err(bad("`on` or `off`")),
+                })
+            }
+            "link_states" => {
+                link.link_states = Some(match value.as_ref() {
+                    "measured" => LinkStates::Measured,
+                    "observed" => LinkStates::Observed,
+                    _ => return Err(bad("`measured` or `observed`")),
+                })
+            }
             "faults" => {
                 let faults: Vec<Scheduled> =
                     rms_core::json::from_str(&value).map_err(|e| bad(&e.to_string()))?;
@@ -145,6 +164,24 @@ pub fn query(link: &Link) -> String {
                 None => format!("{},{},{},{}", g.kp_link, g.kv_link, g.kp_motor, g.kv_motor),
             };
         q.append_pair("gains", &text);
+    }
+    match link.governor {
+        Some(Governor::On) => {
+            q.append_pair("governor", "on");
+        }
+        Some(Governor::Off) => {
+            q.append_pair("governor", "off");
+        }
+        None => {}
+    }
+    match link.link_states {
+        Some(LinkStates::Observed) => {
+            q.append_pair("link_states", "observed");
+        }
+        Some(LinkStates::Measured) => {
+            q.append_pair("link_states", "measured");
+        }
+        None => {}
     }
     if !link.faults.is_empty() {
         q.append_pair("faults", &rms_protocol::to_json(&link.faults));

@@ -17,6 +17,8 @@ fn a_query_reads_back_what_it_wrote() {
         scenario: None,
         controller: Some(ControllerKind::Modified),
         gains: Some(Gains { kp_link: 2.5, ..GainSet::Gain2.gains() }),
+        governor: Some(rms_core::Governor::On),
+        link_states: Some(rms_core::LinkStates::Observed),
         faults: vec![
             Scheduled { at: Some(12.5), when: None, fault: Fault::DriveLost { joint: 2 } },
             Scheduled { at: None, when: None, fault: Fault::AxisNoise { axis: 1, amplitude: 0.002 } },
@@ -52,6 +54,8 @@ fn bad_links_name_the_key_and_value() {
             "trigger `joint` = 4",
         ),
         ("task=berth&scenario=fig13", "not both"),
+        ("governor=yes", "`on` or `off`"),
+        ("link_states=estimated", "`measured` or `observed`"),
         ("speed=9&task=nope", "no such task"),
     ] {
         let e = parse(q).unwrap_err();
@@ -120,4 +124,31 @@ fn a_link_with_faults_opens_a_run_that_has_them() {
     h.step();
     assert!(h.state().status_json().contains("no such task"));
     assert_eq!(h.state().status().unwrap().scenario, "fig23");
+}
+
+#[test]
+fn a_link_opens_the_governor_and_the_observed_link_states_and_a_copied_link_keeps_them() {
+    let app = SimApp::new(Box::new(ThreadLink::spawn(None)));
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app);
+    h.state_mut().open_link("scenario=fig14&governor=on&link_states=observed");
+    let start = Instant::now();
+    while h.state().status().is_none_or(|s| {
+        s.scenario != "fig14"
+            || s.settings.governor != rms_core::Governor::On
+            || s.settings.link_states != rms_core::LinkStates::Observed
+    }) {
+        h.step();
+        assert!(start.elapsed() < Duration::from_secs(20), "{}", h.state().status_json());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let q = h.state().share_query();
+    let back = parse(&q).unwrap();
+    assert_eq!(back.scenario.as_deref(), Some("fig14"));
+    assert_eq!(
+        (back.governor, back.link_states),
+        (Some(rms_core::Governor::On), Some(rms_core::LinkStates::Observed)),
+        "{q}"
+    );
 }

@@ -577,9 +577,13 @@ fn the_analysis_tab_linearizes_the_run_and_an_edited_gain_moves_its_poles() {
     // table, which moves the tab down, is drawn).
     wait(&mut h, "the what-if", |a| a.whatif().is_some_and(|w| w.done));
     h.run_steps(2);
+    // The engaged springs: a model on K_G at every joint, at the same point.
     h.get_by_label("springs engaged (K_G)").click();
-    h.run_steps(3);
-    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
-    assert_eq!(v["analysis"]["engaged"], true);
-    assert!(analysis_poles(h.state()).is_some());
+    let k_g = rms_core::Params::default().servo.k_g;
+    wait(&mut h, "the engaged springs' model", |a| {
+        let v: serde_json::Value = serde_json::from_str(&a.status_json()).unwrap();
+        let stiffness = &v["analysis"]["current"]["result"]["Ok"]["stiffness"];
+        v["analysis"]["engaged"] == true && (0..3).all(|j| stiffness[j].as_f64() == Some(k_g))
+    });
+    assert_eq!(analysis_poles(h.state()).unwrap().0, t, "at the same point");
 }

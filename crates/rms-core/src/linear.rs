@@ -113,14 +113,15 @@ pub struct LinearModel {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlantModel {
     /// `ẋ = A x + B u` from the held digital voltage `u`, the analog rate loop (tachometer
-    /// filter, back-EMF) closed: plant states × plant states, 1/s.
+    /// filter, back-EMF) closed: plant states × plant states (each entry in its row's unit
+    /// per second per its column's: rad, rad/s, the filter's states).
     #[serde(rename = "A", serialize_with = "rows")]
     pub a: DMatrix<f64>,
     /// The held voltage's input, plant states × 3, per V.
     #[serde(rename = "B", serialize_with = "rows")]
     pub b: DMatrix<f64>,
     /// The mechanical plant (links, motors and springs: the first 12 states) with the motor
-    /// torque as its input and no electrical loop, 12 × 12, 1/s.
+    /// torque as its input and no electrical loop, 12 × 12 (units as `A`'s).
     #[serde(rename = "A_torque", serialize_with = "rows")]
     pub torque_a: DMatrix<f64>,
     /// The motor torque's input to it, 12 × 3, per N m (`1/J_m` on each free motor's rate).
@@ -136,6 +137,10 @@ const MOTOR_RATES: usize = 9;
 /// A square port's passivity at one frequency: `ν = λ_min(G + Gᴴ) / (2 σ_max(G))` (for one
 /// port, `cos arg G`: negative where the phase is beyond ±90°); 1 where `G` is zero.
 fn passivity_index(g: &DMatrix<Complex<f64>>) -> f64 {
+    // A failed solve: not passive, and no eigenvalue iteration on NaN.
+    if g.iter().any(|x| !x.re.is_finite() || !x.im.is_finite()) {
+        return f64::NAN;
+    }
     let hermitian = g + g.adjoint();
     let least = hermitian.symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
     let largest = (g.adjoint() * g).symmetric_eigenvalues().iter().copied().fold(0.0, f64::max).sqrt();
@@ -167,20 +172,37 @@ pub struct PlantPassivity {
     /// fixed sub-steps) to the motor rate at the samples, `G(e^{jωT})`, up to the Nyquist
     /// frequency.
     pub sampled: Vec<f64>,
+    /// How many modes of each port's model (torque, voltage, sampled) are unstable: where
+    /// any is, the index on the imaginary axis (unit circle) is not a passivity test of a
+    /// stable system, and says less.
+    pub unstable_modes: [usize; 3],
 }
 
-/// The least of a port's indices and its frequency (Hz).
+/// The eigenvalues of `a` with `Re λ > 1e-6 (1 + max |λ|)` (continuous) or
+/// `|z| > 1 + UNIT_CIRCLE` (sampled).
+fn unstable_modes(a: &DMatrix<f64>, sampled: bool) -> usize {
+    let eig = a.complex_eigenvalues();
+    let radius = eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    eig.iter()
+        .filter(|z| if sampled { z.norm() > 1.0 + UNIT_CIRCLE } else { z.re > 1e-6 * (1.0 + radius) })
+        .count()
+}
+
+/// The least of a port's indices and its frequency (Hz); NaN (a failed solve) is the least.
 pub fn least(hz: &[f64], index: &[f64]) -> (f64, f64) {
-    hz.iter().zip(index).fold((f64::INFINITY, f64::NAN), |a, (&f, &v)| if v < a.0 { (v, f) } else { a })
+    hz.iter().zip(index).fold((f64::INFINITY, f64::NAN), |a, (&f, &v)| {
+        if v < a.0 || (v.is_nan() && !a.0.is_nan()) { (v, f) } else { a }
+    })
 }
 
 /// The bands of frequency (Hz, `[from, to]` on the grid) where a port's index is below
-/// `−PASSIVE_SLACK`: where it is not passive.
+/// `−PASSIVE_SLACK` or NaN (a failed solve): where it is not shown passive.
 pub fn active_bands(hz: &[f64], index: &[f64]) -> Vec<[f64; 2]> {
+    let active = |i: usize| index[i].is_nan() || index[i] < -PASSIVE_SLACK;
     let mut bands: Vec<[f64; 2]> = Vec::new();
-    for i in (0..hz.len()).filter(|&i| index[i] < -PASSIVE_SLACK) {
+    for i in (0..hz.len()).filter(|&i| active(i)) {
         match bands.last_mut() {
-            Some(band) if i > 0 && index[i - 1] < -PASSIVE_SLACK => band[1] = hz[i],
+            Some(band) if i > 0 && active(i - 1) => band[1] = hz[i],
             _ => bands.push([hz[i], hz[i]]),
         }
     }
@@ -208,6 +230,11 @@ impl LinearModel {
             torque: each(&p.torque_a, &p.torque_b, &|f| Complex::new(0.0, tau * f)),
             voltage: each(&p.a, &p.b, &|f| Complex::new(0.0, tau * f)),
             sampled: each(&phi, &gamma, &|f| Complex::from_polar(1.0, tau * f * self.dt)),
+            unstable_modes: [
+                unstable_modes(&p.torque_a, false),
+                unstable_modes(&p.a, false),
+                unstable_modes(&phi, true),
+            ],
         }
     }
 
@@ -575,6 +602,16 @@ mod tests {
         assert!(p.voltage[0] > 0.99 && p.voltage[4] < -0.9, "{:?}", p.voltage);
         let (low, at) = least(&p.hz, &p.sampled);
         assert!(low < 0.0 && at == 49.0, "the sampled port: least {low} at {at} Hz");
+    }
+
+    /// A failed solve is NaN, and NaN is never passive: the least, and inside a band.
+    #[test]
+    fn a_failed_solve_is_not_passive() {
+        let g = DMatrix::from_element(3, 3, Complex::new(f64::NAN, 0.0));
+        assert!(passivity_index(&g).is_nan());
+        let (hz, index) = ([1.0, 2.0, 3.0], [0.5, f64::NAN, 0.2]);
+        assert!(least(&hz, &index).0.is_nan() && least(&hz, &index).1 == 2.0);
+        assert_eq!(active_bands(&hz, &index), vec![[2.0, 2.0]]);
     }
 
     fn one_state(a: f64, dt: f64) -> LinearModel {

@@ -13,13 +13,13 @@
 //! ([`crate::plant::PlantState::work`]); each sample's balance is taken under that sample's
 //! parameters, so a payload released between samples does not enter it.
 //!
-//! The integrator makes the margin wander by its own error: [`shortfalls`] flags a stretch
-//! where the margin lies more than a tolerance below its highest value so far, more energy
-//! having come out than went in. The tolerance ([`tolerance`]) is relative to the energy
-//! that the run held or moved, [`RELATIVE_TOLERANCE`] of it, a bound taken from the drift
-//! measured on a lossless arm (no friction, no controller, springs let go beyond their
-//! backlash), where the margin must stay zero: the test `a_lossless_arm_keeps_its_energy`
-//! measures it.
+//! The integrator makes the margin wander by its own error, and the tolerance is that
+//! error as measured on the run itself: the run again at twice the sub-steps ([`finer`]),
+//! where classical Runge–Kutta's error falls about sixteen-fold, so that the two margins'
+//! difference is nearly the whole error of the run at its own sub-steps. [`tolerance`] is
+//! [`SAFETY`] times the largest difference; [`shortfalls`] flags a stretch where the margin
+//! lies more than that below its highest value so far: more energy came out than went in,
+//! beyond what the integrator's error explains.
 //!
 //! This is the plant's passivity from motor torque to motor rate, the property the report's
 //! design starts from. The report's own passivity argument (its (79)–(80)) is about the
@@ -30,27 +30,33 @@
 
 use serde::{Deserialize, Serialize};
 
-/// How far the margin may lie below its highest value before a stretch is flagged, as a
-/// fraction of the energy the run held or moved ([`tolerance`]): about twice the deepest
-/// fall measured on a lossless arm over 40 s at the default four sub-steps (1.3 % of its
-/// energy unloaded, where link 3 rings against its motor near 185 rad/s; 6e-6 loaded:
-/// test `a_lossless_arm_keeps_its_energy`). The report's closed-loop runs never let the
-/// margin fall at all (their frictions dissipate more than the integrator errs).
-pub const RELATIVE_TOLERANCE: f64 = 0.025;
+/// The tolerance's factor on the integrator's measured error ([`tolerance`]).
+pub const SAFETY: f64 = 4.0;
 
 /// The tolerance's floor in J, for a run that holds almost no energy: far below any energy
 /// a motor moves in a sample, far above rounding.
 pub const ABSOLUTE_TOLERANCE: f64 = 1e-9;
 
-/// The tolerance of a run's monitor in J: [`RELATIVE_TOLERANCE`] of the most energy the
-/// run stored or had supplied through its motors at any sample, at least
-/// [`ABSOLUTE_TOLERANCE`].
-pub fn tolerance(run: &[crate::Telemetry]) -> f64 {
-    let scale = run
-        .iter()
-        .map(|s| s.energy.abs().max(s.supplied_energy.iter().map(|w| w.abs()).sum()))
-        .fold(0.0, f64::max);
-    (RELATIVE_TOLERANCE * scale).max(ABSOLUTE_TOLERANCE)
+/// `params` with twice the sub-steps per sample in both models: the run whose difference
+/// from the run under `params` measures the integrator's error.
+pub fn finer(params: &crate::Params) -> crate::Params {
+    let mut p = params.clone();
+    p.numerics.substeps *= 2;
+    p.numerics.substeps_full *= 2;
+    p
+}
+
+/// The integrator's error on the margin of a run, J: the largest difference of the margins
+/// of the run (`coarse`) and the same run at twice the sub-steps (`fine`, [`finer`]) over
+/// their common samples.
+pub fn integrator_error(coarse: &[crate::Telemetry], fine: &[crate::Telemetry]) -> f64 {
+    coarse.iter().zip(fine).map(|(a, b)| (a.passivity_margin - b.passivity_margin).abs()).fold(0.0, f64::max)
+}
+
+/// The tolerance of a run's monitor in J: [`SAFETY`] times the integrator's error
+/// ([`integrator_error`] of `coarse` against `fine`), at least [`ABSOLUTE_TOLERANCE`].
+pub fn tolerance(coarse: &[crate::Telemetry], fine: &[crate::Telemetry]) -> f64 {
+    (SAFETY * integrator_error(coarse, fine)).max(ABSOLUTE_TOLERANCE)
 }
 
 /// A stretch of a run where more energy came out of the plant than went in, beyond the

@@ -3,7 +3,7 @@
 
 mod common;
 use common::{coasting, frictionless, scenario};
-use rms_core::passivity::{self, deepest_fall, shortfalls};
+use rms_core::passivity::{deepest_fall, finer, integrator_error, shortfalls, tolerance};
 use rms_core::{Fidelity, Params, Scenario, Simulation, Telemetry};
 
 fn run(params: Params, scenario: &Scenario) -> Vec<Telemetry> {
@@ -19,13 +19,15 @@ fn margins(run: &[Telemetry]) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
 
 /// Frictionless, uncontrolled, gearboxes wound beyond the backlash and let go: the arm is
 /// lossless and nothing is supplied, so the margin is the integrator's energy error alone.
-/// Classical Runge–Kutta damps an oscillation a little (its margin rises, by up to 3 % of
-/// the energy over 40 s unloaded, where link 3 rings against its motor near 185 rad/s); the
-/// margin's falls, which the monitor flags, stay within its relative tolerance.
+/// Classical Runge–Kutta damps an oscillation a little (the margin rises, by up to 3 % of
+/// the energy over 40 s unloaded, where link 3 rings against its motor near 185 rad/s); its
+/// falls, which the monitor flags, are the integrator's error too: within the tolerance
+/// that the same run at twice the sub-steps measures.
 #[test]
 fn a_lossless_arm_keeps_its_energy() {
     for payload in [true, false] {
-        let r = run(frictionless(), &coasting(payload, [3.0, -2.5, 2.0], 40.0));
+        let scenario = coasting(payload, [3.0, -2.5, 2.0], 40.0);
+        let (r, fine) = (run(frictionless(), &scenario), run(finer(&frictionless()), &scenario));
         let e0 = r[0].energy;
         assert!(e0 > 1.0, "the test needs energy in the arm: {e0} J");
         assert!(
@@ -33,14 +35,21 @@ fn a_lossless_arm_keeps_its_energy() {
             "nothing is supplied with the controller off"
         );
         let wandered = r.iter().map(|s| s.passivity_margin.abs()).fold(0.0, f64::max);
-        let fall = deepest_fall(margins(&r));
+        let (fall, error) = (deepest_fall(margins(&r)), integrator_error(&r, &fine));
         println!(
-            "payload {payload}: E0 {e0:.4} J, |margin| up to {wandered:.3e} J, deepest fall {fall:.3e} J"
+            "payload {payload}: E0 {e0:.4} J, |margin| up to {wandered:.3e} J, deepest fall {fall:.3e} J, \
+             integrator's error {error:.3e} J"
         );
         assert!(wandered < 0.05 * e0, "payload {payload}: the margin wandered {wandered:e} J of {e0} J");
         assert!(
-            fall < passivity::RELATIVE_TOLERANCE * e0,
-            "payload {payload}: the margin fell {fall:e} J of {e0} J"
+            shortfalls(margins(&r), tolerance(&r, &fine)).is_empty(),
+            "payload {payload}: fell {fall:e} J"
+        );
+        // The finer run's own error is a sixteenth or so: it barely wanders.
+        let finer_wandered = fine.iter().map(|s| s.passivity_margin.abs()).fold(0.0, f64::max);
+        assert!(
+            finer_wandered < wandered / 8.0,
+            "payload {payload}: {finer_wandered:e} J at twice the sub-steps"
         );
     }
 }
@@ -66,11 +75,12 @@ fn without_friction_the_supplied_energy_is_the_stored_energy() {
 
 /// Closed-loop runs under both controllers, loaded and unloaded, with the torque limit, in
 /// the Full model and on observed link states: the plant never gives out more energy than it
-/// took in (no shortfall), and its frictions dissipate (the margin ends positive).
+/// took in beyond the integrator's error (no shortfall against the tolerance the run at twice
+/// the sub-steps measures), and its frictions dissipate (the margin ends positive).
 #[test]
 fn closed_loop_runs_take_in_more_energy_than_they_give_out() {
     let mut cases: Vec<(String, Scenario)> =
-        ["fig12", "fig13", "fig14", "fig37"].iter().map(|n| (n.to_string(), scenario(n))).collect();
+        ["fig12", "fig13", "fig14", "fig22", "fig37"].iter().map(|n| (n.to_string(), scenario(n))).collect();
     let mut full = scenario("fig13");
     full.fidelity = Fidelity::Full;
     cases.push(("fig13 Full".into(), full));
@@ -79,11 +89,12 @@ fn closed_loop_runs_take_in_more_energy_than_they_give_out() {
     cases.push(("fig13 observed".into(), observed));
     for (name, s) in &cases {
         let r = run(Params::default(), s);
-        let tolerance = passivity::tolerance(&r);
-        let flagged = shortfalls(margins(&r), tolerance);
+        let fine = run(finer(&Params::default()), s);
+        let tol = tolerance(&r, &fine);
+        let flagged = shortfalls(margins(&r), tol);
         let last = r.last().unwrap();
         println!(
-            "{name}: margin {:.4e} J, supplied {:?} J, deepest fall {:.3e} J, tolerance {tolerance:.3e} J",
+            "{name}: margin {:.4e} J, supplied {:?} J, deepest fall {:.3e} J, tolerance {tol:.3e} J",
             last.passivity_margin,
             last.supplied_energy,
             deepest_fall(margins(&r))
@@ -94,20 +105,25 @@ fn closed_loop_runs_take_in_more_energy_than_they_give_out() {
 }
 
 /// A payload released between samples changes the stored energy at once; no motor supplied
-/// that, and the monitor leaves it out (each sample's balance is its own).
+/// that, and the monitor leaves it out (each sample's balance is its own): across the
+/// release the margin moves by one sample's dissipation, not by the energy the payload took.
 #[test]
 fn a_payload_released_mid_run_does_not_enter_the_balance() {
     let s = scenario("fig13");
     let mut sim = Simulation::new(Params::default(), &s).unwrap();
-    sim.run_until(5.0, |_| {}).unwrap();
-    let before = *sim.telemetry();
+    let mut before = Vec::new();
+    sim.run_until(5.0, |t| before.push(*t)).unwrap();
     let mut settings = *sim.settings();
     settings.payload = false;
     sim.set_settings(settings).unwrap();
     let mut after = Vec::new();
-    sim.run_until(10.0, |t| after.push(*t)).unwrap();
-    assert!((after[1].energy - before.energy).abs() > 1e-6, "the release changes the stored energy");
-    let series: Vec<(f64, f64)> =
-        std::iter::once((before.t, before.passivity_margin)).chain(margins(&after)).collect();
-    assert!(shortfalls(series.iter().copied(), passivity::tolerance(&after)).is_empty());
+    sim.run_until(5.1, |t| after.push(*t)).unwrap();
+    let (last, first) = (before.last().unwrap(), &after[0]);
+    let released = (first.energy - last.energy).abs();
+    let moved = first.passivity_margin - last.passivity_margin;
+    // One sample's dissipation before the release, for scale.
+    let usual = last.passivity_margin - before[before.len() - 2].passivity_margin;
+    println!("released {released:.4e} J; the margin moved {moved:.4e} J (a sample before: {usual:.4e} J)");
+    assert!(released > 1e-3, "the release changes the stored energy: {released:e} J");
+    assert!(moved.abs() < 0.1 * released && moved.abs() < 10.0 * usual.abs().max(1e-9), "{moved:e} J");
 }

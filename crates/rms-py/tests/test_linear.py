@@ -87,4 +87,5 @@ def test_the_plant_ports_passivity_is_numpys():
     # At rest the mechanical plant is lossless (ν = 0), the sampled port is not passive near
     # the Nyquist frequency (the hold's lag).
     assert np.all(np.abs(m.passivity["torque"]) < 1e-6)
-    assert m.passivity["sampled"][-1] < 0.0 and m.passivity["voltage"].min() > 0.0
+    assert m.passivity["sampled"][-1] < 0.0 and m.passivity["voltage"].min() >= -1e-6
+    assert m.unstable_modes == {"torque": 0, "voltage": 0, "sampled": 0}

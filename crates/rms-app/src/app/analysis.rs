@@ -11,16 +11,13 @@ impl SimApp {
     pub(super) fn take_point(&mut self) {
         if !self.analysis.busy() {
             self.analysis.awaiting = true;
-            if !self.awaiting {
-                self.link.send(&Command::Recording);
-            }
+            self.link.send(&Command::Recording);
         }
     }
 
-    /// One frame of the tab's work: what the user asked, the recording when it comes (the
-    /// what-if and the debrief keep theirs), a slice of the replay, the models for the
-    /// settings in force and arm B's. Only while the tab is shown (a first visit takes the
-    /// point).
+    /// One frame of the tab's work: what the user asked, a slice of the replay of the
+    /// recording (handed over as it comes, [`SimApp::receive`]), the models for the settings
+    /// in force and arm B's. Only while the tab is shown (a first visit takes the point).
     pub(super) fn analysis_frame(&mut self, action: Option<AnalysisAction>) {
         match action {
             Some(AnalysisAction::TakePoint) => self.take_point(),
@@ -32,15 +29,6 @@ impl SimApp {
         }
         if self.analysis.point_time().is_none() && !self.analysis.busy() && self.analysis.error.is_none() {
             self.take_point();
-        }
-        if self.analysis.awaiting
-            && let Some(recording) = &self.state.recording
-        {
-            let recording = recording.clone();
-            self.analysis.start(&recording);
-            if !self.awaiting && !self.debrief.wants_recording() {
-                self.state.recording = None;
-            }
         }
         self.analysis.advance();
         let status = self.state.status.as_ref();

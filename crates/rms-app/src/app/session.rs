@@ -44,6 +44,8 @@ impl SimApp {
             let mut s = base;
             s.controller = link.controller.unwrap_or(s.controller);
             s.gains = link.gains.unwrap_or(s.gains);
+            s.governor = link.governor.unwrap_or(s.governor);
+            s.link_states = link.link_states.unwrap_or(s.link_states);
             if s != base {
                 self.link.send(&Command::Settings { settings: s });
                 self.controller.restart(s);
@@ -77,7 +79,8 @@ impl SimApp {
     }
 
     /// The query of a link that opens this setup: the task or the scenario, the
-    /// controller, the gains and the faults sent.
+    /// controller, the gains, the governor and the observed link states where they are on,
+    /// and the faults sent.
     pub fn share_query(&self) -> String {
         let settings = self.state.status.as_ref().map(|s| s.settings);
         let link = crate::share::Link {
@@ -86,6 +89,9 @@ impl SimApp {
                 .then(|| self.state.scenario.clone()),
             controller: settings.map(|s| s.controller),
             gains: settings.map(|s| s.gains),
+            // The future work's settings where they are on: a link of a plain run stays as it was.
+            governor: settings.map(|s| s.governor).filter(|g| *g == rms_core::Governor::On),
+            link_states: settings.map(|s| s.link_states).filter(|l| *l == rms_core::LinkStates::Observed),
             faults: self.faults_sent.clone(),
             unknown: Vec::new(),
         };
@@ -196,11 +202,23 @@ impl SimApp {
             self.state.recovered = self.link.recoveries().last().cloned();
         }
         self.downloads.append(&mut self.state.downloads);
+        // A recording is the run up to now, whoever asked for it: the Analysis tab takes a
+        // copy of the first that comes after it asked, then the what-if and the debrief
+        // theirs; one nobody waits for is dropped (it would be stale by the next request).
+        if self.analysis.awaiting
+            && let Some(r) = &self.state.recording
+        {
+            let r = r.clone();
+            self.analysis.start(&r);
+        }
         self.start_whatif();
         if self.debrief.wants_recording()
             && let Some(r) = self.state.recording.take()
         {
             self.debrief.recorded(&r);
+        }
+        if !self.awaiting && !self.debrief.wants_recording() {
+            self.state.recording = None;
         }
         if let Some(w) = &mut self.whatif {
             w.advance();

@@ -73,6 +73,9 @@ class LinearModel:
         #: ``sampled`` (the same over a held sample); ``ν ≥ 0`` is passive.
         self.passivity_hz: Floats = _frozen(p["hz"], None)
         self.passivity: Dict[str, Floats] = {k: _frozen(p[k], None) for k in ("torque", "voltage", "sampled")}
+        #: How many modes of each port's model are unstable (where any is, ``passivity`` on
+        #: the imaginary axis or the unit circle says less).
+        self.unstable_modes: Dict[str, int] = dict(zip(("torque", "voltage", "sampled"), p["unstable_modes"]))
 
     @property
     def poles(self) -> npt.NDArray[np.complex128]:
