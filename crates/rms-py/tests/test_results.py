@@ -87,7 +87,7 @@ def test_a_run_from_stepped_columns_and_bad_columns():
     assert part.samples == 10 and part.ql.shape == (10, 3)
     rows["t"][0] = -1.0  # the caller's arrays stay theirs, writable
     assert part.t[0] != -1.0
-    with pytest.raises(ValueError, match="not a run's columns: .*governor_scale, ql_est1, .*qld_est_err3 missing"):
+    with pytest.raises(ValueError, match="not a run's columns: .*governor_scale, ql_est1, .*passivity_margin, .*supplied_energy3 missing"):
         rmsim.Run({"t": np.zeros(3)})
 
 
