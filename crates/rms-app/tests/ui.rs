@@ -586,4 +586,24 @@ fn the_analysis_tab_linearizes_the_run_and_an_edited_gain_moves_its_poles() {
         v["analysis"]["engaged"] == true && (0..3).all(|j| stiffness[j].as_f64() == Some(k_g))
     });
     assert_eq!(analysis_poles(h.state()).unwrap().0, t, "at the same point");
+    // Compared with the RMS controller: the run restarts beside B, the tab takes the new
+    // run's state and shows B's model beside A's at that point.
+    h.get_by_label("compare with").click();
+    h.run_steps(3);
+    h.get_by_label("RMS controller").click();
+    wait(&mut h, "B's model beside A's", |a| {
+        let v: serde_json::Value = serde_json::from_str(&a.status_json()).unwrap();
+        let b = &v["analysis"]["compared"]["result"]["Ok"]["poles"];
+        a.status().is_some_and(|s| s.twin.is_some()) && b.is_array() && analysis_poles(a).is_some()
+    });
+    let v: serde_json::Value = serde_json::from_str(&h.state().status_json()).unwrap();
+    assert_ne!(
+        v["analysis"]["compared"]["result"]["Ok"]["poles"],
+        v["analysis"]["current"]["result"]["Ok"]["poles"]
+    );
+    assert!(
+        v["analysis"]["t"].as_f64().unwrap() < t + 1.0,
+        "the restarted run's state: {}",
+        v["analysis"]["t"]
+    );
 }
