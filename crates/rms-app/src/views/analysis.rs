@@ -71,10 +71,11 @@ pub fn show(
     probes: &mut Probes,
 ) -> Option<AnalysisAction> {
     let action = header(ui, a, probes);
-    let models: Vec<(&str, &Computed)> = [("A", a.current.as_ref()), ("B (compared)", a.compared.as_ref())]
-        .into_iter()
-        .filter_map(|(n, c)| c.map(|c| (n, c)))
-        .collect();
+    let models: Vec<(&str, &Computed)> =
+        [("A", a.current.as_ref()), ("B (compared), at A's state", a.compared.as_ref())]
+            .into_iter()
+            .filter_map(|(n, c)| c.map(|c| (n, c)))
+            .collect();
     for (name, c) in &models {
         if let Err(why) = &c.result {
             ui.colored_label(
