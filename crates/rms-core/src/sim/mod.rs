@@ -634,12 +634,12 @@ impl Simulation {
             *f = flush_negligible(*f);
         }
         let ctx = self.context(out.u_digital);
-        let energy_before = ctx.mechanical_energy(&plant);
         let work_before = plant.work.sum();
         let servo = ctx.integrate(&mut plant, h, n);
-        let balance = (plant.work.sum() - work_before) - (ctx.mechanical_energy(&plant) - energy_before);
+        let (work, energy_after) = (plant.work.sum() - work_before, ctx.mechanical_energy(&plant));
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
-        self.state.passivity_margin += balance;
+        // The telemetry's energy is the sample's start's (the flushed filter stores none).
+        self.state.passivity_margin += work - (energy_after - self.latest.energy);
         self.state.governor.command = command.now.into();
         self.state.plant = plant;
         if let Some(mut observer) = self.state.observer {
