@@ -114,11 +114,15 @@ fn governor_section(out: &mut String, runs: &Runs, out_dir: &Path, report: &Path
          built: a command governor (`governor: on` in a scenario, `--governor on` in `rmsim run` and `compare`, the page's \
          governor checkbox, Python's `governor=\"on\"`). Each sample it predicts the motor torque demand of the \
          operator's command from the control law at the sample's start; a command that would not saturate passes \
-         unchanged, else the commanded rates move towards the operator's only as far as keeps the demand within {:.0} % \
-         of the limit, and no faster than a {} s ramp (MODEL_NOTES, \"The command governor\"). The report's runs \
+         unchanged, and so does one whose saturation, flown ahead clamped, is a spike of at most {:.0} ms that does \
+         not come back within {:.0} ms; else the commanded rates move towards the operator's only as far as keeps the \
+         demand within {:.0} % of the limit, and no faster than a {} s ramp (MODEL_NOTES, \"The command governor\"). \
+         The report's runs \
          are clamped, as it has them; here every torque-limited run is flown again with the governor.\n\n\
          | run | controller | peak uncommanded, clamped | governed | at the torque limit (s), clamped | governed |\n\
          |---|---|---|---|---|---|\n",
+        1e3 * g.horizon,
+        1e3 * g.horizon * rms_core::governor::LOOKAHEAD,
         100.0 * g.demand_fraction,
         g.rise_time
     );

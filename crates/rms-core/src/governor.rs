@@ -58,11 +58,16 @@ pub struct GovernorParams {
     /// which leave saturation, take 10 s): a governor held at its bound alone chatters and
     /// excites the loaded arm's swing.
     pub rise_time: f64,
+    /// How far ahead a saturation is looked at before the governor acts on it, in seconds
+    /// (default `0.05`, about six samples): where the operator's command flown clamped is
+    /// within every limit again at a sample within it, the saturation is a passing spike
+    /// and the command passes unchanged. `0` acts on every sample's predicted saturation.
+    pub horizon: f64,
 }
 
 impl Default for GovernorParams {
     fn default() -> Self {
-        Self { demand_fraction: 0.8, rise_time: 5.0 }
+        Self { demand_fraction: 0.8, rise_time: 5.0, horizon: 0.05 }
     }
 }
 
@@ -74,6 +79,16 @@ pub struct GovernorState {
     /// or joint rates (rad/s) in the hand controller's mode; the operator's rates where
     /// the governor is off.
     pub command: [f64; 3],
+    /// How long the operator's command has been let through although its predicted demand
+    /// saturated (s), counted from the saturation's onset towards
+    /// [`GovernorParams::horizon`]; the horizon once the governor acts, until the operator's
+    /// command is admissible again (0, and left out of a snapshot, while it is).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub saturated_for: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl GovernorState {
@@ -85,9 +100,22 @@ impl GovernorState {
                 .check(format!("governor.command[{i}]"), *r)
                 .map_err(Invalid::range("snapshot"))?;
         }
+        crate::range::Range::new(0.0, 1.0, "s")
+            .check("governor.saturated_for", self.saturated_for)
+            .map_err(Invalid::range("snapshot"))?;
         Ok(())
     }
 }
+
+/// How fast the horizon spent on saturated samples comes back while the operator's command
+/// is admissible, as a fraction of the time passing: a spent horizon of 50 ms comes back in
+/// 0.5 s, so spikes that recur (a lightly damped mode chattering at the limit) spend it
+/// where spikes seconds apart (a step's onset and its stop) do not.
+pub const RECOVERY: f64 = 0.1;
+
+/// How far ahead a predicted saturation is flown to tell a passing spike from a lasting or
+/// recurring demand, in horizons ([`GovernorParams::horizon`]).
+pub const LOOKAHEAD: f64 = 3.0;
 
 /// `|v|` with each rate divided by its limit (`θ̇`, `ẋ`, `ẏ` or the joint limit): the size
 /// of a command in the units the rate limits make comparable.
@@ -236,7 +264,7 @@ mod tests {
 
     #[test]
     fn the_rise_time_caps_a_step_as_a_ramp_would() {
-        let p = GovernorParams { demand_fraction: BOUND, rise_time: 2.0 };
+        let p = GovernorParams { demand_fraction: BOUND, rise_time: 2.0, horizon: 0.0 };
         let limits = [0.1, 0.5, 0.5];
         let (t, r) = (0.01, [0.0, 0.0, 0.5]);
         // From rest: one sample of a 2 s ramp, 1/200 of the way.

@@ -601,6 +601,7 @@ impl Params {
         let g = &self.governor;
         c.check("governor.demand_fraction", g.demand_fraction, 0.05, 1.0, "");
         c.check("governor.rise_time", g.rise_time, 1e-3, 1e3, "s");
+        c.check("governor.horizon", g.horizon, 0.0, 1.0, "s");
         let o = &self.observer;
         c.check("observer.torque_gain", o.torque_gain, 0.01, 1.5, "");
         c.check("observer.rate_gain", o.rate_gain, 0.0, 1.0, "");

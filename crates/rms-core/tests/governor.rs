@@ -56,14 +56,6 @@ fn fig23_with_the_governor_leaves_the_torque_limit() {
     assert!(clamped_run.iter().all(|s| s.governor_scale == 1.0));
 }
 
-/// The one torque-limited case the governor makes worse by more than 10 %: Fig. 30 (RMS
-/// controller, unloaded, step θ̇). Its one-sample torque spike on joint 3 at the step's
-/// onset and stop (about twice the limit, for 0.05 s clamped) engages the governor, which
-/// then ramps the command in and out over seconds; the unloaded RMS arm's drift at the
-/// run's end, which is its peak uncommanded motion, grows by about a fifth. Stated in
-/// MODEL_NOTES; the bound here catches it growing further.
-const TRADED: [(&str, f64); 1] = [("fig30", 1.25)];
-
 #[test]
 fn every_torque_limited_case_is_as_good_as_clamping_or_better() {
     let p = Params::default();
@@ -78,9 +70,8 @@ fn every_torque_limited_case_is_as_good_as_clamping_or_better() {
         let (ours, stopped) = measured(&p, &governed(sc.clone())).unwrap();
         assert!(stopped.is_none(), "{}: {stopped:?}", sc.name);
         let ratio = ours.peak_uncommanded / clamped.peak_uncommanded;
-        let allowed = TRADED.iter().find(|(n, _)| *n == sc.name).map_or(1.1, |(_, r)| *r);
         assert!(
-            ratio <= allowed,
+            ratio <= 1.1,
             "{}: peak uncommanded {:.3e} governed against {:.3e} clamped ({ratio:.2}×)",
             sc.name,
             ours.peak_uncommanded,
@@ -95,6 +86,37 @@ fn every_torque_limited_case_is_as_good_as_clamping_or_better() {
         );
     }
     assert_eq!(seen, 26);
+}
+
+/// Fig. 30 (RMS controller, unloaded, step θ̇): its rate loop demands about twice the
+/// limit on joint 3 for a sample or two at the step's onset and stop, which the motor
+/// follows within them. Within the horizon that spike passes and the run is clamping's, bit
+/// for bit; with no horizon (the one-step governor) the command is ramped over seconds and
+/// the unloaded arm drifts more than a tenth further. Fig. 35's onset spike comes back 8
+/// samples later and is governed from its first sample.
+#[test]
+fn a_passing_spike_is_let_through_and_a_recurring_one_is_not() {
+    let fig30 = common::scenario("fig30");
+    let rows = |run: &[Telemetry]| run.iter().map(rms_core::csv::row).collect::<Vec<_>>();
+    let (clamped, _) = samples(&fig30);
+    let (ours, _) = samples(&governed(fig30.clone()));
+    assert!(clamped.iter().any(|s| s.torque_saturated.iter().any(|x| *x)), "fig30 saturates clamped");
+    assert!(rows(&clamped) == rows(&ours), "fig30 governed differs from clamped");
+    let mut one_step = Params::default();
+    one_step.governor.horizon = 0.0;
+    let (before, _) = measured(&one_step, &governed(fig30.clone())).unwrap();
+    let (clamped_m, _) = measured(&Params::default(), &fig30).unwrap();
+    assert!(
+        before.peak_uncommanded > 1.1 * clamped_m.peak_uncommanded,
+        "one-step governor {:.3e} m against clamped {:.3e} m",
+        before.peak_uncommanded,
+        clamped_m.peak_uncommanded
+    );
+    let fig35 = common::scenario("fig35");
+    let (c35, _) = measured(&Params::default(), &fig35).unwrap();
+    let (g35, _) = measured(&Params::default(), &governed(fig35)).unwrap();
+    assert!(c35.time_at_torque_limit > 1.0 && g35.time_at_torque_limit < 0.05, "{c35:?} {g35:?}");
+    assert!(g35.peak_uncommanded < 0.5 * c35.peak_uncommanded, "{c35:?} {g35:?}");
 }
 
 /// Without a torque limit the governor has nothing to avoid: every sample and the plant's

@@ -272,7 +272,7 @@ export interface Params {
   /** The modified controller's friction-compensation bands, rad/s. */
   modified: { link_comp_band: number; motor_comp_band: number };
   /** The command governor: the largest predicted torque demand as a fraction of the limit, and its ramp time in s. */
-  governor: { demand_fraction: number; rise_time: number };
+  governor: { demand_fraction: number; rise_time: number; horizon: number };
   /** The link-state observer's gains: the share of a sample's spring-torque innovation taken (α), and the link-rate correction (β). */
   observer: { torque_gain: number; rate_gain: number };
   /** The controller's model of the plant, as factors on the plant's values (all 1: exact, the report's runs): masses and inertias, the spring law (T_Δ and K_G), backlash Δ, link friction, motor friction. */

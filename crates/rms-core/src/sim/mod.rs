@@ -46,6 +46,9 @@ struct Commanded {
     now: Vector3<f64>,
     next: Vector3<f64>,
     scale: f64,
+    /// How long the operator's command has been let through saturated after this sample
+    /// (s): the governor's [`GovernorState::saturated_for`].
+    saturated_for: f64,
 }
 
 /// Quantities derived from parameters and settings, rebuilt whenever those change.
@@ -356,7 +359,7 @@ impl Simulation {
             Action::Operator { command } | Action::Scenario { command } => {
                 if command.mode != self.state.shaper.command.mode {
                     // The profile starts from zero in a new mode; so does the governor.
-                    self.state.governor.command = [0.0; 3];
+                    self.state.governor = GovernorState::default();
                 }
                 self.state.shaper.set(*command, t);
             }
@@ -487,7 +490,7 @@ impl Simulation {
         let t = self.time();
         let period = self.params.numerics.sample_period;
         let (r, r_next) = (self.commanded(t), self.commanded(t + period));
-        let operator = Commanded { now: r, next: r_next, scale: 1.0 };
+        let operator = Commanded { now: r, next: r_next, scale: 1.0, saturated_for: 0.0 };
         let limited =
             self.state.settings.torque_limit || self.derived.faults.torque_fraction.iter().any(|f| *f < 1.0);
         if self.state.settings.governor == Governor::Off || !limited {
@@ -513,25 +516,80 @@ impl Simulation {
             }
             if k < 0.0 {
                 let now = v * (1.0 + k);
-                return Commanded { now, next: now * (1.0 + k), scale: 1.0 };
+                return Commanded { now, next: now * (1.0 + k), ..operator };
             }
             let now = v + (r - v) * k;
-            Commanded { now, next: now + (r_next - now) * k, scale: 1.0 }
+            Commanded { now, next: now + (r_next - now) * k, ..operator }
         };
-        let worst = |k: f64| {
-            let mut loop_state = self.state.loop_state;
-            let (_, _, out) = self.control(&mut loop_state, &at(k));
-            let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
-            (0..3)
-                .filter(|&j| servo.tau_limit[j].is_finite() && servo.tau_limit[j] > 0.0)
-                .map(|j| servo.tau_demand[j].abs() / servo.tau_limit[j])
-                .fold(0.0, f64::max)
+        let worst = |k: f64| self.demand_ratio(&at(k));
+        // The operator's command where it would not saturate, or where its saturation passes
+        // within the horizon from its onset; else a capped step, and the horizon is spent
+        // until the operator's command is admissible again.
+        let horizon = g.horizon;
+        let so_far = self.state.governor.saturated_for;
+        let (k, saturated_for) = if worst(1.0) <= 1.0 {
+            (1.0, (so_far - period * crate::governor::RECOVERY).max(0.0))
+        } else if self.saturation_passes(horizon - so_far) {
+            (1.0, so_far + period)
+        } else {
+            (crate::governor::step(lo, cap, g.demand_fraction, worst), horizon)
         };
-        // The operator's command where it would not saturate; else a capped step.
-        let k =
-            if worst(1.0) <= 1.0 { 1.0 } else { crate::governor::step(lo, cap, g.demand_fraction, worst) };
         let command = at(k);
-        Commanded { scale: crate::governor::scale_of(&command.now.into(), &r.into(), &limits), ..command }
+        Commanded {
+            scale: crate::governor::scale_of(&command.now.into(), &r.into(), &limits),
+            saturated_for,
+            ..command
+        }
+    }
+
+    /// The worst motor torque demand over the torque-limited joints, as a fraction of each
+    /// joint's limit, that `command` would give at the present state (the sample's start).
+    fn demand_ratio(&self, command: &Commanded) -> f64 {
+        let mut loop_state = self.state.loop_state;
+        let (_, _, out) = self.control(&mut loop_state, command);
+        let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
+        (0..3)
+            .filter(|&j| servo.tau_limit[j].is_finite() && servo.tau_limit[j] > 0.0)
+            .map(|j| servo.tau_demand[j].abs() / servo.tau_limit[j])
+            .fold(0.0, f64::max)
+    }
+
+    /// Whether the operator's command, flown clamped, saturates for at most `remaining`
+    /// seconds' worth of samples, this one included, over the next
+    /// [`crate::governor::LOOKAHEAD`] horizons: a passing spike (the RMS controller's rate
+    /// loop at a step's onset, which the motor follows within a few samples) rather than a
+    /// lasting or recurring demand. The samples are flown on a copy with the governor off;
+    /// with nothing of the horizon remaining, no spike passes.
+    fn saturation_passes(&self, remaining: f64) -> bool {
+        let period = self.params.numerics.sample_period;
+        let samples = |seconds: f64| (seconds / period - EVENT_SLACK).ceil().max(0.0) as u32;
+        let allowed = samples(remaining);
+        if allowed == 0 {
+            return false;
+        }
+        let mut ahead = Simulation {
+            params: self.params.clone(),
+            state: self.state.clone(),
+            derived: self.derived.clone(),
+            latest: self.latest,
+            log: Vec::new(),
+        };
+        ahead.state.settings.governor = Governor::Off;
+        let mut saturated = 1;
+        for _ in 1..samples(crate::governor::LOOKAHEAD * self.params.governor.horizon) {
+            if ahead.step_sample().is_err() {
+                return false;
+            }
+            let t = ahead.time();
+            let (now, next) = (ahead.commanded(t), ahead.commanded(t + period));
+            if ahead.demand_ratio(&Commanded { now, next, scale: 1.0, saturated_for: 0.0 }) > 1.0 {
+                saturated += 1;
+                if saturated > allowed {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     /// What the controller reads: the state, through a biased encoder or a failed
@@ -641,6 +699,7 @@ impl Simulation {
         // The telemetry's energy is the sample's start's (the flushed filter stores none).
         self.state.passivity_margin += work - (energy_after - self.latest.energy);
         self.state.governor.command = command.now.into();
+        self.state.governor.saturated_for = command.saturated_for;
         self.state.plant = plant;
         if let Some(mut observer) = self.state.observer {
             crate::observer::predict(&self.observer_context(out.u_digital), &mut observer, h, n);

@@ -73,6 +73,7 @@ impl SimState {
         // out, so the digests of runs without it are what they were before it existed).
         if self.settings.governor == Governor::On {
             out.extend(self.governor.command.iter().map(|x| x.to_bits()));
+            out.push(self.governor.saturated_for.to_bits());
         }
         // The observer's model where it runs (absent, the digests are what they were).
         if let Some(o) = &self.observer {
