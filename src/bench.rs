@@ -2,25 +2,38 @@
 //! finely sub-stepped reference.
 
 use crate::{load_params, load_scenario, simulate};
-use rms_core::{Fidelity, Params, Scenario, Simulation, Telemetry};
+use rms_core::{Fidelity, Params, Scenario, Scheme, Simulation, Telemetry};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// One scenario in one model: its speed and its error against the fine-step reference.
+/// One scenario in one model: the adaptive scheme's speed, steps and error against the
+/// fine-step reference, beside the fixed scheme's measured in the same process.
 struct BenchLine {
     name: String,
     fidelity: Fidelity,
     substeps: u32,
     samples: u64,
     seconds: f64,
+    fixed_seconds: f64,
     duration: f64,
     error: f64,
+    fixed_error: f64,
+    steps_mean: f64,
+    steps_max: u32,
 }
 
 impl BenchLine {
     fn real_time(&self) -> f64 {
         self.duration / self.seconds
+    }
+
+    fn fixed_real_time(&self) -> f64 {
+        self.duration / self.fixed_seconds
+    }
+
+    fn speedup(&self) -> f64 {
+        self.fixed_seconds / self.seconds
     }
 }
 
@@ -33,8 +46,32 @@ fn link_angle_error(a: &[Telemetry], b: &[Telemetry]) -> f64 {
     a.iter().zip(b).flat_map(|(x, y)| x.ql.iter().zip(&y.ql).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
 }
 
-/// Times `scenario` in `fidelity` (best of `repeat`) and measures its link angles against
-/// the same run at `reference` sub-steps per sample.
+/// The best of `repeat` timings of `scenario` under `params` (s), the samples run, and the
+/// plant steps per sample (mean, max) of the last.
+fn timed(params: &Params, sc: &Scenario, repeat: u32) -> Result<(f64, u64, f64, u32), String> {
+    let mut best = f64::INFINITY;
+    let (mut samples, mut mean, mut max) = (0, 0.0, 0);
+    let last = (sc.duration / params.numerics.sample_period + 1e-6).floor() as u64;
+    for _ in 0..repeat.max(1) {
+        let mut sim = Simulation::new(params.clone(), sc).map_err(|e| e.to_string())?;
+        let (mut total, mut most) = (0u64, 0u32);
+        let start = Instant::now();
+        while sim.state().sample <= last {
+            sim.step_sample().map_err(|e| e.to_string())?;
+            let steps = sim.plant_steps();
+            total += u64::from(steps);
+            most = most.max(steps);
+        }
+        best = best.min(start.elapsed().as_secs_f64());
+        samples = sim.state().sample;
+        (mean, max) = (total as f64 / samples.max(1) as f64, most);
+    }
+    Ok((best, samples, mean, max))
+}
+
+/// Times `scenario` in `fidelity` (best of `repeat`) under the adaptive scheme and the fixed
+/// one, alternating, and measures the link angles of both against the same run at
+/// `reference` fixed sub-steps per sample.
 fn bench_one(
     params: &Params,
     scenario: &Scenario,
@@ -44,44 +81,76 @@ fn bench_one(
 ) -> Result<BenchLine, String> {
     let mut sc = scenario.clone();
     sc.fidelity = fidelity;
-    let mut fine = params.clone();
+    let mut fixed = params.clone();
+    fixed.numerics.scheme = Scheme::Fixed;
+    let mut adaptive = params.clone();
+    adaptive.numerics.scheme = Scheme::Adaptive;
+    let mut fine = fixed.clone();
     fine.numerics.substeps = reference;
     fine.numerics.substeps_full = reference;
-    let (measured, fine) = std::thread::scope(|s| {
+    let (measured, fixed_run, fine) = std::thread::scope(|s| {
         let fine = s.spawn(|| simulate(fine, &sc));
-        let measured = simulate(params.clone(), &sc);
-        (measured, fine.join().unwrap_or_else(|_| Err("reference run panicked".into())))
+        let measured = simulate(adaptive.clone(), &sc);
+        let fixed_run = simulate(fixed.clone(), &sc);
+        (measured, fixed_run, fine.join().unwrap_or_else(|_| Err("reference run panicked".into())))
     });
-    let error = link_angle_error(&measured?, &fine?);
-    let mut best = f64::INFINITY;
-    let mut samples = 0;
+    let fine = fine?;
+    let error = link_angle_error(&measured?, &fine);
+    let fixed_error = link_angle_error(&fixed_run?, &fine);
+    // Alternating, so that a slower moment of the machine falls on both.
+    let (mut seconds, mut fixed_seconds) = (f64::INFINITY, f64::INFINITY);
+    let (mut samples, mut steps_mean, mut steps_max) = (0, 0.0, 0);
     for _ in 0..repeat.max(1) {
-        let mut sim = Simulation::new(params.clone(), &sc).map_err(|e| e.to_string())?;
-        let start = Instant::now();
-        sim.run_until(sc.duration, |_| {}).map_err(|e| e.to_string())?;
-        best = best.min(start.elapsed().as_secs_f64());
-        samples = sim.state().sample;
+        let (s, n, mean, max) = timed(&adaptive, &sc, 1)?;
+        (seconds, samples, steps_mean, steps_max) = (seconds.min(s), n, mean, max);
+        fixed_seconds = fixed_seconds.min(timed(&fixed, &sc, 1)?.0);
     }
     Ok(BenchLine {
         name: sc.name.clone(),
         fidelity,
         substeps: params.numerics.substeps_for(fidelity),
         samples,
-        seconds: best,
+        seconds,
+        fixed_seconds,
         duration: sc.duration,
         error,
+        fixed_error,
+        steps_mean,
+        steps_max,
     })
 }
 
-fn print_bench_line(line: &BenchLine, reference: u32) {
+fn print_bench_line(line: &BenchLine, reference: u32, json: bool) {
+    if json {
+        let v = serde_json::json!({
+            "name": line.name,
+            "model": format!("{:?}", line.fidelity).to_lowercase(),
+            "speed_x": line.real_time(),
+            "fixed_speed_x": line.fixed_real_time(),
+            "speedup": line.speedup(),
+            "error_rad": line.error,
+            "fixed_error_rad": line.fixed_error,
+            "steps_per_sample_mean": line.steps_mean,
+            "steps_per_sample_max": line.steps_max,
+            "samples_per_s": line.samples as f64 / line.seconds,
+        });
+        out!("{v}");
+        return;
+    }
     out!(
-        "  {:<7} {:<10} {} sub-steps {:>9.0} samples/s {:>7.0}× real time; link angles within {:.1e} rad of {reference} sub-steps",
+        "  {:<7} {:<10} adaptive {:>5.0}× real time ({:>6.0} samples/s, {:.2} steps/sample, max {:>2}), within {:.1e} rad; \
+         fixed {} sub-steps {:>5.0}×, within {:.1e} rad; speed-up {:.2}× (errors against {reference} sub-steps)",
         line.name,
         format!("{:?}", line.fidelity),
-        line.substeps,
-        line.samples as f64 / line.seconds,
         line.real_time(),
-        line.error
+        line.samples as f64 / line.seconds,
+        line.steps_mean,
+        line.steps_max,
+        line.error,
+        line.substeps,
+        line.fixed_real_time(),
+        line.fixed_error,
+        line.speedup()
     );
 }
 
@@ -91,6 +160,7 @@ pub(crate) fn bench(
     dir: &Path,
     reference: u32,
     params: Option<&Path>,
+    json: bool,
 ) -> Result<(), String> {
     let params = load_params(params)?;
     let scenarios = if all {
@@ -104,28 +174,35 @@ pub(crate) fn bench(
     } else {
         vec![Scenario::from_json(include_str!("../assets/scenarios/fig11.json")).map_err(|e| e.to_string())?]
     };
-    out!(
-        "{} scenario(s), one core, release build, best of {repeat}; error: the largest link-angle difference over the run",
-        scenarios.len()
-    );
+    if !json {
+        out!(
+            "{} scenario(s), one core, release build, best of {repeat}, the adaptive scheme (tolerance {:.0e} rad) and the \
+             fixed one in turn; error: the largest link-angle difference over the run",
+            scenarios.len(),
+            params.numerics.tolerance
+        );
+    }
     for fidelity in [Fidelity::Simplified, Fidelity::Full] {
         let mut lines = Vec::new();
         for sc in &scenarios {
             let line = bench_one(&params, sc, fidelity, repeat, reference)
                 .map_err(|e| format!("{}: {e}", sc.name))?;
-            print_bench_line(&line, reference);
+            print_bench_line(&line, reference, json);
             lines.push(line);
         }
-        if lines.len() > 1 {
+        if lines.len() > 1 && !json {
             let slowest = lines.iter().min_by(|a, b| a.real_time().total_cmp(&b.real_time()));
             let worst = lines.iter().max_by(|a, b| a.error.total_cmp(&b.error));
-            if let (Some(slowest), Some(worst)) = (slowest, worst) {
+            let least = lines.iter().min_by(|a, b| a.speedup().total_cmp(&b.speedup()));
+            if let (Some(slowest), Some(worst), Some(least)) = (slowest, worst, least) {
                 out!(
-                    "  {fidelity:?}: slowest {} at {:.0}× real time; largest error {} at {:.1e} rad",
+                    "  {fidelity:?}: slowest {} at {:.0}× real time; largest error {} at {:.1e} rad; least speed-up {} at {:.2}×",
                     slowest.name,
                     slowest.real_time(),
                     worst.name,
-                    worst.error
+                    worst.error,
+                    least.name,
+                    least.speedup()
                 );
             }
         }

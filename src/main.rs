@@ -325,10 +325,16 @@ enum Command {
         /// Plant sub-steps per sample of the reference run the error is measured against.
         #[arg(long, default_value_t = 512)]
         reference: u32,
-        /// Parameter file (JSON) for the measured runs; the reference takes the same with
-        /// its sub-steps changed.
+        /// Parameter file (JSON) for the measured runs (the adaptive scheme takes its
+        /// `numerics.tolerance`, the fixed one its sub-steps); the reference takes the same
+        /// with its sub-steps changed.
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Print one JSON object per run and model: `name`, `model`, `speed_x`,
+        /// `fixed_speed_x`, `speedup`, `error_rad`, `fixed_error_rad`,
+        /// `steps_per_sample_mean`, `steps_per_sample_max`, `samples_per_s`.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -436,8 +442,8 @@ fn main() -> ExitCode {
             linearize::passivity(params.as_deref(), at.as_ref(), *json)
         }
         Command::Robust(a) => sweep_command(a, true),
-        Command::Bench { repeat, all, scenarios, reference, params } => {
-            bench::bench(*repeat, *all, scenarios, *reference, params.as_deref())
+        Command::Bench { repeat, all, scenarios, reference, params, json } => {
+            bench::bench(*repeat, *all, scenarios, *reference, params.as_deref(), *json)
         }
         Command::Tune {
             scenarios,

@@ -463,3 +463,30 @@ fn bode_writes_the_frequency_response_and_its_plot() {
     assert!(last[1] < -60.0, "{last:?}");
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 }
+
+/// `rmsim bench` times both schemes of fig11 in both models and prints, with `--json`, one
+/// object per run and model with the adaptive scheme's speed, the fixed scheme's beside it,
+/// the speed-up, both errors and the adaptive scheme's steps per sample. No speed is
+/// asserted: only that the numbers are there and consistent.
+#[test]
+fn bench_prints_both_schemes_side_by_side() {
+    let o = rmsim(&["bench", "--repeat", "1", "--reference", "8", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<serde_json::Value> =
+        String::from_utf8_lossy(&o.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(
+        lines.iter().map(|v| v["model"].as_str().unwrap()).collect::<Vec<_>>(),
+        ["simplified", "full"]
+    );
+    for v in &lines {
+        assert_eq!(v["name"], "fig11");
+        let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
+        let ratio = f("speed_x") / f("fixed_speed_x");
+        assert!((f("speedup") / ratio - 1.0).abs() < 1e-9, "{v}");
+        assert!(f("error_rad") < 1e-6 && f("fixed_error_rad") < 1e-6, "{v}");
+        assert!(
+            f("steps_per_sample_mean") >= 1.0 && f("steps_per_sample_max") >= f("steps_per_sample_mean"),
+            "{v}"
+        );
+    }
+}

@@ -59,7 +59,7 @@ pub use governor::Governor;
 pub use invalid::{Invalid, JsonError};
 pub use metrics::{Measurer, Measures, measure};
 pub use observer::gains::LinkStates;
-pub use params::{ParamError, Params};
+pub use params::{ParamError, Params, Scheme};
 pub use range::{OutOfRange, Range};
 pub use scenario::{Axis, Scenario};
 pub use settings::{ControlSettings, ControllerKind, Fidelity, LinkFriction, TachFilterKind};

@@ -370,6 +370,18 @@ pub struct NumericsParams {
     /// sub-steps: first order in the step at each switch, an independent check of the
     /// locator at a fine step.
     pub locate_events: bool,
+    /// How the plant is stepped within a sample (default `fixed`: `substeps` classical
+    /// Runge–Kutta sub-steps, the report's runs and every golden digest); `adaptive` takes
+    /// error-controlled Dormand–Prince steps ([`crate::plant`]'s `adaptive`), always with
+    /// the mode switches located. Left out of a parameter file where fixed.
+    #[serde(skip_serializing_if = "Scheme::is_fixed")]
+    pub scheme: Scheme,
+    /// The adaptive scheme's local error tolerance per step, in rad of link angle (link
+    /// angles, motor angles over the gear ratio, rates times the sample period; default
+    /// `1e-10`: at `1e-9` the errors of a saturated run's ~9000 steps add up to 7e-6 rad,
+    /// Fig. 23). Left out of a parameter file where it is the default.
+    #[serde(skip_serializing_if = "is_default_tolerance")]
+    pub tolerance: f64,
     /// `|sin θ2|` under which the resolved-rate inverse is damped (default `0.01`);
     /// `det J = l1 l2 sin θ2`.
     pub singularity_threshold: f64,
@@ -381,6 +393,31 @@ pub struct NumericsParams {
     pub max_link_rate: f64,
     /// A gear deflection beyond this many rad stops the run as runaway (default `1e4`).
     pub max_gear_deflection: f64,
+}
+
+/// The adaptive scheme's default local error tolerance, rad.
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+fn is_default_tolerance(t: &f64) -> bool {
+    *t == DEFAULT_TOLERANCE
+}
+
+/// How the plant is stepped within a controller sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// A fixed number of classical Runge–Kutta sub-steps (`numerics.substeps`).
+    #[default]
+    Fixed,
+    /// Error-controlled Dormand–Prince 5(4) steps against `numerics.tolerance`.
+    Adaptive,
+}
+
+impl Scheme {
+    /// Whether it is the fixed scheme (for `skip_serializing_if`).
+    pub fn is_fixed(&self) -> bool {
+        *self == Scheme::Fixed
+    }
 }
 
 impl NumericsParams {
@@ -400,6 +437,8 @@ impl Default for NumericsParams {
             substeps: 4,
             substeps_full: 4,
             locate_events: true,
+            scheme: Scheme::Fixed,
+            tolerance: DEFAULT_TOLERANCE,
             singularity_threshold: 0.01,
             singularity_damping: 0.05,
             max_motor_rate: 5000.0,
@@ -612,6 +651,7 @@ impl Params {
         c.check("numerics.sample_period", n.sample_period, 1e-4, 0.1, "s");
         c.check("numerics.substeps", f64::from(n.substeps), 1.0, 1024.0, "");
         c.check("numerics.substeps_full", f64::from(n.substeps_full), 1.0, 1024.0, "");
+        c.check("numerics.tolerance", n.tolerance, 1e-14, 1e-3, "rad");
         c.check("numerics.singularity_threshold", n.singularity_threshold, 1e-6, 0.5, "");
         c.check("numerics.singularity_damping", n.singularity_damping, 1e-6, 1.0, "");
         c.check("numerics.max_motor_rate", n.max_motor_rate, 1e-3, 1e6, "rad/s");

@@ -29,6 +29,7 @@ use links::{held_links, link_accelerations, solve_spd3};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+mod adaptive;
 mod links;
 mod step;
 mod stick;
@@ -88,6 +89,20 @@ impl PlantState {
             filter,
             work: self.work + rate.work * h,
         }
+    }
+
+    /// `self += h · rate`, in place.
+    fn add_assign_scaled(&mut self, rate: &PlantState, h: f64) {
+        for (f, r) in self.filter.iter_mut().zip(&rate.filter) {
+            for (x, d) in f.iter_mut().zip(r) {
+                *x += h * d;
+            }
+        }
+        self.ql += rate.ql * h;
+        self.qld += rate.qld * h;
+        self.qm += rate.qm * h;
+        self.qmd += rate.qmd * h;
+        self.work += rate.work * h;
     }
 
     /// Gear deflections `δ = θm − N θℓ` in rad.
@@ -490,7 +505,13 @@ impl<'a> PlantContext<'a> {
         let k3 = self.evaluate(&x.add_scaled(&k2, 0.5 * h), held).rate;
         let k4 = self.evaluate(&x.add_scaled(&k3, h), held).rate;
         let w = h / 6.0;
-        x.add_scaled(k1, w).add_scaled(&k2, 2.0 * w).add_scaled(&k3, 2.0 * w).add_scaled(&k4, w)
+        // In place: the same operations in the same order as `x + w k1 + 2w k2 + 2w k3 + w k4`
+        // taken left to right, so the same bits.
+        let mut next = x.add_scaled(k1, w);
+        next.add_assign_scaled(&k2, 2.0 * w);
+        next.add_assign_scaled(&k3, 2.0 * w);
+        next.add_assign_scaled(&k4, w);
+        next
     }
 
     /// Advances `x` by one controller sample of `substeps` sub-steps of `h` seconds each.

@@ -130,6 +130,41 @@ pub fn observed_digests() -> std::collections::BTreeMap<String, String> {
     digests_of(&OBSERVED, |sc| Scenario { link_states: rms_core::LinkStates::Observed, ..sc })
 }
 
+/// The scenarios whose runs under the adaptive scheme are recorded
+/// (`golden/adaptive_digests.json`), in the Simplified model as written and, with `_full`,
+/// in the Full model: steps of both controllers, saturating and not, a ramp, a payload
+/// release and the Full model's gear modes.
+pub const ADAPTIVE: [&str; 10] =
+    ["fig11", "fig13", "fig14", "fig22", "fig23", "fig30", "fig37", "fig40", "fig14_full", "fig23_full"];
+
+/// The digest of each [`ADAPTIVE`] run under `numerics.scheme = "adaptive"`, keyed by name.
+pub fn adaptive_digests() -> std::collections::BTreeMap<String, String> {
+    let mut params = Params::default();
+    params.numerics.scheme = rms_core::Scheme::Adaptive;
+    let mut out = std::collections::BTreeMap::new();
+    for name in ADAPTIVE {
+        let (base, full) = match name.strip_suffix("_full") {
+            Some(base) => (base, true),
+            None => (name, false),
+        };
+        let text = SCENARIO_TEXTS.iter().find(|t| Scenario::from_json(t).unwrap().name == base).unwrap();
+        let mut sc = Scenario::from_json(text).unwrap();
+        if full {
+            sc.fidelity = rms_core::Fidelity::Full;
+        }
+        out.insert(name.to_string(), digest_of(&params, &sc));
+    }
+    out
+}
+
+/// The digest of the run of `sc` under `params`, as hex.
+fn digest_of(params: &Params, sc: &Scenario) -> String {
+    let mut sim = rms_core::Simulation::new(params.clone(), sc).unwrap();
+    let mut digest = rms_core::digest::RunDigest::default();
+    sim.run_until(sc.duration, |s| digest.push(s)).unwrap();
+    format!("{:016x}", digest.finish(sim.state()))
+}
+
 /// The digests of the runs of the scenarios `names`, each changed by `change`.
 fn digests_of(
     names: &[&str],

@@ -1,13 +1,14 @@
 //! Every report run converges at the default numerics: its link angles stay within 1e-6 rad
 //! over the whole run of the same run at 512 plant sub-steps per sample, in the Simplified
-//! model (as the scenarios are written) and in the Full model. And the event locator is
+//! model (as the scenarios are written) and in the Full model, under the fixed scheme and
+//! under the adaptive one at its default tolerance. And the event locator is
 //! checked against the scheme without it: at 512 sub-steps the stick logic applied between
 //! sub-steps, with the modes taken afresh at each Runge–Kutta stage, converges to the same
 //! runs.
 
 mod common;
 use common::scenario;
-use rms_core::{Fidelity, Params, Scenario, Simulation};
+use rms_core::{Fidelity, Params, Scenario, Scheme, Simulation};
 use std::sync::Mutex;
 
 /// The bar for link angles, rad.
@@ -71,21 +72,44 @@ fn on_two_threads<T: Sync>(jobs: &[T], check: impl Fn(&T) -> Option<String> + Sy
     failures.into_inner().unwrap()
 }
 
-/// Runs each of `names` in `fidelity` at the default numerics and at `reference`; asserts
-/// that the link angles of each pair stay within [`TOLERANCE`].
-fn within_tolerance(names: &[String], fidelity: Fidelity, reference: &Params, what: &str) {
+/// The default parameters under the adaptive scheme, at its default tolerance.
+fn adaptive() -> Params {
+    let mut p = Params::default();
+    p.numerics.scheme = Scheme::Adaptive;
+    p
+}
+
+/// Runs each of `names` in `fidelity` under each of `schemes` (named) and at `reference`;
+/// asserts that the link angles of each run stay within [`TOLERANCE`] of the reference's.
+fn within_tolerance(
+    names: &[String],
+    fidelity: Fidelity,
+    schemes: &[(&str, Params)],
+    reference: &Params,
+    what: &str,
+) {
     let failures = on_two_threads(names, |name| {
         let mut sc = scenario(name);
         sc.fidelity = fidelity;
-        let error = difference(&link_angles(Params::default(), &sc), &link_angles(reference.clone(), &sc));
-        println!("{name} {fidelity:?}: {error:.2e} rad from {what}");
-        (error >= TOLERANCE).then(|| format!("{name}: {error:.2e} rad"))
+        let fine = link_angles(reference.clone(), &sc);
+        let mut failed = Vec::new();
+        for (scheme, params) in schemes {
+            let error = difference(&link_angles(params.clone(), &sc), &fine);
+            println!("{name} {fidelity:?} {scheme}: {error:.2e} rad from {what}");
+            if error >= TOLERANCE {
+                failed.push(format!("{name} {scheme}: {error:.2e} rad"));
+            }
+        }
+        (!failed.is_empty()).then(|| failed.join(", "))
     });
     assert!(failures.is_empty(), "{fidelity:?} runs off {what} by ≥ 1e-6 rad: {failures:?}");
 }
 
+/// Both schemes at their defaults against the fixed scheme at 512 sub-steps (one reference
+/// run for the two).
 fn converges(fidelity: Fidelity) {
-    within_tolerance(&all_scenarios(), fidelity, &fine(512, true), "512 sub-steps");
+    let schemes = [("fixed", Params::default()), ("adaptive", adaptive())];
+    within_tolerance(&all_scenarios(), fidelity, &schemes, &fine(512, true), "512 sub-steps");
 }
 
 /// The Simplified model (every scenario as written) at its default sub-steps.
@@ -110,6 +134,7 @@ fn the_located_runs_agree_with_the_unlocated_scheme_at_512_substeps() {
     within_tolerance(
         &ramps,
         Fidelity::Simplified,
+        &[("fixed", Params::default())],
         &fine(512, false),
         "the unlocated scheme at 512 sub-steps",
     );

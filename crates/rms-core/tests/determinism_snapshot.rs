@@ -72,3 +72,31 @@ fn replaying_the_applied_events_reproduces_the_run() {
     assert_eq!(replay.state().plant, live.state().plant);
     assert_eq!(replay.telemetry(), live.telemetry());
 }
+
+/// Under the adaptive scheme the step carried from one sample to the next is part of the
+/// state: a run saved mid-way (through JSON) continues bit for bit, the step is in the
+/// saved text, and a snapshot without it (a run saved under the fixed scheme, restored
+/// under the adaptive one) starts from a whole-sample step.
+#[test]
+fn an_adaptive_run_saved_and_restored_continues_bit_for_bit() {
+    let mut params = Params::default();
+    params.numerics.scheme = rms_core::Scheme::Adaptive;
+    for name in ["fig14", "fig23"] {
+        let sc = scenario(name);
+        let (a, uninterrupted) = run_to_end(Simulation::new(params.clone(), &sc).unwrap(), sc.duration);
+        let mut first = Simulation::new(params.clone(), &sc).unwrap();
+        first.run_until(12.3, |_| {}).unwrap();
+        assert!(first.state().plant_step > 0.0 && first.state().plant_step <= 0.00875);
+        let text = serde_json::to_string(&first.snapshot()).unwrap();
+        assert!(text.contains("\"plant_step\""), "{name}");
+        let restored = Simulation::from_snapshot(serde_json::from_str(&text).unwrap()).unwrap();
+        let (b, resumed) = run_to_end(restored, sc.duration);
+        assert_eq!(resumed.state(), uninterrupted.state(), "{name}");
+        assert_eq!(&a[a.len() - b.len()..], &b[..], "{name}: telemetry after the restore differs");
+        // The fixed scheme's runs carry no step: their snapshots are what they were.
+        let mut fixed = Simulation::new(Params::default(), &sc).unwrap();
+        fixed.run_until(1.0, |_| {}).unwrap();
+        assert_eq!(fixed.state().plant_step, 0.0);
+        assert!(!serde_json::to_string(&fixed.snapshot()).unwrap().contains("plant_step"));
+    }
+}

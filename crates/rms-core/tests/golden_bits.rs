@@ -72,6 +72,11 @@ fn check_digests(name: &str, digests: BTreeMap<String, String>, runs: usize, wha
 }
 
 #[test]
+fn native_runs_under_the_adaptive_scheme_match_their_digests() {
+    check_digests("adaptive_digests.json", common::adaptive_digests(), common::ADAPTIVE.len(), "adaptive");
+}
+
+#[test]
 fn native_runs_with_the_command_governor_match_their_digests() {
     check_digests("governor_digests.json", common::governed_digests(), common::GOVERNED.len(), "governed");
 }

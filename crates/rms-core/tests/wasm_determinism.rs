@@ -40,6 +40,14 @@ fn the_tuner_and_a_log_sweep_axis_give_the_native_bits_in_wasm() {
 }
 
 #[wasm_bindgen_test]
+fn runs_under_the_adaptive_scheme_give_the_native_digests_in_wasm() {
+    let golden: BTreeMap<String, String> =
+        serde_json::from_str(include_str!("golden/adaptive_digests.json")).unwrap();
+    assert_eq!(golden.len(), common::ADAPTIVE.len());
+    assert_eq!(common::adaptive_digests(), golden, "adaptive runs that differ in WebAssembly");
+}
+
+#[wasm_bindgen_test]
 fn runs_with_the_command_governor_give_the_native_digests_in_wasm() {
     let golden: BTreeMap<String, String> =
         serde_json::from_str(include_str!("golden/governor_digests.json")).unwrap();

@@ -18,6 +18,11 @@ use super::{Guard, PlantContext, PlantState, Sign, Stage};
 const MAX_EVENTS: usize = 8;
 /// Regula falsi iterations per event, at most.
 const EVENT_ITERATIONS: usize = 12;
+/// The same for the adaptive scheme's steps, up to a whole sample long: a guard that does
+/// not converge by regula falsi within 12 iterations is left up to `2⁻¹²` of the step
+/// from its zero, and in the Full model's gear modes that was 1e-5 rad of link angle over
+/// Fig. 14 whatever the tolerance (bisection ensures 40 reach `EVENT_TOLERANCE`).
+const EVENT_ITERATIONS_ADAPTIVE: usize = 40;
 /// An event is located to this fraction of the (remaining) sub-step.
 const EVENT_TOLERANCE: f64 = 1e-7;
 
@@ -68,7 +73,7 @@ impl PlantContext<'_> {
         for _ in 0..MAX_EVENTS {
             let next = self.rk4(x, &stage.rate, left, Some(&stage.modes));
             let end = self.evaluate(&next, Some(&stage.modes));
-            let Some((fraction, mut at, event)) = self.locate(x, stage, &next, &end, left) else {
+            let Some((fraction, mut at, event)) = self.locate_with(x, stage, &next, &end, left, false) else {
                 *x = next;
                 *stage = end;
                 return;
@@ -100,15 +105,24 @@ impl PlantContext<'_> {
     /// The earliest guard zero within a sub-step of `h` from `x` (right-hand side `start`)
     /// that ended at `next` (right-hand side `end`, same modes): the fraction of the
     /// sub-step just past the zero, the state there and its right-hand side in the held
-    /// modes. `None` when every guard stayed non-negative.
-    fn locate(
+    /// modes. `None` when every guard stayed non-negative. The trial states are classical
+    /// Runge–Kutta steps, or Dormand–Prince steps where `dopri` ([`super::adaptive`]).
+    pub(super) fn locate_with(
         &self,
         x: &PlantState,
         start: &Stage,
         next: &PlantState,
         end: &Stage,
         h: f64,
+        dopri: bool,
     ) -> Option<(f64, PlantState, Stage)> {
+        let advance = |h: f64| {
+            if dopri {
+                self.dopri(x, &start.rate, h, &start.modes).0
+            } else {
+                self.rk4(x, &start.rate, h, Some(&start.modes))
+            }
+        };
         let any_crossed =
             |s: &Stage| (0..super::GUARD_KINDS).any(|k| (0..3).any(|j| crossed(start, s, k, j)));
         let modes = start.modes;
@@ -117,7 +131,7 @@ impl PlantContext<'_> {
         // A rate that slows through zero and back within the step has a guard that is
         // positive at both ends: look for a dip of its cubic (Hermite) interpolant.
         if let Some(dip) = self.rate_dip(start, end, h) {
-            let trial = self.rk4(x, &start.rate, dip * h, Some(&modes));
+            let trial = advance(dip * h);
             let trial_stage = self.evaluate(&trial, Some(&modes));
             if any_crossed(&trial_stage) {
                 (hi, hi_state, hi_stage) = (dip, trial, trial_stage);
@@ -148,11 +162,11 @@ impl PlantContext<'_> {
             let (mut b, mut gb, mut b_state, mut b_stage) = (hi, hi_stage.guards[k][j], hi_state, hi_stage);
             let mut f = estimate;
             let mut side = 0i8;
-            for _ in 0..EVENT_ITERATIONS {
+            for _ in 0..if dopri { EVENT_ITERATIONS_ADAPTIVE } else { EVENT_ITERATIONS } {
                 if b - a <= EVENT_TOLERANCE {
                     break;
                 }
-                let trial = self.rk4(x, &start.rate, f * h, Some(&modes));
+                let trial = advance(f * h);
                 let trial_stage = self.evaluate(&trial, Some(&modes));
                 let gf = trial_stage.guards[k][j];
                 if gf < 0.0 {

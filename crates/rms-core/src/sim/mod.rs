@@ -33,6 +33,7 @@ use crate::kinematics::forward;
 use crate::math::flush_negligible;
 use crate::observer::{LinkStates, ObserverState};
 use crate::params::Params;
+use crate::params::Scheme;
 use crate::plant::{PlantContext, PlantState, ServoOutputs};
 use crate::rate_limit::{ResolvedRate, resolve};
 use crate::scenario::Scenario;
@@ -105,6 +106,8 @@ pub struct Simulation {
     derived: Derived,
     latest: Telemetry,
     log: Vec<Event>,
+    /// The plant steps the last sample took (its sub-steps under the fixed scheme).
+    plant_steps: u32,
 }
 
 /// Most controller samples in a run (a scenario's duration over the sample period, or a
@@ -155,6 +158,7 @@ impl Simulation {
             governor: GovernorState::default(),
             observer: None,
             passivity_margin: 0.0,
+            plant_step: 0.0,
         };
         let mut state = state;
         if settings.link_states == LinkStates::Observed {
@@ -196,6 +200,10 @@ impl Simulation {
         crate::range::Range::new(0.0, now + 10.0, "s")
             .check("last_command", state.last_command)
             .map_err(|e| bad(BadSnapshot::LastCommand(e)))?;
+        crate::range::Range::new(0.0, snapshot.params.numerics.sample_period, "s")
+            .check("plant_step", state.plant_step)
+            .map_err(Invalid::range("snapshot"))
+            .map_err(invalid)?;
         let shaper = &state.shaper;
         shaper.command.validate().map_err(invalid)?;
         let rate = crate::range::Range::new(-OperatorCommand::MAX_RATE, OperatorCommand::MAX_RATE, "");
@@ -233,7 +241,8 @@ impl Simulation {
 
     fn from_parts(params: Params, state: SimState) -> Result<Self, SimError> {
         let derived = Derived::new(&params, &state.settings, &state.faults);
-        let mut sim = Self { params, state, derived, latest: Telemetry::default(), log: Vec::new() };
+        let mut sim =
+            Self { params, state, derived, latest: Telemetry::default(), log: Vec::new(), plant_steps: 0 };
         sim.latest = sim.preview();
         Ok(sim)
     }
@@ -573,6 +582,7 @@ impl Simulation {
             derived: self.derived.clone(),
             latest: self.latest,
             log: Vec::new(),
+            plant_steps: 0,
         };
         ahead.state.settings.governor = Governor::Off;
         let mut saturated = 1;
@@ -645,6 +655,13 @@ impl Simulation {
         sensors
     }
 
+    /// The plant steps the last sample took: its sub-steps under the fixed scheme, the
+    /// error-controlled steps (an event splits one in two) under the adaptive one; zero
+    /// before the first sample.
+    pub fn plant_steps(&self) -> u32 {
+        self.plant_steps
+    }
+
     /// Telemetry of the present state without stepping (for a run not yet stepped).
     fn preview(&self) -> Telemetry {
         let mut loop_state = self.state.loop_state;
@@ -693,11 +710,18 @@ impl Simulation {
         }
         let ctx = self.context(out.u_digital);
         let work_before = plant.work.sum();
-        let servo = ctx.integrate(&mut plant, h, n);
+        let mut step = self.state.plant_step;
+        let (servo, steps) = match self.params.numerics.scheme {
+            Scheme::Fixed => (ctx.integrate(&mut plant, h, n), n),
+            Scheme::Adaptive => {
+                ctx.integrate_adaptive(&mut plant, self.params.numerics.sample_period, &mut step)
+            }
+        };
         let (work, energy_after) = (plant.work.sum() - work_before, ctx.mechanical_energy(&plant));
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
         // The telemetry's energy is the sample's start's (the flushed filter stores none).
         self.state.passivity_margin += work - (energy_after - self.latest.energy);
+        (self.state.plant_step, self.plant_steps) = (step, steps);
         self.state.governor.command = command.now.into();
         self.state.governor.saturated_for = command.saturated_for;
         self.state.plant = plant;

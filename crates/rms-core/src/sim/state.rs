@@ -54,6 +54,12 @@ pub struct SimState {
     /// start). Not in [`SimState::bits`]: nothing reads it back.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub passivity_margin: f64,
+    /// The adaptive scheme's step proposed for the next sample, in s (`numerics.scheme =
+    /// "adaptive"`): zero before its first sample, under the fixed scheme, and in a snapshot
+    /// of before it existed (left out of one where it is zero); in [`SimState::bits`] where
+    /// it is not zero.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub plant_step: f64,
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -82,6 +88,9 @@ impl SimState {
                 out.extend(v.iter().map(|x| x.to_bits()));
             }
             out.extend(m.filter.iter().flatten().map(|x| x.to_bits()));
+        }
+        if self.plant_step != 0.0 {
+            out.push(self.plant_step.to_bits());
         }
         out.push(self.sample);
         out
