@@ -51,6 +51,18 @@ fn the_analysis_tab_at_a_laptops_size() {
     h.snapshot("ui_analysis_tab");
 }
 
+/// The Sweep tab's form at a laptop's 1366 × 768, before a sweep: the scenario and metric,
+/// the observed-link-states and governor choices, both axes, the buttons and the tuner.
+#[test]
+fn the_sweep_tab_at_a_laptops_size() {
+    let mut h = harness();
+    h.set_size(eframe::egui::vec2(1366.0, 768.0));
+    h.run_steps(30);
+    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
+    h.run_steps(5);
+    h.snapshot("ui_sweep_tab");
+}
+
 #[test]
 fn a_limited_view_shows_only_a_window_that_follows_the_end_effector() {
     let mut h = harness();

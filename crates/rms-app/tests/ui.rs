@@ -287,6 +287,40 @@ fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
     assert_eq!((want.kp_motor, want.kp_link), (2.5, 9.0));
 }
 
+/// The sweep tab's "on observed link states" and "with the command governor": every cell is
+/// the core's run of the scenario with them (the same function as `rmsim sweep
+/// --link-states observed --governor on`), and a clicked cell flies with them live.
+#[test]
+fn a_sweep_on_observed_link_states_with_the_governor_runs_and_flies_each_cell_with_them() {
+    let mut h = harness_with_pool();
+    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
+    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
+    h.state_mut().sweep_form().set_axes(("kp_motor", 2.0, 4.0, 2, false), ("kp_link", 4.0, 8.0, 2, false));
+    h.state_mut().sweep_form().set_variant(true, true);
+    h.run_steps(2);
+    h.get_by_label("Run sweep").click();
+    wait(&mut h, "the sweep done", |a| a.sweep().is_some_and(|j| j.is_over()));
+    let job = h.state().sweep().unwrap();
+    assert_eq!(job.done(), 4, "{:?}", job.errors);
+    let grid = job.grid.clone();
+    assert_eq!(grid.scenario.link_states, rms_core::LinkStates::Observed);
+    assert_eq!(grid.scenario.governor, rms_core::Governor::On);
+    assert_eq!(job.cells[3].clone().unwrap(), grid.run(3).unwrap(), "the core's run of the cell");
+    // Measured link states give another run of the same gains.
+    let mut measured = grid.clone();
+    measured.scenario.link_states = rms_core::LinkStates::Measured;
+    assert_ne!(measured.run(3).unwrap(), grid.run(3).unwrap());
+    click_sweep_map(&mut h, 0.75, 0.25);
+    wait(&mut h, "the cell's run a second in", |a| {
+        a.status().is_some_and(|s| s.settings.gains == grid.gains(3) && s.t > 1.0 && s.t < 5.0)
+    });
+    let settings = h.state().status().unwrap().settings;
+    assert_eq!(
+        (settings.link_states, settings.governor),
+        (rms_core::LinkStates::Observed, rms_core::Governor::On)
+    );
+}
+
 #[test]
 fn a_sweep_of_model_errors_runs_each_cell_with_its_model_and_a_click_flies_it() {
     let mut h = harness_with_pool();

@@ -140,6 +140,11 @@ pub struct SweepView {
     tune_start: GainSet,
     tune_bound: f64,
     tune_iterations: u64,
+    /// The swept and tuned runs read the link-state observer's estimates instead of the
+    /// measured link states.
+    observed: bool,
+    /// The swept and tuned runs fly with the command governor on.
+    governed: bool,
 }
 
 impl Default for SweepView {
@@ -153,6 +158,8 @@ impl Default for SweepView {
             tune_start: GainSet::Gain2,
             tune_bound: 0.5,
             tune_iterations: 40,
+            observed: false,
+            governed: false,
         }
     }
 }
@@ -176,6 +183,26 @@ impl SweepView {
                 *form = AxisForm { gain: g, lo, hi, n, log };
             }
         }
+    }
+
+    /// Sets whether the swept and tuned runs read observed link states and fly with the
+    /// command governor (for tests and scripts).
+    pub fn set_variant(&mut self, observed: bool, governed: bool) {
+        (self.observed, self.governed) = (observed, governed);
+    }
+
+    /// The bundled scenario `name` as the sweep and the tuner run it: on observed link
+    /// states and with the governor where the form says so.
+    fn scenario_of(&self, name: &str) -> Option<rms_core::Scenario> {
+        rms_protocol::scenario(name).map(|mut sc| {
+            if self.observed {
+                sc.link_states = rms_core::LinkStates::Observed;
+            }
+            if self.governed {
+                sc.governor = rms_core::Governor::On;
+            }
+            sc
+        })
     }
 
     /// Sets the tuner's iterations (for tests and scripts).
@@ -214,6 +241,16 @@ impl SweepView {
                     ui.selectable_value(&mut self.metric, i, *name);
                 }
             });
+        });
+        ui.horizontal_wrapped(|ui| {
+            let r = ui.checkbox(&mut self.observed, "on observed link states");
+            probes.mark("sweep_observed", &r);
+            r.on_hover_text(
+                "Each cell and the tuner's runs read the link-state observer's estimates from the motor measurements instead of the measured link angles and rates.",
+            );
+            let r = ui.checkbox(&mut self.governed, "with the command governor");
+            probes.mark("sweep_governed", &r);
+            r.on_hover_text("Each cell and the tuner's runs slow the commanded rates ahead of torque saturation.");
         });
         self.x.show(ui, "x", probes);
         self.y.show(ui, "y", probes);
@@ -300,7 +337,7 @@ impl SweepView {
             let go = ui.add_enabled(!running, egui::Button::new("Tune"));
             probes.mark("tune_run", &go);
             if go.clicked() {
-                action = Some(match rms_protocol::scenario(scenario) {
+                action = Some(match self.scenario_of(scenario) {
                     Some(sc) => SweepAction::Tune(Box::new(rms_core::tune::Spec {
                         params: rms_core::Params::default(),
                         scenarios: vec![sc],
@@ -362,7 +399,7 @@ impl SweepView {
     }
 
     fn grid(&self, scenario: &str) -> Result<Grid, String> {
-        let sc = rms_protocol::scenario(scenario).ok_or_else(|| format!("no scenario `{scenario}`"))?;
+        let sc = self.scenario_of(scenario).ok_or_else(|| format!("no scenario `{scenario}`"))?;
         Grid::new(sc, rms_core::Params::default(), self.x.axis()?, self.y.axis()?).map_err(|e| e.to_string())
     }
 }
