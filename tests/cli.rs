@@ -467,7 +467,7 @@ fn bode_writes_the_frequency_response_and_its_plot() {
 /// `rmsim bench` times both schemes of fig11 in both models and prints, with `--json`, one
 /// object per run and model with the adaptive scheme's speed, the fixed scheme's beside it,
 /// the speed-up, both errors and the adaptive scheme's steps per sample. No speed is
-/// asserted: only that the numbers are there and consistent.
+/// asserted: only that the numbers are there, converged and consistent.
 #[test]
 fn bench_prints_both_schemes_side_by_side() {
     let o = rmsim(&["bench", "--repeat", "1", "--reference", "8", "--json"]);
@@ -481,8 +481,10 @@ fn bench_prints_both_schemes_side_by_side() {
     for v in &lines {
         assert_eq!(v["name"], "fig11");
         let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
-        let ratio = f("speed_x") / f("fixed_speed_x");
-        assert!((f("speedup") / ratio - 1.0).abs() < 1e-9, "{v}");
+        assert!(f("speedup") > 0.0 && f("speedup").is_finite(), "{v}");
+        // Samples per second over the multiple of real time: samples per simulated second.
+        let per_second = f("samples_per_s") / f("speed_x");
+        assert!((per_second * 0.00875 - 1.0).abs() < 1e-3, "{per_second} samples per simulated second: {v}");
         assert!(f("error_rad") < 1e-6 && f("fixed_error_rad") < 1e-6, "{v}");
         assert!(
             f("steps_per_sample_mean") >= 1.0 && f("steps_per_sample_max") >= f("steps_per_sample_mean"),

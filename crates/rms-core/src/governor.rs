@@ -100,7 +100,8 @@ impl GovernorState {
                 .check(format!("governor.command[{i}]"), *r)
                 .map_err(Invalid::range("snapshot"))?;
         }
-        crate::range::Range::new(0.0, 1.0, "s")
+        // At most the largest horizon (1 s) and one sample period (at most 0.1 s).
+        crate::range::Range::new(0.0, 1.1, "s")
             .check("governor.saturated_for", self.saturated_for)
             .map_err(Invalid::range("snapshot"))?;
         Ok(())

@@ -73,6 +73,51 @@ fn replaying_the_applied_events_reproduces_the_run() {
     assert_eq!(replay.telemetry(), live.telemetry());
 }
 
+/// A governed flight by hand replays bit for bit from its applied events, although the
+/// replay has every input scheduled from the start: the governor's look-ahead flies the
+/// command as it stands, not the inputs to come. The operator steps ẏ on the loaded arm
+/// (Fig. 23's case), eases off a few samples later, and steps x after a while.
+#[test]
+fn a_governed_flight_replays_bit_for_bit() {
+    use rms_core::{CommandMode, OperatorCommand, Profile};
+    let mut sc = scenario("fig23");
+    sc.command.level = 0.0;
+    sc.governor = rms_core::Governor::On;
+    for first in [0.0175, 0.035, 0.0525] {
+        for eased in [0.0, 0.005, 0.01, 0.02] {
+            let mut live = Simulation::new(Params::default(), &sc).unwrap();
+            let start = live.snapshot();
+            let mut scales = Vec::new();
+            for (rates, seconds) in [
+                ([0.0, 0.0, 0.03], first),
+                ([0.0, 0.0, eased], 2.0),
+                ([0.0, 0.03, 0.0], 1.0),
+                ([0.0; 3], 0.5),
+            ] {
+                let command = OperatorCommand { mode: CommandMode::Cartesian, rates, profile: Profile::Step };
+                live.set_operator_command(command).unwrap();
+                live.run_for(seconds, |s| scales.push(s.governor_scale)).unwrap();
+            }
+            assert!(scales.iter().any(|s| *s < 1.0), "the governor held a command back");
+            let mut start = start.clone();
+            start.state.pending.clear();
+            let mut replay = Simulation::from_snapshot(start).unwrap();
+            for e in live.applied_events() {
+                replay.schedule(*e).unwrap();
+            }
+            replay.run_until(live.time() - 0.5 * Params::default().numerics.sample_period, |_| {}).unwrap();
+            let (a, b) = (replay.state(), live.state());
+            let what = format!("first {first} s, eased to {eased} m/s");
+            assert_eq!(
+                (a.plant, a.loop_state, a.governor, a.q_des),
+                (b.plant, b.loop_state, b.governor, b.q_des),
+                "{what}"
+            );
+            assert_eq!(replay.telemetry(), live.telemetry(), "{what}");
+        }
+    }
+}
+
 /// Under the adaptive scheme the step carried from one sample to the next is part of the
 /// state: a run saved mid-way (through JSON) continues bit for bit, the step is in the
 /// saved text, and a snapshot without it (a run saved under the fixed scheme, restored

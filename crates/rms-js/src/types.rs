@@ -277,10 +277,9 @@ export interface Params {
   observer: { torque_gain: number; rate_gain: number };
   /** The controller's model of the plant, as factors on the plant's values (all 1: exact, the report's runs): masses and inertias, the spring law (T_Δ and K_G), backlash Δ, link friction, motor friction. */
   controller: ControllerModel;
-  /** Timing and numerics: the sample period in s, sub-steps, event location, the integration scheme (absent: `fixed`) and the adaptive scheme's tolerance in rad (absent: 1e-10), singularity handling, runaway limits. */
+  /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */
   numerics: {
     sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;
-    scheme?: "fixed" | "adaptive"; tolerance?: number;
     singularity_threshold: number; singularity_damping: number; max_motor_rate: number;
     max_link_rate: number; max_gear_deflection: number;
   };

@@ -14,16 +14,22 @@
 //! exponent `1/4`, that of the embedded order, rather than `1/5`: a square root twice is
 //! correctly rounded on every target, a power is not, so native and WebAssembly runs take
 //! the same steps). A rejected step is retried at `h · max(0.2, 0.9 ε^(-1/4))`. The step
-//! proposed at a sample's end is carried to the next sample ([`crate::SimState::plant_step`]).
+//! proposed after a sample's first step is carried to the next sample's start
+//! ([`crate::SimState::plant_step`]): each sample starts with the transient of its new held
+//! voltage, so the step that suited the last sample's start suits this one's better than
+//! the long step proposed at its end (carrying that one was rejected about once a sample).
 //!
 //! The motor's electrical–mechanical pole (≈ 318 1/s) is inside the pair's stability
-//! region for a whole 8.75 ms sample (`hλ ≈ −2.8` against ≈ −3.3), so a sample of smooth
-//! motion takes one step: six right-hand sides against the fixed scheme's sixteen.
+//! region for a whole 8.75 ms sample (`hλ ≈ −2.8` against ≈ −3.3), but the transient it
+//! makes at each sample's start is not resolved by one step: at the default tolerance a
+//! sample takes 1.6–3.5 steps (six right-hand sides each) against the fixed scheme's four
+//! sub-steps (four each), which makes this scheme slower than the fixed one at the same
+//! accuracy (docs/MODEL_NOTES.md, "Error-controlled steps").
 
 use super::{Guard, Modes, PlantContext, PlantState, ServoOutputs, Sign};
 
-/// Most steps (taken or rejected) in one sample before the rest of it is left to one
-/// fixed sub-step with located events (a chattering mode or a tolerance too fine).
+/// Most steps (taken or rejected) in one sample before the rest of it is left to the fixed
+/// scheme's sub-steps with located events (a chattering mode or a tolerance too fine).
 const MAX_STEPS: u32 = 64;
 /// Smallest step as a fraction of the sample: a step this short is taken whatever its
 /// error.
@@ -115,9 +121,13 @@ impl PlantContext<'_> {
         let mut first: Option<f64> = None;
         while left > 0.0 {
             if tries == MAX_STEPS {
-                // The rest in one fixed sub-step, events located as the fixed scheme does.
-                self.step_located(x, &mut stage, left);
-                taken += 1;
+                // The rest in the fixed scheme's number of sub-steps, events located as it
+                // locates them.
+                let n = self.params.numerics.substeps_for(self.settings.fidelity);
+                for _ in 0..n {
+                    self.step_located(x, &mut stage, left / f64::from(n));
+                }
+                taken += n;
                 break;
             }
             tries += 1;
@@ -127,7 +137,9 @@ impl PlantContext<'_> {
             let end = self.evaluate(&next, Some(&stage.modes));
             let err = self.error_norm(&error, &end.rate, hs);
             let short = hs <= MIN_FRACTION * period;
-            // A NaN error is a failed step: shrink it.
+            // A NaN error is a failed step: shrink it. A step already as short as allowed is
+            // taken whatever its error; a non-finite state it leaves stops the run there
+            // (the simulation's check after each sample), with the quantity named.
             if (err.is_nan() || err > 1.0) && !short {
                 h = hs * if err.is_finite() { (0.9 / err.sqrt().sqrt()).max(0.2) } else { 0.2 };
                 continue;
@@ -140,8 +152,7 @@ impl PlantContext<'_> {
                     *x = next;
                     stage = end;
                     left = if last { 0.0 } else { left - hs };
-                    // A step cut short by the sample's end keeps the length it had.
-                    h = if last { h.max(hs * grow) } else { hs * grow };
+                    h = hs * grow;
                 }
                 Some((fraction, mut at, event)) => {
                     for j in 0..3 {

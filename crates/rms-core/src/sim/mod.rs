@@ -567,8 +567,8 @@ impl Simulation {
     /// seconds' worth of samples, this one included, over the next
     /// [`crate::governor::LOOKAHEAD`] horizons: a passing spike (the RMS controller's rate
     /// loop at a step's onset, which the motor follows within a few samples) rather than a
-    /// lasting or recurring demand. The samples are flown on a copy with the governor off;
-    /// with nothing of the horizon remaining, no spike passes.
+    /// lasting or recurring demand. The samples are flown on a copy with the governor off and
+    /// no event pending; with nothing of the horizon remaining, no spike passes.
     fn saturation_passes(&self, remaining: f64) -> bool {
         let period = self.params.numerics.sample_period;
         let samples = |seconds: f64| (seconds / period - EVENT_SLACK).ceil().max(0.0) as u32;
@@ -585,6 +585,10 @@ impl Simulation {
             plant_steps: 0,
         };
         ahead.state.settings.governor = Governor::Off;
+        // The operator's command as it stands: no event scheduled later (a replay schedules
+        // the operator's inputs ahead, a live flight as they come; the copy must not see
+        // them, or the replay would decide otherwise than the flight did).
+        ahead.state.pending.clear();
         let mut saturated = 1;
         for _ in 1..samples(crate::governor::LOOKAHEAD * self.params.governor.horizon) {
             if ahead.step_sample().is_err() {
