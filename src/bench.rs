@@ -46,27 +46,22 @@ fn link_angle_error(a: &[Telemetry], b: &[Telemetry]) -> f64 {
     a.iter().zip(b).flat_map(|(x, y)| x.ql.iter().zip(&y.ql).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
 }
 
-/// The best of `repeat` timings of `scenario` under `params` (s), the samples run, and the
-/// plant steps per sample (mean, max) of the last.
-fn timed(params: &Params, sc: &Scenario, repeat: u32) -> Result<(f64, u64, f64, u32), String> {
-    let mut best = f64::INFINITY;
-    let (mut samples, mut mean, mut max) = (0, 0.0, 0);
+/// One timing of `scenario` under `params` (s), the samples run, and the plant steps per
+/// sample (mean, max).
+fn timed(params: &Params, sc: &Scenario) -> Result<(f64, u64, f64, u32), String> {
     let last = (sc.duration / params.numerics.sample_period + 1e-6).floor() as u64;
-    for _ in 0..repeat.max(1) {
-        let mut sim = Simulation::new(params.clone(), sc).map_err(|e| e.to_string())?;
-        let (mut total, mut most) = (0u64, 0u32);
-        let start = Instant::now();
-        while sim.state().sample <= last {
-            sim.step_sample().map_err(|e| e.to_string())?;
-            let steps = sim.plant_steps();
-            total += u64::from(steps);
-            most = most.max(steps);
-        }
-        best = best.min(start.elapsed().as_secs_f64());
-        samples = sim.state().sample;
-        (mean, max) = (total as f64 / samples.max(1) as f64, most);
+    let mut sim = Simulation::new(params.clone(), sc).map_err(|e| e.to_string())?;
+    let (mut total, mut most) = (0u64, 0u32);
+    let start = Instant::now();
+    while sim.state().sample <= last {
+        sim.step_sample().map_err(|e| e.to_string())?;
+        let steps = sim.plant_steps();
+        total += u64::from(steps);
+        most = most.max(steps);
     }
-    Ok((best, samples, mean, max))
+    let seconds = start.elapsed().as_secs_f64();
+    let samples = sim.state().sample;
+    Ok((seconds, samples, total as f64 / samples.max(1) as f64, most))
 }
 
 /// Times `scenario` in `fidelity` (best of `repeat`) under the adaptive scheme and the fixed
@@ -101,9 +96,9 @@ fn bench_one(
     let (mut seconds, mut fixed_seconds) = (f64::INFINITY, f64::INFINITY);
     let (mut samples, mut steps_mean, mut steps_max) = (0, 0.0, 0);
     for _ in 0..repeat.max(1) {
-        let (s, n, mean, max) = timed(&adaptive, &sc, 1)?;
+        let (s, n, mean, max) = timed(&adaptive, &sc)?;
         (seconds, samples, steps_mean, steps_max) = (seconds.min(s), n, mean, max);
-        fixed_seconds = fixed_seconds.min(timed(&fixed, &sc, 1)?.0);
+        fixed_seconds = fixed_seconds.min(timed(&fixed, &sc)?.0);
     }
     Ok(BenchLine {
         name: sc.name.clone(),

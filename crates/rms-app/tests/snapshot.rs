@@ -21,6 +21,15 @@ fn harness() -> Harness<'static, SimApp> {
         .build_ui_state(|ui, app: &mut SimApp| app.show(ui), app)
 }
 
+/// The harness at a laptop's 1366 × 768, `frames` frames into Fig. 13, switched to `tab`.
+fn on_tab_at_a_laptops_size(frames: usize, tab: rms_app::app::Tab) -> Harness<'static, SimApp> {
+    let mut h = harness();
+    h.set_size(eframe::egui::vec2(1366.0, 768.0));
+    h.run_steps(frames);
+    h.state_mut().set_tab(tab);
+    h
+}
+
 #[test]
 fn the_whole_ui_with_the_arm_view() {
     let mut h = harness();
@@ -36,10 +45,7 @@ fn the_whole_ui_with_the_arm_view() {
 /// plot, the margins and passivity table, the energy monitor.
 #[test]
 fn the_analysis_tab_at_a_laptops_size() {
-    let mut h = harness();
-    h.set_size(eframe::egui::vec2(1366.0, 768.0));
-    h.run_steps(120);
-    h.state_mut().set_tab(rms_app::app::Tab::Analysis);
+    let mut h = on_tab_at_a_laptops_size(120, rms_app::app::Tab::Analysis);
     for _ in 0..200 {
         h.run_steps(1);
         if h.state().status_json().contains("\"poles\":[{") {
@@ -55,10 +61,7 @@ fn the_analysis_tab_at_a_laptops_size() {
 /// the observed-link-states and governor choices, both axes, the buttons and the tuner.
 #[test]
 fn the_sweep_tab_at_a_laptops_size() {
-    let mut h = harness();
-    h.set_size(eframe::egui::vec2(1366.0, 768.0));
-    h.run_steps(30);
-    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
+    let mut h = on_tab_at_a_laptops_size(30, rms_app::app::Tab::Sweep);
     h.run_steps(5);
     h.snapshot("ui_sweep_tab");
 }

@@ -261,15 +261,27 @@ fn click_sweep_map(h: &mut Harness<'static, SimApp>, fx: f32, fy: f32) {
     }
 }
 
-#[test]
-fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
+/// An axis of the sweep form: name, from, to, count, logarithmic.
+type AxisSpec = (&'static str, f64, f64, usize, bool);
+
+/// The app with a worker pool, fig13 running, a sweep over axes `x` and `y` run to its end
+/// on the Sweep tab, on observed link states and with the governor as `(observed,
+/// governed)` says.
+fn swept(x: AxisSpec, y: AxisSpec, (observed, governed): (bool, bool)) -> Harness<'static, SimApp> {
     let mut h = harness_with_pool();
     wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
     h.state_mut().set_tab(rms_app::app::Tab::Sweep);
-    h.state_mut().sweep_form().set_axes(("kp_motor", 1.0, 4.0, 3, false), ("kp_link", 1.0, 9.0, 2, true));
+    h.state_mut().sweep_form().set_axes(x, y);
+    h.state_mut().sweep_form().set_variant(observed, governed);
     h.run_steps(2);
     h.get_by_label("Run sweep").click();
     wait(&mut h, "the sweep done", |a| a.sweep().is_some_and(|j| j.is_over()));
+    h
+}
+
+#[test]
+fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
+    let mut h = swept(("kp_motor", 1.0, 4.0, 3, false), ("kp_link", 1.0, 9.0, 2, true), (false, false));
     let job = h.state().sweep().unwrap();
     assert_eq!((job.done(), job.pool, job.cancelled), (6, 2, false), "{:?}", job.errors);
     // Each cell is the run the CLI makes of those gains (the same core function).
@@ -292,14 +304,7 @@ fn a_sweep_fills_its_heat_map_from_the_pool_and_a_click_loads_the_cell_gains() {
 /// --link-states observed --governor on`), and a clicked cell flies with them live.
 #[test]
 fn a_sweep_on_observed_link_states_with_the_governor_runs_and_flies_each_cell_with_them() {
-    let mut h = harness_with_pool();
-    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
-    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
-    h.state_mut().sweep_form().set_axes(("kp_motor", 2.0, 4.0, 2, false), ("kp_link", 4.0, 8.0, 2, false));
-    h.state_mut().sweep_form().set_variant(true, true);
-    h.run_steps(2);
-    h.get_by_label("Run sweep").click();
-    wait(&mut h, "the sweep done", |a| a.sweep().is_some_and(|j| j.is_over()));
+    let mut h = swept(("kp_motor", 2.0, 4.0, 2, false), ("kp_link", 4.0, 8.0, 2, false), (true, true));
     let job = h.state().sweep().unwrap();
     assert_eq!(job.done(), 4, "{:?}", job.errors);
     let grid = job.grid.clone();
@@ -323,13 +328,7 @@ fn a_sweep_on_observed_link_states_with_the_governor_runs_and_flies_each_cell_wi
 
 #[test]
 fn a_sweep_of_model_errors_runs_each_cell_with_its_model_and_a_click_flies_it() {
-    let mut h = harness_with_pool();
-    wait(&mut h, "fig13 running", |a| a.status().is_some_and(|s| s.scenario == "fig13"));
-    h.state_mut().set_tab(rms_app::app::Tab::Sweep);
-    h.state_mut().sweep_form().set_axes(("mass", 0.5, 2.0, 2, true), ("spring", 0.5, 2.0, 2, false));
-    h.run_steps(2);
-    h.get_by_label("Run sweep").click();
-    wait(&mut h, "the sweep done", |a| a.sweep().is_some_and(|j| j.is_over()));
+    let mut h = swept(("mass", 0.5, 2.0, 2, true), ("spring", 0.5, 2.0, 2, false), (false, false));
     let job = h.state().sweep().unwrap();
     assert_eq!(job.done(), 4, "{:?}", job.errors);
     let grid = job.grid.clone();

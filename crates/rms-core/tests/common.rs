@@ -177,10 +177,7 @@ fn digests_of(
             continue;
         }
         let sc = change(base);
-        let mut sim = rms_core::Simulation::new(Params::default(), &sc).unwrap();
-        let mut digest = rms_core::digest::RunDigest::default();
-        sim.run_until(sc.duration, |s| digest.push(s)).unwrap();
-        out.insert(sc.name.clone(), format!("{:016x}", digest.finish(sim.state())));
+        out.insert(sc.name.clone(), digest_of(&Params::default(), &sc));
     }
     out
 }

@@ -39,26 +39,27 @@ fn the_tuner_and_a_log_sweep_axis_give_the_native_bits_in_wasm() {
     assert_eq!(common::tune_and_axis_bits(), golden);
 }
 
+/// `digests` against the golden file's text `golden` of `runs` entries.
+fn same_as_golden(golden: &str, runs: usize, digests: BTreeMap<String, String>, what: &str) {
+    let golden: BTreeMap<String, String> = serde_json::from_str(golden).unwrap();
+    assert_eq!(golden.len(), runs);
+    assert_eq!(digests, golden, "{what} runs that differ in WebAssembly");
+}
+
 #[wasm_bindgen_test]
 fn runs_under_the_adaptive_scheme_give_the_native_digests_in_wasm() {
-    let golden: BTreeMap<String, String> =
-        serde_json::from_str(include_str!("golden/adaptive_digests.json")).unwrap();
-    assert_eq!(golden.len(), common::ADAPTIVE.len());
-    assert_eq!(common::adaptive_digests(), golden, "adaptive runs that differ in WebAssembly");
+    let golden = include_str!("golden/adaptive_digests.json");
+    same_as_golden(golden, common::ADAPTIVE.len(), common::adaptive_digests(), "adaptive");
 }
 
 #[wasm_bindgen_test]
 fn runs_with_the_command_governor_give_the_native_digests_in_wasm() {
-    let golden: BTreeMap<String, String> =
-        serde_json::from_str(include_str!("golden/governor_digests.json")).unwrap();
-    assert_eq!(golden.len(), common::GOVERNED.len());
-    assert_eq!(common::governed_digests(), golden, "governed runs that differ in WebAssembly");
+    let golden = include_str!("golden/governor_digests.json");
+    same_as_golden(golden, common::GOVERNED.len(), common::governed_digests(), "governed");
 }
 
 #[wasm_bindgen_test]
 fn runs_on_observed_link_states_give_the_native_digests_in_wasm() {
-    let golden: BTreeMap<String, String> =
-        serde_json::from_str(include_str!("golden/observer_digests.json")).unwrap();
-    assert_eq!(golden.len(), common::OBSERVED.len());
-    assert_eq!(common::observed_digests(), golden, "observed runs that differ in WebAssembly");
+    let golden = include_str!("golden/observer_digests.json");
+    same_as_golden(golden, common::OBSERVED.len(), common::observed_digests(), "observed");
 }
