@@ -7,10 +7,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// One scenario in one model: the adaptive scheme's speed, steps and error against the
+/// One scenario in one model: the measured scheme's speed, steps and error against the
 /// fine-step reference, beside the fixed scheme's measured in the same process.
 struct BenchLine {
     name: String,
+    scheme: Scheme,
     fidelity: Fidelity,
     substeps: u32,
     samples: u64,
@@ -64,8 +65,8 @@ fn timed(params: &Params, sc: &Scenario) -> Result<(f64, u64, f64, u32), String>
     Ok((seconds, samples, total as f64 / samples.max(1) as f64, most))
 }
 
-/// Times `scenario` in `fidelity` (best of `repeat`) under the adaptive scheme and the fixed
-/// one, alternating, and measures the link angles of both against the same run at
+/// Times `scenario` in `fidelity` (best of `repeat`) under `scheme` and the fixed one,
+/// alternating, and measures the link angles of both against the same run at
 /// `reference` fixed sub-steps per sample.
 fn bench_one(
     params: &Params,
@@ -73,19 +74,20 @@ fn bench_one(
     fidelity: Fidelity,
     repeat: u32,
     reference: u32,
+    scheme: Scheme,
 ) -> Result<BenchLine, String> {
     let mut sc = scenario.clone();
     sc.fidelity = fidelity;
     let mut fixed = params.clone();
     fixed.numerics.scheme = Scheme::Fixed;
-    let mut adaptive = params.clone();
-    adaptive.numerics.scheme = Scheme::Adaptive;
+    let mut scheme_params = params.clone();
+    scheme_params.numerics.scheme = scheme;
     let mut fine = fixed.clone();
     fine.numerics.substeps = reference;
     fine.numerics.substeps_full = reference;
     let (measured, fixed_run, fine) = std::thread::scope(|s| {
         let fine = s.spawn(|| simulate(fine, &sc));
-        let measured = simulate(adaptive.clone(), &sc);
+        let measured = simulate(scheme_params.clone(), &sc);
         let fixed_run = simulate(fixed.clone(), &sc);
         (measured, fixed_run, fine.join().unwrap_or_else(|_| Err("reference run panicked".into())))
     });
@@ -96,12 +98,13 @@ fn bench_one(
     let (mut seconds, mut fixed_seconds) = (f64::INFINITY, f64::INFINITY);
     let (mut samples, mut steps_mean, mut steps_max) = (0, 0.0, 0);
     for _ in 0..repeat.max(1) {
-        let (s, n, mean, max) = timed(&adaptive, &sc)?;
+        let (s, n, mean, max) = timed(&scheme_params, &sc)?;
         (seconds, samples, steps_mean, steps_max) = (seconds.min(s), n, mean, max);
         fixed_seconds = fixed_seconds.min(timed(&fixed, &sc)?.0);
     }
     Ok(BenchLine {
         name: sc.name.clone(),
+        scheme,
         fidelity,
         substeps: params.numerics.substeps_for(fidelity),
         samples,
@@ -133,10 +136,11 @@ fn print_bench_line(line: &BenchLine, reference: u32, json: bool) {
         return;
     }
     out!(
-        "  {:<7} {:<10} adaptive {:>5.0}× real time ({:>6.0} samples/s, {:.2} steps/sample, max {:>2}), within {:.1e} rad; \
+        "  {:<7} {:<10} {} {:>5.0}× real time ({:>6.0} samples/s, {:.2} steps/sample, max {:>2}), within {:.1e} rad; \
          fixed {} sub-steps {:>5.0}×, within {:.1e} rad; speed-up {:.2}× (errors against {reference} sub-steps)",
         line.name,
         format!("{:?}", line.fidelity),
+        format!("{:?}", line.scheme).to_lowercase(),
         line.real_time(),
         line.samples as f64 / line.seconds,
         line.steps_mean,
@@ -156,8 +160,11 @@ pub(crate) fn bench(
     reference: u32,
     params: Option<&Path>,
     json: bool,
+    scheme: &str,
 ) -> Result<(), String> {
     let params = load_params(params)?;
+    let scheme: Scheme = serde_json::from_value(serde_json::Value::String(scheme.into()))
+        .map_err(|_| format!("unknown scheme {scheme:?}: exponential or adaptive"))?;
     let scenarios = if all {
         let mut paths: Vec<PathBuf> = fs::read_dir(dir)
             .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
@@ -171,16 +178,21 @@ pub(crate) fn bench(
     };
     if !json {
         out!(
-            "{} scenario(s), one core, release build, best of {repeat}, the adaptive scheme (tolerance {:.0e} rad) and the \
-             fixed one in turn; error: the largest link-angle difference over the run",
+            "{} scenario(s), one core, release build, best of {repeat}, the {} scheme{} and the fixed one in turn; \
+             error: the largest link-angle difference over the run",
             scenarios.len(),
-            params.numerics.tolerance
+            format!("{scheme:?}").to_lowercase(),
+            if scheme == Scheme::Adaptive {
+                format!(" (tolerance {:.0e} rad)", params.numerics.tolerance)
+            } else {
+                String::new()
+            }
         );
     }
     for fidelity in [Fidelity::Simplified, Fidelity::Full] {
         let mut lines = Vec::new();
         for sc in &scenarios {
-            let line = bench_one(&params, sc, fidelity, repeat, reference)
+            let line = bench_one(&params, sc, fidelity, repeat, reference, scheme)
                 .map_err(|e| format!("{}: {e}", sc.name))?;
             print_bench_line(&line, reference, json);
             lines.push(line);

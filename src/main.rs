@@ -326,7 +326,8 @@ enum Command {
         #[arg(long, default_value_t = 512)]
         reference: u32,
         /// Parameter file (JSON) for the measured runs (the adaptive scheme takes its
-        /// `numerics.tolerance`, the fixed one its sub-steps); the reference takes the same
+        /// `numerics.tolerance`, the fixed one its sub-steps; `numerics.scheme` is
+        /// `--scheme`'s); the reference takes the same
         /// with its sub-steps changed.
         #[arg(long)]
         params: Option<PathBuf>,
@@ -335,6 +336,11 @@ enum Command {
         /// `steps_per_sample_mean`, `steps_per_sample_max`, `samples_per_s`.
         #[arg(long)]
         json: bool,
+        /// The scheme timed against the fixed one: `exponential` (exponential Runge–Kutta
+        /// steps, the motors integrated exactly) or `adaptive` (error-controlled
+        /// Dormand–Prince steps).
+        #[arg(long, default_value = "exponential")]
+        scheme: String,
     },
 }
 
@@ -442,8 +448,8 @@ fn main() -> ExitCode {
             linearize::passivity(params.as_deref(), at.as_ref(), *json)
         }
         Command::Robust(a) => sweep_command(a, true),
-        Command::Bench { repeat, all, scenarios, reference, params, json } => {
-            bench::bench(*repeat, *all, scenarios, *reference, params.as_deref(), *json)
+        Command::Bench { repeat, all, scenarios, reference, params, json, scheme } => {
+            bench::bench(*repeat, *all, scenarios, *reference, params.as_deref(), *json, scheme)
         }
         Command::Tune {
             scenarios,

@@ -465,12 +465,22 @@ fn bode_writes_the_frequency_response_and_its_plot() {
 }
 
 /// `rmsim bench` times both schemes of fig11 in both models and prints, with `--json`, one
-/// object per run and model with the adaptive scheme's speed, the fixed scheme's beside it,
-/// the speed-up, both errors and the adaptive scheme's steps per sample. No speed is
-/// asserted: only that the numbers are there, converged and consistent.
+/// object per run and model with the measured scheme's speed (the exponential one, and the
+/// adaptive one with `--scheme adaptive`), the fixed scheme's beside it, the speed-up, both
+/// errors and the measured scheme's steps per sample. No speed is asserted: only that the
+/// numbers are there, converged and consistent; an unknown scheme is refused.
 #[test]
 fn bench_prints_both_schemes_side_by_side() {
-    let o = rmsim(&["bench", "--repeat", "1", "--reference", "8", "--json"]);
+    let bad = rmsim(&["bench", "--repeat", "1", "--scheme", "implicit"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown scheme \"implicit\""), "{bad:?}");
+    for scheme in ["exponential", "adaptive"] {
+        bench_of(scheme);
+    }
+}
+
+fn bench_of(scheme: &str) {
+    let o = rmsim(&["bench", "--repeat", "1", "--reference", "8", "--json", "--scheme", scheme]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let lines: Vec<serde_json::Value> =
         String::from_utf8_lossy(&o.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();

@@ -373,7 +373,9 @@ pub struct NumericsParams {
     /// How the plant is stepped within a sample (default `fixed`: `substeps` classical
     /// Runge–Kutta sub-steps, the report's runs and every golden digest); `adaptive` takes
     /// error-controlled Dormand–Prince steps ([`crate::plant`]'s `adaptive`), always with
-    /// the mode switches located. Left out of a parameter file where fixed.
+    /// the mode switches located; `exponential` takes exponential Runge–Kutta steps with
+    /// the motors and their tachometer filters integrated exactly ([`crate::plant`]'s
+    /// `exponential`). Left out of a parameter file where fixed.
     #[serde(skip_serializing_if = "Scheme::is_fixed")]
     pub scheme: Scheme,
     /// The adaptive scheme's local error tolerance per step, in rad of link angle (link
@@ -411,6 +413,10 @@ pub enum Scheme {
     Fixed,
     /// Error-controlled Dormand–Prince 5(4) steps against `numerics.tolerance`.
     Adaptive,
+    /// Exponential Runge–Kutta (Cox–Matthews) steps with each joint's motor and tachometer
+    /// filter integrated exactly: one a sample for the loaded arm, two for the unloaded one;
+    /// a step within which a mode switches is taken again as fixed sub-steps.
+    Exponential,
 }
 
 impl Scheme {

@@ -25,11 +25,13 @@ use crate::math::{sat, sgn};
 use crate::params::Params;
 use crate::settings::{ControlSettings, ControllerKind, LinkFriction};
 use crate::spring::{forward_drive, gear_deflection, gear_torque_on_motor, spring_energy, spring_torque_in};
+pub use exponential::PhiCache;
 use links::{held_links, link_accelerations, solve_spd3};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 mod adaptive;
+mod exponential;
 mod links;
 mod step;
 mod stick;
@@ -253,8 +255,8 @@ pub struct Stage {
     pub modes: Modes,
     /// The guards of those modes.
     pub guards: Guards,
-    /// The diagonal of the mass matrix in kg m².
-    pub mass_diagonal: Vector3<f64>,
+    /// The mass matrix in kg m².
+    pub mass: nalgebra::Matrix3<f64>,
 }
 
 /// The link accelerations and what friction does at one state.
@@ -474,7 +476,7 @@ impl<'a> PlantContext<'a> {
             // No link modes and no link guards: the friction follows the stage's own rate.
             let f = Vector3::from_fn(|j, _| friction.torque(x.qld[j]));
             rate.qld = solve_spd3(&m, &(drive - f));
-            return Stage { rate, out, modes, guards, mass_diagonal: m.diagonal() };
+            return Stage { rate, out, modes, guards, mass: m };
         }
         let links = match held {
             Some(held) => held_links(&m, &drive, &x.qld, &friction, held),
@@ -495,7 +497,7 @@ impl<'a> PlantContext<'a> {
             }
         }
         rate.qld = links.accel;
-        Stage { rate, out, modes, guards, mass_diagonal: m.diagonal() }
+        Stage { rate, out, modes, guards, mass: m }
     }
 
     /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, with the

@@ -139,10 +139,31 @@ pub const ADAPTIVE: [&str; 10] =
 
 /// The digest of each [`ADAPTIVE`] run under `numerics.scheme = "adaptive"`, keyed by name.
 pub fn adaptive_digests() -> std::collections::BTreeMap<String, String> {
+    scheme_digests(rms_core::Scheme::Adaptive, &ADAPTIVE)
+}
+
+/// Runs under the exponential scheme recorded (`golden/exponential_digests.json`): every
+/// scenario in both models.
+pub const EXPONENTIAL_RUNS: usize = 60;
+
+/// The digest of every scenario's run under `numerics.scheme = "exponential"`, as written
+/// and (`NAME_full`) in the Full model, keyed by name.
+pub fn exponential_digests() -> std::collections::BTreeMap<String, String> {
+    let names: Vec<String> = SCENARIO_TEXTS
+        .iter()
+        .map(|t| Scenario::from_json(t).unwrap().name)
+        .flat_map(|n| [format!("{n}_full"), n])
+        .collect();
+    scheme_digests(rms_core::Scheme::Exponential, &names.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+/// The digest of each run of `names` (`NAME` as written, `NAME_full` in the Full model)
+/// under `scheme`, keyed by name.
+fn scheme_digests(scheme: rms_core::Scheme, names: &[&str]) -> std::collections::BTreeMap<String, String> {
     let mut params = Params::default();
-    params.numerics.scheme = rms_core::Scheme::Adaptive;
+    params.numerics.scheme = scheme;
     let mut out = std::collections::BTreeMap::new();
-    for name in ADAPTIVE {
+    for &name in names {
         let (base, full) = match name.strip_suffix("_full") {
             Some(base) => (base, true),
             None => (name, false),

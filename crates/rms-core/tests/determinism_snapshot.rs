@@ -118,30 +118,49 @@ fn a_governed_flight_replays_bit_for_bit() {
     }
 }
 
+/// Runs `name` under `scheme` whole, and saved at 12.3 s (through JSON) and restored:
+/// asserts that the restored run continues bit for bit; returns the saved text.
+fn saved_and_restored(scheme: rms_core::Scheme, name: &str) -> String {
+    let mut params = Params::default();
+    params.numerics.scheme = scheme;
+    let sc = scenario(name);
+    let (a, uninterrupted) = run_to_end(Simulation::new(params.clone(), &sc).unwrap(), sc.duration);
+    let mut first = Simulation::new(params, &sc).unwrap();
+    first.run_until(12.3, |_| {}).unwrap();
+    let text = serde_json::to_string(&first.snapshot()).unwrap();
+    let restored = Simulation::from_snapshot(serde_json::from_str(&text).unwrap()).unwrap();
+    let (b, resumed) = run_to_end(restored, sc.duration);
+    assert_eq!(resumed.state(), uninterrupted.state(), "{name}");
+    assert_eq!(&a[a.len() - b.len()..], &b[..], "{name}: telemetry after the restore differs");
+    text
+}
+
 /// Under the adaptive scheme the step carried from one sample to the next is part of the
 /// state: a run saved mid-way (through JSON) continues bit for bit, the step is in the
 /// saved text, and a snapshot without it (a run saved under the fixed scheme, restored
 /// under the adaptive one) starts from a whole-sample step.
 #[test]
 fn an_adaptive_run_saved_and_restored_continues_bit_for_bit() {
-    let mut params = Params::default();
-    params.numerics.scheme = rms_core::Scheme::Adaptive;
     for name in ["fig14", "fig23"] {
-        let sc = scenario(name);
-        let (a, uninterrupted) = run_to_end(Simulation::new(params.clone(), &sc).unwrap(), sc.duration);
-        let mut first = Simulation::new(params.clone(), &sc).unwrap();
-        first.run_until(12.3, |_| {}).unwrap();
-        assert!(first.state().plant_step > 0.0 && first.state().plant_step <= 0.00875);
-        let text = serde_json::to_string(&first.snapshot()).unwrap();
+        let text = saved_and_restored(rms_core::Scheme::Adaptive, name);
+        let saved: rms_core::Snapshot = serde_json::from_str(&text).unwrap();
+        assert!(saved.state.plant_step > 0.0 && saved.state.plant_step <= 0.00875, "{name}");
         assert!(text.contains("\"plant_step\""), "{name}");
-        let restored = Simulation::from_snapshot(serde_json::from_str(&text).unwrap()).unwrap();
-        let (b, resumed) = run_to_end(restored, sc.duration);
-        assert_eq!(resumed.state(), uninterrupted.state(), "{name}");
-        assert_eq!(&a[a.len() - b.len()..], &b[..], "{name}: telemetry after the restore differs");
         // The fixed scheme's runs carry no step: their snapshots are what they were.
-        let mut fixed = Simulation::new(Params::default(), &sc).unwrap();
+        let mut fixed = Simulation::new(Params::default(), &scenario(name)).unwrap();
         fixed.run_until(1.0, |_| {}).unwrap();
         assert_eq!(fixed.state().plant_step, 0.0);
         assert!(!serde_json::to_string(&fixed.snapshot()).unwrap().contains("plant_step"));
+    }
+}
+
+/// Under the exponential scheme the step functions are a cache of a pure function of the
+/// parameters: a run saved mid-way and restored, with the cache empty, continues bit for
+/// bit (a torque-saturated run and an unloaded one, two steps a sample).
+#[test]
+fn an_exponential_run_saved_and_restored_continues_bit_for_bit() {
+    for name in ["fig23", "fig38"] {
+        let text = saved_and_restored(rms_core::Scheme::Exponential, name);
+        assert!(!text.contains("plant_step"), "{name}: the exponential scheme carries no step");
     }
 }

@@ -77,6 +77,16 @@ fn native_runs_under_the_adaptive_scheme_match_their_digests() {
 }
 
 #[test]
+fn native_runs_under_the_exponential_scheme_match_their_digests() {
+    check_digests(
+        "exponential_digests.json",
+        common::exponential_digests(),
+        common::EXPONENTIAL_RUNS,
+        "exponential",
+    );
+}
+
+#[test]
 fn native_runs_with_the_command_governor_match_their_digests() {
     check_digests("governor_digests.json", common::governed_digests(), common::GOVERNED.len(), "governed");
 }

@@ -53,6 +53,12 @@ fn runs_under_the_adaptive_scheme_give_the_native_digests_in_wasm() {
 }
 
 #[wasm_bindgen_test]
+fn runs_under_the_exponential_scheme_give_the_native_digests_in_wasm() {
+    let golden = include_str!("golden/exponential_digests.json");
+    same_as_golden(golden, common::EXPONENTIAL_RUNS, common::exponential_digests(), "exponential");
+}
+
+#[wasm_bindgen_test]
 fn runs_with_the_command_governor_give_the_native_digests_in_wasm() {
     let golden = include_str!("golden/governor_digests.json");
     same_as_golden(golden, common::GOVERNED.len(), common::governed_digests(), "governed");

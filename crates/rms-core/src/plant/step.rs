@@ -200,7 +200,7 @@ impl PlantContext<'_> {
     /// The earliest fraction of a step of `h` at which the cubic interpolant of a sliding
     /// body's rate guard (`±rate`, with its derivative `±acceleration` at both ends) dips
     /// below zero while the guard is non-negative at both ends.
-    fn rate_dip(&self, start: &Stage, end: &Stage, h: f64) -> Option<f64> {
+    pub(super) fn rate_dip(&self, start: &Stage, end: &Stage, h: f64) -> Option<f64> {
         let mut earliest: Option<f64> = None;
         for j in 0..3 {
             let joint = &start.modes.joints[j];

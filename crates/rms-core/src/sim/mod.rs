@@ -70,6 +70,8 @@ struct Derived {
     /// The controller's model's motor rate one sample after a unit torque step
     /// ([`crate::observer::motor_response`]), rad/s per N m.
     motor_response: f64,
+    /// The exponential scheme's step functions computed so far for the plant.
+    phi: std::cell::RefCell<crate::plant::PhiCache>,
 }
 
 impl Derived {
@@ -94,6 +96,7 @@ impl Derived {
             plant_inertia: ArmInertia::new(&plant_params, settings.payload),
             plant_params,
             faults: effect,
+            phi: std::cell::RefCell::new(crate::plant::PhiCache::new(settings.filter)),
         }
     }
 }
@@ -660,8 +663,9 @@ impl Simulation {
     }
 
     /// The plant steps the last sample took: its sub-steps under the fixed scheme, the
-    /// error-controlled steps (an event splits one in two) under the adaptive one; zero
-    /// before the first sample.
+    /// error-controlled steps (an event splits one in two) under the adaptive one, the
+    /// exponential steps (a step taken again as sub-steps counting those) under the
+    /// exponential one; zero before the first sample.
     pub fn plant_steps(&self) -> u32 {
         self.plant_steps
     }
@@ -720,6 +724,12 @@ impl Simulation {
             Scheme::Adaptive => {
                 ctx.integrate_adaptive(&mut plant, self.params.numerics.sample_period, &mut step)
             }
+            Scheme::Exponential => ctx.integrate_exponential(
+                &mut plant,
+                self.params.numerics.sample_period,
+                n,
+                &mut self.derived.phi.borrow_mut(),
+            ),
         };
         let (work, energy_after) = (plant.work.sum() - work_before, ctx.mechanical_energy(&plant));
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);

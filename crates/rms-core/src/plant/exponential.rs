@@ -1,0 +1,485 @@
+//! Exponential Runge–Kutta steps (`numerics.scheme = "exponential"`): the fourth-order
+//! scheme of Cox and Matthews (*J. Comput. Phys.* 176, 2002, "ETDRK4"), with each joint's
+//! motor and tachometer filter as its linear part.
+//!
+//! Per joint the block `v = (θm, θ̇m, x₁…x₄)` (motor angle and rate, the filter's states)
+//! obeys `v̇ = L v + N`, where `L` is the block's linear part in the modes held through the
+//! step ([`PlantContext::linear_part`]: the motor's electrical–mechanical loop through the
+//! amplifier and the tachometer filter) and `N` is everything else: the held voltage, the
+//! gear spring, friction, and the links. The motor's pole (≈ 318 1/s with the analog rate
+//! loop, `hλ ≈ −2.8` over one 8.75 ms sample) is in `L` and is integrated exactly: each
+//! sample's new held voltage starts a transient that an explicit scheme must resolve in
+//! sub-steps, and that this one follows exactly whatever the step. The links, whose
+//! linear part is zero here, take the classical Runge–Kutta step.
+//!
+//! A step holds the modes of its start, as the other schemes do. Where a guard goes
+//! negative within it, or a rate dips through zero and back, the step is taken again as
+//! the fixed scheme's sub-steps with the switch located in them ([`super::step`]): the
+//! switches are rare (0.01–0.06 a sample on the report's runs) and each located step needs
+//! the functions of its own length.
+//!
+//! The matrix functions `φₖ(hL)` are computed by a Taylor series of the matrix scaled to a
+//! norm of at most ½ and the doubling formulas `φₖ(2Z) = 2⁻ᵏ [φ₀(Z) φₖ(Z) + Σⱼ φⱼ(Z)/(k−j)!]`
+//! (additions, multiplications and divisions only: the same bits on every target), once per
+//! linear part and step length ([`PhiCache`]).
+
+use super::{JointModes, PlantContext, PlantState, ServoOutputs, Sign, Stage};
+use crate::filters::TachFilterKind;
+use crate::settings::ControllerKind;
+use nalgebra::{SMatrix, SVector};
+
+/// A joint's block of `D` components: motor angle, motor rate and the `D − 2` filter states
+/// the filter uses.
+type Block<const D: usize> = SMatrix<f64, D, D>;
+/// A joint's block vector `(θm, θ̇m, x₁, …)`.
+type BlockVector<const D: usize> = SVector<f64, D>;
+
+/// Taylor terms of the scaled matrix: `0.5¹⁶/16!` is below `1e-18`.
+const TAYLOR_TERMS: usize = 16;
+/// The largest phase (rad) of the links' fastest oscillation on their gear springs over one
+/// step: the links are integrated explicitly.
+const LINK_PHASE: f64 = 0.5;
+/// Most exponential steps in one sample.
+const MAX_STEPS: u32 = 64;
+/// Most cached step functions before the cache starts afresh.
+const CACHE_ENTRIES: usize = 32;
+
+/// Joint `j`'s block of `x`.
+#[inline]
+fn block_of<const D: usize>(x: &PlantState, j: usize) -> BlockVector<D> {
+    let f = &x.filter[j];
+    BlockVector::<D>::from_fn(|i, _| match i {
+        0 => x.qm[j],
+        1 => x.qmd[j],
+        _ => f[i - 2],
+    })
+}
+
+/// Writes joint `j`'s block of `x`.
+#[inline]
+fn set_block<const D: usize>(x: &mut PlantState, j: usize, v: &BlockVector<D>) {
+    x.qm[j] = v[0];
+    x.qmd[j] = v[1];
+    for i in 2..D {
+        x.filter[j][i - 2] = v[i];
+    }
+}
+
+/// What a joint's linear part depends on beyond the parameters, as bits
+/// ([`PlantContext::linear_class`]).
+type Class = u8;
+
+/// The step's matrix functions for one linear part `L` and step `h`, with the step's
+/// factors of `h` taken in.
+#[derive(Debug, Clone)]
+struct StepFunctions<const D: usize> {
+    /// The key: the linear part's class and `h`'s bits.
+    key: (Class, u64),
+    /// `L`.
+    l: Block<D>,
+    /// `e^{hL/2}`.
+    e_half: Block<D>,
+    /// `(h/2) φ₁(hL/2)`.
+    p_half: Block<D>,
+    /// `e^{hL}`.
+    e: Block<D>,
+    /// `h (φ₁ − 3φ₂ + 4φ₃)(hL)`, the weight of the first stage.
+    w1: Block<D>,
+    /// `h (2φ₂ − 4φ₃)(hL)`, the weight of the second and third.
+    w2: Block<D>,
+    /// `h (4φ₃ − φ₂)(hL)`, the weight of the fourth.
+    w3: Block<D>,
+}
+
+/// `φ₀ … φ₃` of `z/2` and of `z`.
+fn phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Block<D>; 4]) {
+    let mut inverse_factorial = [1.0; TAYLOR_TERMS + 4];
+    for i in 1..inverse_factorial.len() {
+        inverse_factorial[i] = inverse_factorial[i - 1] / i as f64;
+    }
+    // Scaled by 2^-s, s ≥ 1 (so that the halved step's functions come on the way).
+    let norm =
+        |m: &Block<D>| (0..D).map(|r| m.row(r).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut w = z * 0.5;
+    let mut doublings = 1;
+    while norm(&w) > 0.5 && doublings < 1100 {
+        w *= 0.5;
+        doublings += 1;
+    }
+    let identity = Block::<D>::identity();
+    let mut phi: [Block<D>; 4] = std::array::from_fn(|k| {
+        let mut p = identity * inverse_factorial[TAYLOR_TERMS + k];
+        for i in (0..TAYLOR_TERMS).rev() {
+            p = p * w + identity * inverse_factorial[i + k];
+        }
+        p
+    });
+    let mut half = phi;
+    for d in 0..doublings {
+        if d + 1 == doublings {
+            half = phi;
+        }
+        let [p0, p1, p2, p3] = &phi;
+        phi = [
+            p0 * p0,
+            (p0 * p1 + p1) * 0.5,
+            (p0 * p2 + p1 + p2) * 0.25,
+            (p0 * p3 + p1 * 0.5 + p2 + p3) * 0.125,
+        ];
+    }
+    (half, phi)
+}
+
+impl<const D: usize> StepFunctions<D> {
+    fn new(key: (Class, u64), l: Block<D>, h: f64) -> Self {
+        let (half, whole) = phi_functions(&(l * h));
+        let [p0, p1, p2, p3] = &whole;
+        Self {
+            key,
+            l,
+            e_half: half[0],
+            p_half: half[1] * (0.5 * h),
+            e: *p0,
+            w1: (p1 - p2 * 3.0 + p3 * 4.0) * h,
+            w2: (p2 * 2.0 - p3 * 4.0) * h,
+            w3: (p3 * 4.0 - p2) * h,
+        }
+    }
+}
+
+/// The step functions computed so far for blocks of `D`, by linear part and step length.
+#[derive(Debug, Clone, Default)]
+pub struct Cache<const D: usize> {
+    entries: Vec<StepFunctions<D>>,
+}
+
+/// The exponential scheme's step functions computed so far: a cache of a pure function of
+/// the parameters (what it holds changes no result), made afresh with them.
+#[derive(Debug, Clone)]
+pub enum PhiCache {
+    /// For the RMS filter `H` (two states).
+    H(Cache<4>),
+    /// For `H1` (one state).
+    H1(Cache<3>),
+    /// For `H2` (four states).
+    H2(Cache<6>),
+}
+
+impl PhiCache {
+    /// An empty cache for `filter`.
+    pub fn new(filter: TachFilterKind) -> Self {
+        match filter {
+            TachFilterKind::H => Self::H(Cache::default()),
+            TachFilterKind::H1 => Self::H1(Cache::default()),
+            TachFilterKind::H2 => Self::H2(Cache::default()),
+        }
+    }
+}
+
+/// A function `a I + β L` of a link's linear part `L = [[0, 1], [0, 0]]` (its angle
+/// integrating its rate), acting on `(θℓ, θ̇ℓ)`.
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    a: f64,
+    beta: f64,
+}
+
+impl Link {
+    #[inline]
+    fn apply(&self, p: f64, v: f64) -> (f64, f64) {
+        (self.a * p + self.beta * v, self.a * v)
+    }
+}
+
+/// The links' step functions for step `h` (s), in the order of the step's operators:
+/// `e^{hL/2}`, `(h/2) φ₁(hL/2)`, `e^{hL}` and the three weights (`φₖ(hL) = I/k! + hL/(k+1)!`).
+fn link_functions(h: f64) -> [Link; 6] {
+    let half = 0.5 * h;
+    [
+        Link { a: 1.0, beta: half },
+        Link { a: half, beta: half * 0.5 * half },
+        Link { a: 1.0, beta: h },
+        Link { a: h / 6.0, beta: h * h / 6.0 },
+        Link { a: h / 3.0, beta: h * h / 6.0 },
+        Link { a: h / 6.0, beta: 0.0 },
+    ]
+}
+
+/// One of a step's operators on the whole state: per joint, a matrix on the motor's block
+/// and a [`Link`] on the link's; a number on the rest (the supplied work).
+struct Operator<'a, const D: usize> {
+    motor: [&'a Block<D>; 3],
+    link: Link,
+    rest: f64,
+}
+
+/// `base_operator · base + Σ operatorᵢ · termᵢ`.
+#[inline]
+fn combine<const D: usize>(
+    base: (&Operator<D>, &PlantState),
+    terms: &[(&Operator<D>, &PlantState)],
+) -> PlantState {
+    let (op, x) = base;
+    let mut y = *x;
+    y.work *= op.rest;
+    for (op, n) in terms {
+        y.work += n.work * op.rest;
+    }
+    for j in 0..3 {
+        let mut v = op.motor[j] * block_of::<D>(x, j);
+        let (mut p, mut r) = op.link.apply(x.ql[j], x.qld[j]);
+        for (op, n) in terms {
+            v += op.motor[j] * block_of::<D>(n, j);
+            let (dp, dr) = op.link.apply(n.ql[j], n.qld[j]);
+            p += dp;
+            r += dr;
+        }
+        set_block(&mut y, j, &v);
+        y.ql[j] = p;
+        y.qld[j] = r;
+    }
+    y
+}
+
+impl PlantContext<'_> {
+    /// What joint `j`'s linear part depends on in the modes `modes`, with the amplifier's
+    /// clamp and the tachometer limiter as `out` has them at the step's start.
+    fn linear_class(&self, j: usize, modes: &JointModes, out: &ServoOutputs) -> Class {
+        let driven =
+            modes.motor != Sign::Zero && modes.saturation == Sign::Zero && !self.faults.drive_lost[j];
+        u8::from(self.faults.locked[j])
+            | u8::from(self.settings.controller == ControllerKind::Off) << 1
+            | u8::from(out.tach_limited[j]) << 2
+            | u8::from(self.faults.tach_failed[j]) << 3
+            | u8::from(driven) << 4
+            | u8::from(out.amplifier_saturated[j]) << 5
+    }
+
+    /// The linear part `L` of a joint's block in `class`: `∂v̇/∂v` of the branch the step
+    /// holds, from the filter's own equations ([`crate::filters::TachFilter::evaluate`]).
+    fn linear_part<const D: usize>(&self, class: Class) -> Block<D> {
+        let bit = |b: u8| class & (1 << b) != 0;
+        let s = &self.params.servo;
+        let mut l = Block::<D>::zeros();
+        if bit(0) {
+            return l;
+        }
+        // θm' = θ̇m.
+        l[(0, 1)] = 1.0;
+        if bit(1) {
+            return l;
+        }
+        // The filter is linear in its state and input (with its stage limiter engaged, the
+        // limited stage is a constant: a zero limit gives its linear part).
+        let limit = bit(2).then_some(0.0);
+        let input = if bit(3) { 0.0 } else { 1.0 };
+        let (dy_rate, d_rate, _) = self.filter.evaluate(&[0.0; 4], input, limit);
+        for k in 2..D {
+            l[(k, 1)] = d_rate[k - 2];
+        }
+        let mut dy_state = [0.0; 4];
+        for (c, dy) in dy_state.iter_mut().enumerate().take(D - 2) {
+            let mut unit = [0.0; 4];
+            unit[c] = 1.0;
+            let (y, d, _) = self.filter.evaluate(&unit, 0.0, limit);
+            *dy = y;
+            for k in 2..D {
+                l[(k, 2 + c)] = d[k - 2];
+            }
+        }
+        if bit(4) {
+            // θ̈m = (K_T/R_L (u − y − K_B θ̇m) − …)/J_m; a clamped amplifier passes no y.
+            let k = s.kt_over_rl / s.jm;
+            if bit(5) {
+                l[(1, 1)] = -k * s.kb;
+            } else {
+                l[(1, 1)] = -k * (s.kb + dy_rate);
+                for c in 2..D {
+                    l[(1, c)] = -k * dy_state[c - 2];
+                }
+            }
+        }
+        l
+    }
+
+    /// `rate` with each joint's blocks (motor and link) replaced by their non-linear parts
+    /// `v̇ − L v` at `x`.
+    #[inline]
+    fn nonlinear_part<const D: usize>(x: &PlantState, rate: &PlantState, l: &[&Block<D>; 3]) -> PlantState {
+        let mut n = *rate;
+        for (j, l) in l.iter().enumerate() {
+            let v = block_of::<D>(rate, j) - *l * block_of::<D>(x, j);
+            set_block(&mut n, j, &v);
+            n.ql[j] = rate.ql[j] - x.qld[j];
+        }
+        n
+    }
+
+    /// Each link's stiffness on its gear spring at the sample's start `x` (right-hand side
+    /// `start`), `κ = N² K [M⁻¹]ⱼⱼ` in 1/s²: `K` the spring's tangent in the region held
+    /// (inside the backlash band at least half the secant at its edge, as the quadratic
+    /// law's tangent vanishes at zero deflection where the link still oscillates), `M` the
+    /// mass matrix. `√κ` is the link's oscillation against its motor (16 Hz for the
+    /// unloaded wrist), which the steps must resolve.
+    fn link_stiffness(&self, x: &PlantState, start: &Stage) -> [f64; 3] {
+        let s = &self.params.servo;
+        let m = &start.mass;
+        let cofactor = [
+            m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)],
+            m[(0, 0)] * m[(2, 2)] - m[(0, 2)] * m[(2, 0)],
+            m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
+        ];
+        let det = m[(0, 0)] * cofactor[0] - m[(0, 1)] * (m[(1, 0)] * m[(2, 2)] - m[(1, 2)] * m[(2, 0)])
+            + m[(0, 2)] * (m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)]);
+        std::array::from_fn(|j| {
+            let joint = &start.modes.joints[j];
+            let delta = crate::spring::gear_deflection(x.qm[j], x.ql[j], s.n);
+            let tangent = if joint.beyond_backlash {
+                s.k_g
+            } else {
+                (2.0 * s.t_delta * delta.abs() / (s.backlash * s.backlash)).max(0.5 * s.t_delta / s.backlash)
+            };
+            let kappa = s.n * s.n * tangent * cofactor[j] / det;
+            if kappa.is_finite() { kappa.max(0.0) } else { 0.0 }
+        })
+    }
+
+    /// One exponential Runge–Kutta step of `h` from `x`, whose right-hand side in its
+    /// modes is `start`.
+    fn exponential_step<const D: usize>(
+        &self,
+        x: &PlantState,
+        start: &Stage,
+        h: f64,
+        cache: &mut Cache<D>,
+    ) -> PlantState {
+        let mut index = [0; 3];
+        for (j, i) in index.iter_mut().enumerate() {
+            let key = (self.linear_class(j, &start.modes.joints[j], &start.out), h.to_bits());
+            *i = match cache.entries.iter().position(|e| e.key == key) {
+                Some(i) => i,
+                None => {
+                    if cache.entries.len() == CACHE_ENTRIES {
+                        cache.entries.clear();
+                        // The joints before this one need theirs again.
+                        return self.exponential_step(x, start, h, cache);
+                    }
+                    cache.entries.push(StepFunctions::new(key, self.linear_part::<D>(key.0), h));
+                    cache.entries.len() - 1
+                }
+            };
+        }
+        let f: [&StepFunctions<D>; 3] = index.map(|i| &cache.entries[i]);
+        let l = [&f[0].l, &f[1].l, &f[2].l];
+        let links = link_functions(h);
+        let rest = [1.0, 0.5 * h, 1.0, h / 6.0, h / 3.0, h / 6.0];
+        let op = |i: usize, motor| Operator { motor, link: links[i], rest: rest[i] };
+        let e_half = op(0, [&f[0].e_half, &f[1].e_half, &f[2].e_half]);
+        let p_half = op(1, [&f[0].p_half, &f[1].p_half, &f[2].p_half]);
+        let e = op(2, [&f[0].e, &f[1].e, &f[2].e]);
+        let w1 = op(3, [&f[0].w1, &f[1].w1, &f[2].w1]);
+        let w2 = op(4, [&f[0].w2, &f[1].w2, &f[2].w2]);
+        let w3 = op(5, [&f[0].w3, &f[1].w3, &f[2].w3]);
+        let held = Some(&start.modes);
+        let nonlinear = |y: &PlantState| Self::nonlinear_part(y, &self.evaluate(y, held).rate, &l);
+        let n0 = Self::nonlinear_part(x, &start.rate, &l);
+        let xa = combine((&e_half, x), &[(&p_half, &n0)]);
+        let na = nonlinear(&xa);
+        let xb = combine((&e_half, x), &[(&p_half, &na)]);
+        let nb = nonlinear(&xb);
+        let mut d = nb.add_scaled(&nb, 1.0);
+        d.add_assign_scaled(&n0, -1.0);
+        let xc = combine((&e_half, &xa), &[(&p_half, &d)]);
+        let nc = nonlinear(&xc);
+        let nab = na.add_scaled(&nb, 1.0);
+        combine((&e, x), &[(&w1, &n0), (&w2, &nab), (&w3, &nc)])
+    }
+
+    /// Advances `x` by one controller sample of `period` seconds in exponential steps, as
+    /// many as resolve the links' fastest oscillation on their springs (at most
+    /// [`LINK_PHASE`] of its phase a step); a step within which a mode switches is taken
+    /// again as fixed sub-steps, at least `substeps` a sample, with the switch located.
+    /// Returns the servo outputs at the start of the sample and the plant steps taken.
+    pub fn integrate_exponential(
+        &self,
+        x: &mut PlantState,
+        period: f64,
+        substeps: u32,
+        cache: &mut PhiCache,
+    ) -> (ServoOutputs, u32) {
+        match cache {
+            PhiCache::H(c) => self.integrate_blocks(x, period, substeps, c),
+            PhiCache::H1(c) => self.integrate_blocks(x, period, substeps, c),
+            PhiCache::H2(c) => self.integrate_blocks(x, period, substeps, c),
+        }
+    }
+
+    fn integrate_blocks<const D: usize>(
+        &self,
+        x: &mut PlantState,
+        period: f64,
+        substeps: u32,
+        cache: &mut Cache<D>,
+    ) -> (ServoOutputs, u32) {
+        let mut stage = self.evaluate(x, None);
+        let out = stage.out;
+        let omega = self.link_stiffness(x, &stage).into_iter().fold(0.0, f64::max).sqrt();
+        let steps = ((omega * period / LINK_PHASE).ceil() as u32).clamp(1, MAX_STEPS);
+        let h = period / f64::from(steps);
+        let fallback = substeps.div_ceil(steps);
+        let mut taken = 0;
+        for _ in 0..steps {
+            let next = self.exponential_step(x, &stage, h, cache);
+            let end = self.evaluate(&next, Some(&stage.modes));
+            // The amplifier's clamp and the tachometer limiter are kinks, not modes: the
+            // linear part changes with them.
+            let switched = (0..super::GUARD_KINDS)
+                .any(|k| (0..3).any(|j| stage.guards[k][j] >= 0.0 && end.guards[k][j] < 0.0))
+                || stage.out.amplifier_saturated != end.out.amplifier_saturated
+                || stage.out.tach_limited != end.out.tach_limited
+                || self.rate_dip(&stage, &end, h).is_some();
+            if switched {
+                for _ in 0..fallback {
+                    self.step_located(x, &mut stage, h / f64::from(fallback));
+                }
+                taken += fallback;
+            } else {
+                *x = next;
+                stage = end;
+                taken += 1;
+            }
+        }
+        (out, taken)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series and doublings give `e^Z` of a matrix with a known exponential, and
+    /// `φ₁(Z) = Z⁻¹(e^Z − I)`.
+    #[test]
+    fn phi_functions_of_a_known_matrix() {
+        let mut z = Block::<6>::zeros();
+        // A rotation block (e^Z = [[cos, sin], [−sin, cos]] for [[0, a], [−a, 0]]) and a decay.
+        z[(0, 1)] = 2.0;
+        z[(1, 0)] = -2.0;
+        z[(2, 2)] = -3.0;
+        let (half, whole) = phi_functions(&z);
+        let (c, s) = (2.0f64.cos(), 2.0f64.sin());
+        for (got, want) in [(whole[0][(0, 0)], c), (whole[0][(0, 1)], s), (whole[0][(2, 2)], (-3.0f64).exp())]
+        {
+            assert!((got - want).abs() < 1e-14, "{got} against {want}");
+        }
+        assert!((half[0][(2, 2)] - (-1.5f64).exp()).abs() < 1e-15);
+        // φ₁, φ₂, φ₃ of the scalar −3 on the diagonal.
+        let e = (-3.0f64).exp();
+        let want = [(e - 1.0) / -3.0, (e - 1.0 + 3.0) / 9.0, (e - 1.0 + 3.0 - 4.5) / -27.0];
+        for k in 1..4 {
+            assert!((whole[k][(2, 2)] - want[k - 1]).abs() < 1e-15, "φ{k}");
+        }
+        // Zero rows: φₖ(0) = 1/k!.
+        assert!((whole[3][(4, 4)] - 1.0 / 6.0).abs() < 1e-16);
+    }
+}
