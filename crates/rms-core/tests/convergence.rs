@@ -1,8 +1,7 @@
 //! Every report run converges at the default numerics: its link angles stay within 1e-6 rad
 //! over the whole run of the same run at 512 plant sub-steps per sample, in the Simplified
 //! model (as the scenarios are written) and in the Full model, under the fixed scheme and
-//! under the adaptive one at its default tolerance, and under the exponential one (one known
-//! shortfall, [`SHORTFALLS`]). And the event locator is
+//! under the adaptive one at its default tolerance, and under the exponential one. And the event locator is
 //! checked against the scheme without it: at 512 sub-steps the stick logic applied between
 //! sub-steps, with the modes taken afresh at each Runge–Kutta stage, converges to the same
 //! runs.
@@ -14,12 +13,6 @@ use std::sync::Mutex;
 
 /// The bar for link angles, rad.
 const TOLERANCE: f64 = 1e-6;
-
-/// Runs known to miss the bar, with the bar they are held to instead: (scheme, run, model,
-/// rad). The exponential scheme's Fig. 23 in the Full model, torque-saturated for the whole
-/// run with the amplifier's clamp switching in most samples, is 1.2e-6 rad off (measured
-/// 2026-12-24; issue 26 stays open on it).
-const SHORTFALLS: [(&str, &str, Fidelity, f64); 1] = [("exponential", "fig23", Fidelity::Full, 1.5e-6)];
 
 fn link_angles(params: Params, scenario: &Scenario) -> Vec<[f64; 3]> {
     let mut sim = Simulation::new(params, scenario).unwrap();
@@ -103,11 +96,7 @@ fn within_tolerance(
         for (scheme, params) in schemes {
             let error = difference(&link_angles(params.clone(), &sc), &fine);
             println!("{name} {fidelity:?} {scheme}: {error:.2e} rad from {what}");
-            let bar = SHORTFALLS
-                .iter()
-                .find(|(s, n, f, _)| s == scheme && n == name && *f == fidelity)
-                .map_or(TOLERANCE, |s| s.3);
-            if error >= bar {
+            if error >= TOLERANCE {
                 failed.push(format!("{name} {scheme}: {error:.2e} rad"));
             }
         }

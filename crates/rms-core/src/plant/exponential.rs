@@ -5,18 +5,20 @@
 //! Per joint the block `v = (θm, θ̇m, x₁…x₄)` (motor angle and rate, the filter's states)
 //! obeys `v̇ = L v + N`, where `L` is the block's linear part in the modes held through the
 //! step ([`PlantContext::linear_part`]: the motor's electrical–mechanical loop through the
-//! amplifier and the tachometer filter) and `N` is everything else: the held voltage, the
-//! gear spring, friction, and the links. The motor's pole (≈ 318 1/s with the analog rate
+//! amplifier and the tachometer filter; for a motor the loop does not drive, the gear spring
+//! beyond its backlash band) and `N` is everything else: the held voltage, the gear spring,
+//! friction, and the links. The motor's pole (≈ 318 1/s with the analog rate
 //! loop, `hλ ≈ −2.8` over one 8.75 ms sample) is in `L` and is integrated exactly: each
 //! sample's new held voltage starts a transient that an explicit scheme must resolve in
-//! sub-steps, and that this one follows exactly whatever the step. The links, whose
-//! linear part is zero here, take the classical Runge–Kutta step.
+//! sub-steps, and that this one follows exactly whatever the step. The links' linear part
+//! is their angle integrating their rate; their oscillation on the gear springs (16 Hz for
+//! the unloaded wrist) is resolved by the number of steps a sample ([`LINK_PHASE`]).
 //!
 //! A step holds the modes of its start, as the other schemes do. Where a guard goes
-//! negative within it, or a rate dips through zero and back, the step is taken again as
-//! the fixed scheme's sub-steps with the switch located in them ([`super::step`]): the
-//! switches are rare (0.01–0.06 a sample on the report's runs) and each located step needs
-//! the functions of its own length.
+//! negative within it (at its end or a stage), a rate dips through zero and back, or the
+//! amplifier's clamp or the tachometer limiter changes, the step is taken again as the
+//! fixed scheme's sub-steps with the switch located in them ([`super::step`]): each located
+//! step would need the functions of its own length.
 //!
 //! The matrix functions `φₖ(hL)` are computed by a Taylor series of the matrix scaled to a
 //! norm of at most ½ and the doubling formulas `φₖ(2Z) = 2⁻ᵏ [φ₀(Z) φₖ(Z) + Σⱼ φⱼ(Z)/(k−j)!]`
@@ -67,7 +69,7 @@ fn set_block<const D: usize>(x: &mut PlantState, j: usize, v: &BlockVector<D>) {
 
 /// What a joint's linear part depends on beyond the parameters, as bits
 /// ([`PlantContext::linear_class`]).
-type Class = u8;
+type Class = u16;
 
 /// The step's matrix functions for one linear part `L` and step `h`, with the step's
 /// factors of `h` taken in.
@@ -241,24 +243,34 @@ fn combine<const D: usize>(
     y
 }
 
+/// Whether a guard non-negative at `start` is negative at `end`.
+#[inline]
+fn crossed_between(start: &Stage, end: &Stage) -> bool {
+    (0..super::GUARD_KINDS).any(|k| (0..3).any(|j| start.guards[k][j] >= 0.0 && end.guards[k][j] < 0.0))
+}
+
 impl PlantContext<'_> {
     /// What joint `j`'s linear part depends on in the modes `modes`, with the amplifier's
     /// clamp and the tachometer limiter as `out` has them at the step's start.
     fn linear_class(&self, j: usize, modes: &JointModes, out: &ServoOutputs) -> Class {
-        let driven =
-            modes.motor != Sign::Zero && modes.saturation == Sign::Zero && !self.faults.drive_lost[j];
-        u8::from(self.faults.locked[j])
-            | u8::from(self.settings.controller == ControllerKind::Off) << 1
-            | u8::from(out.tach_limited[j]) << 2
-            | u8::from(self.faults.tach_failed[j]) << 3
-            | u8::from(driven) << 4
-            | u8::from(out.amplifier_saturated[j]) << 5
+        let moving = modes.motor != Sign::Zero;
+        let driven = moving && modes.saturation == Sign::Zero && !self.faults.drive_lost[j];
+        let full = self.settings.full();
+        u16::from(self.faults.locked[j])
+            | u16::from(self.settings.controller == ControllerKind::Off) << 1
+            | u16::from(out.tach_limited[j]) << 2
+            | u16::from(self.faults.tach_failed[j]) << 3
+            | u16::from(driven) << 4
+            | u16::from(out.amplifier_saturated[j]) << 5
+            | u16::from(moving && !driven && modes.beyond_backlash) << 6
+            | u16::from(full) << 7
+            | u16::from(full && modes.forward_drive) << 8
     }
 
     /// The linear part `L` of a joint's block in `class`: `∂v̇/∂v` of the branch the step
     /// holds, from the filter's own equations ([`crate::filters::TachFilter::evaluate`]).
     fn linear_part<const D: usize>(&self, class: Class) -> Block<D> {
-        let bit = |b: u8| class & (1 << b) != 0;
+        let bit = |b: u16| class & (1 << b) != 0;
         let s = &self.params.servo;
         let mut l = Block::<D>::zeros();
         if bit(0) {
@@ -266,6 +278,15 @@ impl PlantContext<'_> {
         }
         // θm' = θ̇m.
         l[(0, 1)] = 1.0;
+        if bit(6) {
+            // A motor not driven by its loop (its torque saturated, its drive lost) swings on
+            // its spring, which beyond the backlash band is linear, `K_G δ` and an offset,
+            // as the motor feels it through the gear's efficiency (23). (Where the loop
+            // drives the motor, its damping governs; the spring in `L` there made the Full
+            // model's runs worse: Fig. 23 5.9e-6 rad against 2.2e-7.)
+            let k_g = crate::spring::gear_torque_on_motor(s.k_g, bit(8), s, bit(7));
+            l[(1, 0)] = -k_g / s.jm;
+        }
         if bit(1) {
             return l;
         }
@@ -345,14 +366,15 @@ impl PlantContext<'_> {
     }
 
     /// One exponential Runge–Kutta step of `h` from `x`, whose right-hand side in its
-    /// modes is `start`.
+    /// modes is `start`; and whether a guard went negative at one of its stages (a switch
+    /// within the step that may be over by its end).
     fn exponential_step<const D: usize>(
         &self,
         x: &PlantState,
         start: &Stage,
         h: f64,
         cache: &mut Cache<D>,
-    ) -> PlantState {
+    ) -> (PlantState, bool) {
         let mut index = [0; 3];
         for (j, i) in index.iter_mut().enumerate() {
             let key = (self.linear_class(j, &start.modes.joints[j], &start.out), h.to_bits());
@@ -381,7 +403,12 @@ impl PlantContext<'_> {
         let w2 = op(4, [&f[0].w2, &f[1].w2, &f[2].w2]);
         let w3 = op(5, [&f[0].w3, &f[1].w3, &f[2].w3]);
         let held = Some(&start.modes);
-        let nonlinear = |y: &PlantState| Self::nonlinear_part(y, &self.evaluate(y, held).rate, &l);
+        let mut crossed = false;
+        let mut nonlinear = |y: &PlantState| {
+            let stage = self.evaluate(y, held);
+            crossed |= crossed_between(start, &stage);
+            Self::nonlinear_part(y, &stage.rate, &l)
+        };
         let n0 = Self::nonlinear_part(x, &start.rate, &l);
         let xa = combine((&e_half, x), &[(&p_half, &n0)]);
         let na = nonlinear(&xa);
@@ -392,7 +419,7 @@ impl PlantContext<'_> {
         let xc = combine((&e_half, &xa), &[(&p_half, &d)]);
         let nc = nonlinear(&xc);
         let nab = na.add_scaled(&nb, 1.0);
-        combine((&e, x), &[(&w1, &n0), (&w2, &nab), (&w3, &nc)])
+        (combine((&e, x), &[(&w1, &n0), (&w2, &nab), (&w3, &nc)]), crossed)
     }
 
     /// Advances `x` by one controller sample of `period` seconds in exponential steps, as
@@ -414,6 +441,38 @@ impl PlantContext<'_> {
         }
     }
 
+    /// One exponential step of `h` from `x` (right-hand side `stage`), leaving in `stage` the
+    /// right-hand side at the new `x`; returns the plant steps taken. A step within which a
+    /// mode switches (a guard negative at its end or at one of its stages, a rate dipping
+    /// through zero and back), or the amplifier's clamp or the tachometer limiter changes
+    /// (kinks of the right-hand side, not modes: the linear part changes with them), is
+    /// taken again as `fallback` fixed sub-steps with the switch located.
+    fn advance<const D: usize>(
+        &self,
+        x: &mut PlantState,
+        stage: &mut Stage,
+        h: f64,
+        fallback: u32,
+        cache: &mut Cache<D>,
+    ) -> u32 {
+        let (next, within) = self.exponential_step(x, stage, h, cache);
+        let end = self.evaluate(&next, Some(&stage.modes));
+        let switched = within
+            || crossed_between(stage, &end)
+            || stage.out.amplifier_saturated != end.out.amplifier_saturated
+            || stage.out.tach_limited != end.out.tach_limited
+            || self.rate_dip(stage, &end, h).is_some();
+        if switched {
+            for _ in 0..fallback {
+                self.step_located(x, stage, h / f64::from(fallback));
+            }
+            return fallback;
+        }
+        *x = next;
+        *stage = end;
+        1
+    }
+
     fn integrate_blocks<const D: usize>(
         &self,
         x: &mut PlantState,
@@ -429,25 +488,7 @@ impl PlantContext<'_> {
         let fallback = substeps.div_ceil(steps);
         let mut taken = 0;
         for _ in 0..steps {
-            let next = self.exponential_step(x, &stage, h, cache);
-            let end = self.evaluate(&next, Some(&stage.modes));
-            // The amplifier's clamp and the tachometer limiter are kinks, not modes: the
-            // linear part changes with them.
-            let switched = (0..super::GUARD_KINDS)
-                .any(|k| (0..3).any(|j| stage.guards[k][j] >= 0.0 && end.guards[k][j] < 0.0))
-                || stage.out.amplifier_saturated != end.out.amplifier_saturated
-                || stage.out.tach_limited != end.out.tach_limited
-                || self.rate_dip(&stage, &end, h).is_some();
-            if switched {
-                for _ in 0..fallback {
-                    self.step_located(x, &mut stage, h / f64::from(fallback));
-                }
-                taken += fallback;
-            } else {
-                *x = next;
-                stage = end;
-                taken += 1;
-            }
+            taken += self.advance(x, &mut stage, h, fallback, cache);
         }
         (out, taken)
     }
