@@ -163,8 +163,14 @@ pub(crate) fn bench(
     scheme: &str,
 ) -> Result<(), String> {
     let params = load_params(params)?;
-    let scheme: Scheme = serde_json::from_value(serde_json::Value::String(scheme.into()))
-        .map_err(|_| format!("unknown scheme {scheme:?}: exponential or adaptive"))?;
+    let scheme = match serde_json::from_value(serde_json::Value::String(scheme.into())) {
+        Ok(s) if s != Scheme::Fixed => s,
+        _ => {
+            return Err(format!(
+                "unknown scheme {scheme:?} to time against the fixed one: exponential or adaptive"
+            ));
+        }
+    };
     let scenarios = if all {
         let mut paths: Vec<PathBuf> = fs::read_dir(dir)
             .map_err(|e| format!("cannot read {}: {e}", dir.display()))?

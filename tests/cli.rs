@@ -471,9 +471,14 @@ fn bode_writes_the_frequency_response_and_its_plot() {
 /// numbers are there, converged and consistent; an unknown scheme is refused.
 #[test]
 fn bench_prints_both_schemes_side_by_side() {
-    let bad = rmsim(&["bench", "--repeat", "1", "--scheme", "implicit"]);
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown scheme \"implicit\""), "{bad:?}");
+    for name in ["implicit", "fixed"] {
+        let bad = rmsim(&["bench", "--repeat", "1", "--scheme", name]);
+        assert!(!bad.status.success());
+        assert!(
+            String::from_utf8_lossy(&bad.stderr).contains(&format!("unknown scheme \"{name}\"")),
+            "{bad:?}"
+        );
+    }
     for scheme in ["exponential", "adaptive"] {
         bench_of(scheme);
     }

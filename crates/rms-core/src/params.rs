@@ -368,7 +368,8 @@ pub struct NumericsParams {
     /// sub-step and split it there (default `true`). `false` takes the modes afresh at
     /// every Runge–Kutta stage and applies the stick logic with its bands `ε` between
     /// sub-steps: first order in the step at each switch, an independent check of the
-    /// locator at a fine step.
+    /// locator at a fine step (the fixed scheme only: the adaptive and exponential schemes
+    /// always locate).
     pub locate_events: bool,
     /// How the plant is stepped within a sample (default `fixed`: `substeps` classical
     /// Runge–Kutta sub-steps, the report's runs and every golden digest); `adaptive` takes

@@ -189,3 +189,51 @@ fn link_3_turns_steadily_in_the_unloaded_ramp() {
     let unlocated = spread(&rates(unlocated));
     assert!(unlocated > 1.5, "without location the stick–slip shows: spread {unlocated:.3}");
 }
+
+/// The exponential scheme's other linear parts, which the report's runs (all with the
+/// filter `H`, no fault) leave out: the filter `H1` (a block of three), a locked joint (its
+/// filter still running), a lost drive and a failed tachometer (each from 5 s on), on the
+/// loaded θ̇ step (Fig. 13) and the unloaded ramp (Fig. 38), each within 1e-6 rad of the
+/// fixed scheme at 512 sub-steps, but for the unloaded ramp with a failed tachometer, held
+/// to 1.5e-6 rad: measured 1.3e-6 (the fixed scheme 3.7e-7; its motor, damped by the back
+/// EMF alone, swings on its spring inside the backlash band, which `L` leaves out; issue 26
+/// stays open on it). (With the filter `H2` these runs diverge in their first sample under
+/// every scheme, the fixed one at 4 and at 256 sub-steps included.)
+#[test]
+fn the_exponential_scheme_converges_with_every_filter_and_fault() {
+    use rms_core::{Action, Event, Fault, TachFilterKind};
+    let faults = [
+        None,
+        Some(Fault::JointLocked { joint: 1 }),
+        Some(Fault::DriveLost { joint: 2 }),
+        Some(Fault::TachFailed { joint: 0 }),
+    ];
+    let mut jobs = Vec::new();
+    for name in ["fig13", "fig38"] {
+        jobs.push((name, TachFilterKind::H1, None));
+        for fault in faults.into_iter().flatten() {
+            jobs.push((name, TachFilterKind::H, Some(fault)));
+        }
+    }
+    let run = |params: Params, sc: &Scenario, fault: Option<Fault>| {
+        let mut sim = Simulation::new(params, sc).unwrap();
+        if let Some(fault) = fault {
+            sim.schedule(Event { at: 5.0, action: Action::Fault { fault } }).unwrap();
+        }
+        let mut out = Vec::new();
+        sim.run_until(sc.duration, |s| out.push(s.ql)).unwrap();
+        out
+    };
+    let failures = on_two_threads(&jobs, |&(name, filter, fault)| {
+        let sc = Scenario { filter, ..scenario(name) };
+        let error = difference(&run(exponential(), &sc, fault), &run(fine(512, true), &sc, fault));
+        println!("{name} {filter:?} {fault:?}: {error:.2e} rad from 512 sub-steps");
+        let bar = if name == "fig38" && matches!(fault, Some(Fault::TachFailed { .. })) {
+            1.5e-6
+        } else {
+            TOLERANCE
+        };
+        (error >= bar).then(|| format!("{name} {filter:?} {fault:?}: {error:.2e} rad"))
+    });
+    assert!(failures.is_empty(), "exponential runs off 512 sub-steps beyond their bar: {failures:?}");
+}

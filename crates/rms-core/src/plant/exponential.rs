@@ -18,7 +18,8 @@
 //! negative within it (at its end or a stage), a rate dips through zero and back, or the
 //! amplifier's clamp or the tachometer limiter changes, the step is taken again as the
 //! fixed scheme's sub-steps with the switch located in them ([`super::step`]): each located
-//! step would need the functions of its own length.
+//! step would need the functions of its own length. (The switches are always located:
+//! `numerics.locate_events = false` applies to the fixed scheme only.)
 //!
 //! The matrix functions `φₖ(hL)` are computed by a Taylor series of the matrix scaled to a
 //! norm of at most ½ and the doubling formulas `φₖ(2Z) = 2⁻ᵏ [φ₀(Z) φₖ(Z) + Σⱼ φⱼ(Z)/(k−j)!]`
@@ -95,6 +96,53 @@ struct StepFunctions<const D: usize> {
 
 /// `φ₀ … φ₃` of `z/2` and of `z`.
 fn phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Block<D>; 4]) {
+    // Of the balanced matrix `B = S⁻¹ Z S`, then `φ(Z) = S φ(B) S⁻¹` (the filter `H2`'s
+    // controllable form has entries from 1 to 1e12).
+    let (scale, balanced) = balance(z);
+    let unscale = |m: Block<D>| Block::<D>::from_fn(|i, j| m[(i, j)] * scale[i] / scale[j]);
+    let (half, whole) = balanced_phi_functions(&balanced);
+    (half.map(unscale), whole.map(unscale))
+}
+
+/// Diagonal scales `S` (powers of two, so exactly) that bring each row's and column's
+/// off-diagonal sums within a factor of two of each other (Parlett and Reinsch), and
+/// `S⁻¹ Z S`.
+fn balance<const D: usize>(z: &Block<D>) -> ([f64; D], Block<D>) {
+    let mut scale = [1.0; D];
+    let mut b = *z;
+    for _ in 0..64 {
+        let mut changed = false;
+        for i in 0..D {
+            let column: f64 = (0..D).filter(|&k| k != i).map(|k| b[(k, i)].abs()).sum();
+            let row: f64 = (0..D).filter(|&k| k != i).map(|k| b[(i, k)].abs()).sum();
+            if column == 0.0 || row == 0.0 {
+                continue;
+            }
+            let (mut c, mut r, mut f) = (column, row, 1.0);
+            while c < 0.5 * r {
+                (c, r, f) = (c * 2.0, r * 0.5, f * 2.0);
+            }
+            while c >= 2.0 * r {
+                (c, r, f) = (c * 0.5, r * 2.0, f * 0.5);
+            }
+            if c + r < 0.95 * (column + row) {
+                changed = true;
+                scale[i] *= f;
+                for k in 0..D {
+                    b[(i, k)] /= f;
+                    b[(k, i)] *= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    (scale, b)
+}
+
+/// [`phi_functions`] of a balanced matrix.
+fn balanced_phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Block<D>; 4]) {
     let mut inverse_factorial = [1.0; TAYLOR_TERMS + 4];
     for i in 1..inverse_factorial.len() {
         inverse_factorial[i] = inverse_factorial[i - 1] / i as f64;
@@ -150,15 +198,38 @@ impl<const D: usize> StepFunctions<D> {
 }
 
 /// The step functions computed so far for blocks of `D`, by linear part and step length.
-#[derive(Debug, Clone, Default)]
-pub struct Cache<const D: usize> {
+#[derive(Debug, Default)]
+struct Cache<const D: usize> {
     entries: Vec<StepFunctions<D>>,
 }
 
 /// The exponential scheme's step functions computed so far: a cache of a pure function of
 /// the parameters (what it holds changes no result), made afresh with them.
-#[derive(Debug, Clone)]
-pub enum PhiCache {
+/// A clone starts empty (a copy of a simulation, as the command governor's look-ahead flies,
+/// has nothing to gain from copying it).
+#[derive(Debug)]
+pub struct PhiCache(Caches);
+
+impl Default for PhiCache {
+    /// An empty cache for the RMS filter `H`.
+    fn default() -> Self {
+        Self::new(TachFilterKind::H)
+    }
+}
+
+impl Clone for PhiCache {
+    fn clone(&self) -> Self {
+        Self(match self.0 {
+            Caches::H(_) => Caches::H(Cache::default()),
+            Caches::H1(_) => Caches::H1(Cache::default()),
+            Caches::H2(_) => Caches::H2(Cache::default()),
+        })
+    }
+}
+
+/// The cache by the filter's number of states.
+#[derive(Debug)]
+enum Caches {
     /// For the RMS filter `H` (two states).
     H(Cache<4>),
     /// For `H1` (one state).
@@ -170,11 +241,11 @@ pub enum PhiCache {
 impl PhiCache {
     /// An empty cache for `filter`.
     pub fn new(filter: TachFilterKind) -> Self {
-        match filter {
-            TachFilterKind::H => Self::H(Cache::default()),
-            TachFilterKind::H1 => Self::H1(Cache::default()),
-            TachFilterKind::H2 => Self::H2(Cache::default()),
-        }
+        Self(match filter {
+            TachFilterKind::H => Caches::H(Cache::default()),
+            TachFilterKind::H1 => Caches::H1(Cache::default()),
+            TachFilterKind::H2 => Caches::H2(Cache::default()),
+        })
     }
 }
 
@@ -243,6 +314,14 @@ fn combine<const D: usize>(
     y
 }
 
+/// Whether the amplifier's clamp or the tachometer limiter differs between `start` and
+/// `end`: kinks of the right-hand side, not modes, where the linear part changes.
+#[inline]
+fn kinked(start: &Stage, end: &Stage) -> bool {
+    start.out.amplifier_saturated != end.out.amplifier_saturated
+        || start.out.tach_limited != end.out.tach_limited
+}
+
 /// Whether a guard non-negative at `start` is negative at `end`.
 #[inline]
 fn crossed_between(start: &Stage, end: &Stage) -> bool {
@@ -267,17 +346,19 @@ impl PlantContext<'_> {
             | u16::from(full && modes.forward_drive) << 8
     }
 
-    /// The linear part `L` of a joint's block in `class`: `∂v̇/∂v` of the branch the step
-    /// holds, from the filter's own equations ([`crate::filters::TachFilter::evaluate`]).
+    /// The linear part `L` of a joint's block in `class`: the part of `∂v̇/∂v` of the branch
+    /// the step holds that is kept in `L` (the motor's loop and the filter, from the filter's
+    /// own equations, [`crate::filters::TachFilter::evaluate`]; the spring only for a motor
+    /// its loop does not drive; no friction), the rest left to `N`.
     fn linear_part<const D: usize>(&self, class: Class) -> Block<D> {
         let bit = |b: u16| class & (1 << b) != 0;
         let s = &self.params.servo;
         let mut l = Block::<D>::zeros();
-        if bit(0) {
-            return l;
+        // θm' = θ̇m, but for a locked joint's motor, held whatever its rate (its filter
+        // still runs).
+        if !bit(0) {
+            l[(0, 1)] = 1.0;
         }
-        // θm' = θ̇m.
-        l[(0, 1)] = 1.0;
         if bit(6) {
             // A motor not driven by its loop (its torque saturated, its drive lost) swings on
             // its spring, which beyond the backlash band is linear, `K_G δ` and an offset,
@@ -366,8 +447,8 @@ impl PlantContext<'_> {
     }
 
     /// One exponential Runge–Kutta step of `h` from `x`, whose right-hand side in its
-    /// modes is `start`; and whether a guard went negative at one of its stages (a switch
-    /// within the step that may be over by its end).
+    /// modes is `start`; and whether a guard went negative or a kink changed at one of its
+    /// stages (a switch within the step that may be over by its end).
     fn exponential_step<const D: usize>(
         &self,
         x: &PlantState,
@@ -406,7 +487,7 @@ impl PlantContext<'_> {
         let mut crossed = false;
         let mut nonlinear = |y: &PlantState| {
             let stage = self.evaluate(y, held);
-            crossed |= crossed_between(start, &stage);
+            crossed |= crossed_between(start, &stage) || kinked(start, &stage);
             Self::nonlinear_part(y, &stage.rate, &l)
         };
         let n0 = Self::nonlinear_part(x, &start.rate, &l);
@@ -434,10 +515,10 @@ impl PlantContext<'_> {
         substeps: u32,
         cache: &mut PhiCache,
     ) -> (ServoOutputs, u32) {
-        match cache {
-            PhiCache::H(c) => self.integrate_blocks(x, period, substeps, c),
-            PhiCache::H1(c) => self.integrate_blocks(x, period, substeps, c),
-            PhiCache::H2(c) => self.integrate_blocks(x, period, substeps, c),
+        match &mut cache.0 {
+            Caches::H(c) => self.integrate_blocks(x, period, substeps, c),
+            Caches::H1(c) => self.integrate_blocks(x, period, substeps, c),
+            Caches::H2(c) => self.integrate_blocks(x, period, substeps, c),
         }
     }
 
@@ -459,8 +540,7 @@ impl PlantContext<'_> {
         let end = self.evaluate(&next, Some(&stage.modes));
         let switched = within
             || crossed_between(stage, &end)
-            || stage.out.amplifier_saturated != end.out.amplifier_saturated
-            || stage.out.tach_limited != end.out.tach_limited
+            || kinked(stage, &end)
             || self.rate_dip(stage, &end, h).is_some();
         if switched {
             for _ in 0..fallback {
@@ -520,6 +600,23 @@ mod tests {
         for k in 1..4 {
             assert!((whole[k][(2, 2)] - want[k - 1]).abs() < 1e-15, "φ{k}");
         }
+        // A badly scaled matrix (as the filter `H2`'s form is) through the balancing:
+        // `Z = S B S⁻¹` with `B = [[−1, 1], [−1, −1]]`, `S = diag(1, 1e9)`, and
+        // `e^B = e⁻¹ [[cos 1, sin 1], [−sin 1, cos 1]]`.
+        let mut y = Block::<6>::zeros();
+        y[(0, 0)] = -1.0;
+        y[(0, 1)] = 1e-9;
+        y[(1, 0)] = -1e9;
+        y[(1, 1)] = -1.0;
+        let (_, whole_y) = phi_functions(&y);
+        let e = (-1.0f64).exp();
+        let want = -1e9 * e * 1.0f64.sin();
+        assert!(
+            (whole_y[0][(1, 0)] - want).abs() < 1e-13 * want.abs(),
+            "{} against {want}",
+            whole_y[0][(1, 0)]
+        );
+        assert!((whole_y[0][(1, 1)] - e * 1.0f64.cos()).abs() < 1e-15);
         // Zero rows: φₖ(0) = 1/k!.
         assert!((whole[3][(4, 4)] - 1.0 / 6.0).abs() < 1e-16);
     }

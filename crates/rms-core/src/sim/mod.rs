@@ -71,7 +71,7 @@ struct Derived {
     /// ([`crate::observer::motor_response`]), rad/s per N m.
     motor_response: f64,
     /// The exponential scheme's step functions computed so far for the plant.
-    phi: std::cell::RefCell<crate::plant::PhiCache>,
+    phi: crate::plant::PhiCache,
 }
 
 impl Derived {
@@ -96,7 +96,7 @@ impl Derived {
             plant_inertia: ArmInertia::new(&plant_params, settings.payload),
             plant_params,
             faults: effect,
-            phi: std::cell::RefCell::new(crate::plant::PhiCache::new(settings.filter)),
+            phi: crate::plant::PhiCache::new(settings.filter),
         }
     }
 }
@@ -716,6 +716,8 @@ impl Simulation {
         for f in plant.filter.iter_mut().flatten() {
             *f = flush_negligible(*f);
         }
+        // Taken out for the sample (the context borrows the rest of the derived quantities).
+        let mut phi = std::mem::take(&mut self.derived.phi);
         let ctx = self.context(out.u_digital);
         let work_before = plant.work.sum();
         let mut step = self.state.plant_step;
@@ -724,14 +726,12 @@ impl Simulation {
             Scheme::Adaptive => {
                 ctx.integrate_adaptive(&mut plant, self.params.numerics.sample_period, &mut step)
             }
-            Scheme::Exponential => ctx.integrate_exponential(
-                &mut plant,
-                self.params.numerics.sample_period,
-                n,
-                &mut self.derived.phi.borrow_mut(),
-            ),
+            Scheme::Exponential => {
+                ctx.integrate_exponential(&mut plant, self.params.numerics.sample_period, n, &mut phi)
+            }
         };
         let (work, energy_after) = (plant.work.sum() - work_before, ctx.mechanical_energy(&plant));
+        self.derived.phi = phi;
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
         // The telemetry's energy is the sample's start's (the flushed filter stores none).
         self.state.passivity_margin += work - (energy_after - self.latest.energy);
