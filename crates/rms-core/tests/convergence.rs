@@ -197,8 +197,8 @@ fn link_3_turns_steadily_in_the_unloaded_ramp() {
 /// fixed scheme at 512 sub-steps, but for the unloaded ramp with a failed tachometer, held
 /// to 1.5e-6 rad: measured 1.3e-6 (the fixed scheme 3.7e-7; its motor, damped by the back
 /// EMF alone, swings on its spring inside the backlash band, which `L` leaves out; issue 26
-/// stays open on it). (With the filter `H2` these runs diverge in their first sample under
-/// every scheme, the fixed one at 4 and at 256 sub-steps included.)
+/// stays open on it). (With the filter `H2` these runs diverge: in their first sample under
+/// the exponential scheme and the fixed one at its 4 sub-steps, Fig. 13 at 12 s at 256.)
 #[test]
 fn the_exponential_scheme_converges_with_every_filter_and_fault() {
     use rms_core::{Action, Event, Fault, TachFilterKind};
