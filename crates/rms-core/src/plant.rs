@@ -255,8 +255,8 @@ pub struct Stage {
     pub modes: Modes,
     /// The guards of those modes.
     pub guards: Guards,
-    /// The mass matrix in kg m².
-    pub mass: nalgebra::Matrix3<f64>,
+    /// The diagonal of the mass matrix in kg m².
+    pub mass_diagonal: Vector3<f64>,
 }
 
 /// The link accelerations and what friction does at one state.
@@ -476,7 +476,7 @@ impl<'a> PlantContext<'a> {
             // No link modes and no link guards: the friction follows the stage's own rate.
             let f = Vector3::from_fn(|j, _| friction.torque(x.qld[j]));
             rate.qld = solve_spd3(&m, &(drive - f));
-            return Stage { rate, out, modes, guards, mass: m };
+            return Stage { rate, out, modes, guards, mass_diagonal: m.diagonal() };
         }
         let links = match held {
             Some(held) => held_links(&m, &drive, &x.qld, &friction, held),
@@ -497,7 +497,7 @@ impl<'a> PlantContext<'a> {
             }
         }
         rate.qld = links.accel;
-        Stage { rate, out, modes, guards, mass: m }
+        Stage { rate, out, modes, guards, mass_diagonal: m.diagonal() }
     }
 
     /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, with the

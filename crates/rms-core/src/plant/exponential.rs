@@ -72,26 +72,32 @@ fn set_block<const D: usize>(x: &mut PlantState, j: usize, v: &BlockVector<D>) {
 /// ([`PlantContext::linear_class`]).
 type Class = u16;
 
-/// The step's matrix functions for one linear part `L` and step `h`, with the step's
-/// factors of `h` taken in.
+/// The step's operators for one linear part `L` and step `h` (the functions `φₖ` of `hL`
+/// combined as the step uses them, with the step's factors of `h` taken in). With
+/// `N = f − L v` and the identities `hL φₖ(hL) = φₖ₋₁(hL) − I/(k−1)!`, the scheme's stages
+/// need `f` alone: no product with `L` is left for the step to form.
 #[derive(Debug, Clone)]
 struct StepFunctions<const D: usize> {
     /// The key: the linear part's class and `h`'s bits.
     key: (Class, u64),
-    /// `L`.
-    l: Block<D>,
     /// `e^{hL/2}`.
     e_half: Block<D>,
-    /// `(h/2) φ₁(hL/2)`.
-    p_half: Block<D>,
-    /// `e^{hL}`.
-    e: Block<D>,
-    /// `h (φ₁ − 3φ₂ + 4φ₃)(hL)`, the weight of the first stage.
+    /// `P = (h/2) φ₁(hL/2)`.
+    p: Block<D>,
+    /// `e^{hL/2} P`.
+    e_half_p: Block<D>,
+    /// `e^{hL} − W₁ L = 3φ₁ − 4φ₂` (of `hL`), the weight of the step's start.
+    start: Block<D>,
+    /// `W₁ = h (φ₁ − 3φ₂ + 4φ₃)`, the weight of the first stage's rate.
     w1: Block<D>,
-    /// `h (2φ₂ − 4φ₃)(hL)`, the weight of the second and third.
+    /// `W₂ = h (2φ₂ − 4φ₃)`, the weight of the second and third.
     w2: Block<D>,
-    /// `h (4φ₃ − φ₂)(hL)`, the weight of the fourth.
+    /// `W₂ L = 2φ₁ − 4φ₂`.
+    w2_l: Block<D>,
+    /// `W₃ = h (4φ₃ − φ₂)`, the weight of the fourth.
     w3: Block<D>,
+    /// `W₃ L = 4φ₂ − φ₁ − I`.
+    w3_l: Block<D>,
 }
 
 /// `φ₀ … φ₃` of `z/2` and of `z`.
@@ -183,24 +189,48 @@ fn balanced_phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Bloc
 impl<const D: usize> StepFunctions<D> {
     fn new(key: (Class, u64), l: Block<D>, h: f64) -> Self {
         let (half, whole) = phi_functions(&(l * h));
-        let [p0, p1, p2, p3] = &whole;
+        let [_, p1, p2, p3] = &whole;
+        let identity = Block::<D>::identity();
+        let p = half[1] * (0.5 * h);
         Self {
             key,
-            l,
             e_half: half[0],
-            p_half: half[1] * (0.5 * h),
-            e: *p0,
+            p,
+            e_half_p: half[0] * p,
+            start: p1 * 3.0 - p2 * 4.0,
             w1: (p1 - p2 * 3.0 + p3 * 4.0) * h,
             w2: (p2 * 2.0 - p3 * 4.0) * h,
+            w2_l: p1 * 2.0 - p2 * 4.0,
             w3: (p3 * 4.0 - p2) * h,
+            w3_l: p2 * 4.0 - p1 - identity,
         }
     }
 }
 
-/// The step functions computed so far for blocks of `D`, by linear part and step length.
+/// The step functions computed so far for blocks of `D`, by linear part and step length,
+/// and the links' by step length.
 #[derive(Debug, Default)]
 struct Cache<const D: usize> {
     entries: Vec<StepFunctions<D>>,
+    links: Vec<StepFunctions<2>>,
+}
+
+/// The index in `entries` of the functions for `key`, made by `linear_part` where missing;
+/// `None` where the cache was full and has been emptied (indices taken before are stale).
+fn lookup<const E: usize>(
+    entries: &mut Vec<StepFunctions<E>>,
+    key: (Class, u64),
+    linear_part: impl FnOnce() -> Block<E>,
+) -> Option<usize> {
+    if let Some(i) = entries.iter().position(|e| e.key == key) {
+        return Some(i);
+    }
+    if entries.len() == CACHE_ENTRIES {
+        entries.clear();
+        return None;
+    }
+    entries.push(StepFunctions::new(key, linear_part(), f64::from_bits(key.1)));
+    Some(entries.len() - 1)
 }
 
 /// The exponential scheme's step functions computed so far: a cache of a pure function of
@@ -249,69 +279,90 @@ impl PhiCache {
     }
 }
 
-/// A function `a I + β L` of a link's linear part `L = [[0, 1], [0, 0]]` (its angle
-/// integrating its rate), acting on `(θℓ, θ̇ℓ)`.
+/// A state or rate of the plant by the step's blocks: each joint's motor block, each link's
+/// `(θℓ, θ̇ℓ)`, and the work supplied (whose linear part is zero).
 #[derive(Debug, Clone, Copy)]
-struct Link {
-    a: f64,
-    beta: f64,
+struct Blocks<const D: usize> {
+    motor: [BlockVector<D>; 3],
+    link: [nalgebra::Vector2<f64>; 3],
+    work: nalgebra::Vector3<f64>,
 }
 
-impl Link {
-    #[inline]
-    fn apply(&self, p: f64, v: f64) -> (f64, f64) {
-        (self.a * p + self.beta * v, self.a * v)
-    }
+/// A link's linear part: its angle integrating its rate, on `(θℓ, θ̇ℓ)`.
+fn link_linear_part() -> Block<2> {
+    Block::<2>::new(0.0, 1.0, 0.0, 0.0)
 }
 
-/// The links' step functions for step `h` (s), in the order of the step's operators:
-/// `e^{hL/2}`, `(h/2) φ₁(hL/2)`, `e^{hL}` and the three weights (`φₖ(hL) = I/k! + hL/(k+1)!`).
-fn link_functions(h: f64) -> [Link; 6] {
-    let half = 0.5 * h;
-    [
-        Link { a: 1.0, beta: half },
-        Link { a: half, beta: half * 0.5 * half },
-        Link { a: 1.0, beta: h },
-        Link { a: h / 6.0, beta: h * h / 6.0 },
-        Link { a: h / 3.0, beta: h * h / 6.0 },
-        Link { a: h / 6.0, beta: 0.0 },
-    ]
-}
-
-/// One of a step's operators on the whole state: per joint, a matrix on the motor's block
-/// and a [`Link`] on the link's; a number on the rest (the supplied work).
+/// One of a step's operators: per joint, a matrix on the motor's block; a matrix on each
+/// link's pair; a number on the work.
 struct Operator<'a, const D: usize> {
     motor: [&'a Block<D>; 3],
-    link: Link,
-    rest: f64,
+    link: &'a Block<2>,
+    work: f64,
 }
 
-/// `base_operator · base + Σ operatorᵢ · termᵢ`.
-#[inline]
-fn combine<const D: usize>(
-    base: (&Operator<D>, &PlantState),
-    terms: &[(&Operator<D>, &PlantState)],
-) -> PlantState {
-    let (op, x) = base;
-    let mut y = *x;
-    y.work *= op.rest;
-    for (op, n) in terms {
-        y.work += n.work * op.rest;
-    }
-    for j in 0..3 {
-        let mut v = op.motor[j] * block_of::<D>(x, j);
-        let (mut p, mut r) = op.link.apply(x.ql[j], x.qld[j]);
-        for (op, n) in terms {
-            v += op.motor[j] * block_of::<D>(n, j);
-            let (dp, dr) = op.link.apply(n.ql[j], n.qld[j]);
-            p += dp;
-            r += dr;
+impl<const D: usize> Blocks<D> {
+    #[inline]
+    fn of(x: &PlantState) -> Self {
+        Self {
+            motor: std::array::from_fn(|j| block_of(x, j)),
+            link: std::array::from_fn(|j| nalgebra::Vector2::new(x.ql[j], x.qld[j])),
+            work: x.work,
         }
-        set_block(&mut y, j, &v);
-        y.ql[j] = p;
-        y.qld[j] = r;
     }
-    y
+
+    /// `template` with the blocks' components written in.
+    #[inline]
+    fn state(&self, template: &PlantState) -> PlantState {
+        let mut x = *template;
+        for j in 0..3 {
+            set_block(&mut x, j, &self.motor[j]);
+            x.ql[j] = self.link[j][0];
+            x.qld[j] = self.link[j][1];
+        }
+        x.work = self.work;
+        x
+    }
+
+    /// `self + a other`.
+    #[inline]
+    fn plus(&self, other: &Self, a: f64) -> Self {
+        Self {
+            motor: std::array::from_fn(|j| self.motor[j] + other.motor[j] * a),
+            link: std::array::from_fn(|j| self.link[j] + other.link[j] * a),
+            work: self.work + other.work * a,
+        }
+    }
+
+    /// `self + op other`.
+    #[inline]
+    fn plus_op(&self, op: &Operator<D>, other: &Self) -> Self {
+        Self {
+            motor: std::array::from_fn(|j| self.motor[j] + op.motor[j] * other.motor[j]),
+            link: std::array::from_fn(|j| self.link[j] + op.link * other.link[j]),
+            work: self.work + other.work * op.work,
+        }
+    }
+
+    /// `self − op other`.
+    #[inline]
+    fn minus_op(&self, op: &Operator<D>, other: &Self) -> Self {
+        Self {
+            motor: std::array::from_fn(|j| self.motor[j] - op.motor[j] * other.motor[j]),
+            link: std::array::from_fn(|j| self.link[j] - op.link * other.link[j]),
+            work: self.work - other.work * op.work,
+        }
+    }
+
+    /// `op self`.
+    #[inline]
+    fn times(&self, op: &Operator<D>) -> Self {
+        Self {
+            motor: std::array::from_fn(|j| op.motor[j] * self.motor[j]),
+            link: std::array::from_fn(|j| op.link * self.link[j]),
+            work: self.work * op.work,
+        }
+    }
 }
 
 /// Whether the amplifier's clamp or the tachometer limiter differs between `start` and
@@ -320,12 +371,6 @@ fn combine<const D: usize>(
 fn kinked(start: &Stage, end: &Stage) -> bool {
     start.out.amplifier_saturated != end.out.amplifier_saturated
         || start.out.tach_limited != end.out.tach_limited
-}
-
-/// Whether a guard non-negative at `start` is negative at `end`.
-#[inline]
-fn crossed_between(start: &Stage, end: &Stage) -> bool {
-    (0..super::GUARD_KINDS).any(|k| (0..3).any(|j| start.guards[k][j] >= 0.0 && end.guards[k][j] < 0.0))
 }
 
 impl PlantContext<'_> {
@@ -404,19 +449,6 @@ impl PlantContext<'_> {
         l
     }
 
-    /// `rate` with each joint's blocks (motor and link) replaced by their non-linear parts
-    /// `v̇ − L v` at `x`.
-    #[inline]
-    fn nonlinear_part<const D: usize>(x: &PlantState, rate: &PlantState, l: &[&Block<D>; 3]) -> PlantState {
-        let mut n = *rate;
-        for (j, l) in l.iter().enumerate() {
-            let v = block_of::<D>(rate, j) - *l * block_of::<D>(x, j);
-            set_block(&mut n, j, &v);
-            n.ql[j] = rate.ql[j] - x.qld[j];
-        }
-        n
-    }
-
     /// Each link's stiffness on its gear spring at the sample's start `x` (right-hand side
     /// `start`), `κ = N² K [M⁻¹]ⱼⱼ` in 1/s²: `K` the spring's tangent in the region held
     /// (inside the backlash band at least half the secant at its edge, as the quadratic
@@ -425,7 +457,7 @@ impl PlantContext<'_> {
     /// unloaded wrist), which the steps must resolve.
     fn link_stiffness(&self, x: &PlantState, start: &Stage) -> [f64; 3] {
         let s = &self.params.servo;
-        let m = &start.mass;
+        let m = &self.inertia.mass_matrix(&x.ql);
         let cofactor = [
             m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)],
             m[(0, 0)] * m[(2, 2)] - m[(0, 2)] * m[(2, 0)],
@@ -447,60 +479,76 @@ impl PlantContext<'_> {
     }
 
     /// One exponential Runge–Kutta step of `h` from `x`, whose right-hand side in its
-    /// modes is `start`; and whether a guard went negative or a kink changed at one of its
-    /// stages (a switch within the step that may be over by its end).
+    /// modes is `start`; `None` as soon as a guard goes negative or a kink changes at one of
+    /// its stages (a switch within the step, which is then taken again as located
+    /// sub-steps whether or not the switch is over by its end: the stages after it are not
+    /// evaluated).
+    ///
+    /// Cox and Matthews' stages `a = e^{hL/2} x + P N(x)`, `b = e^{hL/2} x + P N(a)`,
+    /// `c = e^{hL/2} a + P (2N(b) − N(x))` and the step's end
+    /// `e^{hL} x + W₁ N(x) + W₂ (N(a) + N(b)) + W₃ N(c)`, with `N(v) = f(v) − L v` and
+    /// `P L = e^{hL/2} − I` put in: `a = x + P f(x)`, `b = a + P f(a) − e^{hL/2} P f(x)`,
+    /// `c = e^{hL/2} (x + a − 2b) + 2b − x + P (2f(b) − f(x))`.
     fn exponential_step<const D: usize>(
         &self,
         x: &PlantState,
         start: &Stage,
         h: f64,
         cache: &mut Cache<D>,
-    ) -> (PlantState, bool) {
+    ) -> Option<PlantState> {
+        let h_bits = h.to_bits();
         let mut index = [0; 3];
         for (j, i) in index.iter_mut().enumerate() {
-            let key = (self.linear_class(j, &start.modes.joints[j], &start.out), h.to_bits());
-            *i = match cache.entries.iter().position(|e| e.key == key) {
-                Some(i) => i,
-                None => {
-                    if cache.entries.len() == CACHE_ENTRIES {
-                        cache.entries.clear();
-                        // The joints before this one need theirs again.
-                        return self.exponential_step(x, start, h, cache);
-                    }
-                    cache.entries.push(StepFunctions::new(key, self.linear_part::<D>(key.0), h));
-                    cache.entries.len() - 1
-                }
-            };
+            let class = self.linear_class(j, &start.modes.joints[j], &start.out);
+            match lookup(&mut cache.entries, (class, h_bits), || self.linear_part::<D>(class)) {
+                Some(found) => *i = found,
+                // The joints before this one need theirs again.
+                None => return self.exponential_step(x, start, h, cache),
+            }
         }
-        let f: [&StepFunctions<D>; 3] = index.map(|i| &cache.entries[i]);
-        let l = [&f[0].l, &f[1].l, &f[2].l];
-        let links = link_functions(h);
-        let rest = [1.0, 0.5 * h, 1.0, h / 6.0, h / 3.0, h / 6.0];
-        let op = |i: usize, motor| Operator { motor, link: links[i], rest: rest[i] };
-        let e_half = op(0, [&f[0].e_half, &f[1].e_half, &f[2].e_half]);
-        let p_half = op(1, [&f[0].p_half, &f[1].p_half, &f[2].p_half]);
-        let e = op(2, [&f[0].e, &f[1].e, &f[2].e]);
-        let w1 = op(3, [&f[0].w1, &f[1].w1, &f[2].w1]);
-        let w2 = op(4, [&f[0].w2, &f[1].w2, &f[2].w2]);
-        let w3 = op(5, [&f[0].w3, &f[1].w3, &f[2].w3]);
-        let held = Some(&start.modes);
-        let mut crossed = false;
-        let mut nonlinear = |y: &PlantState| {
-            let stage = self.evaluate(y, held);
-            crossed |= crossed_between(start, &stage) || kinked(start, &stage);
-            Self::nonlinear_part(y, &stage.rate, &l)
+        let link = match lookup(&mut cache.links, (0, h_bits), link_linear_part) {
+            Some(found) => &cache.links[found],
+            None => return self.exponential_step(x, start, h, cache),
         };
-        let n0 = Self::nonlinear_part(x, &start.rate, &l);
-        let xa = combine((&e_half, x), &[(&p_half, &n0)]);
-        let na = nonlinear(&xa);
-        let xb = combine((&e_half, x), &[(&p_half, &na)]);
-        let nb = nonlinear(&xb);
-        let mut d = nb.add_scaled(&nb, 1.0);
-        d.add_assign_scaled(&n0, -1.0);
-        let xc = combine((&e_half, &xa), &[(&p_half, &d)]);
-        let nc = nonlinear(&xc);
-        let nab = na.add_scaled(&nb, 1.0);
-        (combine((&e, x), &[(&w1, &n0), (&w2, &nab), (&w3, &nc)]), crossed)
+        let f: [&StepFunctions<D>; 3] = index.map(|i| &cache.entries[i]);
+        let half = 0.5 * h;
+        let e_half = Operator { motor: f.map(|f| &f.e_half), link: &link.e_half, work: 1.0 };
+        let p = Operator { motor: f.map(|f| &f.p), link: &link.p, work: half };
+        let e_half_p = Operator { motor: f.map(|f| &f.e_half_p), link: &link.e_half_p, work: half };
+        let weight_start = Operator { motor: f.map(|f| &f.start), link: &link.start, work: 1.0 };
+        let w1 = Operator { motor: f.map(|f| &f.w1), link: &link.w1, work: h / 6.0 };
+        let w2 = Operator { motor: f.map(|f| &f.w2), link: &link.w2, work: h / 3.0 };
+        let w2_l = Operator { motor: f.map(|f| &f.w2_l), link: &link.w2_l, work: 0.0 };
+        let w3 = Operator { motor: f.map(|f| &f.w3), link: &link.w3, work: h / 6.0 };
+        let w3_l = Operator { motor: f.map(|f| &f.w3_l), link: &link.w3_l, work: 0.0 };
+        let held = Some(&start.modes);
+        let rate = |v: &Blocks<D>| {
+            let stage = self.evaluate(&v.state(x), held);
+            let switched = super::step::any_crossed(start, &stage) || kinked(start, &stage);
+            (!switched).then(|| Blocks::<D>::of(&stage.rate))
+        };
+        let xs = Blocks::<D>::of(x);
+        let fx = Blocks::<D>::of(&start.rate);
+        let a = xs.plus_op(&p, &fx);
+        let fa = rate(&a)?;
+        let b = a.plus_op(&p, &fa).minus_op(&e_half_p, &fx);
+        let fb = rate(&b)?;
+        let two_b_minus_x = b.plus(&b, 1.0).plus(&xs, -1.0);
+        let c = xs
+            .plus(&a, 1.0)
+            .plus(&b, -2.0)
+            .times(&e_half)
+            .plus(&two_b_minus_x, 1.0)
+            .plus_op(&p, &fb.plus(&fb, 1.0).plus(&fx, -1.0));
+        let fc = rate(&c)?;
+        let end = xs
+            .times(&weight_start)
+            .plus_op(&w1, &fx)
+            .plus_op(&w2, &fa.plus(&fb, 1.0))
+            .minus_op(&w2_l, &a.plus(&b, 1.0))
+            .plus_op(&w3, &fc)
+            .minus_op(&w3_l, &c);
+        Some(end.state(x))
     }
 
     /// Advances `x` by one controller sample of `period` seconds in exponential steps, as
@@ -536,21 +584,21 @@ impl PlantContext<'_> {
         fallback: u32,
         cache: &mut Cache<D>,
     ) -> u32 {
-        let (next, within) = self.exponential_step(x, stage, h, cache);
-        let end = self.evaluate(&next, Some(&stage.modes));
-        let switched = within
-            || crossed_between(stage, &end)
-            || kinked(stage, &end)
-            || self.rate_dip(stage, &end, h).is_some();
-        if switched {
-            for _ in 0..fallback {
-                self.step_located(x, stage, h / f64::from(fallback));
+        if let Some(next) = self.exponential_step(x, stage, h, cache) {
+            let end = self.evaluate(&next, Some(&stage.modes));
+            let switched = super::step::any_crossed(stage, &end)
+                || kinked(stage, &end)
+                || self.rate_dip(stage, &end, h).is_some();
+            if !switched {
+                *x = next;
+                *stage = end;
+                return 1;
             }
-            return fallback;
         }
-        *x = next;
-        *stage = end;
-        1
+        for _ in 0..fallback {
+            self.step_located(x, stage, h / f64::from(fallback));
+        }
+        fallback
     }
 
     fn integrate_blocks<const D: usize>(

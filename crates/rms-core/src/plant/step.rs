@@ -32,6 +32,12 @@ fn crossed(start: &Stage, end: &Stage, kind: usize, j: usize) -> bool {
     start.guards[kind][j] >= 0.0 && end.guards[kind][j] < 0.0
 }
 
+/// Whether any guard went from non-negative in `start` to negative in `end`.
+#[inline]
+pub(super) fn any_crossed(start: &Stage, end: &Stage) -> bool {
+    (0..super::GUARD_KINDS).any(|k| (0..3).any(|j| crossed(start, end, k, j)))
+}
+
 /// The cubic Hermite interpolant on `[0, 1]` with values `g0`, `g1` and derivatives `d0`,
 /// `d1` (per unit of the interval) at its ends, at `theta`.
 #[inline]
@@ -123,8 +129,7 @@ impl PlantContext<'_> {
                 self.rk4(x, &start.rate, h, Some(&start.modes))
             }
         };
-        let any_crossed =
-            |s: &Stage| (0..super::GUARD_KINDS).any(|k| (0..3).any(|j| crossed(start, s, k, j)));
+        let any_crossed = |s: &Stage| any_crossed(start, s);
         let modes = start.modes;
         // Bracket [0, hi] with a crossing at hi.
         let (mut hi, mut hi_state, mut hi_stage) = (1.0, *next, *end);

@@ -22,7 +22,7 @@ impl PlantContext<'_> {
             let v = x.qld[j];
             sticking
                 && v != 0.0
-                && v.abs() <= (h * link_breakaway / stage.mass[(j, j)]).max(p.friction.link_band)
+                && v.abs() <= (h * link_breakaway / stage.mass_diagonal[j]).max(p.friction.link_band)
         });
         let rates = x.qmd;
         // Held, and with a margin that stops the motor within the step.
