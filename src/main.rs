@@ -341,6 +341,16 @@ enum Command {
         /// Dormand–Prince steps).
         #[arg(long, default_value = "exponential")]
         scheme: String,
+        /// Instead: the page's sweep (`--cells` × `--cells` runs of Fig. 13, `kp_motor`
+        /// 0.5–8 across and `kp_link` 0.5–10 up) on one thread and then on two, and the
+        /// speed-up of two (with `--json`: `sweep`, `cells`, `one_thread_s`,
+        /// `two_threads_s`, `one_thread_speed_x`, `two_threads_speed_x`,
+        /// `two_threads_runs_per_s`, `scaling`).
+        #[arg(long)]
+        sweep: bool,
+        /// Values per axis of `--sweep`.
+        #[arg(long, default_value_t = 32)]
+        cells: usize,
     },
 }
 
@@ -448,7 +458,10 @@ fn main() -> ExitCode {
             linearize::passivity(params.as_deref(), at.as_ref(), *json)
         }
         Command::Robust(a) => sweep_command(a, true),
-        Command::Bench { repeat, all, scenarios, reference, params, json, scheme } => {
+        Command::Bench { sweep: true, cells, params, json, .. } => {
+            bench::bench_sweep(*cells, params.as_deref(), *json)
+        }
+        Command::Bench { repeat, all, scenarios, reference, params, json, scheme, .. } => {
             bench::bench(*repeat, *all, scenarios, *reference, params.as_deref(), *json, scheme)
         }
         Command::Tune {

@@ -67,11 +67,7 @@ pub fn sweep(s: Sweep<'_>) -> Result<Vec<Cell>, String> {
         heat_map(&s, &cells, base, png)?;
     }
     let stopped = cells.iter().filter(|c| c.stopped.is_some()).count();
-    // A stopped run simulated only up to its stop.
-    let simulated: f64 = cells
-        .iter()
-        .map(|c| c.stopped.as_ref().map_or(s.scenario.duration, |r| r.t.min(s.scenario.duration)))
-        .sum();
+    let simulated = simulated_seconds(&cells, s.scenario.duration);
     out!(
         "{} runs of {} ({:.0} s each) in {seconds:.1} s on {} threads ({:.0}× real time in all, stopped runs to their stop); {stopped} stopped; {}",
         cells.len(),
@@ -82,6 +78,11 @@ pub fn sweep(s: Sweep<'_>) -> Result<Vec<Cell>, String> {
         s.csv.display()
     );
     Ok(cells)
+}
+
+/// The time the cells simulated in s: `duration` each, a stopped run only up to its stop.
+pub fn simulated_seconds(cells: &[Cell], duration: f64) -> f64 {
+    cells.iter().map(|c| c.stopped.as_ref().map_or(duration, |r| r.t.min(duration))).sum()
 }
 
 /// The heat map: one cell per run coloured by the metric (log scale where it spans more

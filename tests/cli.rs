@@ -507,3 +507,24 @@ fn bench_of(scheme: &str) {
         );
     }
 }
+
+/// `rmsim bench --sweep` runs the page's sweep on one thread and on two; with `--json` one
+/// object whose rates are the cells' simulated time over each wall time (the cells agreeing
+/// to the last digit, or the command fails).
+#[test]
+fn bench_sweep_times_one_thread_against_two() {
+    let o = rmsim(&["bench", "--sweep", "--cells", "2", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+    let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
+    assert_eq!((v["sweep"].as_str(), f("cells")), (Some("fig13"), 4.0), "{v}");
+    // Both rates are of the same simulated time: four runs of up to 40 s (a run that
+    // diverges, as the corner of the highest gains does, counts to its stop).
+    let simulated = f("one_thread_s") * f("one_thread_speed_x");
+    assert!(simulated > 120.0 && simulated <= 160.0 + 1e-9, "{v}");
+    assert!((f("two_threads_s") * f("two_threads_speed_x") / simulated - 1.0).abs() < 1e-9, "{v}");
+    assert!((f("scaling") - f("one_thread_s") / f("two_threads_s")).abs() < 1e-12, "{v}");
+    assert!((f("two_threads_runs_per_s") * f("two_threads_s") - 4.0).abs() < 1e-9, "{v}");
+    let bad = rmsim(&["bench", "--sweep", "--cells", "0"]);
+    assert!(!bad.status.success());
+}

@@ -1,13 +1,41 @@
 // The page measured, printed and never asserted beyond sanity: a 32 × 32 gain sweep on the
-// pool of workers, and the worker's speed "as fast as possible" on two runs. Not part of the
-// test command (a measurement is not a test): `npm run bench` after `trunk build --release`;
-// docs/PERFORMANCE.md has the figures.
+// pool of workers, and the worker's speed "as fast as possible" on two runs, each beside the
+// same measurement made natively by `rmsim bench` in this run (its release build, built here
+// if missing), as a ratio. Not part of the test command (a measurement is not a test):
+// `npm run bench` after `trunk build --release`; docs/PERFORMANCE.md has the figures.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { openPage, consoleErrors, page, status, sleep, until, click, typeInto } from './support.mjs';
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { openPage, consoleErrors, page, status, sleep, until, click, typeInto, root } from './support.mjs';
 
 openPage();
+
+const rmsim = path.join(root, 'target', 'release', 'rmsim');
+
+/** The JSON lines `rmsim bench` prints for `args`, natively (the release build). */
+function nativeBench(args) {
+  if (!fs.existsSync(rmsim)) {
+    execFileSync('cargo', ['build', '--release', '--bin', 'rmsim'], { cwd: root, stdio: 'inherit' });
+  }
+  const text = execFileSync(rmsim, ['bench', '--json', ...args], { cwd: root }).toString();
+  return text.trim().split('\n').map((line) => JSON.parse(line));
+}
+
+/** The fixed scheme's native speed (× real time, Simplified, one core) on scenario `name`. */
+function nativeSpeed(name) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'rms-bench-'));
+  try {
+    fs.copyFileSync(path.join(root, 'assets', 'scenarios', `${name}.json`), path.join(dir, `${name}.json`));
+    const lines = nativeBench(['--all', '--scenarios', dir, '--repeat', '3']);
+    return lines.find((l) => l.model === 'simplified').fixed_speed_x;
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+}
 
 test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', async () => {
   await click('scenario');
@@ -24,6 +52,12 @@ test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', 
   assert.deepEqual(s.sweep.errors, []);
   await click('tab_plots');
   assert.deepEqual(consoleErrors, []);
+  // The same 1024 runs natively, on one thread and on two (`rmsim bench --sweep`).
+  const [native] = nativeBench(['--sweep']);
+  console.log(`native sweep, the same cells: ${native.one_thread_s.toFixed(1)} s on one thread, ` +
+    `${native.two_threads_s.toFixed(1)} s on two (${native.scaling.toFixed(2)}× one); the page at ` +
+    `${(native.two_threads_s / s.sweep.seconds).toFixed(2)}× the two-thread native rate`);
+  assert.ok(native.scaling > 0);
 });
 
 // The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
@@ -43,9 +77,12 @@ for (const [name, what, atFoot] of [['fig11', 'loaded θ̇ step', false], ['fig3
     await click('speed_max');
     await sleep(4000);
     const s = await status();
-    console.log(`worker speed, ${what} (${name}), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
-      `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering)`);
-    assert.ok(s.status.achieved > 0);
     await click('speed_1×');
+    const native = nativeSpeed(name);
+    console.log(`worker speed, ${what} (${name}), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
+      `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering); natively ` +
+      `${native.toFixed(0)}× (rmsim bench, one core, the same fixed scheme): the worker at ` +
+      `${(s.status.achieved / native).toFixed(2)}× native`);
+    assert.ok(s.status.achieved > 0);
   });
 }
