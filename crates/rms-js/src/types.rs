@@ -277,13 +277,25 @@ export interface Params {
   observer: { torque_gain: number; rate_gain: number };
   /** The controller's model of the plant, as factors on the plant's values (all 1: exact, the report's runs): masses and inertias, the spring law (T_Δ and K_G), backlash Δ, link friction, motor friction. */
   controller: ControllerModel;
-  /** Timing and numerics: the sample period in s, sub-steps, event location, singularity handling, runaway limits. */
+  /**
+   * Timing and numerics: the sample period in s, sub-steps, event location, singularity
+   * handling, runaway limits; the scheme stepping the plant within a sample (absent: `fixed`,
+   * the sub-steps) and the adaptive scheme's local error tolerance in rad (absent: `1e-10`).
+   */
   numerics: {
     sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;
+    scheme?: Scheme; tolerance?: number;
     singularity_threshold: number; singularity_damping: number; max_motor_rate: number;
     max_link_rate: number; max_gear_deflection: number;
   };
 }
+
+/**
+ * How the plant is stepped within a sample: `fixed` classical Runge–Kutta sub-steps (the
+ * report's runs), `adaptive` error-controlled Dormand–Prince steps, `exponential`
+ * exponential Runge–Kutta steps with the motors integrated exactly.
+ */
+export type Scheme = "fixed" | "adaptive" | "exponential";
 
 /** Any subset of a type's fields, at every level (arrays whole). */
 export type DeepPartial<T> = T extends readonly unknown[] ? T : T extends object ? { [K in keyof T]?: DeepPartial<T[K]> } : T;

@@ -5,6 +5,7 @@
 
 import type { Params, Scenario, Settings, StopReason } from "@rmsim/core";
 import params from "../../dist/check/params.json" with { type: "json" };
+import paramsSet from "../../dist/check/params_set.json" with { type: "json" };
 import scenarios from "../../dist/check/scenarios.json" with { type: "json" };
 import settings from "../../dist/check/settings.json" with { type: "json" };
 import stop from "../../dist/check/stop.json" with { type: "json" };
@@ -28,7 +29,10 @@ type Same<A, B> = [A] extends [B] ? ([B] extends [A] ? true : false) : false;
 type Keys<T> = T extends unknown ? keyof T : never;
 
 // Every field of the defaults and of the settings, at every level, in the declaration and back.
-export const paramsMatch: Same<Full<Params>, Full<typeof params>> = true;
+// The parameters with their optional fields set have every field of the declaration and no
+// other; the defaults are a `Params` (without the optional ones).
+export const paramsMatch: Same<Full<Params>, Full<typeof paramsSet>> = true;
+export const defaults: Shape<Params> = params;
 export const settingsMatch: Same<Full<Settings>, Full<typeof settings>> = true;
 // Every bundled scenario is a Scenario, and uses no field the declaration lacks.
 export const bundled: Shape<Scenario>[] = scenarios;

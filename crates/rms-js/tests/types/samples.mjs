@@ -10,6 +10,10 @@ mkdirSync(out, { recursive: true });
 const write = (name, value) => writeFileSync(new URL(`${name}.json`, out), JSON.stringify(value, null, 1));
 
 write("params", defaultParams());
+// The parameters a simulation holds with every optional field set (the scheme and the
+// tolerance are left out of the defaults' JSON where they are the defaults).
+const set = new Simulation(scenario("fig13"), { numerics: { scheme: "exponential", tolerance: 1e-9 } });
+write("params_set", JSON.parse(set.snapshot()).params);
 write("settings", new Simulation(scenario("fig13")).settings);
 write("scenarios", scenarioNames().map(scenario));
 try {
