@@ -40,7 +40,18 @@ pub fn inverse_rates(
     l: &[f64; 3],
     numerics: &NumericsParams,
 ) -> (Vector3<f64>, bool) {
-    let j = jacobian(q, l);
+    inverse_rates_of(&jacobian(q, l), q, v, l, numerics)
+}
+
+/// [`inverse_rates`] with the Jacobian `j` at `q` given.
+fn inverse_rates_of(
+    j: &Matrix3<f64>,
+    q: &Vector3<f64>,
+    v: &Vector3<f64>,
+    l: &[f64; 3],
+    numerics: &NumericsParams,
+) -> (Vector3<f64>, bool) {
+    let j = *j;
     let w = singularity_measure(q);
     if w >= numerics.singularity_threshold
         && let Some(inv) = j.try_inverse()
@@ -74,7 +85,7 @@ pub fn resolve(
     };
     let r = cartesian_scale(&v, limits);
     let (raw, near_singular) = match mode {
-        CommandMode::Cartesian => inverse_rates(q_des, &(v / r), l, numerics),
+        CommandMode::Cartesian => inverse_rates_of(&j, q_des, &(v / r), l, numerics),
         // J⁻¹ (J θ̇ / r) = θ̇ / r, without inverting J.
         CommandMode::Joint => (command / r, false),
     };

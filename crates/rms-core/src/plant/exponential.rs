@@ -522,17 +522,25 @@ impl PlantContext<'_> {
         let w3 = Operator { motor: f.map(|f| &f.w3), link: &link.w3, work: h / 6.0 };
         let w3_l = Operator { motor: f.map(|f| &f.w3_l), link: &link.w3_l, work: 0.0 };
         let held = Some(&start.modes);
+        // Set at the first stage with a switch (the stage's rate is then not used).
+        let switched = std::cell::Cell::new(false);
         let rate = |v: &Blocks<D>| {
             let stage = self.evaluate(&v.state(x), held);
-            let switched = super::step::any_crossed(start, &stage) || kinked(start, &stage);
-            (!switched).then(|| Blocks::<D>::of(&stage.rate))
+            switched.set(super::step::any_crossed(start, &stage) || kinked(start, &stage));
+            Blocks::<D>::of(&stage.rate)
         };
         let xs = Blocks::<D>::of(x);
         let fx = Blocks::<D>::of(&start.rate);
         let a = xs.plus_op(&p, &fx);
-        let fa = rate(&a)?;
+        let fa = rate(&a);
+        if switched.get() {
+            return None;
+        }
         let b = a.plus_op(&p, &fa).minus_op(&e_half_p, &fx);
-        let fb = rate(&b)?;
+        let fb = rate(&b);
+        if switched.get() {
+            return None;
+        }
         let two_b_minus_x = b.plus(&b, 1.0).plus(&xs, -1.0);
         let c = xs
             .plus(&a, 1.0)
@@ -540,7 +548,10 @@ impl PlantContext<'_> {
             .times(&e_half)
             .plus(&two_b_minus_x, 1.0)
             .plus_op(&p, &fb.plus(&fb, 1.0).plus(&fx, -1.0));
-        let fc = rate(&c)?;
+        let fc = rate(&c);
+        if switched.get() {
+            return None;
+        }
         let end = xs
             .times(&weight_start)
             .plus_op(&w1, &fx)

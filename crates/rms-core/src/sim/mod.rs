@@ -838,11 +838,11 @@ impl Simulation {
         let p = &self.state.plant;
         let l = &self.params.arm.lengths;
         let n = self.params.servo.n;
-        let jac = crate::kinematics::jacobian(&p.ql, l);
+        let (pose, jac) = crate::kinematics::pose_and_jacobian(&p.ql, l);
         let arr = |v: Vector3<f64>| [v[0], v[1], v[2]];
         Telemetry {
             t: self.time(),
-            pose: arr(forward(&p.ql, l)),
+            pose: arr(pose),
             pose_rate: arr(jac * p.qld),
             pose_ref: arr(forward(&desired.q, l)),
             pose_rate_ref: arr(resolved.cartesian_rates),
