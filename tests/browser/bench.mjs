@@ -1,7 +1,7 @@
 // The page measured, printed and never asserted beyond sanity: a 32 × 32 gain sweep on the
 // pool of workers, and the worker's speed "as fast as possible" on two runs, each beside the
 // same measurement made natively by `rmsim bench` in this run (its release build, built here
-// if missing), as a ratio. Not part of the test command (a measurement is not a test):
+// if missing; before Chromium starts, whose page would take a core from it), as a ratio. Not part of the test command (a measurement is not a test):
 // `npm run bench` after `trunk build --release`; docs/PERFORMANCE.md has the figures.
 
 import { test } from 'node:test';
@@ -11,8 +11,6 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { openPage, consoleErrors, page, status, sleep, until, click, typeInto, root } from './support.mjs';
-
-openPage();
 
 const rmsim = path.join(root, 'target', 'release', 'rmsim');
 
@@ -37,6 +35,13 @@ function nativeSpeed(name) {
   }
 }
 
+// Natively first, with nothing else running: the page's sweep on one thread and on two, and
+// the speeds of the two runs the worker flies.
+const nativeSweep = nativeBench(['--sweep'])[0];
+const native = { fig11: nativeSpeed('fig11'), fig34: nativeSpeed('fig34') };
+
+openPage();
+
 test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', async () => {
   await click('scenario');
   await click('scenario_fig13');
@@ -53,11 +58,10 @@ test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', 
   await click('tab_plots');
   assert.deepEqual(consoleErrors, []);
   // The same 1024 runs natively, on one thread and on two (`rmsim bench --sweep`).
-  const [native] = nativeBench(['--sweep']);
-  console.log(`native sweep, the same cells: ${native.one_thread_s.toFixed(1)} s on one thread, ` +
-    `${native.two_threads_s.toFixed(1)} s on two (${native.scaling.toFixed(2)}× one); the page at ` +
-    `${(native.two_threads_s / s.sweep.seconds).toFixed(2)}× the two-thread native rate`);
-  assert.ok(native.scaling > 0);
+  console.log(`native sweep, the same cells: ${nativeSweep.one_thread_s.toFixed(1)} s on one thread, ` +
+    `${nativeSweep.two_threads_s.toFixed(1)} s on two (${nativeSweep.scaling.toFixed(2)}× one); the page at ` +
+    `${(nativeSweep.two_threads_s / s.sweep.seconds).toFixed(2)}× the two-thread native rate`);
+  assert.ok(nativeSweep.scaling > 0);
 });
 
 // The worker's speed on the loaded θ̇ step and on the slowest unloaded run of `rmsim bench
@@ -78,11 +82,10 @@ for (const [name, what, atFoot] of [['fig11', 'loaded θ̇ step', false], ['fig3
     await sleep(4000);
     const s = await status();
     await click('speed_1×');
-    const native = nativeSpeed(name);
     console.log(`worker speed, ${what} (${name}), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
       `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering); natively ` +
-      `${native.toFixed(0)}× (rmsim bench, one core, the same fixed scheme): the worker at ` +
-      `${(s.status.achieved / native).toFixed(2)}× native`);
+      `${native[name].toFixed(0)}× (rmsim bench before the page opened, one core, the same fixed scheme): ` +
+      `the worker at ${(s.status.achieved / native[name]).toFixed(2)}× native`);
     assert.ok(s.status.achieved > 0);
   });
 }

@@ -112,8 +112,15 @@ impl PlantState {
         Vector3::from_fn(|j, _| gear_deflection(self.qm[j], self.ql[j], n))
     }
 
-    /// Whether every number is finite.
+    /// Whether every number of the angles, rates and filter states is finite (first by
+    /// their sum, which a NaN or an infinity makes non-finite; one by one where it is not,
+    /// as a sum of finite numbers may overflow).
     pub fn is_finite(&self) -> bool {
+        let sum = |v: &Vector3<f64>| v[0] + v[1] + v[2];
+        let filters: f64 = self.filter.iter().map(|f| f[0] + f[1] + f[2] + f[3]).sum();
+        if (sum(&self.ql) + sum(&self.qld) + sum(&self.qm) + sum(&self.qmd) + filters).is_finite() {
+            return true;
+        }
         self.ql.iter().chain(&self.qld).chain(&self.qm).chain(&self.qmd).all(|x| x.is_finite())
             && self.filter.iter().flatten().all(|x| x.is_finite())
     }

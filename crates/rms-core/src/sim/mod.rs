@@ -22,7 +22,7 @@ pub use event::{Action, Event};
 pub use state::{SimState, Snapshot};
 pub use telemetry::Telemetry;
 
-use crate::command::{CommandShaper, OperatorCommand};
+use crate::command::{CommandMode, CommandShaper, OperatorCommand};
 use crate::controller::{self, ControlOutput, Desired, LoopState, Sensors};
 use crate::dynamics::ArmInertia;
 use crate::fault::{Effect, Fault, Faults};
@@ -72,6 +72,55 @@ struct Derived {
     motor_response: f64,
     /// The exponential scheme's step functions computed so far for the plant.
     phi: crate::plant::PhiCache,
+    /// The last sample's resolution of its next sample's command (a pure function of what
+    /// [`Resolved`] keeps): the next sample's own, bit for bit, where its command and
+    /// desired angles are those.
+    next_resolved: Option<Resolved>,
+    /// The mechanical energy at the end of the last sample and the state it is of (the
+    /// next sample's start, whose telemetry then takes it instead of computing it again).
+    energy: Option<Energy>,
+}
+
+/// The mechanical energy (J) of a plant state: its angles and rates as bits, on which alone
+/// it depends with the parameters (which a new [`Derived`] comes with).
+#[derive(Debug, Clone, Copy)]
+struct Energy {
+    bits: [u64; 12],
+    energy: f64,
+}
+
+impl Energy {
+    fn key(p: &PlantState) -> [u64; 12] {
+        std::array::from_fn(|i| [&p.ql, &p.qld, &p.qm, &p.qmd][i / 3][i % 3].to_bits())
+    }
+
+    /// The energy, where it is of `p`.
+    fn get(&self, p: &PlantState) -> Option<f64> {
+        (self.bits == Self::key(p)).then_some(self.energy)
+    }
+}
+
+/// A rate resolution and what it was of: the command's mode and rates and the desired
+/// angles, as bits (the rate limits and the rest are the parameters' and the settings', which
+/// a new [`Derived`] comes with).
+#[derive(Debug, Clone, Copy)]
+struct Resolved {
+    mode: CommandMode,
+    rates: [u64; 3],
+    q: [u64; 3],
+    resolved: ResolvedRate,
+}
+
+impl Resolved {
+    fn of(mode: CommandMode, rates: &Vector3<f64>, q: &Vector3<f64>, resolved: ResolvedRate) -> Self {
+        Self { mode, rates: rates.map(f64::to_bits).into(), q: q.map(f64::to_bits).into(), resolved }
+    }
+
+    /// Its resolution, where it is of `mode`, `rates` and `q`.
+    fn get(&self, mode: CommandMode, rates: &Vector3<f64>, q: &Vector3<f64>) -> Option<ResolvedRate> {
+        let same = |bits: &[u64; 3], v: &Vector3<f64>| (0..3).all(|i| bits[i] == v[i].to_bits());
+        (self.mode == mode && same(&self.rates, rates) && same(&self.q, q)).then_some(self.resolved)
+    }
 }
 
 impl Derived {
@@ -97,6 +146,8 @@ impl Derived {
             plant_params,
             faults: effect,
             phi: crate::plant::PhiCache::new(settings.filter),
+            next_resolved: None,
+            energy: None,
         }
     }
 }
@@ -483,9 +534,15 @@ impl Simulation {
     /// The desired trajectory at the current sample for the commanded rates of this
     /// sample and the next (`θ̈ℓ,des` is the difference of their resolved rates), and the
     /// resolved rate.
-    fn desired(&self, command: &Commanded) -> (Desired, ResolvedRate) {
+    ///
+    /// The resolution of this sample's command is the last sample's of its next where they
+    /// are of the same command and angles; the next one's is returned for the next sample.
+    fn desired(&self, command: &Commanded) -> (Desired, ResolvedRate, Resolved) {
         let period = self.params.numerics.sample_period;
-        let now = self.resolved(&command.now, &self.state.q_des);
+        let mode = self.state.shaper.command.mode;
+        let q_des = &self.state.q_des;
+        let cached = self.derived.next_resolved.and_then(|r| r.get(mode, &command.now, q_des));
+        let now = cached.unwrap_or_else(|| self.resolved(&command.now, q_des));
         let q_next = self.state.q_des + now.joint_rates * period;
         let next = self.resolved(&command.next, &q_next);
         let desired = Desired {
@@ -493,7 +550,7 @@ impl Simulation {
             qd: now.joint_rates,
             qdd: (next.joint_rates - now.joint_rates) / period,
         };
-        (desired, now)
+        (desired, now, Resolved::of(mode, &command.next, &q_next, next))
     }
 
     /// The commanded rates of this sample after the governor ([`crate::governor`]): the
@@ -558,7 +615,7 @@ impl Simulation {
     /// joint's limit, that `command` would give at the present state (the sample's start).
     fn demand_ratio(&self, command: &Commanded) -> f64 {
         let mut loop_state = self.state.loop_state;
-        let (_, _, out) = self.control(&mut loop_state, command);
+        let (_, _, out, _) = self.control(&mut loop_state, command);
         let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
         (0..3)
             .filter(|&j| servo.tau_limit[j].is_finite() && servo.tau_limit[j] > 0.0)
@@ -674,7 +731,7 @@ impl Simulation {
     fn preview(&self) -> Telemetry {
         let mut loop_state = self.state.loop_state;
         let command = self.governed();
-        let (desired, resolved, out) = self.control(&mut loop_state, &command);
+        let (desired, resolved, out, _) = self.control(&mut loop_state, &command);
         let (_, servo) = self.context(out.u_digital).derivative(&self.state.plant);
         self.telemetry_of(&desired, &resolved, &out, &servo, command.scale)
     }
@@ -685,8 +742,8 @@ impl Simulation {
         &self,
         loop_state: &mut LoopState,
         command: &Commanded,
-    ) -> (Desired, ResolvedRate, ControlOutput) {
-        let (desired, resolved) = self.desired(command);
+    ) -> (Desired, ResolvedRate, ControlOutput, Resolved) {
+        let (desired, resolved, next) = self.desired(command);
         let out = controller::sample(
             &self.derived.controller_params,
             &self.state.settings,
@@ -695,7 +752,7 @@ impl Simulation {
             &desired,
             loop_state,
         );
-        (desired, resolved, out)
+        (desired, resolved, out, next)
     }
 
     /// Advances one controller sample; returns the telemetry of the sample.
@@ -706,7 +763,8 @@ impl Simulation {
         self.apply_due_events();
         let command = self.governed();
         let mut loop_state = self.state.loop_state;
-        let (desired, resolved, out) = self.control(&mut loop_state, &command);
+        let (desired, resolved, out, next) = self.control(&mut loop_state, &command);
+        self.derived.next_resolved = Some(next);
         // Decayed filter states go to zero before they become slow subnormal numbers.
         loop_state.z = loop_state.z.map(flush_negligible);
         self.state.loop_state = loop_state;
@@ -733,6 +791,7 @@ impl Simulation {
         let (work, energy_after) = (plant.work.sum() - work_before, ctx.mechanical_energy(&plant));
         self.derived.phi = phi;
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
+        self.derived.energy = Some(Energy { bits: Energy::key(&plant), energy: energy_after });
         // The telemetry's energy is the sample's start's (the flushed filter stores none).
         self.state.passivity_margin += work - (energy_after - self.latest.energy);
         (self.state.plant_step, self.plant_steps) = (step, steps);
@@ -871,7 +930,11 @@ impl Simulation {
             joint_scale: resolved.joint_scale,
             singularity: resolved.singularity,
             near_singular: resolved.near_singular,
-            energy: self.context(out.u_digital).mechanical_energy(p),
+            energy: self
+                .derived
+                .energy
+                .and_then(|e| e.get(p))
+                .unwrap_or_else(|| self.context(out.u_digital).mechanical_energy(p)),
             governor_scale,
             ql_est: arr(self.state.observer.map_or(p.ql, |o| o.ql())),
             qld_est: arr(self.state.observer.map_or(p.qld, |o| o.qld())),

@@ -88,6 +88,9 @@ impl Telemetry {
     /// of the sample is checked, derived ones included (energy, demanded torque, scale
     /// factors), in the order of the fields.
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        if self.all_finite() {
+            return None;
+        }
         let triples: [(&str, &[f64; 3]); 21] = [
             ("end-effector pose", &self.pose),
             ("end-effector rate", &self.pose_rate),
@@ -132,5 +135,79 @@ impl Telemetry {
         .into_iter()
         .find(|(_, v)| !v.is_finite())
         .map(|(name, v)| (name.to_string(), v))
+    }
+
+    /// Whether every number [`Telemetry::first_non_finite`] checks is finite, by their sum:
+    /// a NaN or an infinity makes it non-finite (opposite infinities give NaN). A sum that
+    /// overflows from finite numbers only sends the check to the field-by-field search,
+    /// which then finds none.
+    fn all_finite(&self) -> bool {
+        let triples = [
+            &self.pose,
+            &self.pose_rate,
+            &self.pose_ref,
+            &self.pose_rate_ref,
+            &self.ql,
+            &self.qld,
+            &self.ql_des,
+            &self.qld_des,
+            &self.qm,
+            &self.qmd,
+            &self.qmd_over_n,
+            &self.qm_des,
+            &self.tau,
+            &self.tau_demand,
+            &self.tau_limit,
+            &self.gear_deflection,
+            &self.tau_gear,
+            &self.u_digital,
+            &self.ql_est,
+            &self.qld_est,
+            &self.supplied_energy,
+        ];
+        let sum: f64 = triples.iter().map(|v| v[0] + v[1] + v[2]).sum::<f64>()
+            + self.t
+            + self.cartesian_scale
+            + self.joint_scale
+            + self.singularity
+            + self.energy
+            + self.governor_scale
+            + self.passivity_margin;
+        sum.is_finite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A non-finite number anywhere is found and named, through the sum's fast path; finite
+    /// numbers whose sum overflows are not taken for one.
+    #[test]
+    fn a_non_finite_number_is_named_and_an_overflowing_sum_is_not_one() {
+        let fine = Telemetry::default();
+        assert_eq!(fine.first_non_finite(), None);
+        type Case = (fn(&mut Telemetry), &'static str, f64);
+        let cases: [Case; 5] = [
+            (|t| t.pose[1] = f64::NAN, "end-effector pose of x", f64::NAN),
+            (|t| t.qmd[2] = f64::INFINITY, "motor rate of joint 3", f64::INFINITY),
+            (|t| t.supplied_energy[0] = f64::NEG_INFINITY, "supplied energy of joint 1", f64::NEG_INFINITY),
+            (|t| t.energy = f64::NAN, "mechanical energy", f64::NAN),
+            (|t| t.passivity_margin = f64::INFINITY, "passivity margin", f64::INFINITY),
+        ];
+        for (set, name, value) in cases {
+            let mut t = fine;
+            set(&mut t);
+            let (found, v) = t.first_non_finite().expect(name);
+            assert_eq!(found, name);
+            assert_eq!(v.to_bits(), value.to_bits(), "{name}");
+        }
+        // Opposite infinities (their sum NaN) and large finite numbers (their sum infinite).
+        let mut both = fine;
+        (both.tau[0], both.tau[1]) = (f64::INFINITY, f64::NEG_INFINITY);
+        assert_eq!(both.first_non_finite().map(|(n, _)| n).as_deref(), Some("motor torque of joint 1"));
+        let mut large = fine;
+        (large.qm, large.tau_gear, large.energy) = ([f64::MAX; 3], [f64::MAX; 3], f64::MAX);
+        assert_eq!(large.first_non_finite(), None);
     }
 }
