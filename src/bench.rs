@@ -237,9 +237,10 @@ fn sweep_on(grid: &Grid, threads: usize) -> Result<(Vec<Cell>, f64), String> {
 
 /// `rmsim bench --sweep`: the page's sweep, `cells × cells` runs of Fig. 13 over the plane of
 /// the report's gain sets (`kp_motor` 0.5–8 across, `kp_link` 0.5–10 up, as the page's
-/// Sweep tab starts), on one thread and then on two, in the same process: the rate of each
-/// (runs per second and the multiple of real time) and the second's over the first's.
-/// The two sweeps' cells must agree to the last digit.
+/// Sweep tab starts), on one thread and then on two, in the same process, after one untimed
+/// run (so that neither pays for the first): the rate of each (runs per second and the
+/// multiple of real time) and the second's over the first's. The two sweeps' cells must
+/// agree to the last digit.
 pub(crate) fn bench_sweep(cells: usize, params: Option<&Path>, json: bool) -> Result<(), String> {
     let params = load_params(params)?;
     let scenario =
@@ -247,6 +248,7 @@ pub(crate) fn bench_sweep(cells: usize, params: Option<&Path>, json: bool) -> Re
     let axis = |gain: &str, hi: f64| GainAxis::new(gain, 0.5, hi, cells, false).map_err(|e| e.to_string());
     let grid = Grid::new(scenario, params, axis("kp_motor", 8.0)?, axis("kp_link", 10.0)?)
         .map_err(|e| e.to_string())?;
+    grid.run(0).map_err(|e| e.to_string())?;
     let (one, one_seconds) = sweep_on(&grid, 1)?;
     let (two, two_seconds) = sweep_on(&grid, 2)?;
     let rows = |c: &[Cell]| c.iter().map(Cell::csv_row).collect::<Vec<_>>();
@@ -255,32 +257,36 @@ pub(crate) fn bench_sweep(cells: usize, params: Option<&Path>, json: bool) -> Re
     }
     let simulated = crate::sweep::simulated_seconds(&one, grid.scenario.duration);
     let scaling = one_seconds / two_seconds;
+    let runs = grid.len() as f64;
+    let scheme = format!("{:?}", grid.params.numerics.scheme).to_lowercase();
     if json {
         let v = serde_json::json!({
             "sweep": grid.scenario.name,
-            "cells": grid.len(),
+            "scheme": scheme,
+            "cells_per_axis": cells,
+            "runs": grid.len(),
             "one_thread_s": one_seconds,
             "two_threads_s": two_seconds,
             "one_thread_speed_x": simulated / one_seconds,
             "two_threads_speed_x": simulated / two_seconds,
-            "two_threads_runs_per_s": grid.len() as f64 / two_seconds,
+            "one_thread_runs_per_s": runs / one_seconds,
+            "two_threads_runs_per_s": runs / two_seconds,
             "scaling": scaling,
         });
         out!("{v}");
         return Ok(());
     }
     out!(
-        "sweep of {} × {cells} cells of {} ({} runs of {:.0} s), the {} scheme: one thread {one_seconds:.2} s \
-         ({:.0}× real time), two threads {two_seconds:.2} s ({:.0}× real time, {:.1} runs/s); two threads {scaling:.2}× one; \
-         the same cells to the last digit",
-        cells,
+        "sweep of {cells} × {cells} cells of {} ({} runs of {:.0} s), the {scheme} scheme: one thread {one_seconds:.2} s \
+         ({:.0}× real time, {:.1} runs/s), two threads {two_seconds:.2} s ({:.0}× real time, {:.1} runs/s); \
+         two threads {scaling:.2}× one; the same cells to the last digit",
         grid.scenario.name,
         grid.len(),
         grid.scenario.duration,
-        format!("{:?}", grid.params.numerics.scheme).to_lowercase(),
         simulated / one_seconds,
+        runs / one_seconds,
         simulated / two_seconds,
-        grid.len() as f64 / two_seconds,
+        runs / two_seconds,
     );
     Ok(())
 }

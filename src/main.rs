@@ -342,15 +342,16 @@ enum Command {
         #[arg(long, default_value = "exponential")]
         scheme: String,
         /// Instead: the page's sweep (`--cells` × `--cells` runs of Fig. 13, `kp_motor`
-        /// 0.5–8 across and `kp_link` 0.5–10 up) on one thread and then on two, and the
-        /// speed-up of two (with `--json`: `sweep`, `cells`, `one_thread_s`,
-        /// `two_threads_s`, `one_thread_speed_x`, `two_threads_speed_x`,
-        /// `two_threads_runs_per_s`, `scaling`).
-        #[arg(long)]
+        /// 0.5–8 across and `kp_link` 0.5–10 up, under the scheme of `--params`: the fixed
+        /// one by default, as in the page) on one thread and then on two, and the speed-up
+        /// of two (with `--json`: `sweep`, `scheme`, `cells_per_axis`, `runs`,
+        /// `one_thread_s`, `two_threads_s`, `one_thread_speed_x`, `two_threads_speed_x`,
+        /// `one_thread_runs_per_s`, `two_threads_runs_per_s`, `scaling`).
+        #[arg(long, conflicts_with_all = ["all", "scenarios", "reference", "repeat", "scheme"])]
         sweep: bool,
-        /// Values per axis of `--sweep`.
-        #[arg(long, default_value_t = 32)]
-        cells: usize,
+        /// Values per axis of `--sweep`, 2 to 64.
+        #[arg(long, default_value_t = 32, requires = "sweep", value_parser = clap::value_parser!(u64).range(2..=64))]
+        cells: u64,
     },
 }
 
@@ -459,7 +460,7 @@ fn main() -> ExitCode {
         }
         Command::Robust(a) => sweep_command(a, true),
         Command::Bench { sweep: true, cells, params, json, .. } => {
-            bench::bench_sweep(*cells, params.as_deref(), *json)
+            bench::bench_sweep(*cells as usize, params.as_deref(), *json)
         }
         Command::Bench { repeat, all, scenarios, reference, params, json, scheme, .. } => {
             bench::bench(*repeat, *all, scenarios, *reference, params.as_deref(), *json, scheme)

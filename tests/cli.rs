@@ -517,14 +517,31 @@ fn bench_sweep_times_one_thread_against_two() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
     let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
-    assert_eq!((v["sweep"].as_str(), f("cells")), (Some("fig13"), 4.0), "{v}");
+    assert_eq!(
+        (v["sweep"].as_str(), v["scheme"].as_str(), f("cells_per_axis"), f("runs")),
+        (Some("fig13"), Some("fixed"), 2.0, 4.0),
+        "{v}"
+    );
     // Both rates are of the same simulated time: four runs of up to 40 s (a run that
     // diverges, as the corner of the highest gains does, counts to its stop).
     let simulated = f("one_thread_s") * f("one_thread_speed_x");
     assert!(simulated > 120.0 && simulated <= 160.0 + 1e-9, "{v}");
-    assert!((f("two_threads_s") * f("two_threads_speed_x") / simulated - 1.0).abs() < 1e-9, "{v}");
+    for threads in ["one_thread", "two_threads"] {
+        let seconds = f(&format!("{threads}_s"));
+        assert!((seconds * f(&format!("{threads}_speed_x")) / simulated - 1.0).abs() < 1e-9, "{v}");
+        assert!((f(&format!("{threads}_runs_per_s")) * seconds - 4.0).abs() < 1e-9, "{v}");
+    }
     assert!((f("scaling") - f("one_thread_s") / f("two_threads_s")).abs() < 1e-12, "{v}");
-    assert!((f("two_threads_runs_per_s") * f("two_threads_s") - 4.0).abs() < 1e-9, "{v}");
-    let bad = rmsim(&["bench", "--sweep", "--cells", "0"]);
-    assert!(!bad.status.success());
+    // Values per axis 2 to 64, named; the bench's other flags are not the sweep's.
+    for (args, needed) in [
+        (&["bench", "--sweep", "--cells", "1"][..], "--cells"),
+        (&["bench", "--sweep", "--cells", "65"][..], "--cells"),
+        (&["bench", "--cells", "8"][..], "--sweep"),
+        (&["bench", "--sweep", "--scheme", "adaptive"][..], "--scheme"),
+        (&["bench", "--sweep", "--all"][..], "--all"),
+    ] {
+        let bad = rmsim(args);
+        let stderr = String::from_utf8_lossy(&bad.stderr);
+        assert!(!bad.status.success() && stderr.contains(needed), "{args:?}: {stderr}");
+    }
 }

@@ -1,7 +1,7 @@
 // The page measured, printed and never asserted beyond sanity: a 32 × 32 gain sweep on the
 // pool of workers, and the worker's speed "as fast as possible" on two runs, each beside the
 // same measurement made natively by `rmsim bench` in this run (its release build, built here
-// if missing; before Chromium starts, whose page would take a core from it), as a ratio. Not part of the test command (a measurement is not a test):
+// this checkout's, built first; before Chromium starts, whose page would take a core from it), as a ratio. Not part of the test command (a measurement is not a test):
 // `npm run bench` after `trunk build --release`; docs/PERFORMANCE.md has the figures.
 
 import { test } from 'node:test';
@@ -14,11 +14,11 @@ import { openPage, consoleErrors, page, status, sleep, until, click, typeInto, r
 
 const rmsim = path.join(root, 'target', 'release', 'rmsim');
 
+// This checkout's release build (a no-op where it is up to date).
+execFileSync('cargo', ['build', '--release', '--bin', 'rmsim'], { cwd: root, stdio: 'inherit' });
+
 /** The JSON lines `rmsim bench` prints for `args`, natively (the release build). */
 function nativeBench(args) {
-  if (!fs.existsSync(rmsim)) {
-    execFileSync('cargo', ['build', '--release', '--bin', 'rmsim'], { cwd: root, stdio: 'inherit' });
-  }
   const text = execFileSync(rmsim, ['bench', '--json', ...args], { cwd: root }).toString();
   return text.trim().split('\n').map((line) => JSON.parse(line));
 }
@@ -59,8 +59,9 @@ test('a 32 × 32 sweep of fig13 in the page (measured, printed, not asserted)', 
   assert.deepEqual(consoleErrors, []);
   // The same 1024 runs natively, on one thread and on two (`rmsim bench --sweep`).
   console.log(`native sweep, the same cells: ${nativeSweep.one_thread_s.toFixed(1)} s on one thread, ` +
-    `${nativeSweep.two_threads_s.toFixed(1)} s on two (${nativeSweep.scaling.toFixed(2)}× one); the page at ` +
-    `${(nativeSweep.two_threads_s / s.sweep.seconds).toFixed(2)}× the two-thread native rate`);
+    `${nativeSweep.two_threads_s.toFixed(1)} s on two (${nativeSweep.scaling.toFixed(2)}× one); the page's ` +
+    `${s.sweep.workers} pool workers at ${(nativeSweep.two_threads_s / s.sweep.seconds).toFixed(2)}× the ` +
+    `two-thread native rate`);
   assert.ok(nativeSweep.scaling > 0);
 });
 

@@ -30,7 +30,9 @@ fn pose_from(phi: &Vector3<f64>, c: &Vec3, s: &Vec3, l: &[f64; 3]) -> Vector3<f6
     Vector3::new(phi[2], l[0] * c[0] + l[1] * c[1] + l[2] * c[2], l[0] * s[0] + l[1] * s[1] + l[2] * s[2])
 }
 
-/// [`forward`] and [`jacobian`] at the same `q`, sharing the trigonometry.
+/// [`forward`] and [`jacobian`] at the same relative link angles `q` (rad) for link lengths
+/// `l` (m), sharing the trigonometry: the pose `[θ, x, y]` (rad, m, m) and the Jacobian
+/// (rad/s, m/s per rad/s).
 pub fn pose_and_jacobian(q: &Vector3<f64>, l: &[f64; 3]) -> (Vector3<f64>, Matrix3<f64>) {
     let (phi, c, s) = absolute_trig(q);
     (pose_from(&phi, &c, &s, l), jacobian_from(&c, &s, l))

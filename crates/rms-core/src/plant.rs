@@ -551,3 +551,29 @@ impl<'a> PlantContext<'a> {
         self.inertia.kinetic_energy(&x.ql, &x.qld) + motors + springs
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sum's fast path of [`PlantState::is_finite`] misses no NaN or infinity and takes
+    /// finite numbers whose sum overflows for finite.
+    #[test]
+    fn a_state_is_finite_exactly_when_each_number_is() {
+        let fine = PlantState::at_rest(Vector3::new(0.1, 0.2, 0.3), Vector3::new(1e-3, 0.0, -1e-3), 1842.0);
+        assert!(fine.is_finite());
+        let mut filter = fine;
+        filter.filter[2][3] = f64::NAN;
+        assert!(!filter.is_finite());
+        let mut opposite = fine;
+        (opposite.qmd[0], opposite.qld[1]) = (f64::INFINITY, f64::NEG_INFINITY);
+        assert!(!opposite.is_finite());
+        let mut large = fine;
+        (large.qm, large.filter[0]) = (Vector3::repeat(f64::MAX), [f64::MAX; 4]);
+        assert!(large.is_finite());
+        // The work supplied is not among the numbers checked.
+        let mut work = fine;
+        work.work[0] = f64::NAN;
+        assert!(work.is_finite());
+    }
+}

@@ -51,7 +51,6 @@ fn inverse_rates_of(
     l: &[f64; 3],
     numerics: &NumericsParams,
 ) -> (Vector3<f64>, bool) {
-    let j = *j;
     let w = singularity_measure(q);
     if w >= numerics.singularity_threshold
         && let Some(inv) = j.try_inverse()

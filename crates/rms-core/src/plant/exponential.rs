@@ -679,4 +679,38 @@ mod tests {
         // Zero rows: φₖ(0) = 1/k!.
         assert!((whole[3][(4, 4)] - 1.0 / 6.0).abs() < 1e-16);
     }
+
+    /// The step's cached operators are what the stages written in `f` alone take them for:
+    /// `P L = e^{hL/2} − I`, `e^{hL} − W₁ L`, `W₂ L` and `W₃ L` as products of the functions
+    /// with `L`, on a motor block of the RMS filter's shape (a fast pole, a loop through the
+    /// filter, an integrating angle) at the steps of a loaded and an unloaded sample.
+    #[test]
+    fn the_cached_operators_are_the_products_they_stand_for() {
+        let mut l = Block::<4>::zeros();
+        l[(0, 1)] = 1.0;
+        l[(1, 1)] = -318.0;
+        l[(1, 2)] = -40.0;
+        l[(1, 3)] = 25.0;
+        l[(2, 1)] = 1.0;
+        l[(2, 3)] = -900.0;
+        l[(3, 2)] = 1.0;
+        l[(3, 3)] = -60.0;
+        for h in [0.00875, 0.004375] {
+            let f = StepFunctions::new((0, 0), l, h);
+            let (half, whole) = phi_functions(&(l * h));
+            let w1 = (whole[1] - whole[2] * 3.0 + whole[3] * 4.0) * h;
+            let identity = Block::<4>::identity();
+            let close = |a: Block<4>, b: Block<4>, what: &str| {
+                let scale = b.abs().max().max(1.0);
+                assert!((a - b).abs().max() < 1e-12 * scale, "{what} at h = {h}: {a} against {b}");
+            };
+            close(f.p * l, f.e_half - identity, "P L");
+            close(f.e_half, half[0], "e^{hL/2}");
+            close(f.e_half_p, half[0] * f.p, "e^{hL/2} P");
+            close(f.start, whole[0] - w1 * l, "e^{hL} − W₁ L");
+            close(f.w1, w1, "W₁");
+            close(f.w2_l, f.w2 * l, "W₂ L");
+            close(f.w3_l, f.w3 * l, "W₃ L");
+        }
+    }
 }

@@ -52,7 +52,12 @@ struct Commanded {
     saturated_for: f64,
 }
 
-/// Quantities derived from parameters and settings, rebuilt whenever those change.
+/// Quantities derived from parameters and settings, rebuilt whenever those change, and the
+/// memos of pure functions of them (the exponential scheme's step functions, a rate
+/// resolution, an energy): each memo is keyed by the bits of its other inputs, and what it
+/// takes from the parameters, the settings or the faults holds because every change of those
+/// that a memo reads rebuilds this (a settings change, a fault, faults cleared; a restore
+/// makes a new simulation).
 #[derive(Debug, Clone)]
 struct Derived {
     /// The parameters as the controller knows them ([`Params::controller_view`]).

@@ -83,37 +83,63 @@ pub struct Telemetry {
     pub passivity_margin: f64,
 }
 
+/// The triples of numbers a sample's finite check covers, by name.
+type Triples<'a> = [(&'static str, &'a [f64; 3]); 21];
+/// Its single numbers, by name.
+type Singles = [(&'static str, f64); 7];
+
 impl Telemetry {
+    /// Every number of the sample, derived ones included (energy, demanded torque, scale
+    /// factors), by name, in the order of the fields: the one list of the finite checks.
+    fn numbers(&self) -> (Triples<'_>, Singles) {
+        (
+            [
+                ("end-effector pose", &self.pose),
+                ("end-effector rate", &self.pose_rate),
+                ("commanded pose", &self.pose_ref),
+                ("commanded end-effector rate", &self.pose_rate_ref),
+                ("link angle", &self.ql),
+                ("link rate", &self.qld),
+                ("desired link angle", &self.ql_des),
+                ("desired link rate", &self.qld_des),
+                ("motor angle", &self.qm),
+                ("motor rate", &self.qmd),
+                ("motor rate over N", &self.qmd_over_n),
+                ("desired motor angle", &self.qm_des),
+                ("motor torque", &self.tau),
+                ("demanded motor torque", &self.tau_demand),
+                ("torque limit", &self.tau_limit),
+                ("gear deflection", &self.gear_deflection),
+                ("spring torque", &self.tau_gear),
+                ("digital voltage", &self.u_digital),
+                ("link angle estimate", &self.ql_est),
+                ("link rate estimate", &self.qld_est),
+                ("supplied energy", &self.supplied_energy),
+            ],
+            [
+                ("time", self.t),
+                ("Cartesian rate scale factor", self.cartesian_scale),
+                ("joint rate scale factor", self.joint_scale),
+                ("singularity measure", self.singularity),
+                ("mechanical energy", self.energy),
+                ("governor scale", self.governor_scale),
+                ("passivity margin", self.passivity_margin),
+            ],
+        )
+    }
+
     /// The first quantity of the sample that is not finite, with its value: every number
     /// of the sample is checked, derived ones included (energy, demanded torque, scale
-    /// factors), in the order of the fields.
+    /// factors), in the order of the fields. First by their sum, which a NaN or an
+    /// infinity makes non-finite (opposite infinities give NaN); one by one where it is
+    /// not (a sum of finite numbers that overflows then finds none).
     pub fn first_non_finite(&self) -> Option<(String, f64)> {
-        if self.all_finite() {
+        let (triples, singles) = self.numbers();
+        let sum = triples.iter().map(|(_, v)| v[0] + v[1] + v[2]).sum::<f64>()
+            + singles.iter().map(|(_, v)| v).sum::<f64>();
+        if sum.is_finite() {
             return None;
         }
-        let triples: [(&str, &[f64; 3]); 21] = [
-            ("end-effector pose", &self.pose),
-            ("end-effector rate", &self.pose_rate),
-            ("commanded pose", &self.pose_ref),
-            ("commanded end-effector rate", &self.pose_rate_ref),
-            ("link angle", &self.ql),
-            ("link rate", &self.qld),
-            ("desired link angle", &self.ql_des),
-            ("desired link rate", &self.qld_des),
-            ("motor angle", &self.qm),
-            ("motor rate", &self.qmd),
-            ("motor rate over N", &self.qmd_over_n),
-            ("desired motor angle", &self.qm_des),
-            ("motor torque", &self.tau),
-            ("demanded motor torque", &self.tau_demand),
-            ("torque limit", &self.tau_limit),
-            ("gear deflection", &self.gear_deflection),
-            ("spring torque", &self.tau_gear),
-            ("digital voltage", &self.u_digital),
-            ("link angle estimate", &self.ql_est),
-            ("link rate estimate", &self.qld_est),
-            ("supplied energy", &self.supplied_energy),
-        ];
         const POSE: [&str; 3] = ["θ", "x", "y"];
         for (k, (name, values)) in triples.iter().enumerate() {
             for (j, v) in values.iter().enumerate() {
@@ -123,63 +149,53 @@ impl Telemetry {
                 }
             }
         }
-        [
-            ("time", self.t),
-            ("Cartesian rate scale factor", self.cartesian_scale),
-            ("joint rate scale factor", self.joint_scale),
-            ("singularity measure", self.singularity),
-            ("mechanical energy", self.energy),
-            ("governor scale", self.governor_scale),
-            ("passivity margin", self.passivity_margin),
-        ]
-        .into_iter()
-        .find(|(_, v)| !v.is_finite())
-        .map(|(name, v)| (name.to_string(), v))
-    }
-
-    /// Whether every number [`Telemetry::first_non_finite`] checks is finite, by their sum:
-    /// a NaN or an infinity makes it non-finite (opposite infinities give NaN). A sum that
-    /// overflows from finite numbers only sends the check to the field-by-field search,
-    /// which then finds none.
-    fn all_finite(&self) -> bool {
-        let triples = [
-            &self.pose,
-            &self.pose_rate,
-            &self.pose_ref,
-            &self.pose_rate_ref,
-            &self.ql,
-            &self.qld,
-            &self.ql_des,
-            &self.qld_des,
-            &self.qm,
-            &self.qmd,
-            &self.qmd_over_n,
-            &self.qm_des,
-            &self.tau,
-            &self.tau_demand,
-            &self.tau_limit,
-            &self.gear_deflection,
-            &self.tau_gear,
-            &self.u_digital,
-            &self.ql_est,
-            &self.qld_est,
-            &self.supplied_energy,
-        ];
-        let sum: f64 = triples.iter().map(|v| v[0] + v[1] + v[2]).sum::<f64>()
-            + self.t
-            + self.cartesian_scale
-            + self.joint_scale
-            + self.singularity
-            + self.energy
-            + self.governor_scale
-            + self.passivity_margin;
-        sum.is_finite()
+        singles.into_iter().find(|(_, v)| !v.is_finite()).map(|(name, v)| (name.to_string(), v))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The `n`-th number of a sample in the order of [`Telemetry::numbers`].
+    fn number_mut(t: &mut Telemetry, n: usize) -> &mut f64 {
+        let triples: [&mut [f64; 3]; 21] = [
+            &mut t.pose,
+            &mut t.pose_rate,
+            &mut t.pose_ref,
+            &mut t.pose_rate_ref,
+            &mut t.ql,
+            &mut t.qld,
+            &mut t.ql_des,
+            &mut t.qld_des,
+            &mut t.qm,
+            &mut t.qmd,
+            &mut t.qmd_over_n,
+            &mut t.qm_des,
+            &mut t.tau,
+            &mut t.tau_demand,
+            &mut t.tau_limit,
+            &mut t.gear_deflection,
+            &mut t.tau_gear,
+            &mut t.u_digital,
+            &mut t.ql_est,
+            &mut t.qld_est,
+            &mut t.supplied_energy,
+        ];
+        if n < 63 {
+            return &mut triples.into_iter().nth(n / 3).expect("21 triples")[n % 3];
+        }
+        let singles: [&mut f64; 7] = [
+            &mut t.t,
+            &mut t.cartesian_scale,
+            &mut t.joint_scale,
+            &mut t.singularity,
+            &mut t.energy,
+            &mut t.governor_scale,
+            &mut t.passivity_margin,
+        ];
+        singles.into_iter().nth(n - 63).expect("7 singles")
+    }
 
     /// A non-finite number anywhere is found and named, through the sum's fast path; finite
     /// numbers whose sum overflows are not taken for one.
@@ -201,6 +217,20 @@ mod tests {
             let (found, v) = t.first_non_finite().expect(name);
             assert_eq!(found, name);
             assert_eq!(v.to_bits(), value.to_bits(), "{name}");
+        }
+        // Every number in turn, each named by the list both the sum and the search read.
+        let (triples, singles) = fine.numbers();
+        let names: Vec<&str> = triples
+            .iter()
+            .flat_map(|(name, _)| [*name; 3])
+            .chain(singles.iter().map(|(name, _)| *name))
+            .collect();
+        assert_eq!(names.len(), 70);
+        for (n, name) in names.into_iter().enumerate() {
+            let mut t = fine;
+            *number_mut(&mut t, n) = f64::NAN;
+            let (found, _) = t.first_non_finite().unwrap_or_else(|| panic!("number {n}, {name}"));
+            assert!(found.starts_with(name), "number {n}: {found} for {name}");
         }
         // Opposite infinities (their sum NaN) and large finite numbers (their sum infinite).
         let mut both = fine;
