@@ -78,7 +78,7 @@ struct Derived {
     /// The exponential scheme's step functions computed so far for the plant.
     phi: crate::plant::PhiCache,
     /// The last sample's resolution of its next sample's command (a pure function of what
-    /// [`Resolved`] keeps): the next sample's own, bit for bit, where its command and
+    /// its key holds): the next sample's own, bit for bit, where its command and
     /// desired angles are those.
     next_resolved: Option<Resolved>,
     /// The mechanical energy at the end of the last sample and the state it is of (the
@@ -86,46 +86,39 @@ struct Derived {
     energy: Option<Energy>,
 }
 
-/// The mechanical energy (J) of a plant state: its angles and rates as bits, on which alone
-/// it depends with the parameters (which a new [`Derived`] comes with).
+/// A value of a pure function and the bits of the inputs it was of (those not in a
+/// [`Derived`], which comes afresh with the rest).
 #[derive(Debug, Clone, Copy)]
-struct Energy {
-    bits: [u64; 12],
-    energy: f64,
+struct Memo<K, V> {
+    key: K,
+    value: V,
 }
 
-impl Energy {
-    fn key(p: &PlantState) -> [u64; 12] {
-        std::array::from_fn(|i| [&p.ql, &p.qld, &p.qm, &p.qmd][i / 3][i % 3].to_bits())
-    }
-
-    /// The energy, where it is of `p`.
-    fn get(&self, p: &PlantState) -> Option<f64> {
-        (self.bits == Self::key(p)).then_some(self.energy)
+impl<K: PartialEq, V: Copy> Memo<K, V> {
+    /// The value, where it is of `key`.
+    fn get(&self, key: &K) -> Option<V> {
+        (self.key == *key).then_some(self.value)
     }
 }
 
-/// A rate resolution and what it was of: the command's mode and rates and the desired
-/// angles, as bits (the rate limits and the rest are the parameters' and the settings', which
-/// a new [`Derived`] comes with).
-#[derive(Debug, Clone, Copy)]
-struct Resolved {
+/// The mechanical energy (J) of a plant state, keyed by its angles and rates: on them alone
+/// it depends with the plant's parameters.
+type Energy = Memo<[u64; 12], f64>;
+
+fn energy_key(p: &PlantState) -> [u64; 12] {
+    std::array::from_fn(|i| [&p.ql, &p.qld, &p.qm, &p.qmd][i / 3][i % 3].to_bits())
+}
+
+/// A rate resolution, keyed by the command's mode and rates and the desired angles (the rate
+/// limits and the rest are the parameters' and the settings').
+type Resolved = Memo<(CommandMode, [u64; 3], [u64; 3]), ResolvedRate>;
+
+fn resolve_key(
     mode: CommandMode,
-    rates: [u64; 3],
-    q: [u64; 3],
-    resolved: ResolvedRate,
-}
-
-impl Resolved {
-    fn of(mode: CommandMode, rates: &Vector3<f64>, q: &Vector3<f64>, resolved: ResolvedRate) -> Self {
-        Self { mode, rates: rates.map(f64::to_bits).into(), q: q.map(f64::to_bits).into(), resolved }
-    }
-
-    /// Its resolution, where it is of `mode`, `rates` and `q`.
-    fn get(&self, mode: CommandMode, rates: &Vector3<f64>, q: &Vector3<f64>) -> Option<ResolvedRate> {
-        let same = |bits: &[u64; 3], v: &Vector3<f64>| (0..3).all(|i| bits[i] == v[i].to_bits());
-        (self.mode == mode && same(&self.rates, rates) && same(&self.q, q)).then_some(self.resolved)
-    }
+    rates: &Vector3<f64>,
+    q: &Vector3<f64>,
+) -> (CommandMode, [u64; 3], [u64; 3]) {
+    (mode, rates.map(f64::to_bits).into(), q.map(f64::to_bits).into())
 }
 
 impl Derived {
@@ -546,7 +539,7 @@ impl Simulation {
         let period = self.params.numerics.sample_period;
         let mode = self.state.shaper.command.mode;
         let q_des = &self.state.q_des;
-        let cached = self.derived.next_resolved.and_then(|r| r.get(mode, &command.now, q_des));
+        let cached = self.derived.next_resolved.and_then(|r| r.get(&resolve_key(mode, &command.now, q_des)));
         let now = cached.unwrap_or_else(|| self.resolved(&command.now, q_des));
         let q_next = self.state.q_des + now.joint_rates * period;
         let next = self.resolved(&command.next, &q_next);
@@ -555,7 +548,7 @@ impl Simulation {
             qd: now.joint_rates,
             qdd: (next.joint_rates - now.joint_rates) / period,
         };
-        (desired, now, Resolved::of(mode, &command.next, &q_next, next))
+        (desired, now, Resolved { key: resolve_key(mode, &command.next, &q_next), value: next })
     }
 
     /// The commanded rates of this sample after the governor ([`crate::governor`]): the
@@ -796,7 +789,7 @@ impl Simulation {
         let (work, energy_after) = (plant.work.sum() - work_before, ctx.mechanical_energy(&plant));
         self.derived.phi = phi;
         self.latest = self.telemetry_of(&desired, &resolved, &out, &servo, command.scale);
-        self.derived.energy = Some(Energy { bits: Energy::key(&plant), energy: energy_after });
+        self.derived.energy = Some(Energy { key: energy_key(&plant), value: energy_after });
         // The telemetry's energy is the sample's start's (the flushed filter stores none).
         self.state.passivity_margin += work - (energy_after - self.latest.energy);
         (self.state.plant_step, self.plant_steps) = (step, steps);
@@ -938,7 +931,7 @@ impl Simulation {
             energy: self
                 .derived
                 .energy
-                .and_then(|e| e.get(p))
+                .and_then(|e| e.get(&energy_key(p)))
                 .unwrap_or_else(|| self.context(out.u_digital).mechanical_energy(p)),
             governor_scale,
             ql_est: arr(self.state.observer.map_or(p.ql, |o| o.ql())),
