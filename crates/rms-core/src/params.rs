@@ -415,7 +415,8 @@ pub enum Scheme {
     /// Error-controlled Dormand–Prince 5(4) steps against `numerics.tolerance`.
     Adaptive,
     /// Exponential Runge–Kutta (Cox–Matthews) steps with each joint's motor and tachometer
-    /// filter integrated exactly: one a sample for the loaded arm, two for the unloaded one;
+    /// filter integrated exactly, one a sample (for the unloaded arm with each link's oscillation
+    /// on its spring integrated with its motor);
     /// a step within which a mode switches is taken again as fixed sub-steps.
     Exponential,
 }

@@ -156,7 +156,7 @@ fn an_adaptive_run_saved_and_restored_continues_bit_for_bit() {
 
 /// Under the exponential scheme the step functions are a cache of a pure function of the
 /// parameters: a run saved mid-way and restored, with the cache empty, continues bit for
-/// bit (a torque-saturated run and an unloaded one, two steps a sample).
+/// bit (a torque-saturated run and an unloaded one, in joined steps).
 #[test]
 fn an_exponential_run_saved_and_restored_continues_bit_for_bit() {
     for name in ["fig23", "fig38"] {

@@ -10,9 +10,19 @@
 //! friction, and the links. The motor's pole (≈ 318 1/s with the analog rate
 //! loop, `hλ ≈ −2.8` over one 8.75 ms sample) is in `L` and is integrated exactly: each
 //! sample's new held voltage starts a transient that an explicit scheme must resolve in
-//! sub-steps, and that this one follows exactly whatever the step. The links' linear part
-//! is their angle integrating their rate; their oscillation on the gear springs (16 Hz for
-//! the unloaded wrist) is resolved by the number of steps a sample ([`LINK_PHASE`]).
+//! sub-steps, and that this one follows exactly whatever the step.
+//!
+//! The links' oscillation on the gear springs (16 Hz for the unloaded wrist, `ωT ≈ 0.9` over a
+//! sample) takes one of two forms:
+//! - **Split** (where every link's phase over a sample is under [`LINK_PHASE`], the loaded
+//!   arm; or where a motor is at its torque limit): the links' linear part is their angle
+//!   integrating their rate, the spring in `N`, and the sample takes as many steps as keep
+//!   each link's phase under [`LINK_PHASE`] a step.
+//! - **Joined** (the unloaded arm otherwise): one step a sample, each joint's motor block and
+//!   its link's `(θℓ, θ̇ℓ)` in one block ([`Joined`]), with the spring's tangent between them
+//!   in `L` ([`PlantContext::joined_linear_part`]); the tangent and the link's inverse
+//!   inertia go by bins ([`BINS_PER_OCTAVE`]) so that their functions are cached, the
+//!   mismatch left to `N`, as are the other links' pull through the mass matrix.
 //!
 //! A step holds the modes of its start, as the other schemes do. Where a guard goes
 //! negative within it (at its end or a stage), a rate dips through zero and back, or the
@@ -24,7 +34,8 @@
 //! The matrix functions `φₖ(hL)` are computed by a Taylor series of the matrix scaled to a
 //! norm of at most ½ and the doubling formulas `φₖ(2Z) = 2⁻ᵏ [φ₀(Z) φₖ(Z) + Σⱼ φⱼ(Z)/(k−j)!]`
 //! (additions, multiplications and divisions only: the same bits on every target), once per
-//! linear part and step length ([`PhiCache`]).
+//! linear part and step length ([`PhiCache`]); `φ₃` by its series, the others from it by
+//! `φₖ = Z φₖ₊₁ + I/k!`.
 
 use super::{JointModes, PlantContext, PlantState, ServoOutputs, Sign, Stage};
 use crate::filters::TachFilterKind;
@@ -72,14 +83,18 @@ fn set_block<const D: usize>(x: &mut PlantState, j: usize, v: &BlockVector<D>) {
 /// ([`PlantContext::linear_class`]).
 type Class = u16;
 
+/// A cache key: what the linear part depends on (its class, and for a joined block the
+/// bins of its spring and inertia, [`PlantContext::joined_key`]), and the step's bits.
+type Key = (u64, u64);
+
 /// The step's operators for one linear part `L` and step `h` (the functions `φₖ` of `hL`
 /// combined as the step uses them, with the step's factors of `h` taken in). With
 /// `N = f − L v` and the identities `hL φₖ(hL) = φₖ₋₁(hL) − I/(k−1)!`, the scheme's stages
 /// need `f` alone: no product with `L` is left for the step to form.
 #[derive(Debug, Clone)]
 struct StepFunctions<const D: usize> {
-    /// The key: the linear part's class and `h`'s bits.
-    key: (Class, u64),
+    /// The key: what the linear part depends on, and `h`'s bits.
+    key: Key,
     /// `e^{hL/2}`.
     e_half: Block<D>,
     /// `P = (h/2) φ₁(hL/2)`.
@@ -163,13 +178,14 @@ fn balanced_phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Bloc
         doublings += 1;
     }
     let identity = Block::<D>::identity();
-    let mut phi: [Block<D>; 4] = std::array::from_fn(|k| {
-        let mut p = identity * inverse_factorial[TAYLOR_TERMS + k];
-        for i in (0..TAYLOR_TERMS).rev() {
-            p = p * w + identity * inverse_factorial[i + k];
-        }
-        p
-    });
+    // φ₃ by its series, then `φₖ = W φₖ₊₁ + I/k!`.
+    let mut p3 = identity * inverse_factorial[TAYLOR_TERMS + 3];
+    for i in (0..TAYLOR_TERMS).rev() {
+        p3 = p3 * w + identity * inverse_factorial[i + 3];
+    }
+    let p2 = w * p3 + identity * inverse_factorial[2];
+    let p1 = w * p2 + identity;
+    let mut phi = [w * p1 + identity, p1, p2, p3];
     let mut half = phi;
     for d in 0..doublings {
         if d + 1 == doublings {
@@ -187,7 +203,7 @@ fn balanced_phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Bloc
 }
 
 impl<const D: usize> StepFunctions<D> {
-    fn new(key: (Class, u64), l: Block<D>, h: f64) -> Self {
+    fn new(key: Key, l: Block<D>, h: f64) -> Self {
         let (half, whole) = phi_functions(&(l * h));
         let [_, p1, p2, p3] = &whole;
         let identity = Block::<D>::identity();
@@ -205,21 +221,72 @@ impl<const D: usize> StepFunctions<D> {
             w3_l: p2 * 4.0 - p1 - identity,
         }
     }
+
+    /// The operator `op`.
+    #[inline(always)]
+    fn get(&self, op: Op) -> &Block<D> {
+        match op {
+            Op::EHalf => &self.e_half,
+            Op::P => &self.p,
+            Op::EHalfP => &self.e_half_p,
+            Op::Start => &self.start,
+            Op::W1 => &self.w1,
+            Op::W2 => &self.w2,
+            Op::W2L => &self.w2_l,
+            Op::W3 => &self.w3,
+            Op::W3L => &self.w3_l,
+        }
+    }
 }
 
-/// The step functions computed so far for blocks of `D`, by linear part and step length,
-/// and the links' by step length.
+/// The step's operators ([`StepFunctions`]' fields).
+#[derive(Debug, Clone, Copy)]
+enum Op {
+    EHalf,
+    P,
+    EHalfP,
+    Start,
+    W1,
+    W2,
+    W2L,
+    W3,
+    W3L,
+}
+
+impl Op {
+    /// The operator on the work supplied, whose linear part is zero, for a step of `h`.
+    #[inline(always)]
+    fn on_work(self, h: f64) -> f64 {
+        match self {
+            Op::EHalf | Op::Start => 1.0,
+            Op::P | Op::EHalfP => 0.5 * h,
+            Op::W1 | Op::W3 => h / 6.0,
+            Op::W2 => h / 3.0,
+            Op::W2L | Op::W3L => 0.0,
+        }
+    }
+}
+
+/// Most cached step functions of joined blocks before their cache starts afresh (their
+/// keys include the spring's and the inertia's bins).
+const JOINED_ENTRIES: usize = 256;
+
+/// The step functions computed so far for motor blocks of `D` by linear part and step
+/// length, the links' by step length, and those of joined blocks of `E = D + 2` (the motor's
+/// and the link's, [`Joined`]) by their keys.
 #[derive(Debug, Default)]
-struct Cache<const D: usize> {
+struct Cache<const D: usize, const E: usize> {
     entries: Vec<StepFunctions<D>>,
     links: Vec<StepFunctions<2>>,
+    joined: Vec<StepFunctions<E>>,
+    joined_index: std::collections::HashMap<Key, usize>,
 }
 
 /// The index in `entries` of the functions for `key`, made by `linear_part` where missing;
 /// `None` where the cache was full and has been emptied (indices taken before are stale).
 fn lookup<const E: usize>(
     entries: &mut Vec<StepFunctions<E>>,
-    key: (Class, u64),
+    key: Key,
     linear_part: impl FnOnce() -> Block<E>,
 ) -> Option<usize> {
     if let Some(i) = entries.iter().position(|e| e.key == key) {
@@ -230,6 +297,26 @@ fn lookup<const E: usize>(
         return None;
     }
     entries.push(StepFunctions::new(key, linear_part(), f64::from_bits(key.1)));
+    Some(entries.len() - 1)
+}
+
+/// As [`lookup`], by a hash of the key, in `index`, for the joined blocks' many keys.
+fn lookup_hashed<const E: usize>(
+    entries: &mut Vec<StepFunctions<E>>,
+    index: &mut std::collections::HashMap<Key, usize>,
+    key: Key,
+    linear_part: impl FnOnce() -> Block<E>,
+) -> Option<usize> {
+    if let Some(&i) = index.get(&key) {
+        return Some(i);
+    }
+    if entries.len() == JOINED_ENTRIES {
+        entries.clear();
+        index.clear();
+        return None;
+    }
+    entries.push(StepFunctions::new(key, linear_part(), f64::from_bits(key.1)));
+    index.insert(key, entries.len() - 1);
     Some(entries.len() - 1)
 }
 
@@ -261,11 +348,11 @@ impl Clone for PhiCache {
 #[derive(Debug)]
 enum Caches {
     /// For the RMS filter `H` (two states).
-    H(Cache<4>),
+    H(Cache<4, 6>),
     /// For `H1` (one state).
-    H1(Cache<3>),
+    H1(Cache<3, 5>),
     /// For `H2` (four states).
-    H2(Cache<6>),
+    H2(Cache<6, 8>),
 }
 
 impl PhiCache {
@@ -279,8 +366,36 @@ impl PhiCache {
     }
 }
 
-/// A state or rate of the plant by the step's blocks: each joint's motor block, each link's
-/// `(θℓ, θ̇ℓ)`, and the work supplied (whose linear part is zero).
+/// A state or rate of the plant split into the blocks of a step's linear part, with what the
+/// stages do with it ([`PlantContext::stages`]): sums, multiples, and the step's operators.
+trait Space: Copy {
+    /// The step functions of each block, with the step `h` in s.
+    type Functions<'a>: Copy;
+    fn of(x: &PlantState) -> Self;
+    /// `template` with the blocks' components written in.
+    fn state(&self, template: &PlantState) -> PlantState;
+    /// `self + other` (the bits of `self.plus(other, 1.0)`).
+    fn add(&self, other: &Self) -> Self;
+    /// `self − other` (the bits of `self.plus(other, -1.0)`).
+    fn sub(&self, other: &Self) -> Self;
+    /// `self + a other`.
+    fn plus(&self, other: &Self, a: f64) -> Self;
+    /// `op self`, the operator `op` of the functions `f`.
+    fn times(&self, f: Self::Functions<'_>, op: Op) -> Self;
+    /// `self + op other`.
+    #[inline(always)]
+    fn plus_op(&self, f: Self::Functions<'_>, op: Op, other: &Self) -> Self {
+        self.add(&other.times(f, op))
+    }
+    /// `self − op other`.
+    #[inline(always)]
+    fn minus_op(&self, f: Self::Functions<'_>, op: Op, other: &Self) -> Self {
+        self.sub(&other.times(f, op))
+    }
+}
+
+/// The blocks of the split linear part: each joint's motor block, each link's `(θℓ, θ̇ℓ)`,
+/// and the work supplied (whose linear part is zero).
 #[derive(Debug, Clone, Copy)]
 struct Blocks<const D: usize> {
     motor: [BlockVector<D>; 3],
@@ -288,31 +403,39 @@ struct Blocks<const D: usize> {
     work: nalgebra::Vector3<f64>,
 }
 
+/// `[f(0), f(1), f(2)]`, one for each joint: `std::array::from_fn`, whose closure the
+/// compiler did not inline here (3 % of the instructions of an unloaded run).
+#[inline(always)]
+fn joints<T>(mut f: impl FnMut(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
+}
+
 /// A link's linear part: its angle integrating its rate, on `(θℓ, θ̇ℓ)`.
 fn link_linear_part() -> Block<2> {
     Block::<2>::new(0.0, 1.0, 0.0, 0.0)
 }
 
-/// One of a step's operators: per joint, a matrix on the motor's block; a matrix on each
-/// link's pair; a number on the work.
-struct Operator<'a, const D: usize> {
-    motor: [&'a Block<D>; 3],
-    link: &'a Block<2>,
-    work: f64,
+/// The functions of a split step: each motor block's, the links', and the step.
+#[derive(Clone, Copy)]
+struct SplitFunctions<'a, const D: usize> {
+    motor: [&'a StepFunctions<D>; 3],
+    link: &'a StepFunctions<2>,
+    h: f64,
 }
 
-impl<const D: usize> Blocks<D> {
-    #[inline]
+impl<const D: usize> Space for Blocks<D> {
+    type Functions<'a> = SplitFunctions<'a, D>;
+
+    #[inline(always)]
     fn of(x: &PlantState) -> Self {
         Self {
-            motor: std::array::from_fn(|j| block_of(x, j)),
-            link: std::array::from_fn(|j| nalgebra::Vector2::new(x.ql[j], x.qld[j])),
+            motor: joints(|j| block_of(x, j)),
+            link: joints(|j| nalgebra::Vector2::new(x.ql[j], x.qld[j])),
             work: x.work,
         }
     }
 
-    /// `template` with the blocks' components written in.
-    #[inline]
+    #[inline(always)]
     fn state(&self, template: &PlantState) -> PlantState {
         let mut x = *template;
         for j in 0..3 {
@@ -324,44 +447,113 @@ impl<const D: usize> Blocks<D> {
         x
     }
 
-    /// `self + a other`.
-    #[inline]
+    #[inline(always)]
+    fn add(&self, other: &Self) -> Self {
+        Self {
+            motor: joints(|j| self.motor[j] + other.motor[j]),
+            link: joints(|j| self.link[j] + other.link[j]),
+            work: self.work + other.work,
+        }
+    }
+
+    #[inline(always)]
+    fn sub(&self, other: &Self) -> Self {
+        Self {
+            motor: joints(|j| self.motor[j] - other.motor[j]),
+            link: joints(|j| self.link[j] - other.link[j]),
+            work: self.work - other.work,
+        }
+    }
+
+    #[inline(always)]
     fn plus(&self, other: &Self, a: f64) -> Self {
         Self {
-            motor: std::array::from_fn(|j| self.motor[j] + other.motor[j] * a),
-            link: std::array::from_fn(|j| self.link[j] + other.link[j] * a),
+            motor: joints(|j| self.motor[j] + other.motor[j] * a),
+            link: joints(|j| self.link[j] + other.link[j] * a),
             work: self.work + other.work * a,
         }
     }
 
-    /// `self + op other`.
-    #[inline]
-    fn plus_op(&self, op: &Operator<D>, other: &Self) -> Self {
+    #[inline(always)]
+    fn times(&self, f: SplitFunctions<'_, D>, op: Op) -> Self {
+        let link = f.link.get(op);
         Self {
-            motor: std::array::from_fn(|j| self.motor[j] + op.motor[j] * other.motor[j]),
-            link: std::array::from_fn(|j| self.link[j] + op.link * other.link[j]),
-            work: self.work + other.work * op.work,
+            motor: joints(|j| f.motor[j].get(op) * self.motor[j]),
+            link: joints(|j| link * self.link[j]),
+            work: self.work * op.on_work(f.h),
+        }
+    }
+}
+
+/// The blocks of the joined linear part: each joint's motor block and its link's
+/// `(θℓ, θ̇ℓ)` in one, `(θm, θ̇m, x₁, …, θℓ, θ̇ℓ)`, and the work supplied.
+#[derive(Debug, Clone, Copy)]
+struct Joined<const E: usize> {
+    joint: [BlockVector<E>; 3],
+    work: nalgebra::Vector3<f64>,
+}
+
+/// The functions of a joined step: each joint's block's, and the step.
+#[derive(Clone, Copy)]
+struct JoinedFunctions<'a, const E: usize> {
+    joint: [&'a StepFunctions<E>; 3],
+    h: f64,
+}
+
+impl<const E: usize> Space for Joined<E> {
+    type Functions<'a> = JoinedFunctions<'a, E>;
+
+    #[inline(always)]
+    fn of(x: &PlantState) -> Self {
+        Self {
+            joint: joints(|j| {
+                BlockVector::<E>::from_fn(|i, _| match i {
+                    0 => x.qm[j],
+                    1 => x.qmd[j],
+                    i if i == E - 2 => x.ql[j],
+                    i if i == E - 1 => x.qld[j],
+                    i => x.filter[j][i - 2],
+                })
+            }),
+            work: x.work,
         }
     }
 
-    /// `self − op other`.
-    #[inline]
-    fn minus_op(&self, op: &Operator<D>, other: &Self) -> Self {
-        Self {
-            motor: std::array::from_fn(|j| self.motor[j] - op.motor[j] * other.motor[j]),
-            link: std::array::from_fn(|j| self.link[j] - op.link * other.link[j]),
-            work: self.work - other.work * op.work,
+    #[inline(always)]
+    fn state(&self, template: &PlantState) -> PlantState {
+        let mut x = *template;
+        for j in 0..3 {
+            let v = &self.joint[j];
+            x.qm[j] = v[0];
+            x.qmd[j] = v[1];
+            for i in 2..E - 2 {
+                x.filter[j][i - 2] = v[i];
+            }
+            x.ql[j] = v[E - 2];
+            x.qld[j] = v[E - 1];
         }
+        x.work = self.work;
+        x
     }
 
-    /// `op self`.
-    #[inline]
-    fn times(&self, op: &Operator<D>) -> Self {
-        Self {
-            motor: std::array::from_fn(|j| op.motor[j] * self.motor[j]),
-            link: std::array::from_fn(|j| op.link * self.link[j]),
-            work: self.work * op.work,
-        }
+    #[inline(always)]
+    fn add(&self, other: &Self) -> Self {
+        Self { joint: joints(|j| self.joint[j] + other.joint[j]), work: self.work + other.work }
+    }
+
+    #[inline(always)]
+    fn sub(&self, other: &Self) -> Self {
+        Self { joint: joints(|j| self.joint[j] - other.joint[j]), work: self.work - other.work }
+    }
+
+    #[inline(always)]
+    fn plus(&self, other: &Self, a: f64) -> Self {
+        Self { joint: joints(|j| self.joint[j] + other.joint[j] * a), work: self.work + other.work * a }
+    }
+
+    #[inline(always)]
+    fn times(&self, f: JoinedFunctions<'_, E>, op: Op) -> Self {
+        Self { joint: joints(|j| f.joint[j].get(op) * self.joint[j]), work: self.work * op.on_work(f.h) }
     }
 }
 
@@ -449,13 +641,13 @@ impl PlantContext<'_> {
         l
     }
 
-    /// Each link's stiffness on its gear spring at the sample's start `x` (right-hand side
-    /// `start`), `κ = N² K [M⁻¹]ⱼⱼ` in 1/s²: `K` the spring's tangent in the region held
+    /// Each link on its gear spring at the sample's start `x` (right-hand side `start`):
+    /// its stiffness `κ = N² K [M⁻¹]ⱼⱼ` in 1/s², `K` the spring's tangent in the region held
     /// (inside the backlash band at least half the secant at its edge, as the quadratic
     /// law's tangent vanishes at zero deflection where the link still oscillates), `M` the
     /// mass matrix. `√κ` is the link's oscillation against its motor (16 Hz for the
     /// unloaded wrist), which the steps must resolve.
-    fn link_stiffness(&self, x: &PlantState, start: &Stage) -> [f64; 3] {
+    fn link_springs(&self, x: &PlantState, start: &Stage) -> [LinkSpring; 3] {
         let s = &self.params.servo;
         let m = &self.inertia.mass_matrix(&x.ql);
         let cofactor = [
@@ -468,13 +660,18 @@ impl PlantContext<'_> {
         std::array::from_fn(|j| {
             let joint = &start.modes.joints[j];
             let delta = crate::spring::gear_deflection(x.qm[j], x.ql[j], s.n);
-            let tangent = if joint.beyond_backlash {
-                s.k_g
+            let (tangent, floored) = if joint.beyond_backlash {
+                (s.k_g, s.k_g)
             } else {
-                (2.0 * s.t_delta * delta.abs() / (s.backlash * s.backlash)).max(0.5 * s.t_delta / s.backlash)
+                let t = 2.0 * s.t_delta * delta.abs() / (s.backlash * s.backlash);
+                (t, t.max(0.5 * s.t_delta / s.backlash))
             };
-            let kappa = s.n * s.n * tangent * cofactor[j] / det;
-            if kappa.is_finite() { kappa.max(0.0) } else { 0.0 }
+            let kappa = s.n * s.n * floored * cofactor[j] / det;
+            LinkSpring {
+                kappa: if kappa.is_finite() { kappa.max(0.0) } else { 0.0 },
+                tangent,
+                inverse_inertia: cofactor[j] / det,
+            }
         })
     }
 
@@ -489,18 +686,18 @@ impl PlantContext<'_> {
     /// `e^{hL} x + W₁ N(x) + W₂ (N(a) + N(b)) + W₃ N(c)`, with `N(v) = f(v) − L v` and
     /// `P L = e^{hL/2} − I` put in: `a = x + P f(x)`, `b = a + P f(a) − e^{hL/2} P f(x)`,
     /// `c = e^{hL/2} (x + a − 2b) + 2b − x + P (2f(b) − f(x))`.
-    fn exponential_step<const D: usize>(
+    fn exponential_step<const D: usize, const E: usize>(
         &self,
         x: &PlantState,
         start: &Stage,
         h: f64,
-        cache: &mut Cache<D>,
+        cache: &mut Cache<D, E>,
     ) -> Option<PlantState> {
         let h_bits = h.to_bits();
         let mut index = [0; 3];
         for (j, i) in index.iter_mut().enumerate() {
             let class = self.linear_class(j, &start.modes.joints[j], &start.out);
-            match lookup(&mut cache.entries, (class, h_bits), || self.linear_part::<D>(class)) {
+            match lookup(&mut cache.entries, (u64::from(class), h_bits), || self.linear_part::<D>(class)) {
                 Some(found) => *i = found,
                 // The joints before this one need theirs again.
                 None => return self.exponential_step(x, start, h, cache),
@@ -510,62 +707,141 @@ impl PlantContext<'_> {
             Some(found) => &cache.links[found],
             None => return self.exponential_step(x, start, h, cache),
         };
-        let f: [&StepFunctions<D>; 3] = index.map(|i| &cache.entries[i]);
-        let half = 0.5 * h;
-        let e_half = Operator { motor: f.map(|f| &f.e_half), link: &link.e_half, work: 1.0 };
-        let p = Operator { motor: f.map(|f| &f.p), link: &link.p, work: half };
-        let e_half_p = Operator { motor: f.map(|f| &f.e_half_p), link: &link.e_half_p, work: half };
-        let weight_start = Operator { motor: f.map(|f| &f.start), link: &link.start, work: 1.0 };
-        let w1 = Operator { motor: f.map(|f| &f.w1), link: &link.w1, work: h / 6.0 };
-        let w2 = Operator { motor: f.map(|f| &f.w2), link: &link.w2, work: h / 3.0 };
-        let w2_l = Operator { motor: f.map(|f| &f.w2_l), link: &link.w2_l, work: 0.0 };
-        let w3 = Operator { motor: f.map(|f| &f.w3), link: &link.w3, work: h / 6.0 };
-        let w3_l = Operator { motor: f.map(|f| &f.w3_l), link: &link.w3_l, work: 0.0 };
+        let motor = index.map(|i| &cache.entries[i]);
+        self.stages::<Blocks<D>>(x, start, SplitFunctions { motor, link, h })
+    }
+
+    /// As [`PlantContext::exponential_step`] with each joint's link in its block
+    /// ([`Joined`]: the link's oscillation on its spring against its motor in the linear
+    /// part, [`PlantContext::joined_linear_part`]) for the sample's one step of `period`.
+    fn joined_step<const D: usize, const E: usize>(
+        &self,
+        x: &PlantState,
+        start: &Stage,
+        period: f64,
+        springs: &[LinkSpring; 3],
+        cache: &mut Cache<D, E>,
+    ) -> Option<PlantState> {
+        let h_bits = period.to_bits();
+        let mut index = [0; 3];
+        for (j, i) in index.iter_mut().enumerate() {
+            let (key, k, inverse_inertia) = self.joined_key(j, start, &springs[j]);
+            let found = lookup_hashed(&mut cache.joined, &mut cache.joined_index, (key, h_bits), || {
+                self.joined_linear_part::<D, E>(key, k, inverse_inertia)
+            });
+            match found {
+                Some(found) => *i = found,
+                None => return self.joined_step(x, start, period, springs, cache),
+            }
+        }
+        let joint = index.map(|i| &cache.joined[i]);
+        self.stages::<Joined<E>>(x, start, JoinedFunctions { joint, h: period })
+    }
+
+    /// The stages of one exponential step from `x` (right-hand side `start`) in the blocks
+    /// `S` with their step functions `f`: see [`PlantContext::exponential_step`].
+    #[inline(always)]
+    fn stages<S: Space>(&self, x: &PlantState, start: &Stage, f: S::Functions<'_>) -> Option<PlantState> {
         let held = Some(&start.modes);
         // Set at the first stage with a switch (the stage's rate is then not used).
         let switched = std::cell::Cell::new(false);
-        let rate = |v: &Blocks<D>| {
+        let rate = |v: &S| {
             let stage = self.evaluate(&v.state(x), held);
             switched.set(super::step::any_crossed(start, &stage) || kinked(start, &stage));
-            Blocks::<D>::of(&stage.rate)
+            S::of(&stage.rate)
         };
-        let xs = Blocks::<D>::of(x);
-        let fx = Blocks::<D>::of(&start.rate);
-        let a = xs.plus_op(&p, &fx);
+        let xs = S::of(x);
+        let fx = S::of(&start.rate);
+        let a = xs.plus_op(f, Op::P, &fx);
         let fa = rate(&a);
         if switched.get() {
             return None;
         }
-        let b = a.plus_op(&p, &fa).minus_op(&e_half_p, &fx);
+        let b = a.plus_op(f, Op::P, &fa).minus_op(f, Op::EHalfP, &fx);
         let fb = rate(&b);
         if switched.get() {
             return None;
         }
-        let two_b_minus_x = b.plus(&b, 1.0).plus(&xs, -1.0);
-        let c = xs
-            .plus(&a, 1.0)
-            .plus(&b, -2.0)
-            .times(&e_half)
-            .plus(&two_b_minus_x, 1.0)
-            .plus_op(&p, &fb.plus(&fb, 1.0).plus(&fx, -1.0));
+        let two_b_minus_x = b.add(&b).sub(&xs);
+        let c = xs.add(&a).plus(&b, -2.0).times(f, Op::EHalf).add(&two_b_minus_x).plus_op(
+            f,
+            Op::P,
+            &fb.add(&fb).sub(&fx),
+        );
         let fc = rate(&c);
         if switched.get() {
             return None;
         }
         let end = xs
-            .times(&weight_start)
-            .plus_op(&w1, &fx)
-            .plus_op(&w2, &fa.plus(&fb, 1.0))
-            .minus_op(&w2_l, &a.plus(&b, 1.0))
-            .plus_op(&w3, &fc)
-            .minus_op(&w3_l, &c);
+            .times(f, Op::Start)
+            .plus_op(f, Op::W1, &fx)
+            .plus_op(f, Op::W2, &fa.add(&fb))
+            .minus_op(f, Op::W2L, &a.add(&b))
+            .plus_op(f, Op::W3, &fc)
+            .minus_op(f, Op::W3L, &c);
         Some(end.state(x))
     }
 
-    /// Advances `x` by one controller sample of `period` seconds in exponential steps, as
-    /// many as resolve the links' fastest oscillation on their springs (at most
-    /// [`LINK_PHASE`] of its phase a step); a step within which a mode switches is taken
-    /// again as fixed sub-steps, at least `substeps` a sample, with the switch located.
+    /// What joint `j`'s joined linear part depends on at the sample's start (right-hand side
+    /// `start`, its link on its spring `spring`): its motor block's class, whether the spring
+    /// acts on a moving motor, whether the link slides, whether beyond the backlash band, and
+    /// the bins of the spring's tangent and the link's inverse inertia ([`bin`]); with the
+    /// bins' values, the tangent `K` in N m/rad and `[M⁻¹]ⱼⱼ` in 1/(kg m²).
+    fn joined_key(&self, j: usize, start: &Stage, spring: &LinkSpring) -> (u64, f64, f64) {
+        let joint = &start.modes.joints[j];
+        let class = self.linear_class(j, joint, &start.out);
+        let on_motor = joint.motor != Sign::Zero && !self.faults.locked[j];
+        let sliding = joint.link != Sign::Zero;
+        let (k_bin, k) = if joint.beyond_backlash { (0, self.params.servo.k_g) } else { bin(spring.tangent) };
+        let (m_bin, inverse_inertia) = bin(spring.inverse_inertia);
+        let key = u64::from(class)
+            | u64::from(on_motor) << 16
+            | u64::from(sliding) << 17
+            | u64::from(joint.beyond_backlash) << 18
+            | u64::from(k_bin as u16) << 32
+            | u64::from(m_bin as u16) << 48;
+        (key, k, inverse_inertia)
+    }
+
+    /// The joined linear part of a joint's block `(θm, θ̇m, x₁, …, θℓ, θ̇ℓ)` for `key`
+    /// ([`PlantContext::joined_key`]): the motor block's ([`PlantContext::linear_part`]),
+    /// the link's angle integrating its rate, and the gear spring's tangent `k` (N m/rad,
+    /// motor side) between them: on the motor through the gear's efficiency where it moves,
+    /// and on the link, `θ̈ℓ = [M⁻¹]ⱼⱼ N K (θm − N θℓ)`, where it slides (`inverse_inertia`
+    /// `= [M⁻¹]ⱼⱼ`, the other links held).
+    fn joined_linear_part<const D: usize, const E: usize>(
+        &self,
+        key: u64,
+        k: f64,
+        inverse_inertia: f64,
+    ) -> Block<E> {
+        let s = &self.params.servo;
+        let bit = |b: u32| key & (1 << b) != 0;
+        let motor = self.linear_part::<D>((key & 0xffff) as Class);
+        let mut l = Block::<E>::zeros();
+        l.fixed_view_mut::<D, D>(0, 0).copy_from(&motor);
+        let (angle, rate) = (E - 2, E - 1);
+        l[(angle, rate)] = 1.0;
+        if bit(16) {
+            // As the motor feels it (23): bit 8 is forward drive, bit 7 the Full model.
+            let k_m = crate::spring::gear_torque_on_motor(k, bit(8), s, bit(7));
+            l[(1, 0)] = -k_m / s.jm;
+            l[(1, angle)] = s.n * k_m / s.jm;
+        }
+        if bit(17) {
+            let kappa = s.n * s.n * k * inverse_inertia;
+            l[(rate, angle)] = -kappa;
+            l[(rate, 0)] = kappa / s.n;
+        }
+        l
+    }
+
+    /// Advances `x` by one controller sample of `period` seconds in exponential steps: one
+    /// joined step where a link's oscillation on its spring is faster than [`LINK_PHASE`] a
+    /// sample and no motor is at its torque limit, else as many split steps as keep that
+    /// phase under [`LINK_PHASE`] a step (see the module's doc); a step within which a mode
+    /// switches is taken again as fixed sub-steps, at least `substeps` a sample, with the
+    /// switch located.
     /// Returns the servo outputs at the start of the sample and the plant steps taken.
     pub fn integrate_exponential(
         &self,
@@ -581,21 +857,21 @@ impl PlantContext<'_> {
         }
     }
 
-    /// One exponential step of `h` from `x` (right-hand side `stage`), leaving in `stage` the
-    /// right-hand side at the new `x`; returns the plant steps taken. A step within which a
-    /// mode switches (a guard negative at its end or at one of its stages, a rate dipping
-    /// through zero and back), or the amplifier's clamp or the tachometer limiter changes
-    /// (kinks of the right-hand side, not modes: the linear part changes with them), is
-    /// taken again as `fallback` fixed sub-steps with the switch located.
-    fn advance<const D: usize>(
+    /// One exponential step of `h` from `x` (right-hand side `stage`), `step`, leaving in
+    /// `stage` the right-hand side at the new `x`; returns the plant steps taken. A step within
+    /// which a mode switches (a guard negative at its end or at one of its stages, a rate
+    /// dipping through zero and back), or the amplifier's clamp or the tachometer limiter
+    /// changes (kinks of the right-hand side, not modes: the linear part changes with them),
+    /// is taken again as `fallback` fixed sub-steps with the switch located.
+    fn advance(
         &self,
         x: &mut PlantState,
         stage: &mut Stage,
         h: f64,
         fallback: u32,
-        cache: &mut Cache<D>,
+        step: impl FnOnce(&PlantState, &Stage) -> Option<PlantState>,
     ) -> u32 {
-        if let Some(next) = self.exponential_step(x, stage, h, cache) {
+        if let Some(next) = step(x, stage) {
             let end = self.evaluate(&next, Some(&stage.modes));
             let switched = super::step::any_crossed(stage, &end)
                 || kinked(stage, &end)
@@ -612,25 +888,63 @@ impl PlantContext<'_> {
         fallback
     }
 
-    fn integrate_blocks<const D: usize>(
+    fn integrate_blocks<const D: usize, const E: usize>(
         &self,
         x: &mut PlantState,
         period: f64,
         substeps: u32,
-        cache: &mut Cache<D>,
+        cache: &mut Cache<D, E>,
     ) -> (ServoOutputs, u32) {
         let mut stage = self.evaluate(x, None);
         let out = stage.out;
-        let omega = self.link_stiffness(x, &stage).into_iter().fold(0.0, f64::max).sqrt();
+        let springs = self.link_springs(x, &stage);
+        let omega = springs.iter().map(|s| s.kappa).fold(0.0, f64::max).sqrt();
         let steps = ((omega * period / LINK_PHASE).ceil() as u32).clamp(1, MAX_STEPS);
+        if steps > 1 && stage.modes.joints.iter().all(|m| m.saturation == Sign::Zero) {
+            // The links' oscillation in the linear part: one step. (With a motor at its torque
+            // limit the split steps are taken: Fig. 35 Simplified, whose shoulder is at the
+            // limit through its first second, was 3.6e-6 rad off in joined steps.)
+            let taken = self.advance(x, &mut stage, period, substeps, |x, stage| {
+                self.joined_step(x, stage, period, &springs, cache)
+            });
+            return (out, taken);
+        }
         let h = period / f64::from(steps);
         let fallback = substeps.div_ceil(steps);
         let mut taken = 0;
         for _ in 0..steps {
-            taken += self.advance(x, &mut stage, h, fallback, cache);
+            taken += self
+                .advance(x, &mut stage, h, fallback, |x, stage| self.exponential_step(x, stage, h, cache));
         }
         (out, taken)
     }
+}
+
+/// A link on its gear spring at a sample's start ([`PlantContext::link_springs`]).
+#[derive(Debug, Clone, Copy)]
+struct LinkSpring {
+    /// The stiffness `κ` in 1/s² whose square root the split steps resolve.
+    kappa: f64,
+    /// The spring's tangent in the region held, in N m/rad, motor side.
+    tangent: f64,
+    /// `[M⁻¹]ⱼⱼ` in 1/(kg m²).
+    inverse_inertia: f64,
+}
+
+/// Bins per octave of the spring's tangent and of a link's inverse inertia in the joined
+/// blocks' keys: their functions are those of each bin's middle (within 9 %), the rest of
+/// the spring's pull left to `N`. (At 8 a run met about twice as many keys, each a cache miss
+/// of some 25 000 instructions, for no better accuracy; at 2 Fig. 32 was 1.8e-6 rad off.)
+const BINS_PER_OCTAVE: f64 = 4.0;
+
+/// `v`'s bin (of [`BINS_PER_OCTAVE`]) and the bin's middle; for `v` not above zero, a bin of
+/// its own with the value zero. By `libm`: the same bits on every target.
+fn bin(v: f64) -> (i16, f64) {
+    if v.is_nan() || v <= 1e-300 || v.is_infinite() {
+        return (i16::MIN, 0.0);
+    }
+    let b = libm::floor(libm::log2(v) * BINS_PER_OCTAVE).clamp(-32000.0, 32000.0);
+    (b as i16, libm::exp2((b + 0.5) / BINS_PER_OCTAVE))
 }
 
 #[cfg(test)]
