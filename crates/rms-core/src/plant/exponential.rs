@@ -994,6 +994,91 @@ mod tests {
         assert!((whole[3][(4, 4)] - 1.0 / 6.0).abs() < 1e-16);
     }
 
+    /// The joined block's coupling is the right-hand side's derivative: on the unloaded arm
+    /// with each motor driven and each link sliding, the gear spring inside its backlash
+    /// band, the columns of `θm` (the spring alone reads it) and, for the shoulder (whose
+    /// angle the mass matrix does not depend on), of `θℓ` are those of central differences,
+    /// with the spring's tangent and `[M⁻¹]ⱼⱼ` as [`PlantContext::link_springs`] gives them
+    /// (not binned); the motor block is the split one's.
+    #[test]
+    fn the_joined_coupling_is_the_derivative_of_the_right_hand_side() {
+        use crate::dynamics::ArmInertia;
+        use crate::filters::TachFilter;
+        use crate::settings::{ControlSettings, Fidelity};
+        use nalgebra::Vector3;
+        let params = crate::Params::default();
+        let s = &params.servo;
+        for fidelity in [Fidelity::Simplified, Fidelity::Full] {
+            let settings = ControlSettings { payload: false, fidelity, ..ControlSettings::default() };
+            let inertia = ArmInertia::new(&params, false);
+            let filter = TachFilter::new(TachFilterKind::H, &params.rms, &params.band_pass);
+            let ctx = PlantContext {
+                params: &params,
+                settings: &settings,
+                inertia: &inertia,
+                filter: &filter,
+                u_digital: Vector3::new(0.3, -0.2, 0.1),
+                faults: crate::fault::Effect::NOMINAL,
+                coriolis: false,
+            };
+            let ql = Vector3::new(0.4, -1.1, 0.7);
+            // Deflections inside the band (Δ = 1.69 rad), the motors turning the way they
+            // deflect (forward drive in the Full model) and the links sliding.
+            let delta = Vector3::new(0.8, -0.6, 0.5);
+            let x = PlantState {
+                ql,
+                qld: Vector3::new(0.01, -0.02, 0.015),
+                qm: ql * s.n + delta,
+                qmd: Vector3::new(20.0, -30.0, 25.0),
+                filter: [[0.0; 4]; 3],
+                work: Vector3::zeros(),
+            };
+            let start = ctx.evaluate(&x, None);
+            let springs = ctx.link_springs(&x, &start);
+            for (j, spring) in springs.iter().enumerate() {
+                let joint = &start.modes.joints[j];
+                assert!(joint.motor != Sign::Zero && joint.link != Sign::Zero && !joint.beyond_backlash);
+                let (key, _, _) = ctx.joined_key(j, &start, spring);
+                let l = ctx.joined_linear_part::<4, 6>(key, spring.tangent, spring.inverse_inertia);
+                let split = ctx.linear_part::<4>((key & 0xffff) as Class);
+                for r in 0..4 {
+                    for c in 0..4 {
+                        if (r, c) != (1, 0) {
+                            assert_eq!(l[(r, c)], split[(r, c)], "joint {j}: the motor block at ({r}, {c})");
+                        }
+                    }
+                }
+                // Central differences of (θ̈m, θ̈ℓ) in θm and θℓ, with the modes held.
+                let derivative = |bump: &dyn Fn(&mut PlantState, f64)| {
+                    let step = 1e-6;
+                    let (mut up, mut down) = (x, x);
+                    bump(&mut up, step);
+                    bump(&mut down, -step);
+                    let (ru, rd) = (
+                        ctx.evaluate(&up, Some(&start.modes)).rate,
+                        ctx.evaluate(&down, Some(&start.modes)).rate,
+                    );
+                    ((ru.qmd[j] - rd.qmd[j]) / (2.0 * step), (ru.qld[j] - rd.qld[j]) / (2.0 * step))
+                };
+                let close = |got: f64, want: f64, what: &str| {
+                    assert!(
+                        (got - want).abs() <= 1e-5 * want.abs().max(1e-3),
+                        "{fidelity:?} joint {j}, {what}: {got} against {want}"
+                    );
+                };
+                let (motor, link) = derivative(&|x, e| x.qm[j] += e);
+                close(l[(1, 0)], motor, "∂θ̈m/∂θm");
+                close(l[(5, 0)], link, "∂θ̈ℓ/∂θm");
+                let (motor, link) = derivative(&|x, e| x.ql[j] += e);
+                close(l[(1, 4)], motor, "∂θ̈m/∂θℓ");
+                if j == 0 {
+                    close(l[(5, 4)], link, "∂θ̈ℓ/∂θℓ");
+                }
+                assert_eq!((l[(0, 1)], l[(4, 5)]), (1.0, 1.0));
+            }
+        }
+    }
+
     /// The step's cached operators are what the stages written in `f` alone take them for:
     /// `P L = e^{hL/2} − I`, `e^{hL} − W₁ L`, `W₂ L` and `W₃ L` as products of the functions
     /// with `L`, on a motor block of the RMS filter's shape (a fast pole, a loop through the
