@@ -107,6 +107,20 @@ impl PlantState {
         self.work += rate.work * h;
     }
 
+    /// The classical Runge–Kutta step of `h` from `self` with stages `k1` and `ks` (`k2`, `k3`,
+    /// `k4`) at the fraction `theta` of the step, by its continuous extension of third order
+    /// (`b₁ = θ − 3θ²/2 + 2θ³/3`, `b₂ = b₃ = θ² − 2θ³/3`, `b₄ = −θ²/2 + 2θ³/3`: the step's
+    /// weights at `θ = 1`), without a further evaluation of the right-hand side.
+    fn dense_rk4(&self, k1: &PlantState, ks: &[PlantState; 3], h: f64, theta: f64) -> PlantState {
+        let (t2, t3) = (theta * theta, theta * theta * theta);
+        let middle = t2 - 2.0 * t3 / 3.0;
+        let mut at = self.add_scaled(k1, h * (theta - 1.5 * t2 + 2.0 * t3 / 3.0));
+        at.add_assign_scaled(&ks[0], h * middle);
+        at.add_assign_scaled(&ks[1], h * middle);
+        at.add_assign_scaled(&ks[2], h * (2.0 * t3 / 3.0 - 0.5 * t2));
+        at
+    }
+
     /// Gear deflections `δ = θm − N θℓ` in rad.
     pub fn gear_deflection(&self, n: f64) -> Vector3<f64> {
         Vector3::from_fn(|j, _| gear_deflection(self.qm[j], self.ql[j], n))
@@ -510,6 +524,19 @@ impl<'a> PlantContext<'a> {
     /// One classical Runge–Kutta step of `h` from `x` with first stage `k1`, with the
     /// modes `held` (or, where `None`, the modes of each stage's own state).
     fn rk4(&self, x: &PlantState, k1: &PlantState, h: f64, held: Option<&Modes>) -> PlantState {
+        self.rk4_stages(x, k1, h, held).0
+    }
+
+    /// [`PlantContext::rk4`], with its stages `k2`, `k3`, `k4` (for its dense output,
+    /// [`PlantState::dense_rk4`]).
+    #[inline(always)]
+    fn rk4_stages(
+        &self,
+        x: &PlantState,
+        k1: &PlantState,
+        h: f64,
+        held: Option<&Modes>,
+    ) -> (PlantState, [PlantState; 3]) {
         let k2 = self.evaluate(&x.add_scaled(k1, 0.5 * h), held).rate;
         let k3 = self.evaluate(&x.add_scaled(&k2, 0.5 * h), held).rate;
         let k4 = self.evaluate(&x.add_scaled(&k3, h), held).rate;
@@ -520,7 +547,7 @@ impl<'a> PlantContext<'a> {
         next.add_assign_scaled(&k2, 2.0 * w);
         next.add_assign_scaled(&k3, 2.0 * w);
         next.add_assign_scaled(&k4, w);
-        next
+        (next, [k2, k3, k4])
     }
 
     /// Advances `x` by one controller sample of `substeps` sub-steps of `h` seconds each.

@@ -194,10 +194,10 @@ fn link_3_turns_steadily_in_the_unloaded_ramp() {
 /// filter `H`, no fault) leave out: the filter `H1` (a block of three), a locked joint (its
 /// filter still running), a lost drive and a failed tachometer (each from 5 s on), on the
 /// loaded θ̇ step (Fig. 13) and the unloaded ramp (Fig. 38), each within 1e-6 rad of the
-/// fixed scheme at 512 sub-steps, but for the unloaded ramp with a failed tachometer, held
-/// to 1.5e-6 rad: measured 1.3e-6 (the fixed scheme 3.7e-7; its motor, damped by the back
-/// EMF alone, swings on its spring inside the backlash band, which `L` leaves out; issue 26
-/// stays open on it). (With the filter `H2` these runs diverge: in their first sample under
+/// fixed scheme at 512 sub-steps (at most 5.3e-7, the unloaded ramp with a locked joint;
+/// with a failed tachometer 5.0e-7 there, whose motor, damped by its back EMF alone, swings
+/// on its spring inside the backlash band: 1.3e-6 before the joined blocks put that spring
+/// in `L`). (With the filter `H2` these runs diverge: in their first sample under
 /// the exponential scheme and the fixed one at its 4 sub-steps, Fig. 13 at 12 s at 256.)
 #[test]
 fn the_exponential_scheme_converges_with_every_filter_and_fault() {
@@ -228,12 +228,7 @@ fn the_exponential_scheme_converges_with_every_filter_and_fault() {
         let sc = Scenario { filter, ..scenario(name) };
         let error = difference(&run(exponential(), &sc, fault), &run(fine(512, true), &sc, fault));
         println!("{name} {filter:?} {fault:?}: {error:.2e} rad from 512 sub-steps");
-        let bar = if name == "fig38" && matches!(fault, Some(Fault::TachFailed { .. })) {
-            1.5e-6
-        } else {
-            TOLERANCE
-        };
-        (error >= bar).then(|| format!("{name} {filter:?} {fault:?}: {error:.2e} rad"))
+        (error >= TOLERANCE).then(|| format!("{name} {filter:?} {fault:?}: {error:.2e} rad"))
     });
-    assert!(failures.is_empty(), "exponential runs off 512 sub-steps beyond their bar: {failures:?}");
+    assert!(failures.is_empty(), "exponential runs off 512 sub-steps by 1e-6 rad or more: {failures:?}");
 }

@@ -147,7 +147,7 @@ impl PlantContext<'_> {
             let grow = if err > 0.0 { (0.9 / err.sqrt().sqrt()).clamp(0.2, 5.0) } else { 5.0 };
             taken += 1;
             first.get_or_insert(hs * grow);
-            match self.locate_with(x, &stage, &next, &end, hs, true) {
+            match self.locate_with(x, &stage, &next, &end, hs, super::step::Trials::Dopri) {
                 None => {
                     *x = next;
                     stage = end;

@@ -883,7 +883,7 @@ impl PlantContext<'_> {
             }
         }
         for _ in 0..fallback {
-            self.step_located(x, stage, h / f64::from(fallback));
+            self.step_located_by(x, stage, h / f64::from(fallback), true);
         }
         fallback
     }

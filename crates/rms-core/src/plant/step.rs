@@ -26,6 +26,21 @@ const EVENT_ITERATIONS_ADAPTIVE: usize = 40;
 /// An event is located to this fraction of the (remaining) sub-step.
 const EVENT_TOLERANCE: f64 = 1e-7;
 
+/// How [`PlantContext::locate_with`] makes its trial states within a sub-step.
+#[derive(Clone, Copy)]
+pub(super) enum Trials<'a> {
+    /// Classical Runge–Kutta steps from the sub-step's start (the fixed scheme's).
+    Rk4,
+    /// Dormand–Prince steps ([`super::adaptive`]).
+    Dopri,
+    /// The sub-step's dense output (its stages `k2`, `k3`, `k4`), and a Runge–Kutta step to
+    /// the zero found on it (the exponential scheme's fallback: about a fifth of the
+    /// evaluations of [`Trials::Rk4`] a trial).
+    Dense(&'a [PlantState; 3]),
+    /// The dense output alone (within [`Trials::Dense`]).
+    DenseOnly(&'a [PlantState; 3]),
+}
+
 /// Whether the guard `(kind, joint)` went from non-negative in `start` to negative in `end`.
 #[inline]
 fn crossed(start: &Stage, end: &Stage, kind: usize, j: usize) -> bool {
@@ -75,11 +90,19 @@ impl PlantContext<'_> {
     /// events located inside it. Leaves in `stage` the right-hand side at the new `x` in
     /// the modes the state is in there.
     pub(super) fn step_located(&self, x: &mut PlantState, stage: &mut Stage, h: f64) {
+        self.step_located_by(x, stage, h, false);
+    }
+
+    /// [`PlantContext::step_located`], with the events located on the sub-step's dense
+    /// output where `dense` (the exponential scheme's fallback: [`Trials::Dense`]).
+    pub(super) fn step_located_by(&self, x: &mut PlantState, stage: &mut Stage, h: f64, dense: bool) {
         let mut left = h;
         for _ in 0..MAX_EVENTS {
-            let next = self.rk4(x, &stage.rate, left, Some(&stage.modes));
+            let (next, stages) = self.rk4_stages(x, &stage.rate, left, Some(&stage.modes));
             let end = self.evaluate(&next, Some(&stage.modes));
-            let Some((fraction, mut at, event)) = self.locate_with(x, stage, &next, &end, left, false) else {
+            let trials = if dense { Trials::Dense(&stages) } else { Trials::Rk4 };
+            let Some((fraction, mut at, event)) = self.locate_with(x, stage, &next, &end, left, trials)
+            else {
                 *x = next;
                 *stage = end;
                 return;
@@ -111,8 +134,7 @@ impl PlantContext<'_> {
     /// The earliest guard zero within a sub-step of `h` from `x` (right-hand side `start`)
     /// that ended at `next` (right-hand side `end`, same modes): the fraction of the
     /// sub-step just past the zero, the state there and its right-hand side in the held
-    /// modes. `None` when every guard stayed non-negative. The trial states are classical
-    /// Runge–Kutta steps, or Dormand–Prince steps where `dopri` ([`super::adaptive`]).
+    /// modes. `None` when every guard stayed non-negative. The trial states are `trials`'.
     pub(super) fn locate_with(
         &self,
         x: &PlantState,
@@ -120,14 +142,25 @@ impl PlantContext<'_> {
         next: &PlantState,
         end: &Stage,
         h: f64,
-        dopri: bool,
+        trials: Trials,
     ) -> Option<(f64, PlantState, Stage)> {
-        let advance = |h: f64| {
-            if dopri {
-                self.dopri(x, &start.rate, h, &start.modes).0
-            } else {
-                self.rk4(x, &start.rate, h, Some(&start.modes))
+        if let Trials::Dense(stages) = trials {
+            // Located on the dense output, then stepped to: where the step has not crossed
+            // there (the extension is of third order, the step of fourth), by steps.
+            let (b, ..) = self.locate_with(x, start, next, end, h, Trials::DenseOnly(stages))?;
+            let at = self.rk4(x, &start.rate, b * h, Some(&start.modes));
+            let at_stage = self.evaluate(&at, Some(&start.modes));
+            if any_crossed(start, &at_stage) {
+                return Some((b, at, at_stage));
             }
+            return self.locate_with(x, start, next, end, h, Trials::Rk4);
+        }
+        // Cheap trials, or long steps: as many iterations as the tolerance takes.
+        let many = matches!(trials, Trials::Dopri);
+        let advance = |f: f64| match trials {
+            Trials::Dopri => self.dopri(x, &start.rate, f * h, &start.modes).0,
+            Trials::DenseOnly(stages) if f < 1.0 => x.dense_rk4(&start.rate, stages, h, f),
+            _ => self.rk4(x, &start.rate, f * h, Some(&start.modes)),
         };
         let any_crossed = |s: &Stage| any_crossed(start, s);
         let modes = start.modes;
@@ -136,7 +169,7 @@ impl PlantContext<'_> {
         // A rate that slows through zero and back within the step has a guard that is
         // positive at both ends: look for a dip of its cubic (Hermite) interpolant.
         if let Some(dip) = self.rate_dip(start, end, h) {
-            let trial = advance(dip * h);
+            let trial = advance(dip);
             let trial_stage = self.evaluate(&trial, Some(&modes));
             if any_crossed(&trial_stage) {
                 (hi, hi_state, hi_stage) = (dip, trial, trial_stage);
@@ -167,11 +200,11 @@ impl PlantContext<'_> {
             let (mut b, mut gb, mut b_state, mut b_stage) = (hi, hi_stage.guards[k][j], hi_state, hi_stage);
             let mut f = estimate;
             let mut side = 0i8;
-            for _ in 0..if dopri { EVENT_ITERATIONS_ADAPTIVE } else { EVENT_ITERATIONS } {
+            for _ in 0..if many { EVENT_ITERATIONS_ADAPTIVE } else { EVENT_ITERATIONS } {
                 if b - a <= EVENT_TOLERANCE {
                     break;
                 }
-                let trial = advance(f * h);
+                let trial = advance(f);
                 let trial_stage = self.evaluate(&trial, Some(&modes));
                 let gf = trial_stage.guards[k][j];
                 if gf < 0.0 {
