@@ -21,7 +21,7 @@
 //! - **Joined** (the unloaded arm otherwise): one step a sample, each joint's motor block and
 //!   its link's `(θℓ, θ̇ℓ)` in one block ([`Joined`]), with the spring's tangent between them
 //!   in `L` ([`PlantContext::joined_linear_part`]); the tangent and the link's inverse
-//!   inertia go by bins ([`BINS_PER_OCTAVE`]) so that their functions are cached, the
+//!   inertia go by bins ([`BIN_EDGES`]) so that their functions are cached, the
 //!   mismatch left to `N`, as are the other links' pull through the mass matrix.
 //!
 //! A step holds the modes of its start, as the other schemes do. Where a guard goes
@@ -279,7 +279,7 @@ struct Cache<const D: usize, const E: usize> {
     entries: Vec<StepFunctions<D>>,
     links: Vec<StepFunctions<2>>,
     joined: Vec<StepFunctions<E>>,
-    joined_index: std::collections::HashMap<Key, usize>,
+    joined_index: KeyIndex,
 }
 
 /// The index in `entries` of the functions for `key`, made by `linear_part` where missing;
@@ -300,10 +300,35 @@ fn lookup<const E: usize>(
     Some(entries.len() - 1)
 }
 
+/// The joined blocks' cache index: a hash map with [`KeyHasher`].
+type KeyIndex = std::collections::HashMap<Key, usize, std::hash::BuildHasherDefault<KeyHasher>>;
+
+/// A hasher for the cache's keys (two words, of which the step's bits are nearly always the
+/// same): a multiplicative mix, as the default hasher's resistance to chosen keys buys nothing
+/// here and was a fifth of the look-up's cost.
+#[derive(Debug, Default)]
+struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(26) ^ word).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
 /// As [`lookup`], by a hash of the key, in `index`, for the joined blocks' many keys.
 fn lookup_hashed<const E: usize>(
     entries: &mut Vec<StepFunctions<E>>,
-    index: &mut std::collections::HashMap<Key, usize>,
+    index: &mut KeyIndex,
     key: Key,
     linear_part: impl FnOnce() -> Block<E>,
 ) -> Option<usize> {
@@ -932,19 +957,29 @@ struct LinkSpring {
 }
 
 /// Bins per octave of the spring's tangent and of a link's inverse inertia in the joined
-/// blocks' keys: their functions are those of each bin's middle (within 9 %), the rest of
-/// the spring's pull left to `N`. (At 8 a run met about twice as many keys, each a cache miss
-/// of some 25 000 instructions, for no better accuracy; at 2 Fig. 32 was 1.8e-6 rad off.)
-const BINS_PER_OCTAVE: f64 = 4.0;
+/// blocks' keys, four: their functions are those of each bin's middle (within 9 %), the rest
+/// of the spring's pull left to `N`. (At eight a run met about twice as many keys, each a
+/// cache miss of some 25 000 instructions, for no better accuracy; at two Fig. 32 was 1.8e-6
+/// rad off.)
+const BIN_EDGES: [f64; 3] = [1.189_207_115_002_721, std::f64::consts::SQRT_2, 1.681_792_830_507_429];
+/// The bins' middles within an octave, `2^((k + ½)/4)`.
+const BIN_MIDDLES: [f64; 4] =
+    [1.090_507_732_665_257_7, 1.296_839_554_651_009_6, 1.542_210_825_407_940_7, 1.834_008_086_409_342_4];
 
-/// `v`'s bin (of [`BINS_PER_OCTAVE`]) and the bin's middle; for `v` not above zero, a bin of
-/// its own with the value zero. By `libm`: the same bits on every target.
+/// `v`'s bin of a quarter octave and the bin's middle, from `v`'s exponent and mantissa (bit
+/// operations and comparisons: the same on every target, and a tenth of `log2` and `exp2`'s
+/// cost); for `v` not above `1e-300`, a bin of its own with the value zero.
 fn bin(v: f64) -> (i16, f64) {
     if v.is_nan() || v <= 1e-300 || v.is_infinite() {
         return (i16::MIN, 0.0);
     }
-    let b = libm::floor(libm::log2(v) * BINS_PER_OCTAVE).clamp(-32000.0, 32000.0);
-    (b as i16, libm::exp2((b + 0.5) / BINS_PER_OCTAVE))
+    let bits = v.to_bits();
+    // A normal number (above 1e-300): `v = 2^e m`, `1 ≤ m < 2`.
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & ((1 << 52) - 1)) | (1023 << 52));
+    let k = BIN_EDGES.iter().filter(|&&edge| m >= edge).count();
+    let octave = f64::from_bits(((e + 1023) as u64) << 52);
+    ((4 * e + k as i64) as i16, octave * BIN_MIDDLES[k])
 }
 
 #[cfg(test)]
@@ -1076,6 +1111,31 @@ mod tests {
                 }
                 assert_eq!((l[(0, 1)], l[(4, 5)]), (1.0, 1.0));
             }
+        }
+    }
+
+    /// A value's bin is its quarter octave, `⌊4 log₂ v⌋`, and the bin's value its middle,
+    /// `2^((b + ½)/4)`, for values from 1e-12 to 1e12; zero, negative and non-finite values
+    /// share a bin of their own with the value zero.
+    #[test]
+    fn a_bin_is_a_quarter_octave_and_its_middle() {
+        let mut v = 1e-12;
+        while v < 1e12 {
+            let (b, middle) = bin(v);
+            let want = (4.0 * v.log2()).floor();
+            // On an edge itself `log2` may round either way.
+            let edge = (4.0 * v.log2() - (4.0 * v.log2()).round()).abs() < 1e-12;
+            assert!(edge || f64::from(b) == want, "{v}: bin {b} against {want}");
+            let exact = 2f64.powf((f64::from(b) + 0.5) / 4.0);
+            assert!(
+                (middle - exact).abs() <= 4.0 * f64::EPSILON * exact,
+                "{v}: middle {middle} against {exact}"
+            );
+            assert!(middle / v <= 1.0906 && v / middle < 1.0906, "{v}: middle {middle} outside its bin");
+            v *= 1.0137;
+        }
+        for v in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-301] {
+            assert_eq!(bin(v), (i16::MIN, 0.0), "{v}");
         }
     }
 
