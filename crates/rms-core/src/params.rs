@@ -415,9 +415,9 @@ pub enum Scheme {
     /// Error-controlled Dormand–Prince 5(4) steps against `numerics.tolerance`.
     Adaptive,
     /// Exponential Runge–Kutta (Cox–Matthews) steps with each joint's motor and tachometer
-    /// filter integrated exactly, one a sample (for the unloaded arm with each link's oscillation
-    /// on its spring integrated with its motor);
-    /// a step within which a mode switches is taken again as fixed sub-steps.
+    /// filter integrated exactly: one a sample (for the unloaded arm with each link's
+    /// oscillation on its spring integrated with its motor; two where a motor is at its
+    /// torque limit); a step within which a mode switches is taken again as fixed sub-steps.
     Exponential,
 }
 

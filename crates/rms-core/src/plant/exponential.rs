@@ -22,13 +22,15 @@
 //!   its link's `(θℓ, θ̇ℓ)` in one block ([`Joined`]), with the spring's tangent between them
 //!   in `L` ([`PlantContext::joined_linear_part`]); the tangent and the link's inverse
 //!   inertia go by bins ([`BIN_EDGES`]) so that their functions are cached, the
-//!   mismatch left to `N`, as are the other links' pull through the mass matrix.
+//!   mismatch left to `N`, as are the spring's curvature and the other links' pull through
+//!   the mass matrix.
 //!
 //! A step holds the modes of its start, as the other schemes do. Where a guard goes
 //! negative within it (at its end or a stage), a rate dips through zero and back, or the
 //! amplifier's clamp or the tachometer limiter changes, the step is taken again as the
-//! fixed scheme's sub-steps with the switch located in them ([`super::step`]): each located
-//! step would need the functions of its own length. (The switches are always located:
+//! fixed scheme's sub-steps with the switch located in them ([`super::step`], by their dense
+//! output: [`super::step::Trials::Dense`]): each located step would need the functions of
+//! its own length. (The switches are always located:
 //! `numerics.locate_events = false` applies to the fixed scheme only.)
 //!
 //! The matrix functions `φₖ(hL)` are computed by a Taylor series of the matrix scaled to a
@@ -39,7 +41,7 @@
 
 use super::{JointModes, PlantContext, PlantState, ServoOutputs, Sign, Stage};
 use crate::filters::TachFilterKind;
-use crate::settings::ControllerKind;
+use crate::settings::{ControllerKind, LinkFriction};
 use nalgebra::{SMatrix, SVector};
 
 /// A joint's block of `D` components: motor angle, motor rate and the `D − 2` filter states
@@ -816,9 +818,15 @@ impl PlantContext<'_> {
         let joint = &start.modes.joints[j];
         let class = self.linear_class(j, joint, &start.out);
         let on_motor = joint.motor != Sign::Zero && !self.faults.locked[j];
-        let sliding = joint.link != Sign::Zero;
-        let (k_bin, k) = if joint.beyond_backlash { (0, self.params.servo.k_g) } else { bin(spring.tangent) };
-        let (m_bin, inverse_inertia) = bin(spring.inverse_inertia);
+        // Without stick logic (discontinuous link friction) no link is held.
+        let sliding = joint.link != Sign::Zero || self.settings.link_friction == LinkFriction::Discontinuous;
+        // Bins the linear part does not read stay out of the key (fewer cache entries).
+        let (k_bin, k) = match (on_motor || sliding, joint.beyond_backlash) {
+            (false, _) => (0, 0.0),
+            (true, true) => (0, self.params.servo.k_g),
+            (true, false) => bin(spring.tangent),
+        };
+        let (m_bin, inverse_inertia) = if sliding { bin(spring.inverse_inertia) } else { (0, 0.0) };
         let key = u64::from(class)
             | u64::from(on_motor) << 16
             | u64::from(sliding) << 17

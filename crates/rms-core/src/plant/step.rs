@@ -5,7 +5,9 @@
 //! sees one smooth branch of the right-hand side. If a guard is negative at the end, the
 //! earliest zero is found by regula falsi (Illinois) on that guard along the Runge–Kutta
 //! solution from the sub-step's start, to [`EVENT_TOLERANCE`] of the sub-step (or for
-//! [`EVENT_ITERATIONS`], whichever comes first: a guard that jumps is bisected); the state
+//! [`EVENT_ITERATIONS`], whichever comes first: a guard that jumps is bisected; the
+//! exponential scheme's fallback searches the sub-step's dense output instead and steps to
+//! the zero found, [`Trials::Dense`]); the state
 //! there is the start of the rest of the sub-step, in the modes the state is then in. A
 //! motor or link whose rate went through zero is set to exactly zero at the event, where
 //! it sticks if friction can hold it and reverses otherwise.
@@ -147,15 +149,22 @@ impl PlantContext<'_> {
         if let Trials::Dense(stages) = trials {
             // Located on the dense output, then stepped to: where the step has not crossed
             // there (the extension is of third order, the step of fourth), by steps.
-            let (b, ..) = self.locate_with(x, start, next, end, h, Trials::DenseOnly(stages))?;
-            let at = self.rk4(x, &start.rate, b * h, Some(&start.modes));
-            let at_stage = self.evaluate(&at, Some(&start.modes));
-            if any_crossed(start, &at_stage) {
-                return Some((b, at, at_stage));
+            // Where the dense output finds no zero but a rate's interpolant dips below zero,
+            // the dip is tried by steps too (the dense output may miss what the step meets).
+            match self.locate_with(x, start, next, end, h, Trials::DenseOnly(stages)) {
+                Some((b, ..)) => {
+                    let at = self.rk4(x, &start.rate, b * h, Some(&start.modes));
+                    let at_stage = self.evaluate(&at, Some(&start.modes));
+                    if any_crossed(start, &at_stage) {
+                        return Some((b, at, at_stage));
+                    }
+                }
+                None if self.rate_dip(start, end, h).is_none() => return None,
+                None => {}
             }
             return self.locate_with(x, start, next, end, h, Trials::Rk4);
         }
-        // Cheap trials, or long steps: as many iterations as the tolerance takes.
+        // Long steps: as many iterations as the tolerance takes (bisection ensures it).
         let many = matches!(trials, Trials::Dopri);
         let advance = |f: f64| match trials {
             Trials::Dopri => self.dopri(x, &start.rate, f * h, &start.modes).0,
