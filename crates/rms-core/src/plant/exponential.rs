@@ -29,7 +29,7 @@
 //! negative within it (at its end or a stage), a rate dips through zero and back, or the
 //! amplifier's clamp or the tachometer limiter changes, the step is taken again as the
 //! fixed scheme's sub-steps with the switch located in them ([`super::step`], by their dense
-//! output: [`super::step::Trials::Dense`]): each located step would need the functions of
+//! output: [`PlantContext::locate_dense`]): each located step would need the functions of
 //! its own length. (The switches are always located:
 //! `numerics.locate_events = false` applies to the fixed scheme only.)
 //!
@@ -57,8 +57,6 @@ const TAYLOR_TERMS: usize = 16;
 const LINK_PHASE: f64 = 0.5;
 /// Most exponential steps in one sample.
 const MAX_STEPS: u32 = 64;
-/// Most cached step functions before the cache starts afresh.
-const CACHE_ENTRIES: usize = 32;
 
 /// Joint `j`'s block of `x`.
 #[inline]
@@ -95,8 +93,6 @@ type Key = (u64, u64);
 /// need `f` alone: no product with `L` is left for the step to form.
 #[derive(Debug, Clone)]
 struct StepFunctions<const D: usize> {
-    /// The key: what the linear part depends on, and `h`'s bits.
-    key: Key,
     /// `e^{hL/2}`.
     e_half: Block<D>,
     /// `P = (h/2) φ₁(hL/2)`.
@@ -205,13 +201,12 @@ fn balanced_phi_functions<const D: usize>(z: &Block<D>) -> ([Block<D>; 4], [Bloc
 }
 
 impl<const D: usize> StepFunctions<D> {
-    fn new(key: Key, l: Block<D>, h: f64) -> Self {
+    fn new(l: Block<D>, h: f64) -> Self {
         let (half, whole) = phi_functions(&(l * h));
         let [_, p1, p2, p3] = &whole;
         let identity = Block::<D>::identity();
         let p = half[1] * (0.5 * h);
         Self {
-            key,
             e_half: half[0],
             p,
             e_half_p: half[0] * p,
@@ -269,40 +264,46 @@ impl Op {
     }
 }
 
-/// Most cached step functions of joined blocks before their cache starts afresh (their
-/// keys include the spring's and the inertia's bins).
-const JOINED_ENTRIES: usize = 256;
+/// Most step functions of one size a cache holds before it starts afresh (the joined blocks'
+/// keys include the spring's and the inertia's bins: a run meets a few hundred).
+const CACHE_ENTRIES: usize = 256;
+
+/// Step functions by their keys (what the linear part depends on, and the step's bits).
+#[derive(Debug, Default)]
+struct Table<const D: usize> {
+    entries: Vec<StepFunctions<D>>,
+    index: KeyIndex,
+}
+
+impl<const D: usize> Table<D> {
+    /// The index of the functions for `key`, made by `linear_part` where missing; `None`
+    /// where the table was full and has been emptied (indices taken before are stale).
+    fn lookup(&mut self, key: Key, linear_part: impl FnOnce() -> Block<D>) -> Option<usize> {
+        if let Some(&i) = self.index.get(&key) {
+            return Some(i);
+        }
+        if self.entries.len() == CACHE_ENTRIES {
+            self.entries.clear();
+            self.index.clear();
+            return None;
+        }
+        self.entries.push(StepFunctions::new(linear_part(), f64::from_bits(key.1)));
+        self.index.insert(key, self.entries.len() - 1);
+        Some(self.entries.len() - 1)
+    }
+}
 
 /// The step functions computed so far for motor blocks of `D` by linear part and step
 /// length, the links' by step length, and those of joined blocks of `E = D + 2` (the motor's
 /// and the link's, [`Joined`]) by their keys.
 #[derive(Debug, Default)]
 struct Cache<const D: usize, const E: usize> {
-    entries: Vec<StepFunctions<D>>,
-    links: Vec<StepFunctions<2>>,
-    joined: Vec<StepFunctions<E>>,
-    joined_index: KeyIndex,
+    motor: Table<D>,
+    links: Table<2>,
+    joined: Table<E>,
 }
 
-/// The index in `entries` of the functions for `key`, made by `linear_part` where missing;
-/// `None` where the cache was full and has been emptied (indices taken before are stale).
-fn lookup<const E: usize>(
-    entries: &mut Vec<StepFunctions<E>>,
-    key: Key,
-    linear_part: impl FnOnce() -> Block<E>,
-) -> Option<usize> {
-    if let Some(i) = entries.iter().position(|e| e.key == key) {
-        return Some(i);
-    }
-    if entries.len() == CACHE_ENTRIES {
-        entries.clear();
-        return None;
-    }
-    entries.push(StepFunctions::new(key, linear_part(), f64::from_bits(key.1)));
-    Some(entries.len() - 1)
-}
-
-/// The joined blocks' cache index: a hash map with [`KeyHasher`].
+/// A cache's index: a hash map with [`KeyHasher`].
 type KeyIndex = std::collections::HashMap<Key, usize, std::hash::BuildHasherDefault<KeyHasher>>;
 
 /// A hasher for the cache's keys (two words, of which the step's bits are nearly always the
@@ -325,26 +326,6 @@ impl std::hash::Hasher for KeyHasher {
     fn write_u64(&mut self, word: u64) {
         self.0 = (self.0.rotate_left(26) ^ word).wrapping_mul(0x9e37_79b9_7f4a_7c15);
     }
-}
-
-/// As [`lookup`], by a hash of the key, in `index`, for the joined blocks' many keys.
-fn lookup_hashed<const E: usize>(
-    entries: &mut Vec<StepFunctions<E>>,
-    index: &mut KeyIndex,
-    key: Key,
-    linear_part: impl FnOnce() -> Block<E>,
-) -> Option<usize> {
-    if let Some(&i) = index.get(&key) {
-        return Some(i);
-    }
-    if entries.len() == JOINED_ENTRIES {
-        entries.clear();
-        index.clear();
-        return None;
-    }
-    entries.push(StepFunctions::new(key, linear_part(), f64::from_bits(key.1)));
-    index.insert(key, entries.len() - 1);
-    Some(entries.len() - 1)
 }
 
 /// The exponential scheme's step functions computed so far: a cache of a pure function of
@@ -724,17 +705,17 @@ impl PlantContext<'_> {
         let mut index = [0; 3];
         for (j, i) in index.iter_mut().enumerate() {
             let class = self.linear_class(j, &start.modes.joints[j], &start.out);
-            match lookup(&mut cache.entries, (u64::from(class), h_bits), || self.linear_part::<D>(class)) {
+            match cache.motor.lookup((u64::from(class), h_bits), || self.linear_part::<D>(class)) {
                 Some(found) => *i = found,
                 // The joints before this one need theirs again.
                 None => return self.exponential_step(x, start, h, cache),
             }
         }
-        let link = match lookup(&mut cache.links, (0, h_bits), link_linear_part) {
-            Some(found) => &cache.links[found],
+        let link = match cache.links.lookup((0, h_bits), link_linear_part) {
+            Some(found) => &cache.links.entries[found],
             None => return self.exponential_step(x, start, h, cache),
         };
-        let motor = index.map(|i| &cache.entries[i]);
+        let motor = index.map(|i| &cache.motor.entries[i]);
         self.stages::<Blocks<D>>(x, start, SplitFunctions { motor, link, h })
     }
 
@@ -753,15 +734,15 @@ impl PlantContext<'_> {
         let mut index = [0; 3];
         for (j, i) in index.iter_mut().enumerate() {
             let (key, k, inverse_inertia) = self.joined_key(j, start, &springs[j]);
-            let found = lookup_hashed(&mut cache.joined, &mut cache.joined_index, (key, h_bits), || {
-                self.joined_linear_part::<D, E>(key, k, inverse_inertia)
-            });
+            let found = cache
+                .joined
+                .lookup((key, h_bits), || self.joined_linear_part::<D, E>(key, k, inverse_inertia));
             match found {
                 Some(found) => *i = found,
                 None => return self.joined_step(x, start, period, springs, cache),
             }
         }
-        let joint = index.map(|i| &cache.joined[i]);
+        let joint = index.map(|i| &cache.joined.entries[i]);
         self.stages::<Joined<E>>(x, start, JoinedFunctions { joint, h: period })
     }
 
@@ -1163,7 +1144,7 @@ mod tests {
         l[(3, 2)] = 1.0;
         l[(3, 3)] = -60.0;
         for h in [0.00875, 0.004375] {
-            let f = StepFunctions::new((0, 0), l, h);
+            let f = StepFunctions::new(l, h);
             let (half, whole) = phi_functions(&(l * h));
             let w1 = (whole[1] - whole[2] * 3.0 + whole[3] * 4.0) * h;
             let identity = Block::<4>::identity();

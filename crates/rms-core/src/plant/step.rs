@@ -7,7 +7,7 @@
 //! solution from the sub-step's start, to [`EVENT_TOLERANCE`] of the sub-step (or for
 //! [`EVENT_ITERATIONS`], whichever comes first: a guard that jumps is bisected; the
 //! exponential scheme's fallback searches the sub-step's dense output instead and steps to
-//! the zero found, [`Trials::Dense`]); the state
+//! the zero found, [`PlantContext::locate_dense`]); the state
 //! there is the start of the rest of the sub-step, in the modes the state is then in. A
 //! motor or link whose rate went through zero is set to exactly zero at the event, where
 //! it sticks if friction can hold it and reverses otherwise.
@@ -35,12 +35,9 @@ pub(super) enum Trials<'a> {
     Rk4,
     /// Dormand–Prince steps ([`super::adaptive`]).
     Dopri,
-    /// The sub-step's dense output (its stages `k2`, `k3`, `k4`), and a Runge–Kutta step to
-    /// the zero found on it (the exponential scheme's fallback: about a fifth of the
-    /// evaluations of [`Trials::Rk4`] a trial).
+    /// The sub-step's dense output (its stages `k2`, `k3`, `k4`): about a fifth of the
+    /// evaluations of [`Trials::Rk4`] a trial ([`PlantContext::locate_dense`]).
     Dense(&'a [PlantState; 3]),
-    /// The dense output alone (within [`Trials::Dense`]).
-    DenseOnly(&'a [PlantState; 3]),
 }
 
 /// Whether the guard `(kind, joint)` went from non-negative in `start` to negative in `end`.
@@ -96,15 +93,18 @@ impl PlantContext<'_> {
     }
 
     /// [`PlantContext::step_located`], with the events located on the sub-step's dense
-    /// output where `dense` (the exponential scheme's fallback: [`Trials::Dense`]).
+    /// output where `dense` (the exponential scheme's fallback: [`PlantContext::locate_dense`]).
     pub(super) fn step_located_by(&self, x: &mut PlantState, stage: &mut Stage, h: f64, dense: bool) {
         let mut left = h;
         for _ in 0..MAX_EVENTS {
             let (next, stages) = self.rk4_stages(x, &stage.rate, left, Some(&stage.modes));
             let end = self.evaluate(&next, Some(&stage.modes));
-            let trials = if dense { Trials::Dense(&stages) } else { Trials::Rk4 };
-            let Some((fraction, mut at, event)) = self.locate_with(x, stage, &next, &end, left, trials)
-            else {
+            let located = if dense {
+                self.locate_dense(x, stage, &next, &end, left, &stages)
+            } else {
+                self.locate_with(x, stage, &next, &end, left, Trials::Rk4)
+            };
+            let Some((fraction, mut at, event)) = located else {
                 *x = next;
                 *stage = end;
                 return;
@@ -146,30 +146,12 @@ impl PlantContext<'_> {
         h: f64,
         trials: Trials,
     ) -> Option<(f64, PlantState, Stage)> {
-        if let Trials::Dense(stages) = trials {
-            // Located on the dense output, then stepped to: where the step has not crossed
-            // there (the extension is of third order, the step of fourth), by steps.
-            // Where the dense output finds no zero but a rate's interpolant dips below zero,
-            // the dip is tried by steps too (the dense output may miss what the step meets).
-            match self.locate_with(x, start, next, end, h, Trials::DenseOnly(stages)) {
-                Some((b, ..)) => {
-                    let at = self.rk4(x, &start.rate, b * h, Some(&start.modes));
-                    let at_stage = self.evaluate(&at, Some(&start.modes));
-                    if any_crossed(start, &at_stage) {
-                        return Some((b, at, at_stage));
-                    }
-                }
-                None if self.rate_dip(start, end, h).is_none() => return None,
-                None => {}
-            }
-            return self.locate_with(x, start, next, end, h, Trials::Rk4);
-        }
         // Long steps: as many iterations as the tolerance takes (bisection ensures it).
         let many = matches!(trials, Trials::Dopri);
         let advance = |f: f64| match trials {
             Trials::Dopri => self.dopri(x, &start.rate, f * h, &start.modes).0,
-            Trials::DenseOnly(stages) if f < 1.0 => x.dense_rk4(&start.rate, stages, h, f),
-            _ => self.rk4(x, &start.rate, f * h, Some(&start.modes)),
+            Trials::Dense(stages) => x.dense_rk4(&start.rate, stages, h, f),
+            Trials::Rk4 => self.rk4(x, &start.rate, f * h, Some(&start.modes)),
         };
         let any_crossed = |s: &Stage| any_crossed(start, s);
         let modes = start.modes;
@@ -242,6 +224,34 @@ impl PlantContext<'_> {
             return Some((b, b_state, b_stage));
         }
         Some((hi, hi_state, hi_stage))
+    }
+
+    /// As [`PlantContext::locate_with`] for a classical Runge–Kutta sub-step with stages
+    /// `stages` (`k2`, `k3`, `k4`): the zero located on its dense output, then stepped to. Where
+    /// the step has not crossed there (the extension is of third order, the step of fourth),
+    /// or where the dense output finds no zero but a rate's interpolant dips below zero (the
+    /// dense output may miss what the step meets), by trial steps.
+    fn locate_dense(
+        &self,
+        x: &PlantState,
+        start: &Stage,
+        next: &PlantState,
+        end: &Stage,
+        h: f64,
+        stages: &[PlantState; 3],
+    ) -> Option<(f64, PlantState, Stage)> {
+        match self.locate_with(x, start, next, end, h, Trials::Dense(stages)) {
+            Some((b, ..)) => {
+                let at = self.rk4(x, &start.rate, b * h, Some(&start.modes));
+                let at_stage = self.evaluate(&at, Some(&start.modes));
+                if any_crossed(start, &at_stage) {
+                    return Some((b, at, at_stage));
+                }
+            }
+            None if self.rate_dip(start, end, h).is_none() => return None,
+            None => {}
+        }
+        self.locate_with(x, start, next, end, h, Trials::Rk4)
     }
 
     /// The earliest fraction of a step of `h` at which the cubic interpolant of a sliding
