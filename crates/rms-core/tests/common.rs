@@ -25,6 +25,15 @@ pub fn coasting(payload: bool, deflection: [f64; 3], duration: f64) -> Scenario 
     s
 }
 
+/// The report's parameters under the fixed scheme (4 Runge–Kutta sub-steps a sample), the
+/// scheme of the golden files made before the exponential scheme became the default
+/// (`digests.json`, `fig14_bits.json`, the governed, observed and tuning bits).
+pub fn fixed() -> Params {
+    let mut p = Params::default();
+    p.numerics.scheme = rms_core::Scheme::Fixed;
+    p
+}
+
 /// Parameters with all friction removed.
 pub fn frictionless() -> Params {
     let mut p = Params::default();
@@ -67,7 +76,8 @@ pub const SCENARIO_TEXTS: [&str; 30] = [
     include_str!("../../../assets/scenarios/fig41.json"),
 ];
 
-/// The digest of every scenario in both models, keyed `fig11/simplified`, as hex.
+/// The digest of every scenario in both models under the fixed scheme, keyed
+/// `fig11/simplified`, as hex.
 pub fn every_run_digest() -> std::collections::BTreeMap<String, String> {
     let mut out = std::collections::BTreeMap::new();
     for text in SCENARIO_TEXTS {
@@ -76,7 +86,7 @@ pub fn every_run_digest() -> std::collections::BTreeMap<String, String> {
             [(rms_core::Fidelity::Simplified, "simplified"), (rms_core::Fidelity::Full, "full")]
         {
             let sc = Scenario { fidelity, ..base.clone() };
-            let mut sim = rms_core::Simulation::new(Params::default(), &sc).unwrap();
+            let mut sim = rms_core::Simulation::new(fixed(), &sc).unwrap();
             let mut digest = rms_core::digest::RunDigest::default();
             sim.run_until(sc.duration, |s| digest.push(s)).unwrap();
             out.insert(format!("{}/{label}", sc.name), format!("{:016x}", digest.finish(sim.state())));
@@ -91,7 +101,7 @@ pub fn every_run_digest() -> std::collections::BTreeMap<String, String> {
 pub fn tune_and_axis_bits() -> Vec<String> {
     let fig13 = Scenario::from_json(include_str!("../../../assets/scenarios/fig13.json")).unwrap();
     let spec = rms_core::tune::Spec {
-        params: Params::default(),
+        params: fixed(),
         scenarios: vec![fig13],
         start: rms_core::GainSet::Gain2.gains(),
         max_limit_time: 0.5,
@@ -198,7 +208,7 @@ fn digests_of(
             continue;
         }
         let sc = change(base);
-        out.insert(sc.name.clone(), digest_of(&Params::default(), &sc));
+        out.insert(sc.name.clone(), digest_of(&fixed(), &sc));
     }
     out
 }

@@ -22,7 +22,7 @@ fn link_angles(params: Params, scenario: &Scenario) -> Vec<[f64; 3]> {
 }
 
 fn fine(substeps: u32, locate_events: bool) -> Params {
-    let mut p = Params::default();
+    let mut p = common::fixed();
     p.numerics.substeps = substeps;
     p.numerics.substeps_full = substeps;
     p.numerics.locate_events = locate_events;
@@ -115,7 +115,7 @@ fn exponential() -> Params {
 /// The three schemes at their defaults against the fixed scheme at 512 sub-steps (one
 /// reference run for the three).
 fn converges(fidelity: Fidelity) {
-    let schemes = [("fixed", Params::default()), ("adaptive", adaptive()), ("exponential", exponential())];
+    let schemes = [("fixed", common::fixed()), ("adaptive", adaptive()), ("exponential", exponential())];
     within_tolerance(&all_scenarios(), fidelity, &schemes, &fine(512, true), "512 sub-steps");
 }
 
@@ -141,7 +141,7 @@ fn the_located_runs_agree_with_the_unlocated_scheme_at_512_substeps() {
     within_tolerance(
         &ramps,
         Fidelity::Simplified,
-        &[("fixed", Params::default())],
+        &[("fixed", common::fixed())],
         &fine(512, false),
         "the unlocated scheme at 512 sub-steps",
     );
@@ -153,7 +153,7 @@ fn the_located_runs_agree_with_the_unlocated_scheme_at_512_substeps() {
 fn without_event_location_an_unloaded_ramp_is_off_by_far_more() {
     let sc = scenario("fig38");
     let reference = link_angles(fine(512, true), &sc);
-    let mut unlocated = Params::default();
+    let mut unlocated = common::fixed();
     unlocated.numerics.locate_events = false;
     let error = difference(&link_angles(unlocated, &sc), &reference);
     assert!(error > 100.0 * TOLERANCE, "unlocated fig38 within {error:.2e} rad");
@@ -184,7 +184,7 @@ fn link_3_turns_steadily_in_the_unloaded_ramp() {
     };
     let located = spread(&rates(Params::default()));
     assert!(located < 0.02, "link 3 rate spread {located:.3} of its mean");
-    let mut unlocated = Params::default();
+    let mut unlocated = common::fixed();
     unlocated.numerics.locate_events = false;
     let unlocated = spread(&rates(unlocated));
     assert!(unlocated > 1.5, "without location the stick–slip shows: spread {unlocated:.3}");

@@ -15,20 +15,45 @@ fn energies(params: Params, payload: bool, deflection: [f64; 3], duration: f64) 
 
 fn drift(substeps: u32, payload: bool) -> f64 {
     let mut p = frictionless();
+    p.numerics.scheme = rms_core::Scheme::Fixed;
     p.numerics.substeps = substeps;
+    drift_under(p, payload)
+}
+
+/// The largest relative departure of the energy from its start over 60 s of the coasting
+/// arm, wound beyond the backlash, under `p`.
+fn drift_under(p: Params, payload: bool) -> f64 {
     let e = energies(p, payload, [3.0, -2.5, 2.0], 60.0);
     let e0 = e[0];
     assert!(e0 > 1.0, "the test needs energy in the system: {e0} J");
     e.iter().map(|x| (x - e0).abs() / e0).fold(0.0, f64::max)
 }
 
-/// Loaded arm, gearboxes wound beyond the backlash, 60 s at the default four sub-steps:
-/// the energy stays within 2e-3 of its value (measured 8e-4; the spring's kink at `Δ`
-/// and its `δ|δ|` law near zero keep Runge–Kutta below its fourth order there).
+/// Loaded arm, gearboxes wound beyond the backlash, 60 s at the fixed scheme's four
+/// sub-steps: the energy stays within 2e-3 of its value (measured 4.9e-5; the spring's kink
+/// at `Δ` and its `δ|δ|` law near zero keep Runge–Kutta below its fourth order there).
 #[test]
 fn energy_is_conserved_without_friction_and_control() {
     let worst = drift(4, true);
     assert!(worst < 2e-3, "relative energy drift {worst:e}");
+}
+
+/// The default (exponential) scheme holds the energy as the fixed one does: the loaded arm
+/// within the same 2e-3 (measured 1.2e-3; 2.5e-3 before a coasting motor's spring beyond the
+/// band was put in the linear part), the stiffer unloaded one within 1.5 times the fixed
+/// scheme's drift (measured 3.4e-2 against 3.1e-2; 0.63 before a joined step whose springs'
+/// tangents changed by more than a quarter was taken again as split steps).
+#[test]
+fn the_exponential_scheme_conserves_the_energy_as_the_fixed_one_does() {
+    let exponential = || {
+        let mut p = frictionless();
+        p.numerics.scheme = rms_core::Scheme::Exponential;
+        p
+    };
+    let loaded = drift_under(exponential(), true);
+    assert!(loaded < 2e-3, "loaded: drift {loaded:e}");
+    let (fixed, unloaded) = (drift(4, false), drift_under(exponential(), false));
+    assert!(unloaded < 1.5 * fixed, "unloaded: drift {unloaded:e} against {fixed:e} at 4 fixed sub-steps");
 }
 
 /// The drift is the integrator's, not the model's: it shrinks as the sub-step does, for the

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 
 fn fig14_bits() -> Vec<String> {
     let sc = common::scenario("fig14");
-    let mut sim = rms_core::Simulation::new(rms_core::Params::default(), &sc).unwrap();
+    let mut sim = rms_core::Simulation::new(common::fixed(), &sc).unwrap();
     sim.run_until(sc.duration, |_| {}).unwrap();
     sim.state().bits().iter().map(|b| format!("{b:016x}")).collect()
 }

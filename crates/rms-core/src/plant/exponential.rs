@@ -23,7 +23,9 @@
 //!   in `L` ([`PlantContext::joined_linear_part`]); the tangent and the link's inverse
 //!   inertia go by bins ([`BIN_EDGES`]) so that their functions are cached, the
 //!   mismatch left to `N`, as are the spring's curvature and the other links' pull through
-//!   the mass matrix.
+//!   the mass matrix. A joined step at whose end a spring's tangent is more than a quarter
+//!   off its tangent at the start ([`PlantContext::tangents_held`]: a coasting gear swinging
+//!   through its backlash band) is taken again as split steps.
 //!
 //! A step holds the modes of its start, as the other schemes do. Where a guard goes
 //! negative within it (at its end or a stage), a rate dips through zero and back, or the
@@ -578,10 +580,11 @@ impl PlantContext<'_> {
     /// clamp and the tachometer limiter as `out` has them at the step's start.
     fn linear_class(&self, j: usize, modes: &JointModes, out: &ServoOutputs) -> Class {
         let moving = modes.motor != Sign::Zero;
-        let driven = moving && modes.saturation == Sign::Zero && !self.faults.drive_lost[j];
+        let coasting = self.settings.controller == ControllerKind::Off;
+        let driven = moving && modes.saturation == Sign::Zero && !self.faults.drive_lost[j] && !coasting;
         let full = self.settings.full();
         u16::from(self.faults.locked[j])
-            | u16::from(self.settings.controller == ControllerKind::Off) << 1
+            | u16::from(coasting) << 1
             | u16::from(out.tach_limited[j]) << 2
             | u16::from(self.faults.tach_failed[j]) << 3
             | u16::from(driven) << 4
@@ -605,8 +608,8 @@ impl PlantContext<'_> {
             l[(0, 1)] = 1.0;
         }
         if bit(6) {
-            // A motor not driven by its loop (its torque saturated, its drive lost) swings on
-            // its spring, which beyond the backlash band is linear, `K_G δ` and an offset,
+            // A motor not driven by its loop (its torque saturated, its drive lost, the
+            // controller off) swings on its spring, which beyond the backlash band is linear, `K_G δ` and an offset,
             // as the motor feels it through the gear's efficiency (23). (Where the loop
             // drives the motor, its damping governs; the spring in `L` there made the Full
             // model's runs worse: Fig. 23 5.9e-6 rad against 2.2e-7.)
@@ -680,6 +683,26 @@ impl PlantContext<'_> {
                 tangent,
                 inverse_inertia: cofactor[j] / det,
             }
+        })
+    }
+
+    /// Whether each spring's tangent at the joined step's end `next` is within
+    /// [`TANGENT_CHANGE`] of its tangent at the start (`springs`), relative to the larger of
+    /// the two and of half the secant at the band's edge: the joined `L` holds the start's.
+    /// (A coasting gear swinging through its band goes from no stiffness to its largest
+    /// within a sample; accepted, such steps were 4.7e-5 rad off in one sample.)
+    fn tangents_held(&self, start: &Stage, next: &PlantState, springs: &[LinkSpring; 3]) -> bool {
+        let s = &self.params.servo;
+        let floor = 0.5 * s.t_delta / s.backlash;
+        (0..3).all(|j| {
+            let before = springs[j].tangent;
+            let after = if start.modes.joints[j].beyond_backlash {
+                s.k_g
+            } else {
+                let delta = crate::spring::gear_deflection(next.qm[j], next.ql[j], s.n);
+                2.0 * s.t_delta * delta.abs() / (s.backlash * s.backlash)
+            };
+            (after - before).abs() <= TANGENT_CHANGE * before.max(after).max(floor)
         })
     }
 
@@ -918,10 +941,13 @@ impl PlantContext<'_> {
             // The links' oscillation in the linear part: one step. (With a motor at its torque
             // limit the split steps are taken: Fig. 35 Simplified, whose shoulder is at the
             // limit through its first second, was 3.6e-6 rad off in joined steps.)
-            let taken = self.advance(x, &mut stage, period, substeps, |x, stage| {
-                self.joined_step(x, stage, period, &springs, cache)
-            });
-            return (out, taken);
+            // A step whose springs' tangents changed too much for the start's in `L` is taken
+            // again as split steps.
+            let next = self.joined_step(x, &stage, period, &springs, cache);
+            if next.as_ref().is_none_or(|next| self.tangents_held(&stage, next, &springs)) {
+                let taken = self.advance(x, &mut stage, period, substeps, |_, _| next);
+                return (out, taken);
+            }
         }
         let h = period / f64::from(steps);
         let fallback = substeps.div_ceil(steps);
@@ -933,6 +959,12 @@ impl PlantContext<'_> {
         (out, taken)
     }
 }
+
+/// The largest relative change of a spring's tangent over a joined step
+/// ([`PlantContext::tangents_held`]). (At a quarter the report's unloaded runs take at most
+/// 3.4 % more instructions, every run within 1e-6 rad as before; the coasting unloaded
+/// arm's energy drifts as under the fixed scheme.)
+const TANGENT_CHANGE: f64 = 0.25;
 
 /// A link on its gear spring at a sample's start ([`PlantContext::link_springs`]).
 #[derive(Debug, Clone, Copy)]
