@@ -293,7 +293,7 @@ struct LinkSolve {
 }
 
 impl<'a> PlantContext<'a> {
-    fn motor_friction(&self) -> Friction {
+    pub(super) fn motor_friction(&self) -> Friction {
         let p = self.params;
         let s = &p.servo;
         let sliding = if self.settings.full() && self.settings.brake { s.t_mf + s.t_br } else { s.t_mf };

@@ -1,10 +1,10 @@
 //! Every report run converges at the default numerics: its link angles stay within 1e-6 rad
-//! over the whole run of the same run at 512 plant sub-steps per sample, in the Simplified
-//! model (as the scenarios are written) and in the Full model, under the fixed scheme and
-//! under the adaptive one at its default tolerance, and under the exponential one. And the event locator is
-//! checked against the scheme without it: at 512 sub-steps the stick logic applied between
-//! sub-steps, with the modes taken afresh at each Runge–Kutta stage, converges to the same
-//! runs.
+//! over the whole run of the same run at 512 plant sub-steps per sample, and its energies
+//! within 1e-3 of their largest, in the Simplified model (as the scenarios are written) and
+//! in the Full model, under the fixed scheme, the adaptive one at its default tolerance and
+//! the exponential one. And the event locator is checked against the scheme without it: at
+//! 512 sub-steps the stick logic applied between sub-steps, with the modes taken afresh at
+//! each Runge–Kutta stage, converges to the same runs.
 
 mod common;
 use common::scenario;
@@ -14,11 +14,30 @@ use std::sync::Mutex;
 /// The bar for link angles, rad.
 const TOLERANCE: f64 = 1e-6;
 
+/// The bar for the energies (the work supplied through each motor and the passivity margin),
+/// as a fraction of the largest of them over the run (at least 1 J): the fixed scheme's
+/// four sub-steps integrate the power `τ θ̇m`, whose every sample starts with the motor's
+/// transient, to at most 6.0e-4 (Fig. 13 Simplified, 0.042 J of 70 J); the exponential
+/// scheme, by the motor's energy balance, to at most 5.1e-4 (Fig. 22 Simplified; Fig. 13 at
+/// 1.6e-4, 3.0e-2 with Runge–Kutta's quadrature of `τ θ̇m` in its steps).
+const ENERGY_TOLERANCE: f64 = 1e-3;
+
 fn link_angles(params: Params, scenario: &Scenario) -> Vec<[f64; 3]> {
+    run(params, scenario).0
+}
+
+/// A run's link angles and its energies (the work supplied through each motor and the
+/// passivity margin, J) at every sample.
+fn run(params: Params, scenario: &Scenario) -> (Vec<[f64; 3]>, Vec<[f64; 4]>) {
     let mut sim = Simulation::new(params, scenario).unwrap();
-    let mut out = Vec::new();
-    sim.run_until(scenario.duration, |s| out.push(s.ql)).unwrap();
-    out
+    let (mut angles, mut energies) = (Vec::new(), Vec::new());
+    sim.run_until(scenario.duration, |s| {
+        angles.push(s.ql);
+        let [a, b, c] = s.supplied_energy;
+        energies.push([a, b, c, s.passivity_margin]);
+    })
+    .unwrap();
+    (angles, energies)
 }
 
 fn fine(substeps: u32, locate_events: bool) -> Params {
@@ -29,8 +48,9 @@ fn fine(substeps: u32, locate_events: bool) -> Params {
     p
 }
 
-/// The largest link-angle difference of two runs over all samples, rad.
-fn difference(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+/// The largest difference of two runs' numbers over all samples (link angles in rad,
+/// energies in J).
+fn difference<const N: usize>(a: &[[f64; N]], b: &[[f64; N]]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter().zip(b).flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
 }
@@ -80,7 +100,8 @@ fn adaptive() -> Params {
 }
 
 /// Runs each of `names` in `fidelity` under each of `schemes` (named) and at `reference`;
-/// asserts that the link angles of each run stay within [`TOLERANCE`] of the reference's.
+/// asserts that the link angles of each run stay within [`TOLERANCE`] of the reference's,
+/// and its energies within [`ENERGY_TOLERANCE`].
 fn within_tolerance(
     names: &[String],
     fidelity: Fidelity,
@@ -91,18 +112,26 @@ fn within_tolerance(
     let failures = on_two_threads(names, |name| {
         let mut sc = scenario(name);
         sc.fidelity = fidelity;
-        let fine = link_angles(reference.clone(), &sc);
+        let (fine, fine_energies) = run(reference.clone(), &sc);
+        let scale = fine_energies.iter().flatten().fold(1.0, |m: f64, e| m.max(e.abs()));
         let mut failed = Vec::new();
         for (scheme, params) in schemes {
-            let error = difference(&link_angles(params.clone(), &sc), &fine);
-            println!("{name} {fidelity:?} {scheme}: {error:.2e} rad from {what}");
+            let (angles, energies) = run(params.clone(), &sc);
+            let error = difference(&angles, &fine);
+            let energy = difference(&energies, &fine_energies) / scale;
+            println!(
+                "{name} {fidelity:?} {scheme}: {error:.2e} rad, energies {energy:.2e} of {scale:.1} J from {what}"
+            );
             if error >= TOLERANCE {
                 failed.push(format!("{name} {scheme}: {error:.2e} rad"));
+            }
+            if energy >= ENERGY_TOLERANCE {
+                failed.push(format!("{name} {scheme}: energies {energy:.2e} of {scale:.1} J off"));
             }
         }
         (!failed.is_empty()).then(|| failed.join(", "))
     });
-    assert!(failures.is_empty(), "{fidelity:?} runs off {what} by ≥ 1e-6 rad: {failures:?}");
+    assert!(failures.is_empty(), "{fidelity:?} runs off {what}: {failures:?}");
 }
 
 /// The default parameters under the exponential scheme.

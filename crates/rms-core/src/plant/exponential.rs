@@ -44,7 +44,7 @@
 use super::{JointModes, PlantContext, PlantState, ServoOutputs, Sign, Stage};
 use crate::filters::TachFilterKind;
 use crate::settings::{ControllerKind, LinkFriction};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 /// A joint's block of `D` components: motor angle, motor rate and the `D − 2` filter states
 /// the filter uses.
@@ -739,7 +739,7 @@ impl PlantContext<'_> {
             None => return self.exponential_step(x, start, h, cache),
         };
         let motor = index.map(|i| &cache.motor.entries[i]);
-        self.stages::<Blocks<D>>(x, start, SplitFunctions { motor, link, h })
+        self.stages::<Blocks<D>>(x, start, SplitFunctions { motor, link, h }, h)
     }
 
     /// As [`PlantContext::exponential_step`] with each joint's link in its block
@@ -766,30 +766,39 @@ impl PlantContext<'_> {
             }
         }
         let joint = index.map(|i| &cache.joined.entries[i]);
-        self.stages::<Joined<E>>(x, start, JoinedFunctions { joint, h: period })
+        self.stages::<Joined<E>>(x, start, JoinedFunctions { joint, h: period }, period)
     }
 
     /// The stages of one exponential step from `x` (right-hand side `start`) in the blocks
     /// `S` with their step functions `f`: see [`PlantContext::exponential_step`].
     #[inline(always)]
-    fn stages<S: Space>(&self, x: &PlantState, start: &Stage, f: S::Functions<'_>) -> Option<PlantState> {
+    fn stages<S: Space>(
+        &self,
+        x: &PlantState,
+        start: &Stage,
+        f: S::Functions<'_>,
+        h: f64,
+    ) -> Option<PlantState> {
         let held = Some(&start.modes);
+        let friction = self.motor_friction();
         // Set at the first stage with a switch (the stage's rate is then not used).
         let switched = std::cell::Cell::new(false);
         let rate = |v: &S| {
-            let stage = self.evaluate(&v.state(x), held);
+            let state = v.state(x);
+            let stage = self.evaluate(&state, held);
             switched.set(super::step::any_crossed(start, &stage) || kinked(start, &stage));
-            S::of(&stage.rate)
+            (S::of(&stage.rate), self.smooth_power(&state, &stage, &friction))
         };
         let xs = S::of(x);
         let fx = S::of(&start.rate);
+        let px = self.smooth_power(x, start, &friction);
         let a = xs.plus_op(f, Op::P, &fx);
-        let fa = rate(&a);
+        let (fa, pa) = rate(&a);
         if switched.get() {
             return None;
         }
         let b = a.plus_op(f, Op::P, &fa).minus_op(f, Op::EHalfP, &fx);
-        let fb = rate(&b);
+        let (fb, pb) = rate(&b);
         if switched.get() {
             return None;
         }
@@ -799,7 +808,7 @@ impl PlantContext<'_> {
             Op::P,
             &fb.add(&fb).sub(&fx),
         );
-        let fc = rate(&c);
+        let (fc, pc) = rate(&c);
         if switched.get() {
             return None;
         }
@@ -810,7 +819,78 @@ impl PlantContext<'_> {
             .minus_op(f, Op::W2L, &a.add(&b))
             .plus_op(f, Op::W3, &fc)
             .minus_op(f, Op::W3L, &c);
-        Some(end.state(x))
+        let mut end = end.state(x);
+        let smooth = (px + (pa + pb) * 2.0 + pc) * (h / 6.0);
+        end.work = self.work_over_step(x, &end, start, &friction, &smooth);
+        Some(end)
+    }
+
+    /// The part of each sliding motor's power that varies slowly through a step, in W: the
+    /// gear's pull on it at the rate its link turns, `c N τ_G θ̇ℓ` (`c` the gear's efficiency
+    /// factor on the motor side, one in the Simplified model), and its friction above the
+    /// sliding level, `(T(|θ̇m|) − T_C) |θ̇m|`; zero for a motor held or locked.
+    /// ([`PlantContext::work_over_step`] adds the rest exactly.)
+    #[inline(always)]
+    fn smooth_power(
+        &self,
+        v: &PlantState,
+        stage: &Stage,
+        friction: &crate::friction::Friction,
+    ) -> Vector3<f64> {
+        let s = &self.params.servo;
+        Vector3::from_fn(|j, _| {
+            let joint = &stage.modes.joints[j];
+            if joint.motor == Sign::Zero || self.faults.locked[j] {
+                return 0.0;
+            }
+            let c = crate::spring::gear_torque_on_motor(1.0, joint.forward_drive, s, self.settings.full());
+            let speed = v.qmd[j].abs();
+            c * s.n * stage.out.tau_gear[j] * v.qld[j] + (friction.level(speed) - friction.sliding) * speed
+        })
+    }
+
+    /// The work supplied through each motor over an accepted step from `x` to `end` (right-
+    /// hand side `start`, modes held), in J, added to `x`'s: `∫ τ θ̇m dt` by the motor's own
+    /// balance `τ θ̇m = J_m θ̈m θ̇m + c τ_G θ̇m + T(|θ̇m|) |θ̇m|` with `θ̇m = δ̇ + N θ̇ℓ`: the
+    /// change of the rotor's kinetic energy, `c` times the change of the spring's energy, and
+    /// the sliding level times the angle turned, each exact in the step's states, and the
+    /// `smooth` rest ([`PlantContext::smooth_power`]) by Runge–Kutta's quadrature. A torque
+    /// constant through the step (at its limit, or none: the controller off, the drive lost)
+    /// gives `τ Δθm`; a motor held or locked, none. (Runge–Kutta's quadrature of `τ θ̇m`
+    /// itself, whose every sample starts with the motor's transient at `hλ ≈ −2.8` squared,
+    /// put Fig. 13's supplied energy 20 % low.)
+    fn work_over_step(
+        &self,
+        x: &PlantState,
+        end: &PlantState,
+        start: &Stage,
+        friction: &crate::friction::Friction,
+        smooth: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let s = &self.params.servo;
+        Vector3::from_fn(|j, _| {
+            let joint = &start.modes.joints[j];
+            let turned = end.qm[j] - x.qm[j];
+            let increment = if joint.motor == Sign::Zero || self.faults.locked[j] {
+                0.0
+            } else if joint.saturation != Sign::Zero
+                || self.settings.controller == ControllerKind::Off
+                || self.faults.drive_lost[j]
+            {
+                start.out.tau[j] * turned
+            } else {
+                let c =
+                    crate::spring::gear_torque_on_motor(1.0, joint.forward_drive, s, self.settings.full());
+                let spring = |v: &PlantState| {
+                    crate::spring::spring_energy(crate::spring::gear_deflection(v.qm[j], v.ql[j], s.n), s)
+                };
+                0.5 * s.jm * (end.qmd[j] * end.qmd[j] - x.qmd[j] * x.qmd[j])
+                    + c * (spring(end) - spring(x))
+                    + friction.sliding * joint.motor.value() * turned
+                    + smooth[j]
+            };
+            x.work[j] + increment
+        })
     }
 
     /// What joint `j`'s joined linear part depends on at the sample's start (right-hand side
