@@ -11,7 +11,7 @@ mod common;
 use nalgebra::Vector3;
 use rms_core::observer::ambiguity;
 use rms_core::sweep::measured;
-use rms_core::{ControlSettings, LinkStates, Params, Scenario, Simulation, Telemetry};
+use rms_core::{ControlSettings, LinkStates, Params, Scenario, Scheme, Simulation, Telemetry};
 
 fn observed(mut sc: Scenario) -> Scenario {
     sc.link_states = LinkStates::Observed;
@@ -23,9 +23,17 @@ fn angle_error(s: &Telemetry) -> f64 {
     (0..3).map(|j| (s.ql_est[j] - s.ql[j]).abs()).fold(0.0, f64::max)
 }
 
-/// A run of `sc` whose observer starts with its link angles off by `error` (rad).
-fn started_wrong(sc: &Scenario, error: Vector3<f64>) -> Simulation {
-    let mut snapshot = Simulation::new(Params::default(), sc).unwrap().snapshot();
+/// The report's parameters under `scheme`.
+fn under(scheme: Scheme) -> Params {
+    let mut params = Params::default();
+    params.numerics.scheme = scheme;
+    params
+}
+
+/// A run of `sc` under `scheme` whose observer starts with its link angles off by `error`
+/// (rad).
+fn started_wrong(sc: &Scenario, error: Vector3<f64>, scheme: Scheme) -> Simulation {
+    let mut snapshot = Simulation::new(under(scheme), sc).unwrap().snapshot();
     snapshot.state.observer.as_mut().expect("observed link states run an observer").model.ql += error;
     Simulation::from_snapshot(snapshot).unwrap()
 }
@@ -33,22 +41,27 @@ fn started_wrong(sc: &Scenario, error: Vector3<f64>) -> Simulation {
 /// Every loaded scenario, observed, with every link-angle estimate started 3× the
 /// ambiguity bound off (signs alternating): within 5 s the error is within 2× the bound
 /// (`Δ √(T_mf/T_Δ) / N` = 3.2e-4 rad) and stays there to the end of the run. On the
-/// controller's exact model it ends far inside the bound; the check of a quarter of it
-/// after 5 s catches an observer that drifts.
+/// controller's exact model, stepped by the plant's own sub-steps (the fixed scheme), it
+/// ends far inside the bound (at most 0.07 of it, Fig. 23); the check of a quarter of it
+/// after 5 s catches an observer that drifts. Under the exponential scheme the observer's
+/// prediction (still the fixed scheme's Runge–Kutta sub-steps) no longer shares the plant's
+/// discretization, and its own integration error moves the estimate within the band the
+/// motors cannot see into: the check is half the bound there (at most 0.28 of it, Fig. 13).
 #[test]
 fn started_wrong_the_estimate_converges_within_the_ambiguity_on_every_loaded_case() {
     let bound = ambiguity(&Params::default());
     assert!((bound - 3.207e-4).abs() < 1e-6, "{bound}");
     let error = Vector3::new(3.0, -3.0, 3.0) * bound;
     let mut loaded = 0;
-    for sc in common::SCENARIO_TEXTS
+    for (sc, scheme, drift) in common::SCENARIO_TEXTS
         .iter()
         .map(|t| Scenario::from_json(t).unwrap())
         .filter(|s| s.payload)
         .map(observed)
+        .flat_map(|sc| [(sc.clone(), Scheme::Fixed, 0.25), (sc, Scheme::Exponential, 0.5)])
     {
         loaded += 1;
-        let mut sim = started_wrong(&sc, error);
+        let mut sim = started_wrong(&sc, error, scheme);
         let mut first = None;
         let mut worst = 0.0f64;
         sim.run_until(sc.duration, |s| {
@@ -60,10 +73,11 @@ fn started_wrong_the_estimate_converges_within_the_ambiguity_on_every_loaded_cas
         .unwrap_or_else(|e| panic!("{}: {e}", sc.name));
         let first = first.unwrap();
         assert!((first - 3.0 * bound).abs() < 1e-9, "{}: started {first:.3e} off", sc.name);
+        println!("{} {scheme:?}: {:.2} of the bound after 5 s", sc.name, worst / bound);
         assert!(worst <= 2.0 * bound, "{}: {worst:.3e} rad after 5 s (bound {bound:.3e})", sc.name);
-        assert!(worst <= 0.25 * bound, "{}: {worst:.3e} rad after 5 s", sc.name);
+        assert!(worst <= drift * bound, "{} {scheme:?}: {worst:.3e} rad after 5 s", sc.name);
     }
-    assert_eq!(loaded, 18, "the loaded scenarios, Figs. 11–29");
+    assert_eq!(loaded, 36, "the loaded scenarios, Figs. 11–29, under both schemes");
 }
 
 /// The modified controller on observed link states keeps the report's finding on Figs. 13
@@ -152,14 +166,20 @@ fn an_observed_run_saves_and_restores_with_the_same_bits() {
 /// Switched on mid-run, the observer starts where one running since the start would be
 /// (at the link states; tests above: within 1e-5 rad on the exact model), so Fig. 13 (no
 /// torque limit) switched on during the step's onset, its springs wound, runs to its end;
-/// the estimate then follows the links within a quarter of the ambiguity. Switched off, the
-/// controller reads the links again and the observer is dropped.
+/// the estimate then follows the links within a quarter of the ambiguity (half under the
+/// exponential scheme, see above). Switched off, the controller reads the links again and
+/// the observer is dropped.
 #[test]
 fn switched_on_mid_run_the_observer_starts_at_the_links_and_follows_them() {
     let bound = ambiguity(&Params::default());
-    for (name, at) in [("fig14", 3.0), ("fig13", 0.1)] {
+    for (name, at, scheme, drift) in [
+        ("fig14", 3.0, Scheme::Fixed, 0.25),
+        ("fig13", 0.1, Scheme::Fixed, 0.25),
+        ("fig14", 3.0, Scheme::Exponential, 0.5),
+        ("fig13", 0.1, Scheme::Exponential, 0.5),
+    ] {
         let sc = common::scenario(name);
-        let mut sim = Simulation::new(Params::default(), &sc).unwrap();
+        let mut sim = Simulation::new(under(scheme), &sc).unwrap();
         sim.run_until(at, |_| {}).unwrap();
         let settings = ControlSettings { link_states: LinkStates::Observed, ..*sim.settings() };
         sim.set_settings(settings).unwrap();
@@ -168,7 +188,8 @@ fn switched_on_mid_run_the_observer_starts_at_the_links_and_follows_them() {
         let mut worst = 0.0f64;
         sim.run_until(sc.duration, |s| worst = worst.max(angle_error(s)))
             .unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(worst > 0.0 && worst < 0.25 * bound, "{name}: {worst:.3e}");
+        println!("{name} {scheme:?}: {:.2} of the bound", worst / bound);
+        assert!(worst > 0.0 && worst < drift * bound, "{name} {scheme:?}: {worst:.3e}");
         sim.set_settings(ControlSettings { link_states: LinkStates::Measured, ..settings }).unwrap();
         let back = *sim.step_sample().unwrap();
         assert_eq!(angle_error(&back), 0.0);

@@ -116,9 +116,29 @@ pub fn ambiguity(params: &Params) -> f64 {
 }
 
 /// Advances the observer's model over one sample with the held voltage of `ctx` (the
-/// controller's model, [`PlantContext::coriolis`] off), in `substeps` sub-steps of `h`.
-pub fn predict(ctx: &PlantContext<'_>, state: &mut ObserverState, h: f64, substeps: u32) {
-    ctx.integrate(&mut state.model, h, substeps);
+/// controller's model, [`PlantContext::coriolis`] off) as the plant is stepped under
+/// `scheme`: in `substeps` Runge–Kutta sub-steps (the fixed and adaptive schemes), or in
+/// exponential steps with the motor's transient exact (`cache` the step functions of the
+/// controller's model). (Under the exponential scheme, predicted by Runge–Kutta sub-steps,
+/// the motor's transient came out of each sample 0.25 % off the plant's, which the
+/// correction took for a torque on the motor: on the exact model Fig. 13's estimate drifted
+/// to 0.28 of the ambiguity, and its arm dissipated 38 J against 23 J.)
+pub fn predict(
+    ctx: &PlantContext<'_>,
+    state: &mut ObserverState,
+    scheme: crate::Scheme,
+    substeps: u32,
+    cache: &mut crate::plant::PhiCache,
+) {
+    let period = ctx.params.numerics.sample_period;
+    match scheme {
+        crate::Scheme::Exponential => {
+            ctx.integrate_exponential(&mut state.model, period, substeps, cache);
+        }
+        crate::Scheme::Fixed | crate::Scheme::Adaptive => {
+            ctx.integrate(&mut state.model, period / f64::from(substeps), substeps);
+        }
+    }
 }
 
 /// Corrects the predicted `state` with the measured motor angles `qm` and rates `qmd`:

@@ -77,6 +77,8 @@ struct Derived {
     motor_response: f64,
     /// The exponential scheme's step functions computed so far for the plant.
     phi: crate::plant::PhiCache,
+    /// Those for the observer's model (the controller's parameters).
+    observer_phi: crate::plant::PhiCache,
     /// The last sample's resolution of its next sample's command (a pure function of what
     /// its key holds): the next sample's own, bit for bit, where its command and
     /// desired angles are those.
@@ -144,6 +146,7 @@ impl Derived {
             plant_params,
             faults: effect,
             phi: crate::plant::PhiCache::new(settings.filter),
+            observer_phi: crate::plant::PhiCache::new(settings.filter),
             next_resolved: None,
             energy: None,
         }
@@ -797,7 +800,10 @@ impl Simulation {
         self.state.governor.saturated_for = command.saturated_for;
         self.state.plant = plant;
         if let Some(mut observer) = self.state.observer {
-            crate::observer::predict(&self.observer_context(out.u_digital), &mut observer, h, n);
+            let mut phi = std::mem::take(&mut self.derived.observer_phi);
+            let ctx = self.observer_context(out.u_digital);
+            crate::observer::predict(&ctx, &mut observer, self.params.numerics.scheme, n, &mut phi);
+            self.derived.observer_phi = phi;
             let s = self.sensors();
             let d = &self.derived;
             let gains = &self.params.observer;
