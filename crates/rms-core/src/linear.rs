@@ -127,7 +127,8 @@ pub struct PlantModel {
     /// The motor torque's input to it, 12 × 3, per N m (`1/J_m` on each free motor's rate).
     #[serde(rename = "B_torque", serialize_with = "rows")]
     pub torque_b: DMatrix<f64>,
-    /// The fixed sub-steps per sample, for the sampled plant.
+    /// The Runge–Kutta sub-steps per sample of the sampled plant: the fixed scheme's, or 64
+    /// under the schemes that converge to the exact sampled map.
     pub substeps: u32,
 }
 

@@ -20,8 +20,16 @@ fn fig13_slow() -> Scenario {
     sc
 }
 
+/// `sc`'s run at `t` under the fixed scheme, whose sampled map the model's is to the bit.
 fn at(sc: &Scenario, t: f64) -> Simulation {
-    let mut sim = Simulation::new(Params::default(), sc).unwrap();
+    at_under(sc, t, rms_core::Scheme::Fixed)
+}
+
+/// `sc`'s run at `t` under `scheme`.
+fn at_under(sc: &Scenario, t: f64, scheme: rms_core::Scheme) -> Simulation {
+    let mut params = Params::default();
+    params.numerics.scheme = scheme;
+    let mut sim = Simulation::new(params, sc).unwrap();
     sim.run_until(t, |_| {}).unwrap();
     sim
 }
@@ -80,12 +88,20 @@ fn worst_column(model: &DMatrix<f64>, fd: &DMatrix<f64>) -> (usize, f64) {
 /// whole sample), no motor held, no torque at its limit and the rate limiter at scale 1, the
 /// model is the derivative of the nonlinear one-sample map: every column of `A` and `B`
 /// within 1e-3 of the central differences (relative; the differences' own error is about
-/// 3e-4 on the desired angles' columns).
+/// 3e-4 on the desired angles' columns). Under the exponential scheme the model is the exact
+/// sampled map's (64 Runge–Kutta sub-steps), which the scheme's map is within 2e-3 of
+/// (measured 1.25e-3, the wrist motor's rate; the fixed scheme's 4 sub-steps were 6.5e-3 off
+/// it).
 #[test]
 fn in_steady_motion_the_model_is_the_derivative_of_the_one_sample_map() {
     let sc = fig13_slow();
-    for t in [0.5, 1.0] {
-        let sim = at(&sc, t);
+    for (t, scheme, bar) in [
+        (0.5, rms_core::Scheme::Fixed, 1e-3),
+        (1.0, rms_core::Scheme::Fixed, 1e-3),
+        (0.5, rms_core::Scheme::Exponential, 2e-3),
+        (1.0, rms_core::Scheme::Exponential, 2e-3),
+    ] {
+        let sim = at_under(&sc, t, scheme);
         let model = sim.linearize(Rules::default()).unwrap();
         let op = &model.operating_point;
         let k_g = Params::default().servo.k_g;
@@ -95,9 +111,9 @@ fn in_steady_motion_the_model_is_the_derivative_of_the_one_sample_map() {
         let (a, b) = differenced(&sim);
         let (names, _) = sim.linear_state();
         let (i, e) = worst_column(&model.a, &a);
-        assert!(e < 1e-3, "t = {t}: column {} of A off by {e:.2e}", names[i]);
+        assert!(e < bar, "t = {t}, {scheme:?}: column {} of A off by {e:.2e}", names[i]);
         let (k, e) = worst_column(&model.b, &b);
-        assert!(e < 1e-3, "t = {t}: column {k} of B off by {e:.2e}");
+        assert!(e < bar, "t = {t}, {scheme:?}: column {k} of B off by {e:.2e}");
         assert_eq!(model.states, names);
     }
 }

@@ -9,6 +9,10 @@ use crate::rate_limit::resolve;
 use crate::settings::{ControllerKind, TachFilterKind};
 use nalgebra::{DMatrix, DVector, Vector3};
 
+/// Sub-steps per sample of the sampled map under the schemes that converge to the exact one
+/// (exponential, adaptive).
+const EXACT_SUBSTEPS: u32 = 64;
+
 /// Where each state sits in the model's state vector.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
@@ -309,7 +313,13 @@ impl Simulation {
         spring_columns(&mut torque_a, &torque_rhs);
         let u0v = [u0[0], u0[1], u0[2]];
         let bc = jacobian(&u0v, &[1e-4; 3], np, |u| rhs(&plant_x0, Vector3::new(u[0], u[1], u[2])));
-        let n = self.params.numerics.substeps_for(settings.fidelity);
+        // The sampled map of the scheme: the fixed one's sub-steps; the others converge to
+        // the exact map, which sub-steps this fine are (Runge–Kutta's relative error at the
+        // motor pole, `hλ ≈ −0.04`, about 1e-10).
+        let n = match self.params.numerics.scheme {
+            crate::Scheme::Fixed => self.params.numerics.substeps_for(settings.fidelity),
+            crate::Scheme::Exponential | crate::Scheme::Adaptive => EXACT_SUBSTEPS,
+        };
         let (phi, gamma) = sampled(&ac, &bc, period / f64::from(n), n);
         // The sampled part: the voltage, the loop state after it, the desired angles after it.
         let nx = layout.len();
