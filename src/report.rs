@@ -1040,7 +1040,8 @@ fn link_friction_section(out: &mut String, runs: &Runs, oscillation_factor: f64)
          the logic is used for the links\"); ours stick by default. With `link_friction: discontinuous` (scenario field, \
          `--link-friction` in `rmsim run` and `compare`, the page's settings) the links get `T_of sgn(θ̇ℓ)` at every \
          Runge–Kutta stage, with no stick logic and no event location. A discontinuous right-hand side converges only \
-         to first order, so those runs are shown at two step sizes. θ̇ HF is the RMS of θ̇ above the high-frequency cut-off (rad/s).\n\n\
+         to first order, so those runs are shown at two step sizes, both of classical Runge–Kutta (the fixed scheme's \
+         4 sub-steps a sample and 64). θ̇ HF is the RMS of θ̇ above the high-frequency cut-off (rad/s).\n\n\
          | run | θ̇ HF, sticking | θ̇ HF, discontinuous | θ̇ HF, discontinuous, 64 sub-steps | overshoot, sticking | overshoot, discontinuous | peak uncommanded, sticking | peak uncommanded, discontinuous |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
@@ -1052,9 +1053,13 @@ fn link_friction_section(out: &mut String, runs: &Runs, oscillation_factor: f64)
         let mut sc = runs.scenarios[name].clone();
         sc.link_friction = rms_core::LinkFriction::Discontinuous;
         let mut fine = Params::default();
+        fine.numerics.scheme = rms_core::Scheme::Fixed;
         fine.numerics.substeps = FINE_SUBSTEPS;
         fine.numerics.substeps_full = FINE_SUBSTEPS;
-        let coarse_m = measure(&sc, &Params::default(), &crate::simulate(Params::default(), &sc)?);
+        // Classical Runge–Kutta at the fixed scheme's sub-steps, the integrator in question.
+        let mut coarse = Params::default();
+        coarse.numerics.scheme = rms_core::Scheme::Fixed;
+        let coarse_m = measure(&sc, &coarse, &crate::simulate(coarse.clone(), &sc)?);
         let fine_m = measure(&sc, &fine, &crate::simulate(fine.clone(), &sc)?);
         let m = &runs.measures[name];
         hf.insert(name, [m.hf_theta_rate_rms, coarse_m.hf_theta_rate_rms, fine_m.hf_theta_rate_rms]);
@@ -1079,7 +1084,7 @@ fn link_friction_section(out: &mut String, runs: &Runs, oscillation_factor: f64)
     let _ = writeln!(
         out,
         "\nAbove {} Hz the modified controller's unloaded θ̇ ramp (fig37) has {:.2} times the θ̇ content of the RMS \
-         controller's (fig36) with the discontinuous friction at the default step, {:.2} times at {FINE_SUBSTEPS} sub-steps, \
+         controller's (fig36) with the discontinuous friction at the fixed scheme's 4 sub-steps, {:.2} times at {FINE_SUBSTEPS}, \
          and {:.2} times with the sticking links (converged). {} Between the two frictions the unloaded runs' overshoots \
          differ by at most {:.1} percentage points and their peak uncommanded deviations by at most {:.0} %.",
         rms_core::metrics::HF_CUTOFF,

@@ -519,7 +519,7 @@ fn bench_sweep_times_one_thread_against_two() {
     let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
     assert_eq!(
         (v["sweep"].as_str(), v["scheme"].as_str(), f("cells_per_axis"), f("runs")),
-        (Some("fig13"), Some("fixed"), 2.0, 4.0),
+        (Some("fig13"), Some("exponential"), 2.0, 4.0),
         "{v}"
     );
     // Both rates are of the same simulated time: four runs of up to 40 s (a run that

@@ -23,13 +23,14 @@ function nativeBench(args) {
   return text.trim().split('\n').map((line) => JSON.parse(line));
 }
 
-/** The fixed scheme's native speed (× real time, Simplified, one core) on scenario `name`. */
+/** The default (exponential) scheme's native speed (× real time, Simplified, one core) on
+ * scenario `name`: the worker's scheme. */
 function nativeSpeed(name) {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'rms-bench-'));
   try {
     fs.copyFileSync(path.join(root, 'assets', 'scenarios', `${name}.json`), path.join(dir, `${name}.json`));
     const lines = nativeBench(['--all', '--scenarios', dir, '--repeat', '3']);
-    return lines.find((l) => l.model === 'simplified').fixed_speed_x;
+    return lines.find((l) => l.model === 'simplified').speed_x;
   } finally {
     fs.rmSync(dir, { recursive: true, force: true });
   }
@@ -85,7 +86,7 @@ for (const [name, what, atFoot] of [['fig11', 'loaded θ̇ step', false], ['fig3
     await click('speed_1×');
     console.log(`worker speed, ${what} (${name}), as fast as possible: ${s.status.achieved.toFixed(0)}× real time, ` +
       `${s.status.samples_per_second.toFixed(0)} samples/s (headless Chromium, software rendering); natively ` +
-      `${native[name].toFixed(0)}× (rmsim bench before the page opened, one core, the same fixed scheme): ` +
+      `${native[name].toFixed(0)}× (rmsim bench before the page opened, one core, the same exponential scheme): ` +
       `the worker at ${(s.status.achieved / native[name]).toFixed(2)}× native`);
     assert.ok(s.status.achieved > 0);
   });

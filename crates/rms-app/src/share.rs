@@ -4,12 +4,14 @@
 //! `kp_link,kv_link,kp_motor,kv_motor`), the report's future work (`governor=on|off`,
 //! `link_states=measured|observed`) and the faults (`faults=`, a JSON array of
 //! `{"at": s, "fault": {…}}` or `{"when": {…}, "fault": {…}}`, as a task file schedules
-//! them: neither `at` nor `when` is from the start). Every value is checked; a malformed one
+//! them: neither `at` nor `when` is from the start) and the numerical scheme the run was made
+//! with (`scheme=exponential|fixed|adaptive`: a link without it, made before links carried
+//! it, opens under the fixed scheme, as it was made). Every value is checked; a malformed one
 //! is an error naming it, and the page then says so and opens nothing. A parameter the
 //! page does not know (a newer page's, a typo) is named and ignored: the rest opens.
 
 use rms_core::fault::Scheduled;
-use rms_core::{ControllerKind, GainSet, Gains, Governor, LinkStates};
+use rms_core::{ControllerKind, GainSet, Gains, Governor, LinkStates, Scheme};
 
 /// What a link sets up.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -28,14 +30,31 @@ pub struct Link {
     pub link_states: Option<LinkStates>,
     /// Faults.
     pub faults: Vec<Scheduled>,
+    /// The numerical scheme (`numerics.scheme`) the run was made with.
+    pub scheme: Option<Scheme>,
     /// The parameters that are not the page's, in the order given: ignored.
     pub unknown: Vec<String>,
 }
 
 /// The parameters a link may have.
-pub const KEYS: [&str; 7] = ["task", "scenario", "controller", "gains", "governor", "link_states", "faults"];
+pub const KEYS: [&str; 8] =
+    ["task", "scenario", "controller", "gains", "governor", "link_states", "faults", "scheme"];
 
 impl Link {
+    /// The scheme the link's run opens under: the one it names; the fixed scheme where it
+    /// sets something up and names none (a link made before links carried the scheme);
+    /// `None` for a query that sets nothing up (the page's run keeps its scheme).
+    pub fn opened_scheme(&self) -> Option<Scheme> {
+        let sets_up = self.task.is_some()
+            || self.scenario.is_some()
+            || self.controller.is_some()
+            || self.gains.is_some()
+            || self.governor.is_some()
+            || self.link_states.is_some()
+            || !self.faults.is_empty();
+        self.scheme.or(sets_up.then_some(Scheme::Fixed))
+    }
+
     /// What the page says of the ignored parameters, if there are any.
     pub fn unknown_note(&self) -> Option<String> {
         let keys: Vec<String> = self.unknown.iter().map(|k| format!("`{k}`")).collect();
@@ -115,6 +134,14 @@ pub fn parse(query: &str) -> Result<Link, String> {
                 check(&faults).map_err(|e| bad(&e))?;
                 link.faults = faults;
             }
+            "scheme" => {
+                link.scheme = Some(match value.as_ref() {
+                    "exponential" => Scheme::Exponential,
+                    "fixed" => Scheme::Fixed,
+                    "adaptive" => Scheme::Adaptive,
+                    _ => return Err(bad("`exponential`, `fixed` or `adaptive`")),
+                })
+            }
             other => link.unknown.push(other.to_string()),
         }
     }
@@ -185,6 +212,16 @@ pub fn query(link: &Link) -> String {
     }
     if !link.faults.is_empty() {
         q.append_pair("faults", &rms_protocol::to_json(&link.faults));
+    }
+    if let Some(scheme) = link.scheme {
+        q.append_pair(
+            "scheme",
+            match scheme {
+                Scheme::Exponential => "exponential",
+                Scheme::Fixed => "fixed",
+                Scheme::Adaptive => "adaptive",
+            },
+        );
     }
     q.finish()
 }

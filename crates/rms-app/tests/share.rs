@@ -1,6 +1,7 @@
 //! Links: a query names the task or scenario, the controller, the gains and the faults;
 //! it reads back what it wrote; bad values are refused with the key and value; and a link
-//! with faults opens a run that has them at their times.
+//! with faults opens a run that has them at their times, and one with a scheme (or none, an
+//! old link: the fixed scheme) a run under it.
 
 use egui_kittest::Harness;
 use rms_app::SimApp;
@@ -28,6 +29,7 @@ fn a_query_reads_back_what_it_wrote() {
                 fault: Fault::JointLocked { joint: 1 },
             },
         ],
+        scheme: Some(rms_core::Scheme::Fixed),
         unknown: Vec::new(),
     };
     let q = query(&link);
@@ -56,6 +58,7 @@ fn bad_links_name_the_key_and_value() {
         ("task=berth&scenario=fig13", "not both"),
         ("governor=yes", "`on` or `off`"),
         ("link_states=estimated", "`measured` or `observed`"),
+        ("scheme=rk45", "`exponential`, `fixed` or `adaptive`"),
         ("speed=9&task=nope", "no such task"),
     ] {
         let e = parse(q).unwrap_err();
@@ -151,4 +154,54 @@ fn a_link_opens_the_governor_and_the_observed_link_states_and_a_copied_link_keep
         (Some(rms_core::Governor::On), Some(rms_core::LinkStates::Observed)),
         "{q}"
     );
+}
+
+/// The page runs under the default scheme and its own link names it; a link that names a
+/// scheme opens its run under it, and one made before links carried the scheme (none named)
+/// under the fixed scheme, as it was made: the worker's samples are those of a native run
+/// under that scheme, to the bit, and not those under the other.
+#[test]
+fn a_link_opens_under_its_scheme_and_an_old_link_under_the_fixed_scheme() {
+    use rms_core::Scheme;
+    let harness = || {
+        Harness::builder().with_size([1400.0, 900.0]).build_ui_state(
+            |ui, app: &mut SimApp| app.show(ui),
+            SimApp::new(Box::new(ThreadLink::spawn(None))),
+        )
+    };
+    assert!(harness().state().share_query().contains("scheme=exponential"), "the default");
+    for (q, scheme, other) in [
+        ("scenario=fig13", Scheme::Fixed, Scheme::Exponential),
+        ("scenario=fig13&scheme=exponential", Scheme::Exponential, Scheme::Fixed),
+        ("governor=off", Scheme::Fixed, Scheme::Exponential),
+    ] {
+        let mut h = harness();
+        h.state_mut().open_link(q);
+        let start = Instant::now();
+        while h.state().status().is_none_or(|s| s.scenario != "fig13" || s.t < 0.3) {
+            h.step();
+            assert!(start.elapsed() < Duration::from_secs(20), "{q}: {}", h.state().status_json());
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let latest = *h.state().latest().unwrap();
+        let native = |scheme: Scheme| {
+            let mut params = rms_core::Params::default();
+            params.numerics.scheme = scheme;
+            let mut sim =
+                rms_core::Simulation::new(params, &rms_protocol::scenario("fig13").unwrap()).unwrap();
+            let mut at = None;
+            sim.run_until(latest.t, |s| {
+                if s.t == latest.t {
+                    at = Some(s.ql);
+                }
+            })
+            .unwrap();
+            at.unwrap()
+        };
+        assert_eq!(latest.ql, native(scheme), "{q}: the run is under {scheme:?}");
+        assert_ne!(latest.ql, native(other), "{q}");
+        let name = serde_json::to_value(scheme).unwrap();
+        let back = parse(&h.state().share_query()).unwrap();
+        assert_eq!(back.scheme, Some(scheme), "{q}: the copied link names {name}");
+    }
 }

@@ -371,13 +371,16 @@ pub struct NumericsParams {
     /// locator at a fine step (the fixed scheme only: the adaptive and exponential schemes
     /// always locate).
     pub locate_events: bool,
-    /// How the plant is stepped within a sample (default `fixed`: `substeps` classical
-    /// Runge–Kutta sub-steps, the report's runs and every golden digest); `adaptive` takes
-    /// error-controlled Dormand–Prince steps ([`crate::plant`]'s `adaptive`), always with
-    /// the mode switches located; `exponential` takes exponential Runge–Kutta steps with
-    /// the motors and their tachometer filters integrated exactly ([`crate::plant`]'s
-    /// `exponential`). Left out of a parameter file where fixed.
-    #[serde(skip_serializing_if = "Scheme::is_fixed")]
+    /// How the plant is stepped within a sample (default `exponential`: exponential
+    /// Runge–Kutta steps with the motors and their tachometer filters integrated exactly,
+    /// [`crate::plant`]'s `exponential`, about twice as fast as `fixed` and within 1e-6 rad
+    /// of 512 sub-steps on every report run); `fixed` takes `substeps` classical
+    /// Runge–Kutta sub-steps (the scheme of every run recorded before the default changed,
+    /// and of most golden digests); `adaptive` takes error-controlled Dormand–Prince steps
+    /// ([`crate::plant`]'s `adaptive`), always with the mode switches located. Always
+    /// written; a parameter file that leaves it out gets the default, but a recorded one (a
+    /// [`crate::Snapshot`]'s: a replay's start, a saved run) that leaves it out was written
+    /// when the fixed scheme was left out, and is read as fixed ([`Params::recorded`]).
     pub scheme: Scheme,
     /// The adaptive scheme's local error tolerance per step, in rad of link angle (link
     /// angles, motor angles over the gear ratio, rates times the sample period; default
@@ -410,7 +413,6 @@ fn is_default_tolerance(t: &f64) -> bool {
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
     /// A fixed number of classical Runge–Kutta sub-steps (`numerics.substeps`).
-    #[default]
     Fixed,
     /// Error-controlled Dormand–Prince 5(4) steps against `numerics.tolerance`.
     Adaptive,
@@ -418,14 +420,8 @@ pub enum Scheme {
     /// filter integrated exactly: one a sample (for the unloaded arm with each link's
     /// oscillation on its spring integrated with its motor; two where a motor is at its
     /// torque limit); a step within which a mode switches is taken again as fixed sub-steps.
+    #[default]
     Exponential,
-}
-
-impl Scheme {
-    /// Whether it is the fixed scheme (for `skip_serializing_if`).
-    pub fn is_fixed(&self) -> bool {
-        *self == Scheme::Fixed
-    }
 }
 
 impl NumericsParams {
@@ -445,7 +441,7 @@ impl Default for NumericsParams {
             substeps: 4,
             substeps_full: 4,
             locate_events: true,
-            scheme: Scheme::Fixed,
+            scheme: Scheme::Exponential,
             tolerance: DEFAULT_TOLERANCE,
             singularity_threshold: 0.01,
             singularity_damping: 0.05,
@@ -577,6 +573,25 @@ impl Params {
         objects_where_objects(&value, &reference, "")?;
         params.validate()?;
         Ok(params)
+    }
+
+    /// Reads a recorded parameter set (a [`crate::Snapshot`]'s), for
+    /// `#[serde(deserialize_with)]`: as serde reads any set, except that one naming no
+    /// `numerics.scheme` gets the fixed scheme. Until the exponential scheme became the
+    /// default, a set was written without its scheme where that was fixed; every replay,
+    /// stored attempt, checkpoint and reference flight made then is flown again as it was
+    /// made. (A parameter file written by hand that leaves the scheme out gets the default.)
+    pub fn recorded<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Params, D::Error> {
+        use serde::de::Error;
+        let mut value = serde_json::Value::deserialize(d)?;
+        if let Some(group) = value.as_object_mut() {
+            let numerics = group.entry("numerics").or_insert_with(|| serde_json::json!({}));
+            if let Some(numerics) = numerics.as_object_mut() {
+                numerics.entry("scheme").or_insert_with(|| "fixed".into());
+            }
+        }
+        serde_path_to_error::deserialize(value)
+            .map_err(|e| D::Error::custom(format!("{}: {}", e.path(), e.inner())))
     }
 
     /// Checks every field against its allowed range; the error names the first bad field,

@@ -37,10 +37,14 @@ pub const SAFETY: f64 = 4.0;
 /// a motor moves in a sample, far above rounding.
 pub const ABSOLUTE_TOLERANCE: f64 = 1e-9;
 
-/// `params` with twice the sub-steps per sample in both models: the run whose difference
-/// from the run under `params` measures the integrator's error.
+/// `params` under the fixed scheme with twice its sub-steps per sample in both models: the
+/// run whose difference from the run under `params` measures the integrator's error (under
+/// the default exponential scheme, whose error is about that of the 4 fixed sub-steps, its
+/// difference from 8 of them; the sub-steps alone would change only the samples where a
+/// mode switches).
 pub fn finer(params: &crate::Params) -> crate::Params {
     let mut p = params.clone();
+    p.numerics.scheme = crate::Scheme::Fixed;
     p.numerics.substeps *= 2;
     p.numerics.substeps_full *= 2;
     p

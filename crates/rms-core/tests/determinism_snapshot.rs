@@ -164,3 +164,30 @@ fn an_exponential_run_saved_and_restored_continues_bit_for_bit() {
         assert!(!text.contains("plant_step"), "{name}: the exponential scheme carries no step");
     }
 }
+
+/// A saved run names its scheme. One saved before the scheme was always named (a run under
+/// the fixed scheme, which was left out then) restores under the fixed scheme, as it was
+/// made, by serde and by the fronts' reader alike; a parameter file that leaves the scheme
+/// out gets the default, exponential. A bad field of a saved set is named by its path.
+#[test]
+fn a_saved_run_without_its_scheme_restores_under_the_fixed_scheme() {
+    use rms_core::{Scheme, Snapshot};
+    let sim = Simulation::new(Params::default(), &common::scenario("fig13")).unwrap();
+    let mut value = serde_json::to_value(sim.snapshot()).unwrap();
+    assert_eq!(value["params"]["numerics"]["scheme"], "exponential", "written");
+    value["params"]["numerics"].as_object_mut().unwrap().remove("scheme");
+    let old: Snapshot = serde_json::from_value(value.clone()).unwrap();
+    assert_eq!(old.params.numerics.scheme, Scheme::Fixed);
+    let read: Snapshot = rms_core::json::from_str(&value.to_string()).unwrap();
+    assert_eq!(read.params.numerics.scheme, Scheme::Fixed);
+    assert_eq!(Simulation::from_snapshot(read).unwrap().params().numerics.scheme, Scheme::Fixed);
+    value["params"].as_object_mut().unwrap().remove("numerics");
+    let grouped: Snapshot = serde_json::from_value(value.clone()).unwrap();
+    assert_eq!(grouped.params.numerics.scheme, Scheme::Fixed, "no numerics group at all");
+    for file in ["{}", r#"{"numerics": {"substeps": 8}}"#] {
+        assert_eq!(Params::from_json(file).unwrap().numerics.scheme, Scheme::Exponential, "{file}");
+    }
+    value["params"]["servo"]["jm"] = "heavy".into();
+    let e = rms_core::json::from_str::<Snapshot>(&value.to_string()).unwrap_err().to_string();
+    assert!(e.contains("servo.jm"), "{e}");
+}

@@ -23,11 +23,15 @@ fn margins(run: &[Telemetry]) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
 /// the energy over 40 s unloaded, where link 3 rings against its motor near 185 rad/s); its
 /// falls, which the monitor flags, are the integrator's error too: within the tolerance
 /// that the same run at twice the sub-steps measures.
+/// (Under the fixed scheme, whose sub-steps the finer run halves; the exponential scheme's
+/// drift is `energy_passivity.rs`'s.)
 #[test]
 fn a_lossless_arm_keeps_its_energy() {
+    let mut lossless = frictionless();
+    lossless.numerics.scheme = rms_core::Scheme::Fixed;
     for payload in [true, false] {
         let scenario = coasting(payload, [3.0, -2.5, 2.0], 40.0);
-        let (r, fine) = (run(frictionless(), &scenario), run(finer(&frictionless()), &scenario));
+        let (r, fine) = (run(lossless.clone(), &scenario), run(finer(&lossless), &scenario));
         let e0 = r[0].energy;
         assert!(e0 > 1.0, "the test needs energy in the arm: {e0} J");
         assert!(

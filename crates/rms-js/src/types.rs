@@ -279,8 +279,10 @@ export interface Params {
   controller: ControllerModel;
   /**
    * Timing and numerics: the sample period in s, sub-steps, event location, singularity
-   * handling, runaway limits; the scheme stepping the plant within a sample (absent: `fixed`,
-   * the sub-steps) and the adaptive scheme's local error tolerance in rad (absent: `1e-10`).
+   * handling, runaway limits; the scheme stepping the plant within a sample (absent:
+   * `exponential`; every set the core writes names it, and a saved run's snapshot that names
+   * none was made under `fixed`, the sub-steps, and is read so) and the adaptive scheme's
+   * local error tolerance in rad (absent: `1e-10`).
    */
   numerics: {
     sample_period: number; substeps: number; substeps_full: number; locate_events: boolean;

@@ -57,7 +57,8 @@ pub fn reference(name: &str) -> Option<rms_tasks::Traced> {
     reference_tracer(name)?.finish().ok()
 }
 
-/// [`reference`] a slice at a time.
+/// [`reference`] a slice at a time (under the scheme the reference flight was recorded
+/// with, as every recorded flight is flown: [`replay_tracer`]).
 pub fn reference_tracer(name: &str) -> Option<rms_tasks::Tracer> {
     let task = task(name)?;
     let (_, _, flight) = TASKS.iter().find(|(n, _, _)| *n == name)?;
@@ -66,8 +67,11 @@ pub fn reference_tracer(name: &str) -> Option<rms_tasks::Tracer> {
 }
 
 /// Flies a recorded flight of `task` again and scores it, as the page scored it live: the
-/// flight must start where the task does, and its events are applied at their times (its
-/// hand-controller commands in place of the task's own). A
+/// flight must start where the task does under `params`, and its events are applied at
+/// their times (its hand-controller commands in place of the task's own). It is flown under
+/// the numerical scheme it was recorded with (`numerics.scheme`; one recorded before the
+/// scheme was written, under the fixed scheme: [`rms_core::Params::recorded`]), whatever
+/// `params`' scheme: the same flight, to the bit. A
 /// recording that holds fault events (the page's: every fault as it came, the task's own
 /// included, and every clearing) has them applied as recorded, and the task's faults are
 /// not scheduled or triggered again; one with none (a reference flight: operator inputs
@@ -88,6 +92,9 @@ pub fn replay_tracer(
 ) -> Result<rms_tasks::Tracer, FlightError> {
     use rms_core::Action;
     flight.validate()?;
+    let mut params = params.clone();
+    params.numerics.scheme = flight.start.params.numerics.scheme;
+    let params = &params;
     let mut sim = task.start(params)?;
     let ours = sim.snapshot();
     let mut theirs = flight.start.state.clone();

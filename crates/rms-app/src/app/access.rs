@@ -50,6 +50,7 @@ impl SimApp {
             tour: Default::default(),
             faults_sent: Vec::new(),
             params_sent: rms_core::Params::default(),
+            scheme: rms_core::Params::default().numerics.scheme,
             recoveries_seen: 0,
             wants_link: None,
         };

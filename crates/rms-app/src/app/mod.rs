@@ -90,6 +90,9 @@ pub struct SimApp {
     /// The parameter set last sent to the worker (the report's until a sweep cell of a
     /// model error is loaded).
     params_sent: rms_core::Params,
+    /// The numerical scheme scenarios and tasks are run under: the default, or the one a
+    /// link opened (a link made before links carried it: the fixed scheme).
+    scheme: rms_core::Scheme,
     /// How many worker recoveries the readouts have been told of.
     recoveries_seen: usize,
     /// Set when the user asked for a link to this setup: its query, for the platform layer

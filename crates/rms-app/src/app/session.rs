@@ -31,6 +31,21 @@ impl SimApp {
             }
         };
         self.state.link_note = link.unknown_note();
+        if let Some(scheme) = link.opened_scheme()
+            && scheme != self.scheme
+        {
+            self.scheme = scheme;
+            // A link that names no run opens the run in hand again, under its scheme.
+            if link.task.is_none() && link.scenario.is_none() {
+                match self.state.task.as_ref().map(|t| t.name.clone()) {
+                    Some(task) => self.load_task(&task),
+                    None => {
+                        let current = self.state.scenario.clone();
+                        self.load_scenario(&current);
+                    }
+                }
+            }
+        }
         let settings = if let Some(t) = &link.task {
             self.load_task(t);
             self.state.task.as_ref().map(|t| t.setup.settings())
@@ -80,7 +95,7 @@ impl SimApp {
 
     /// The query of a link that opens this setup: the task or the scenario, the
     /// controller, the gains, the governor and the observed link states where they are on,
-    /// and the faults sent.
+    /// the faults sent, and the numerical scheme the run is under.
     pub fn share_query(&self) -> String {
         let settings = self.state.status.as_ref().map(|s| s.settings);
         let link = crate::share::Link {
@@ -93,6 +108,7 @@ impl SimApp {
             governor: settings.map(|s| s.governor).filter(|g| *g == rms_core::Governor::On),
             link_states: settings.map(|s| s.link_states).filter(|l| *l == rms_core::LinkStates::Observed),
             faults: self.faults_sent.clone(),
+            scheme: Some(self.params_sent.numerics.scheme),
             unknown: Vec::new(),
         };
         crate::share::query(&link)
@@ -105,8 +121,8 @@ impl SimApp {
             return;
         };
         self.forget_whatif();
-        self.send_params(rms_core::Params::default());
-        self.state.start(&task.name, Some(task.setup.settings()), rms_core::Params::default());
+        self.send_params(self.run_params());
+        self.state.start(&task.name, Some(task.setup.settings()), self.run_params());
         self.state.title = task.title.clone();
         self.controller.restart(task.setup.settings());
         self.hand.restart();
@@ -117,10 +133,18 @@ impl SimApp {
         self.faults_sent.clear();
     }
 
+    /// The parameters a scenario or task is run under: the report's, in the scheme the page
+    /// runs ([`SimApp::scheme`]: the default, or a link's).
+    fn run_params(&self) -> rms_core::Params {
+        let mut params = rms_core::Params::default();
+        params.numerics.scheme = self.scheme;
+        params
+    }
+
     /// Runs `sc` from its start under the report's parameters (a bundled scenario, or one
     /// with a sweep cell's or the tuner's gains).
     pub(super) fn run_scenario(&mut self, sc: rms_core::Scenario) {
-        self.run_scenario_with(sc, rms_core::Params::default());
+        self.run_scenario_with(sc, self.run_params());
     }
 
     /// Runs `sc` from its start under `params` (a sweep cell's, with its model errors).

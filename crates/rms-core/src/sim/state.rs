@@ -100,7 +100,9 @@ impl SimState {
 /// A saved run: parameters and state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
-    /// The parameter set.
+    /// The parameter set (read by [`Params::recorded`]: one naming no scheme was made under
+    /// the fixed scheme).
+    #[serde(deserialize_with = "Params::recorded")]
     pub params: Params,
     /// The state.
     pub state: SimState,
