@@ -503,6 +503,34 @@ fn every_bundled_task_reads_and_its_reference_flight_passes() {
     }
 }
 
+/// A flight recorded before the scheme was written (its set names none: the fixed scheme)
+/// is flown again under the fixed scheme, whatever the parameters it is flown with: its
+/// track is the fixed scheme's to the bit, not the default's; one that names its scheme is
+/// flown under that.
+#[test]
+fn a_recorded_flight_is_flown_again_under_the_scheme_it_was_made_with() {
+    use rms_core::Scheme;
+    let (name, _, text) = rms_protocol::TASKS[1];
+    let task = rms_protocol::task(name).unwrap();
+    let mut old: serde_json::Value = serde_json::from_str(text).unwrap();
+    old["start"]["params"]["numerics"].as_object_mut().unwrap().remove("scheme");
+    let old: Replay = rms_core::json::from_str(&old.to_string()).unwrap();
+    assert_eq!(old.start.params.numerics.scheme, Scheme::Fixed);
+    let current: Replay = rms_core::json::from_str(text).unwrap();
+    assert_eq!(current.start.params.numerics.scheme, Scheme::Exponential);
+    let fly = |flight: &Replay, scheme: Scheme| {
+        let mut params = Params::default();
+        params.numerics.scheme = scheme;
+        rms_protocol::trace_replay(&task, &params, flight).unwrap()
+    };
+    let (old_default, old_fixed) = (fly(&old, Scheme::Exponential), fly(&old, Scheme::Fixed));
+    assert_eq!(old_default.track, old_fixed.track, "{name}: flown under its own scheme");
+    assert_eq!(old_default.sheet.state, rms_tasks::State::Passed);
+    let current_default = fly(&current, Scheme::Exponential);
+    assert_ne!(current_default.track, old_default.track, "{name}: the schemes' tracks differ");
+    assert_eq!(fly(&current, Scheme::Fixed).track, current_default.track);
+}
+
 #[test]
 fn an_armed_fault_comes_when_its_condition_is_first_met() {
     let mut r = runner();
