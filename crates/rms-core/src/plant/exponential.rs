@@ -781,17 +781,18 @@ impl PlantContext<'_> {
     ) -> Option<PlantState> {
         let held = Some(&start.modes);
         let friction = self.motor_friction();
+        let coefficient = self.power_coefficients(start);
         // Set at the first stage with a switch (the stage's rate is then not used).
         let switched = std::cell::Cell::new(false);
         let rate = |v: &S| {
             let state = v.state(x);
             let stage = self.evaluate(&state, held);
             switched.set(super::step::any_crossed(start, &stage) || kinked(start, &stage));
-            (S::of(&stage.rate), self.smooth_power(&state, &stage, &friction))
+            (S::of(&stage.rate), Self::smooth_power(&state, &stage, &coefficient, &friction))
         };
         let xs = S::of(x);
         let fx = S::of(&start.rate);
-        let px = self.smooth_power(x, start, &friction);
+        let px = Self::smooth_power(x, start, &coefficient, &friction);
         let a = xs.plus_op(f, Op::P, &fx);
         let (fa, pa) = rate(&a);
         if switched.get() {
@@ -826,26 +827,40 @@ impl PlantContext<'_> {
     }
 
     /// The part of each sliding motor's power that varies slowly through a step, in W: the
-    /// gear's pull on it at the rate its link turns, `c N τ_G θ̇ℓ` (`c` the gear's efficiency
-    /// factor on the motor side, one in the Simplified model), and its friction above the
-    /// sliding level, `(T(|θ̇m|) − T_C) |θ̇m|`; zero for a motor held or locked.
+    /// gear's pull on it at the rate its link turns, `c N τ_G θ̇ℓ` (`coefficient` `c N`, `c`
+    /// the gear's efficiency factor on the motor side, one in the Simplified model; zero for
+    /// a motor held or locked: [`PlantContext::power_coefficients`]), and, where the friction
+    /// has a stiction excess, its friction above the sliding level, `(T(|θ̇m|) − T_C) |θ̇m|`.
     /// ([`PlantContext::work_over_step`] adds the rest exactly.)
     #[inline(always)]
     fn smooth_power(
-        &self,
         v: &PlantState,
         stage: &Stage,
+        coefficient: &Vector3<f64>,
         friction: &crate::friction::Friction,
     ) -> Vector3<f64> {
+        let pull = coefficient.component_mul(&stage.out.tau_gear.component_mul(&v.qld));
+        if friction.breakaway <= friction.sliding {
+            return pull;
+        }
+        Vector3::from_fn(|j, _| {
+            let speed = v.qmd[j].abs();
+            let excess =
+                if coefficient[j] == 0.0 { 0.0 } else { (friction.level(speed) - friction.sliding) * speed };
+            pull[j] + excess
+        })
+    }
+
+    /// Each motor's `c N` of [`PlantContext::smooth_power`] in the modes `start` holds.
+    fn power_coefficients(&self, start: &Stage) -> Vector3<f64> {
         let s = &self.params.servo;
         Vector3::from_fn(|j, _| {
-            let joint = &stage.modes.joints[j];
+            let joint = &start.modes.joints[j];
             if joint.motor == Sign::Zero || self.faults.locked[j] {
-                return 0.0;
+                0.0
+            } else {
+                crate::spring::gear_torque_on_motor(1.0, joint.forward_drive, s, self.settings.full()) * s.n
             }
-            let c = crate::spring::gear_torque_on_motor(1.0, joint.forward_drive, s, self.settings.full());
-            let speed = v.qmd[j].abs();
-            c * s.n * stage.out.tau_gear[j] * v.qld[j] + (friction.level(speed) - friction.sliding) * speed
         })
     }
 
