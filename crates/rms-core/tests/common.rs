@@ -212,3 +212,35 @@ fn digests_of(
     }
     out
 }
+
+/// The energies at the end of every scenario's run in both models under the fixed and the
+/// exponential schemes (the work supplied through each motor and the passivity margin, J,
+/// as hex bits), keyed `fig11/simplified/exponential`: the run digests cover no energy
+/// column, so these show that the energies' arithmetic is the same natively and in
+/// WebAssembly.
+pub fn energy_bits() -> std::collections::BTreeMap<String, String> {
+    let mut out = std::collections::BTreeMap::new();
+    for text in SCENARIO_TEXTS {
+        let base = Scenario::from_json(text).unwrap();
+        for (fidelity, model) in
+            [(rms_core::Fidelity::Simplified, "simplified"), (rms_core::Fidelity::Full, "full")]
+        {
+            for (scheme, name) in
+                [(rms_core::Scheme::Fixed, "fixed"), (rms_core::Scheme::Exponential, "exponential")]
+            {
+                let sc = Scenario { fidelity, ..base.clone() };
+                let mut params = Params::default();
+                params.numerics.scheme = scheme;
+                let mut sim = rms_core::Simulation::new(params, &sc).unwrap();
+                let mut last = None;
+                sim.run_until(sc.duration, |s| last = Some(*s)).unwrap();
+                let s = last.unwrap();
+                let [a, b, c] = s.supplied_energy;
+                let bits: Vec<String> =
+                    [a, b, c, s.passivity_margin].iter().map(|x| format!("{:016x}", x.to_bits())).collect();
+                out.insert(format!("{}/{model}/{name}", sc.name), bits.join(","));
+            }
+        }
+    }
+    out
+}

@@ -1,6 +1,7 @@
 //! The native runs end in the bits recorded in `tests/golden/`: Fig. 14's final state in
 //! `fig14_bits.json`, and a digest of every scenario's telemetry and final state, in both
-//! models, in `digests.json`. `wasm_determinism.rs` checks that the WebAssembly build gives
+//! models, in `digests.json` (with the other schemes', settings' and the energies' files
+//! beside it). `wasm_determinism.rs` checks that the WebAssembly build gives
 //! the same, so that native and browser runs agree bit for bit (a math function or
 //! floating-point contraction differing between the targets cannot hide). `UPDATE_GOLDEN=1`
 //! rewrites the files (only when the model changes on purpose).
@@ -94,4 +95,9 @@ fn native_runs_with_the_command_governor_match_their_digests() {
 #[test]
 fn native_runs_on_observed_link_states_match_their_digests() {
     check_digests("observer_digests.json", common::observed_digests(), common::OBSERVED.len(), "observed");
+}
+
+#[test]
+fn native_runs_end_in_their_recorded_energies() {
+    check_digests("energy_bits.json", common::energy_bits(), 120, "energies of");
 }

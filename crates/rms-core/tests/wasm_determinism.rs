@@ -69,3 +69,8 @@ fn runs_on_observed_link_states_give_the_native_digests_in_wasm() {
     let golden = include_str!("golden/observer_digests.json");
     same_as_golden(golden, common::OBSERVED.len(), common::observed_digests(), "observed");
 }
+
+#[wasm_bindgen_test]
+fn runs_end_in_the_native_energies_in_wasm() {
+    same_as_golden(include_str!("golden/energy_bits.json"), 120, common::energy_bits(), "energies of");
+}
