@@ -342,8 +342,8 @@ enum Command {
         #[arg(long, default_value = "exponential")]
         scheme: String,
         /// Instead: the page's sweep (`--cells` × `--cells` runs of Fig. 13, `kp_motor`
-        /// 0.5–8 across and `kp_link` 0.5–10 up, under the scheme of `--params`: the fixed
-        /// one by default, as in the page) on one thread and then on two, and the speed-up
+        /// 0.5–8 across and `kp_link` 0.5–10 up, under the scheme of `--params`: the
+        /// exponential one by default, as in the page) on one thread and then on two, and the speed-up
         /// of two (with `--json`: `sweep`, `scheme`, `cells_per_axis`, `runs`,
         /// `one_thread_s`, `two_threads_s`, `one_thread_speed_x`, `two_threads_speed_x`,
         /// `one_thread_runs_per_s`, `two_threads_runs_per_s`, `scaling`).

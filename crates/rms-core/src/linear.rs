@@ -13,7 +13,8 @@
 //!
 //! How it is built: the plant's right-hand side with its modes held (each branch smooth) is
 //! differentiated by central differences, and the fixed sub-step scheme is applied to the
-//! linear system exactly (classical Runge–Kutta over `n` sub-steps of `h` is the matrix
+//! linear system exactly (under the other schemes, at 64 sub-steps: the exact sampled map,
+//! which they converge to; classical Runge–Kutta over `n` sub-steps of `h` is the matrix
 //! polynomial `R(hA)ⁿ`, the held input entering through `h S(hA) B`); the controller and
 //! the command path, algebraic over a sample, are differentiated by central differences
 //! and composed with it. The nonsmooth parts follow rules ([`Rules`]), reported with the

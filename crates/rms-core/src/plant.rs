@@ -1,5 +1,7 @@
 //! The plant: arm (26), joint servos (22)-(25), stiction, and the analog tachometer filter,
-//! integrated over one controller sample with classical Runge–Kutta sub-steps.
+//! integrated over one controller sample by the scheme `numerics.scheme` names: exponential
+//! Runge–Kutta steps ([`exponential`], the default), classical Runge–Kutta sub-steps (the
+//! fixed scheme), or error-controlled Dormand–Prince steps ([`adaptive`]).
 //!
 //! Stage: (plant state, held voltage, settings) => (plant state one sample later).
 //!

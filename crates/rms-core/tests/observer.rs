@@ -44,9 +44,10 @@ fn started_wrong(sc: &Scenario, error: Vector3<f64>, scheme: Scheme) -> Simulati
 /// controller's exact model, stepped by the plant's own sub-steps (the fixed scheme), it
 /// ends far inside the bound (at most 0.07 of it, Fig. 23); the check of a quarter of it
 /// after 5 s catches an observer that drifts. Under the exponential scheme the observer's
-/// prediction (still the fixed scheme's Runge–Kutta sub-steps) no longer shares the plant's
-/// discretization, and its own integration error moves the estimate within the band the
-/// motors cannot see into: the check is half the bound there (at most 0.28 of it, Fig. 13).
+/// prediction, exponential steps of the controller's model, still takes other steps than the
+/// plant's where their modes or the split and joined forms differ, and the motor's transient
+/// left over moves the estimate within the band the motors cannot see into: the check is
+/// half the bound there (at most 0.16 of it, Fig. 22; 0.28 with a Runge–Kutta prediction).
 #[test]
 fn started_wrong_the_estimate_converges_within_the_ambiguity_on_every_loaded_case() {
     let bound = ambiguity(&Params::default());

@@ -293,9 +293,9 @@ export interface Params {
 }
 
 /**
- * How the plant is stepped within a sample: `fixed` classical Runge–Kutta sub-steps (the
- * report's runs), `adaptive` error-controlled Dormand–Prince steps, `exponential`
- * exponential Runge–Kutta steps with the motors integrated exactly.
+ * How the plant is stepped within a sample: `exponential` exponential Runge–Kutta steps
+ * with the motors integrated exactly (the default), `fixed` classical Runge–Kutta sub-steps
+ * (runs saved before the default changed), `adaptive` error-controlled Dormand–Prince steps.
  */
 export type Scheme = "fixed" | "adaptive" | "exponential";
 

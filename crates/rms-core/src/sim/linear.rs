@@ -314,8 +314,8 @@ impl Simulation {
         let u0v = [u0[0], u0[1], u0[2]];
         let bc = jacobian(&u0v, &[1e-4; 3], np, |u| rhs(&plant_x0, Vector3::new(u[0], u[1], u[2])));
         // The sampled map of the scheme: the fixed one's sub-steps; the others converge to
-        // the exact map, which sub-steps this fine are (Runge–Kutta's relative error at the
-        // motor pole, `hλ ≈ −0.04`, about 1e-10).
+        // the exact map, which sub-steps this fine are to about 1e-7 (Runge–Kutta's relative
+        // error at the motor pole, `hλ ≈ −0.04`, is about 1e-9 a sub-step).
         let n = match self.params.numerics.scheme {
             crate::Scheme::Fixed => self.params.numerics.substeps_for(settings.fidelity),
             crate::Scheme::Exponential | crate::Scheme::Adaptive => EXACT_SUBSTEPS,
