@@ -223,10 +223,12 @@ fn link_3_turns_steadily_in_the_unloaded_ramp() {
 /// filter `H`, no fault) leave out: the filter `H1` (a block of three), a locked joint (its
 /// filter still running), a lost drive and a failed tachometer (each from 5 s on), on the
 /// loaded θ̇ step (Fig. 13) and the unloaded ramp (Fig. 38), each within 1e-6 rad of the
-/// fixed scheme at 512 sub-steps (at most 5.3e-7, the unloaded ramp with a locked joint;
-/// with a failed tachometer 5.0e-7 there, whose motor, damped by its back EMF alone, swings
-/// on its spring inside the backlash band: 1.3e-6 before the joined blocks put that spring
-/// in `L`). (With the filter `H2` these runs diverge: in their first sample under
+/// fixed scheme at 512 sub-steps (at most 6.1e-7, the unloaded ramp with a failed
+/// tachometer, whose motor, damped by its back EMF alone, swings on its spring inside the
+/// backlash band: 1.3e-6 before the joined blocks put that spring in `L`; 5.0e-7 before a
+/// joined step through which a deflection changed its sign was taken as split steps), and
+/// their energies within 1e-3 of their largest (at most 2.6e-4, Fig. 13 with a lost drive).
+/// (With the filter `H2` these runs diverge: in their first sample under
 /// the exponential scheme and the fixed one at its 4 sub-steps, Fig. 13 at 12 s at 256.)
 #[test]
 fn the_exponential_scheme_converges_with_every_filter_and_fault() {
@@ -249,15 +251,25 @@ fn the_exponential_scheme_converges_with_every_filter_and_fault() {
         if let Some(fault) = fault {
             sim.schedule(Event { at: 5.0, action: Action::Fault { fault } }).unwrap();
         }
-        let mut out = Vec::new();
-        sim.run_until(sc.duration, |s| out.push(s.ql)).unwrap();
-        out
+        let (mut angles, mut energies) = (Vec::new(), Vec::new());
+        sim.run_until(sc.duration, |s| {
+            angles.push(s.ql);
+            let [a, b, c] = s.supplied_energy;
+            energies.push([a, b, c, s.passivity_margin]);
+        })
+        .unwrap();
+        (angles, energies)
     };
     let failures = on_two_threads(&jobs, |&(name, filter, fault)| {
         let sc = Scenario { filter, ..scenario(name) };
-        let error = difference(&run(exponential(), &sc, fault), &run(fine(512, true), &sc, fault));
-        println!("{name} {filter:?} {fault:?}: {error:.2e} rad from 512 sub-steps");
-        (error >= TOLERANCE).then(|| format!("{name} {filter:?} {fault:?}: {error:.2e} rad"))
+        let ((angles, energies), (fine_angles, fine_energies)) =
+            (run(exponential(), &sc, fault), run(fine(512, true), &sc, fault));
+        let error = difference(&angles, &fine_angles);
+        let scale = fine_energies.iter().flatten().fold(1.0, |m: f64, e| m.max(e.abs()));
+        let energy = difference(&energies, &fine_energies) / scale;
+        println!("{name} {filter:?} {fault:?}: {error:.2e} rad, energies {energy:.2e} of {scale:.1} J");
+        (error >= TOLERANCE || energy >= ENERGY_TOLERANCE)
+            .then(|| format!("{name} {filter:?} {fault:?}: {error:.2e} rad, energies {energy:.2e}"))
     });
-    assert!(failures.is_empty(), "exponential runs off 512 sub-steps by 1e-6 rad or more: {failures:?}");
+    assert!(failures.is_empty(), "exponential runs off 512 sub-steps: {failures:?}");
 }
