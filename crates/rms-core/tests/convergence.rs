@@ -225,8 +225,8 @@ fn link_3_turns_steadily_in_the_unloaded_ramp() {
 /// loaded θ̇ step (Fig. 13) and the unloaded ramp (Fig. 38), each within 1e-6 rad of the
 /// fixed scheme at 512 sub-steps (at most 6.1e-7, the unloaded ramp with a failed
 /// tachometer, whose motor, damped by its back EMF alone, swings on its spring inside the
-/// backlash band: 1.3e-6 before the joined blocks put that spring in `L`; 5.0e-7 before a
-/// joined step through which a deflection changed its sign was taken as split steps), and
+/// backlash band: 1.3e-6 before the joined blocks put that spring in `L`, 5.0e-7 before a
+/// joined step whose tangents moved by more than a quarter was taken as split steps), and
 /// their energies within 1e-3 of their largest (at most 2.6e-4, Fig. 13 with a lost drive).
 /// (With the filter `H2` these runs diverge: in their first sample under
 /// the exponential scheme and the fixed one at its 4 sub-steps, Fig. 13 at 12 s at 256.)

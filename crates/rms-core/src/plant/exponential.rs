@@ -686,34 +686,26 @@ impl PlantContext<'_> {
         })
     }
 
-    /// Whether each spring's tangent through the joined step from `x` to `next` stayed within
+    /// Whether each spring's tangent at the joined step's end `next` is within
     /// [`TANGENT_CHANGE`] of its tangent at the start (`springs`), relative to the larger of
     /// the two and of half the secant at the band's edge: the joined `L` holds the start's.
-    /// Inside the band the tangent `2 T_Δ |δ| / Δ²` is taken as its ends' and, where the
-    /// deflection changed its sign, as having been zero between them. (A coasting gear
-    /// swinging through its band goes from no stiffness to its largest within a sample;
-    /// accepted, such steps were 4.7e-5 rad off in one sample.)
-    fn tangents_held(
-        &self,
-        start: &Stage,
-        x: &PlantState,
-        next: &PlantState,
-        springs: &[LinkSpring; 3],
-    ) -> bool {
+    /// (A coasting gear swinging through its band goes from no stiffness to its largest
+    /// within a sample; accepted, such steps were 4.7e-5 rad off in one sample. A swing
+    /// through zero deflection whose ends' tangents agree passes; taking those as split
+    /// steps too made the coasting unloaded arm's energy drift 4.5e-2 instead of 3.4e-2: not
+    /// kept.)
+    fn tangents_held(&self, start: &Stage, next: &PlantState, springs: &[LinkSpring; 3]) -> bool {
         let s = &self.params.servo;
         let floor = 0.5 * s.t_delta / s.backlash;
         (0..3).all(|j| {
             let before = springs[j].tangent;
-            let (after, through_zero) = if start.modes.joints[j].beyond_backlash {
-                (s.k_g, false)
+            let after = if start.modes.joints[j].beyond_backlash {
+                s.k_g
             } else {
-                let deflection = |v: &PlantState| crate::spring::gear_deflection(v.qm[j], v.ql[j], s.n);
-                let (d0, d1) = (deflection(x), deflection(next));
-                (2.0 * s.t_delta * d1.abs() / (s.backlash * s.backlash), d0 * d1 < 0.0)
+                let delta = crate::spring::gear_deflection(next.qm[j], next.ql[j], s.n);
+                2.0 * s.t_delta * delta.abs() / (s.backlash * s.backlash)
             };
-            let most = before.max(after);
-            let least = if through_zero { 0.0 } else { before.min(after) };
-            most - least <= TANGENT_CHANGE * most.max(floor)
+            (after - before).abs() <= TANGENT_CHANGE * before.max(after).max(floor)
         })
     }
 
@@ -1050,7 +1042,7 @@ impl PlantContext<'_> {
             // A step whose springs' tangents changed too much for the start's in `L` is taken
             // again as split steps.
             let next = self.joined_step(x, &stage, period, &springs, cache);
-            if next.as_ref().is_none_or(|next| self.tangents_held(&stage, x, next, &springs)) {
+            if next.as_ref().is_none_or(|next| self.tangents_held(&stage, next, &springs)) {
                 let taken = self.advance(x, &mut stage, period, substeps, |_, _| next);
                 return (out, taken);
             }
