@@ -471,6 +471,17 @@ pub fn rk4_step_matrices(z: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
 pub fn sampled(a: &DMatrix<f64>, b: &DMatrix<f64>, h: f64, substeps: u32) -> (DMatrix<f64>, DMatrix<f64>) {
     let (r, s) = rk4_step_matrices(&(a * h));
     let step_input = s * b * h;
+    if substeps > 4 && substeps.is_power_of_two() {
+        // One sub-step's map doubled (`Φ₂ = Φ Φ`, `Γ₂ = Φ Γ + Γ`): the same map to rounding,
+        // at log₂ n products instead of n (the 64 sub-steps of the exact map had made the
+        // report's passivity analyses, and `rmsim figures`, several times slower).
+        let (mut phi, mut gamma) = (r, step_input);
+        for _ in 0..substeps.trailing_zeros() {
+            gamma = &phi * &gamma + &gamma;
+            phi = &phi * &phi;
+        }
+        return (phi, gamma);
+    }
     let mut phi = DMatrix::<f64>::identity(a.nrows(), a.ncols());
     let mut gamma = DMatrix::<f64>::zeros(b.nrows(), b.ncols());
     for _ in 0..substeps {
@@ -483,6 +494,22 @@ pub fn sampled(a: &DMatrix<f64>, b: &DMatrix<f64>, h: f64, substeps: u32) -> (DM
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The doubled map of a power of two of sub-steps is the sub-steps' in turn, to rounding.
+    #[test]
+    fn a_doubled_map_is_the_sub_steps_in_turn() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -40.0, -3.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 2.0]);
+        let (phi, gamma) = sampled(&a, &b, 0.001, 64);
+        let (r, _) = sampled(&a, &b, 0.001, 1);
+        let mut turn = DMatrix::<f64>::identity(2, 2);
+        for _ in 0..64 {
+            turn = &r * turn;
+        }
+        let (four, _) = sampled(&a, &b, 0.016, 4);
+        assert!((&phi - &turn).norm() < 1e-13, "{phi} {turn}");
+        assert!((&phi - &four).norm() < 1e-3 && gamma.norm() > 0.0);
+    }
 
     /// The sampled map of a scalar `ẋ = −x + u` over one sub-step is Runge–Kutta's: the
     /// Taylor polynomial of `e^{−h}`, and `(1 − e^{−h})` to the same order.
