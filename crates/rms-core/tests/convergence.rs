@@ -29,7 +29,11 @@ fn link_angles(params: Params, scenario: &Scenario) -> Vec<[f64; 3]> {
 /// A run's link angles and its energies (the work supplied through each motor and the
 /// passivity margin, J) at every sample.
 fn run(params: Params, scenario: &Scenario) -> (Vec<[f64; 3]>, Vec<[f64; 4]>) {
-    let mut sim = Simulation::new(params, scenario).unwrap();
+    run_from(Simulation::new(params, scenario).unwrap(), scenario)
+}
+
+/// [`run`] of `sim`, made from `scenario` (with what was scheduled on it).
+fn run_from(mut sim: Simulation, scenario: &Scenario) -> (Vec<[f64; 3]>, Vec<[f64; 4]>) {
     let (mut angles, mut energies) = (Vec::new(), Vec::new());
     sim.run_until(scenario.duration, |s| {
         angles.push(s.ql);
@@ -251,14 +255,7 @@ fn the_exponential_scheme_converges_with_every_filter_and_fault() {
         if let Some(fault) = fault {
             sim.schedule(Event { at: 5.0, action: Action::Fault { fault } }).unwrap();
         }
-        let (mut angles, mut energies) = (Vec::new(), Vec::new());
-        sim.run_until(sc.duration, |s| {
-            angles.push(s.ql);
-            let [a, b, c] = s.supplied_energy;
-            energies.push([a, b, c, s.passivity_margin]);
-        })
-        .unwrap();
-        (angles, energies)
+        run_from(sim, sc)
     };
     let failures = on_two_threads(&jobs, |&(name, filter, fault)| {
         let sc = Scenario { filter, ..scenario(name) };
